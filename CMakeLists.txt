@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.25)
+project(microsnap VERSION 0.1.0 LANGUAGES CXX)
+
+# microsnap: a view graph of microsnapshots (upright-SURF features joined by
+# rotations). Layers and their one-way dependencies:
+#   features  <-  graph  <-  app / ui        net stands alone
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MICROSNAP_WERROR "Treat compiler warnings as errors (CI)" OFF)
+option(MICROSNAP_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(MICROSNAP_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MICROSNAP_BUILD_BENCHMARKS "Build the Google Benchmark target" ON)
+
+# Warnings for our own targets only (not for third-party headers).
+add_library(microsnap_warnings INTERFACE)
+target_compile_options(microsnap_warnings INTERFACE -Wall -Wextra -Wpedantic
+                       $<$<BOOL:${MICROSNAP_WERROR}>:-Werror>)
+
+if(MICROSNAP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
+
+add_subdirectory(features)
+add_subdirectory(app)
+
+if(MICROSNAP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

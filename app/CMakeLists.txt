@@ -1,0 +1,18 @@
+# app/: executables, the virtual panorama camera, command-line options, and
+# the feature-quality measures shared by the bench command and the tests.
+add_library(microsnap_app STATIC
+  cli.cpp
+  feature_bench.cpp
+  feature_demo.cpp
+  feature_quality.cpp
+  panorama_camera.cpp
+  usurf_options.cpp)
+target_include_directories(microsnap_app PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(microsnap_app PRIVATE
+  MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+target_link_libraries(microsnap_app
+  PUBLIC microsnap_features opencv_imgproc opencv_imgcodecs opencv_features2d
+  PRIVATE microsnap_warnings)
+
+add_executable(microsnap main.cpp)
+target_link_libraries(microsnap PRIVATE microsnap_app microsnap_warnings)

@@ -1,0 +1,30 @@
+// The microsnap sub-commands, each taking the words after its name.
+#pragma once
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "app/cli.h"
+#include "features/usurf.h"
+
+namespace microsnap::app {
+
+// Path of the panorama bundled in assets/ (set at build time).
+std::string bundledPanoramaPath();
+
+// U-SURF options shared by the commands: --threshold, --octaves, --layers,
+// --max-keypoints, --sample-step, with the configuration of our speed and
+// quality targets as defaults (threshold 1000, 3 octaves, 2 layers).
+extern const std::set<std::string> kUsurfOptions;
+features::UsurfParams usurfParamsFrom(const Options& options);
+
+// microsnap demo: renders views of a panorama, extracts U-SURF, prints
+// features and time per view, writes an annotated PNG.
+int runFeatureDemo(const std::vector<std::string>& args);
+
+// microsnap bench features: speed and quality of U-SURF beside OpenCV's ORB,
+// as one JSON object on stdout.
+int runFeatureBench(const std::vector<std::string>& args);
+
+}  // namespace microsnap::app

@@ -1,0 +1,65 @@
+// microsnap: the desktop application's entry point and command dispatch.
+#include <exception>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "app/commands.h"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: microsnap [COMMAND] [OPTIONS]
+
+Commands:
+  demo                  (default) U-SURF on views of the bundled panorama:
+                        features and time per view, annotated PNG
+  bench features        speed and quality of U-SURF beside OpenCV's ORB, as JSON
+  help                  this text
+
+Options of demo and bench features:
+  --panorama FILE       equirectangular panorama (default: the bundled one)
+  --views N             number of views (demo 8, bench 40)
+  --step DEG            yaw between views (9)
+  --pitch DEG           pitch of every view (0)
+  --threshold T         hessianThreshold (1000)
+  --octaves N           nOctaves (3)
+  --layers N            nOctaveLayers (2: filter sizes 9, 15, 21, 27 in octave 1)
+  --max-keypoints N     keep the N strongest (0: all)
+  --sample-step N       sampling step of the first octave (1)
+demo only:
+  --out FILE            annotated PNG (microsnap-features.png)
+bench features only:
+  --orb-features N      ORB's nfeatures (500)
+  --no-orb              measure U-SURF alone
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace microsnap::app;
+  std::vector<std::string> args(argv + 1, argv + argc);
+  try {
+    if (args.empty() || args[0] == "demo") {
+      if (!args.empty()) args.erase(args.begin());
+      return runFeatureDemo(args);
+    }
+    if (args[0] == "help" || args[0] == "--help" || args[0] == "-h") {
+      std::cout << kUsage;
+      return 0;
+    }
+    if (args[0] == "bench") {
+      if (args.size() < 2 || args[1] != "features") {
+        throw UsageError("microsnap bench: expected 'bench features'");
+      }
+      return runFeatureBench({args.begin() + 2, args.end()});
+    }
+    if (args[0].rfind("--", 0) == 0) return runFeatureDemo(args);
+    throw UsageError("microsnap: unknown command '" + args[0] + "'");
+  } catch (const UsageError& e) {
+    std::cerr << "error: " << e.what() << "\n\n" << kUsage;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,38 @@
+// A virtual camera inside an equirectangular panorama: renders the pinhole view
+// for any orientation, so experiments get exact rotational ground truth.
+#pragma once
+
+#include <string>
+
+#include <opencv2/core/mat.hpp>
+
+#include "features/camera_model.h"
+
+namespace microsnap::app {
+
+// Equirectangular layout: column u covers azimuth (u + 0.5) / W * 360 - 180
+// degrees, row v elevation 90 - (v + 0.5) / H * 180 degrees.
+class PanoramaCamera {
+ public:
+  // `panorama`: 8-bit gray or BGR, about twice as wide as tall.  Throws
+  // std::invalid_argument otherwise.
+  PanoramaCamera(const cv::Mat& panorama, const features::PinholeCamera& camera);
+  // Reads an image file; throws std::runtime_error naming the path on failure.
+  static PanoramaCamera load(const std::string& path, const features::PinholeCamera& camera);
+
+  // The grayscale view (CV_8UC1, camera size) with bilinear sampling; the
+  // panorama wraps around at azimuth +-180 degrees.
+  [[nodiscard]] cv::Mat render(const features::Orientation& o) const;
+
+  [[nodiscard]] const features::PinholeCamera& camera() const { return camera_; }
+  [[nodiscard]] const cv::Mat& panorama() const { return panorama_; }
+  // Panorama pixel coordinates (continuous, pixel centres at integers) of a bearing.
+  [[nodiscard]] cv::Point2d panoramaPixelOf(const features::Bearing& b) const;
+
+ private:
+  cv::Mat panorama_;  // CV_8UC1
+  features::PinholeCamera camera_;
+  cv::Mat rays_;  // CV_32FC3: unit camera ray of every view pixel
+};
+
+}  // namespace microsnap::app
