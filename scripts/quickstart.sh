@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# microsnap quick start on Debian 12.
+#   scripts/quickstart.sh run    install what is missing, build (Release), run the demo
+#   scripts/quickstart.sh test   install what is missing, build, run the whole test suite
+#                                (Release with warnings as errors, then ASan + UBSan)
+# Packages are installed with apt-get as root, or through sudo otherwise.
+set -euo pipefail
+
+mode=${1:-}
+case "$mode" in
+  run | test) ;;
+  *)
+    echo "usage: $0 run|test" >&2
+    exit 2
+    ;;
+esac
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+jobs=$(nproc 2>/dev/null || echo 2)
+
+packages=(g++ cmake make pkg-config libopencv-dev libgtest-dev libbenchmark-dev)
+
+install_missing() {
+  local missing=()
+  for p in "${packages[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  echo "== installing Debian packages: ${missing[*]}"
+  local sudo=()
+  [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+  "${sudo[@]}" apt-get update
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
+}
+
+build() {  # build DIR [cmake options...]
+  local dir=$1
+  shift
+  cmake -S "$root" -B "$dir" "$@"
+  cmake --build "$dir" -j "$jobs"
+}
+
+install_missing
+
+if [ "$mode" = run ]; then
+  build "$root/build" -DCMAKE_BUILD_TYPE=Release
+  exec "$root/build/app/microsnap" demo --out "$root/build/microsnap-features.png"
+fi
+
+echo "== Release build, warnings as errors"
+build "$root/build" -DCMAKE_BUILD_TYPE=Release -DMICROSNAP_WERROR=ON
+ctest --test-dir "$root/build" --output-on-failure -j "$jobs"
+
+echo "== AddressSanitizer + UBSan build"
+build "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMICROSNAP_WERROR=ON \
+  -DMICROSNAP_SANITIZE=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir "$root/build-asan" --output-on-failure -j "$jobs"

@@ -1,0 +1,37 @@
+# tests/: GoogleTest suites under CTest, plus end-to-end runs of the commands.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(microsnap_tests
+  bad_input_test.cpp
+  box_filter_test.cpp
+  camera_test.cpp
+  cli_test.cpp
+  descriptor_test.cpp
+  detector_test.cpp
+  repeatability_test.cpp
+  test_images.cpp)
+target_link_libraries(microsnap_tests PRIVATE microsnap_app GTest::gtest_main microsnap_warnings)
+target_compile_definitions(microsnap_tests PRIVATE
+  MICROSNAP_TEST_PANORAMA="${PROJECT_SOURCE_DIR}/assets/pannellum/examplepano_4096x2048.jpg")
+gtest_discover_tests(microsnap_tests DISCOVERY_TIMEOUT 60)
+
+# The commands as a user runs them.
+add_test(NAME cli.demo_writes_png
+  COMMAND microsnap demo --views 2 --out ${CMAKE_CURRENT_BINARY_DIR}/demo.png)
+set_tests_properties(cli.demo_writes_png PROPERTIES
+  PASS_REGULAR_EXPRESSION "wrote .*demo.png \\(1280x480")
+add_test(NAME cli.bench_prints_json COMMAND microsnap bench features --views 3)
+set_tests_properties(cli.bench_prints_json PROPERTIES
+  PASS_REGULAR_EXPRESSION "^{\"panorama\": .*\"usurf\": {.*\"repeatability\": [0-9.]+.*\"orb\": {")
+add_test(NAME cli.bad_option_is_named COMMAND microsnap bench features --views many)
+set_tests_properties(cli.bad_option_is_named PROPERTIES
+  PASS_REGULAR_EXPRESSION "--views expects a whole number in 2..10000, got 'many'")
+add_test(NAME cli.missing_panorama_is_named
+  COMMAND microsnap demo --panorama ${CMAKE_CURRENT_BINARY_DIR}/no-such-file.jpg)
+set_tests_properties(cli.missing_panorama_is_named PROPERTIES
+  PASS_REGULAR_EXPRESSION "cannot read panorama image '.*no-such-file.jpg'")
+
+if(MICROSNAP_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

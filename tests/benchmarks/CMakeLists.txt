@@ -1,0 +1,7 @@
+# Google Benchmark for the hot functions of U-SURF; not part of ctest.
+find_package(benchmark REQUIRED)
+add_executable(microsnap_benchmarks usurf_benchmark.cpp)
+target_link_libraries(microsnap_benchmarks PRIVATE microsnap_app benchmark::benchmark
+                      microsnap_warnings)
+target_compile_definitions(microsnap_benchmarks PRIVATE
+  MICROSNAP_BENCH_PANORAMA="${PROJECT_SOURCE_DIR}/assets/pannellum/examplepano_4096x2048.jpg")

@@ -1,0 +1,109 @@
+// The pinhole model, bearings and the virtual panorama camera agree exactly.
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "app/panorama_camera.h"
+#include "test_images.h"
+
+namespace microsnap::features {
+namespace {
+
+const PinholeCamera kCamera = PinholeCamera::fromHorizontalFov(640, 480, 60.0);
+
+TEST(Pinhole, FieldOfViewAndPrincipalPoint) {
+  EXPECT_NEAR(radToDeg(2 * std::atan(0.5 * 640 / kCamera.fx)), 60.0, 1e-9);
+  EXPECT_NEAR(kCamera.verticalFov_deg(), 46.83, 0.01);
+  const cv::Vec3d centre = kCamera.ray({319.5, 239.5});
+  EXPECT_NEAR(centre[2], 1.0, 1e-12);
+}
+
+TEST(Pinhole, RayAndProjectAreInverse) {
+  for (const cv::Point2d p : {cv::Point2d(0, 0), {639, 479}, {100.25, 400.75}}) {
+    const auto back = kCamera.project(kCamera.ray(p));
+    ASSERT_TRUE(back);
+    EXPECT_NEAR(back->x, p.x, 1e-9);
+    EXPECT_NEAR(back->y, p.y, 1e-9);
+  }
+  EXPECT_FALSE(kCamera.project({0, 0, -1}));
+}
+
+TEST(Orientation, YawTurnsRightPitchTiltsUp) {
+  const Bearing centreYaw = kCamera.bearingAt({319.5, 239.5}, Orientation::fromDegrees(30, 0));
+  EXPECT_NEAR(radToDeg(centreYaw.azimuth_rad), 30.0, 1e-9);
+  EXPECT_NEAR(radToDeg(centreYaw.elevation_rad), 0.0, 1e-9);
+  const Bearing centrePitch = kCamera.bearingAt({319.5, 239.5}, Orientation::fromDegrees(0, 20));
+  EXPECT_NEAR(radToDeg(centrePitch.elevation_rad), 20.0, 1e-9);
+  // The right edge of the image is at azimuth +30 degrees, the top above the horizon.
+  EXPECT_NEAR(radToDeg(kCamera.bearingAt({639.5, 239.5}, {}).azimuth_rad), 30.0, 1e-9);
+  EXPECT_GT(kCamera.bearingAt({319.5, 0}, {}).elevation_rad, 0.0);
+  // Roll turns the image clockwise: a point right of centre appears lower.
+  const auto rolled = kCamera.pixelOf(kCamera.bearingAt({419.5, 239.5}, {}),
+                                      Orientation::fromDegrees(0, 0, -10));
+  ASSERT_TRUE(rolled);
+  EXPECT_GT(rolled->y, 239.5);
+}
+
+TEST(Orientation, BearingAndPixelAreInverse) {
+  const Orientation o = Orientation::fromDegrees(170, -12, 7);
+  for (const cv::Point2d p : {cv::Point2d(3, 5), {320, 240}, {630.5, 470.25}}) {
+    const auto back = kCamera.pixelOf(kCamera.bearingAt(p, o), o);
+    ASSERT_TRUE(back);
+    EXPECT_NEAR(back->x, p.x, 1e-7);
+    EXPECT_NEAR(back->y, p.y, 1e-7);
+  }
+}
+
+TEST(Orientation, HomographyAgreesWithBearings) {
+  const Orientation a = Orientation::fromDegrees(-175, 5, 0), b = Orientation::fromDegrees(176, -3, 4);
+  const cv::Matx33d h = rotationHomography(kCamera, a, b);
+  const cv::Point2d p(200, 300);
+  const cv::Vec3d q = h * cv::Vec3d(p.x, p.y, 1);
+  const auto viaBearing = kCamera.pixelOf(kCamera.bearingAt(p, a), b);
+  ASSERT_TRUE(viaBearing);
+  EXPECT_NEAR(q[0] / q[2], viaBearing->x, 1e-7);
+  EXPECT_NEAR(q[1] / q[2], viaBearing->y, 1e-7);
+}
+
+TEST(PanoramaCamera, CentreOfTheViewIsThePanoramaAtThatBearing) {
+  // A panorama with one bright spot at azimuth 40, elevation 10 degrees.
+  cv::Mat pano(512, 1024, CV_8UC1, cv::Scalar(20));
+  const Bearing spot{degToRad(40), degToRad(10)};
+  const app::PanoramaCamera probe(pano, kCamera);
+  const cv::Point2d at = probe.panoramaPixelOf(spot);
+  cv::circle(pano, cv::Point(cvRound(at.x), cvRound(at.y)), 2, cv::Scalar(250), cv::FILLED);
+  const app::PanoramaCamera cam(pano, kCamera);
+  const Orientation o = Orientation::fromDegrees(25, 0);
+  const cv::Mat view = cam.render(o);
+  ASSERT_EQ(view.type(), CV_8UC1);
+  ASSERT_EQ(view.size(), cv::Size(640, 480));
+  // The spot is magnified about 3.7 times; its centroid is where the bearing projects.
+  const cv::Moments m = cv::moments(view > 128, true);
+  ASSERT_GT(m.m00, 10.0);
+  const cv::Point2d centroid(m.m10 / m.m00, m.m01 / m.m00);
+  const auto expected = kCamera.pixelOf(spot, o);
+  ASSERT_TRUE(expected);
+  EXPECT_LT(std::hypot(centroid.x - expected->x, centroid.y - expected->y), 1.5)
+      << centroid << " vs " << *expected;
+}
+
+TEST(PanoramaCamera, WrapsAroundAt180Degrees) {
+  // Looking back across the seam equals looking forward into the panorama
+  // with its halves swapped.
+  const cv::Mat& pano = test::bundledPanorama().panorama();
+  cv::Mat swapped;
+  cv::hconcat(pano.colRange(pano.cols / 2, pano.cols), pano.colRange(0, pano.cols / 2), swapped);
+  const app::PanoramaCamera original(pano, kCamera), turned(swapped, kCamera);
+  const cv::Mat across = original.render(Orientation::fromDegrees(180, 0));
+  const cv::Mat ahead = turned.render(Orientation::fromDegrees(0, 0));
+  cv::Mat diff;
+  cv::absdiff(across, ahead, diff);
+  double worst = 0;
+  cv::minMaxLoc(diff, nullptr, &worst);
+  EXPECT_LE(worst, 2.0);
+  EXPECT_GT(cv::mean(across)[0], 5.0);  // a real picture, not a black frame
+}
+
+}  // namespace
+}  // namespace microsnap::features
