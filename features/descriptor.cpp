@@ -25,22 +25,36 @@ const std::array<float, kSamples>& gaussian1d() {
   return g;
 }
 
-struct Haar {
-  float dx, dy;
-};
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
+    !defined(MICROSNAP_NO_CLONES)
+#define MICROSNAP_CPU_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+#else
+#define MICROSNAP_CPU_CLONES
+#endif
 
-// dx, dy of the 2s-sided wavelet whose top-left pixel is (a, b), side h (even).
-inline Haar haarAt(const std::uint32_t* t, std::ptrdiff_t stride, int a, int b, int h) {
+// Weighted Haar responses of one row of 20 samples.  xs[u] is the left column
+// of sample u's wavelet, r0 the table row at its top; h is the (even) side.
+// A wavelet that would leave the image (inside[u] == 0) gives zero.  The
+// loop over u vectorises with gathers; the table is modular like boxSum's.
+MICROSNAP_CPU_CLONES
+void haarRow(const std::uint32_t* r0, std::ptrdiff_t stride, const int* __restrict xs,
+             const std::uint8_t* __restrict inside, int h, const float* __restrict weight,
+             float* __restrict dx, float* __restrict dy) {
   const int m = h / 2;
-  const std::uint32_t* r0 = t + b * stride + a;
   const std::uint32_t* r1 = r0 + m * stride;
   const std::uint32_t* r2 = r0 + h * stride;
-  auto s = [](std::uint32_t v) { return static_cast<float>(static_cast<std::int32_t>(v)); };
-  const float left = s(r2[m] - r0[m] - r2[0] + r0[0]);
-  const float right = s(r2[h] - r0[h] - r2[m] + r0[m]);
-  const float top = s(r1[h] - r0[h] - r1[0] + r0[0]);
-  const float bottom = s(r2[h] - r1[h] - r2[0] + r1[0]);
-  return {right - left, bottom - top};
+  for (int u = 0; u < kSamples; ++u) {
+    const int a = inside[u] ? xs[u] : 0;  // a harmless address when outside
+    const std::uint32_t t00 = r0[a], t0m = r0[a + m], t0h = r0[a + h];
+    const std::uint32_t t10 = r1[a], t1h = r1[a + h];
+    const std::uint32_t t20 = r2[a], t2m = r2[a + m], t2h = r2[a + h];
+    // dx = right half - left half; dy = bottom half - top half.
+    const auto x = static_cast<std::int32_t>(t2h - t0h - 2u * (t2m - t0m) + t20 - t00);
+    const auto y = static_cast<std::int32_t>(t2h - 2u * t1h + t0h - t20 + 2u * t10 - t00);
+    const float w = inside[u] ? weight[u] : 0.0f;
+    dx[u] = static_cast<float>(x) * w;
+    dy[u] = static_cast<float>(y) * w;
+  }
 }
 
 void describe(const IntegralImage& integral, const cv::KeyPoint& kp, bool extended, float* out) {
@@ -49,38 +63,39 @@ void describe(const IntegralImage& integral, const cv::KeyPoint& kp, bool extend
   const auto& g = gaussian1d();
   const int width = integral.cols();
   const int height = integral.rows();
-  // Top-left pixel of the wavelet of sample (u, v).
+  // Left column / top row of the wavelet of sample u (v).
   std::array<int, kSamples> xs{}, ys{};
+  std::array<std::uint8_t, kSamples> colInside{};
   for (int u = 0; u < kSamples; ++u) {
     const float offset = (static_cast<float>(u) - 9.5f) * s - 0.5f * static_cast<float>(h - 1);
     xs[u] = static_cast<int>(std::lround(kp.pt.x + offset));
     ys[u] = static_cast<int>(std::lround(kp.pt.y + offset));
+    colInside[u] = xs[u] >= 0 && xs[u] + h <= width;
   }
-  const bool inside = xs[0] >= 0 && ys[0] >= 0 && xs[kSamples - 1] + h <= width &&
-                      ys[kSamples - 1] + h <= height;
   const int length = descriptorLength(extended);
   std::fill_n(out, length, 0.0f);
+  const int cellWidth = extended ? 8 : 4;
+  std::array<float, kSamples> weight{}, dx{}, dy{};
   for (int v = 0; v < kSamples; ++v) {
-    const bool rowInside = ys[v] >= 0 && ys[v] + h <= height;
+    if (ys[v] < 0 || ys[v] + h > height) continue;  // the whole row lies outside
+    for (int u = 0; u < kSamples; ++u) weight[u] = g[u] * g[v];
+    haarRow(integral.data() + ys[v] * integral.stride(), integral.stride(), xs.data(),
+            colInside.data(), h, weight.data(), dx.data(), dy.data());
+    float* cells = out + (v / 5) * 4 * cellWidth;
     for (int u = 0; u < kSamples; ++u) {
-      if (!inside && !(rowInside && xs[u] >= 0 && xs[u] + h <= width)) continue;
-      const Haar w = haarAt(integral.data(), integral.stride(), xs[u], ys[v], h);
-      const float weight = g[u] * g[v];
-      const float dx = w.dx * weight;
-      const float dy = w.dy * weight;
-      float* cell = out + ((v / 5) * 4 + (u / 5)) * (extended ? 8 : 4);
+      float* cell = cells + (u / 5) * cellWidth;
       if (!extended) {
-        cell[0] += dx;
-        cell[1] += dy;
-        cell[2] += std::abs(dx);
-        cell[3] += std::abs(dy);
+        cell[0] += dx[u];
+        cell[1] += dy[u];
+        cell[2] += std::abs(dx[u]);
+        cell[3] += std::abs(dy[u]);
       } else {
-        float* xPart = cell + (dy >= 0.0f ? 0 : 2);
-        xPart[0] += dx;
-        xPart[1] += std::abs(dx);
-        float* yPart = cell + 4 + (dx >= 0.0f ? 0 : 2);
-        yPart[0] += dy;
-        yPart[1] += std::abs(dy);
+        float* xPart = cell + (dy[u] >= 0.0f ? 0 : 2);
+        xPart[0] += dx[u];
+        xPart[1] += std::abs(dx[u]);
+        float* yPart = cell + 4 + (dx[u] >= 0.0f ? 0 : 2);
+        yPart[0] += dy[u];
+        yPart[1] += std::abs(dy[u]);
       }
     }
   }

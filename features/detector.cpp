@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
+#include <cstring>
 #include <cmath>
 
 namespace microsnap::features {
@@ -70,12 +72,13 @@ void FastHessianDetector::detectOctave(const IntegralImage& integral,
   const int height = integral.rows();
   const int gridCols = (width - 1) / step + 1;
 
+  table_.assign(integral, step);
   std::vector<HessianFilter> filters;
   std::vector<RowKernel> kernels;
   std::vector<Span> cols, rows;
   for (int l = 0; l < layers; ++l) {
     filters.push_back(HessianFilter::ofSize(filterSize(octave, l)));
-    kernels.push_back(RowKernel::of(filters.back(), integral.stride()));
+    kernels.push_back(RowKernel::of(filters.back(), table_));
     cols.push_back(validSpan(width, filters.back().half(), step));
     rows.push_back(validSpan(height, filters.back().half(), step));
   }
@@ -90,8 +93,8 @@ void FastHessianDetector::detectOctave(const IntegralImage& integral,
     for (int l = 0; l < layers; ++l) {
       float* out = row(l, gridRow);
       if (gridRow < rows[l].lo || gridRow > rows[l].hi) continue;  // never read there
-      const std::uint32_t* centre = integral.data() + gridRow * step * integral.stride();
-      hessianDeterminantRow(centre, kernels[l], cols[l].lo, cols[l].hi + 1, step, out);
+      hessianDeterminantRow(table_.at(gridRow * step, 0), kernels[l], cols[l].lo, cols[l].hi + 1,
+                            out);
     }
   };
 
@@ -113,9 +116,23 @@ void FastHessianDetector::detectOctave(const IntegralImage& integral,
       const int c0 = cols[m + 1].lo + 1;
       const int c1 = cols[m + 1].hi - 1;
       const float* centreRow = here[1];
+      // Cheap first pass, vectorised: above threshold and above both row neighbours.
+      candidates_.resize(static_cast<std::size_t>(gridCols));
+      std::uint8_t* cand = candidates_.data();
       for (int c = c0; c <= c1; ++c) {
         const float v = centreRow[c];
-        if (!(v > threshold)) continue;
+        cand[c] = static_cast<std::uint8_t>((v > threshold) & (v > centreRow[c - 1]) &
+                                            (v > centreRow[c + 1]));
+      }
+      // Candidates are rare: skip eight zero bytes at a time.
+      const int tail = c1 + 1;
+      for (int word = c0; word < tail; word += 8) {
+        std::uint64_t bits = 0;
+        const int n = std::min(8, tail - word);
+        std::memcpy(&bits, cand + word, static_cast<std::size_t>(n));
+        for (; bits != 0; bits &= bits - 1) {
+        const int c = word + std::countr_zero(bits) / 8;
+        const float v = centreRow[c];
         bool isMax = true;
         for (int pl = 0; pl < 3 && isMax; ++pl) {
           for (int dr = 0; dr < 3 && isMax; ++dr) {
@@ -141,6 +158,7 @@ void FastHessianDetector::detectOctave(const IntegralImage& integral,
         const float y = (static_cast<float>(r) + offset[1]) * static_cast<float>(step);
         const float size = static_cast<float>(filters[m].size) + offset[2] * sizeStep;
         keypoints.emplace_back(x, y, size, -1.0f, value, octave, h.trace() > 0.0f ? 1 : -1);
+        }
       }
     }
   }

@@ -3,6 +3,7 @@
 // quadratic interpolation of each maximum in position and scale.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include <opencv2/core/types.hpp>
@@ -41,7 +42,9 @@ class FastHessianDetector {
   void detectOctave(const IntegralImage& integral, const DetectorSettings& settings, int octave,
                     std::vector<cv::KeyPoint>& keypoints);
 
+  SampledTable table_;
   std::vector<float> rows_;  // three rolling rows per layer
+  std::vector<std::uint8_t> candidates_;
 };
 
 }  // namespace microsnap::features

@@ -122,15 +122,17 @@ TEST(HessianRow, VectorisedRowEqualsSinglePositions) {
   const cv::Mat img = test::randomImage(90, 201, 11);
   IntegralImage ii;
   ii.compute(img);
-  for (const int size : {9, 15, 27, 51}) {
-    const HessianFilter f = HessianFilter::ofSize(size);
-    const RowKernel k = RowKernel::of(f, ii.stride());
-    for (const int step : {1, 2, 4}) {
+  SampledTable table;
+  for (const int step : {1, 2, 3, 4, 8}) {
+    table.assign(ii, step);
+    for (const int size : {9, 15, 27, 51}) {
+      const HessianFilter f = HessianFilter::ofSize(size);
+      const RowKernel k = RowKernel::of(f, table);
       const int y = 44;
       const int j0 = (f.half() + step - 1) / step;
       const int j1 = (200 - f.half()) / step + 1;
       std::vector<float> row(j1, 0.0f);
-      hessianDeterminantRow(ii.data() + y * ii.stride(), k, j0, j1, step, row.data());
+      hessianDeterminantRow(table.at(y, 0), k, j0, j1, row.data());
       for (int j = j0; j < j1; ++j) {
         const float want = hessianAt(ii.data(), ii.stride(), j * step, y, f).determinant();
         ASSERT_NEAR(row[j], want, 1e-3f * (1 + std::abs(want))) << "size " << size << " step " << step;

@@ -39,12 +39,14 @@ void BM_HessianRow(benchmark::State& state) {
   features::IntegralImage ii;
   ii.compute(view());
   const auto f = features::HessianFilter::ofSize(static_cast<int>(state.range(0)));
-  const auto k = features::RowKernel::of(f, ii.stride());
   const int step = static_cast<int>(state.range(1));
+  features::SampledTable table;
+  table.assign(ii, step);
+  const auto k = features::RowKernel::of(f, table);
   std::vector<float> out(640);
   const int j0 = (f.half() + step - 1) / step, j1 = (639 - f.half()) / step + 1;
   for (auto _ : state) {
-    features::hessianDeterminantRow(ii.data() + 240 * ii.stride(), k, j0, j1, step, out.data());
+    features::hessianDeterminantRow(table.at(240, 0), k, j0, j1, out.data());
     benchmark::DoNotOptimize(out.data());
   }
   state.SetItemsProcessed(state.iterations() * (j1 - j0));
