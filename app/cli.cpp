@@ -54,8 +54,8 @@ double Options::real(const std::string& name, double fallback, double min, doubl
   const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v) || v < min || v > max) {
     std::ostringstream m;
-    m << command_ << ": --" << name << " expects a number in [" << min << ", " << max
-      << "], got '" << s << "'";
+    m << command_ << ": --" << name << " expects a number in [" << min << ", " << max << "], got '"
+      << s << "'";
     throw UsageError(m.str());
   }
   return v;

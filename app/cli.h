@@ -27,8 +27,7 @@ class Options {
   [[nodiscard]] std::string text(const std::string& name, const std::string& fallback) const;
   // Whole numbers and finite reals within [min, max]; anything else is a UsageError.
   [[nodiscard]] int integer(const std::string& name, int fallback, int min, int max) const;
-  [[nodiscard]] double real(const std::string& name, double fallback, double min,
-                            double max) const;
+  [[nodiscard]] double real(const std::string& name, double fallback, double min, double max) const;
 
  private:
   std::string command_;

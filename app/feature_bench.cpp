@@ -2,10 +2,10 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
-#include <sstream>
-
+#include <limits>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/features2d.hpp>
+#include <sstream>
 
 #include "app/commands.h"
 #include "app/feature_quality.h"
@@ -16,7 +16,8 @@ namespace microsnap::app {
 namespace {
 
 struct DetectorReport {
-  std::vector<double> ms;
+  std::vector<double> ms;           // per view, the best of all sweeps
+  std::vector<double> firstPassMs;  // per view, the first sweep alone
   std::vector<double> keypoints;
   PairQuality quality;
 };
@@ -29,21 +30,31 @@ double median(std::vector<double> v) {
   return 0.5 * (*mid + *std::max_element(v.begin(), mid));
 }
 
+// Times every view in `sweeps` passes over the whole sequence (so each frame
+// meets caches as cold as in one pass) and keeps each view's best time: the
+// machine's interruptions only ever add time.
 template <typename Detect>
 DetectorReport measure(const std::vector<cv::Mat>& views,
                        const std::vector<features::Orientation>& poses,
-                       const features::PinholeCamera& camera, int normType, Detect detect) {
+                       const features::PinholeCamera& camera, int normType, int sweeps,
+                       Detect detect) {
   DetectorReport r;
   std::vector<ViewFeatures> found(views.size());
   ViewFeatures warmUp;
   detect(views.front(), warmUp);  // first call allocates buffers
-  for (std::size_t i = 0; i < views.size(); ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    detect(views[i], found[i]);
-    const auto t1 = std::chrono::steady_clock::now();
-    r.ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    r.keypoints.push_back(static_cast<double>(found[i].keypoints.size()));
+  r.ms.assign(views.size(), std::numeric_limits<double>::infinity());
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    for (std::size_t i = 0; i < views.size(); ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      detect(views[i], found[i]);
+      const auto t1 = std::chrono::steady_clock::now();
+      const double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+      r.ms[i] = std::min(r.ms[i], ms);
+      if (sweep == 0) r.firstPassMs.push_back(ms);
+    }
   }
+  for (const ViewFeatures& f : found)
+    r.keypoints.push_back(static_cast<double>(f.keypoints.size()));
   const cv::Size size(camera.width, camera.height);
   for (std::size_t i = 0; i + 1 < views.size(); ++i) {
     const cv::Matx33d h = features::rotationHomography(camera, poses[i], poses[i + 1]);
@@ -73,6 +84,7 @@ std::string reportJson(const std::string& params, const DetectorReport& r) {
   std::ostringstream s;
   s.precision(4);
   s << "{\"params\": " << jsonString(params) << ", \"ms_per_frame_median\": " << median(r.ms)
+    << ", \"ms_per_frame_median_first_sweep\": " << median(r.firstPassMs)
     << ", \"keypoints_median\": " << median(r.keypoints)
     << ", \"repeatability\": " << r.quality.repeatability()
     << ", \"match_precision\": " << r.quality.precision() << ", \"matches\": " << r.quality.matches
@@ -83,7 +95,8 @@ std::string reportJson(const std::string& params, const DetectorReport& r) {
 }  // namespace
 
 int runFeatureBench(const std::vector<std::string>& args) {
-  std::set<std::string> valueOptions = {"panorama", "views", "step", "pitch", "orb-features"};
+  std::set<std::string> valueOptions = {"panorama", "views",        "step",
+                                        "pitch",    "orb-features", "sweeps"};
   valueOptions.insert(kUsurfOptions.begin(), kUsurfOptions.end());
   const Options o("microsnap bench features", args, valueOptions, {"no-orb"});
   const std::string path = o.text("panorama", bundledPanoramaPath());
@@ -91,6 +104,7 @@ int runFeatureBench(const std::vector<std::string>& args) {
   const double step_deg = o.real("step", 9.0, -180.0, 180.0);
   const double pitch_deg = o.real("pitch", 0.0, -80.0, 80.0);
   const int orbFeatures = o.integer("orb-features", 500, 1, 100000);
+  const int sweeps = o.integer("sweeps", 5, 1, 1000);
   const features::UsurfParams params = usurfParamsFrom(o);
   params.validate();
 
@@ -106,19 +120,19 @@ int runFeatureBench(const std::vector<std::string>& args) {
 
   features::Usurf usurf(params);
   const DetectorReport ours =
-      measure(views, poses, camera, cv::NORM_L2, [&](const cv::Mat& img, ViewFeatures& f) {
+      measure(views, poses, camera, cv::NORM_L2, sweeps, [&](const cv::Mat& img, ViewFeatures& f) {
         usurf.detectAndCompute(img, cv::noArray(), f.keypoints, f.descriptors);
       });
 
   std::ostringstream out;
   out << "{\"panorama\": " << jsonString(path) << ", \"views\": " << viewCount
       << ", \"step_deg\": " << step_deg << ", \"pitch_deg\": " << pitch_deg
-      << ", \"image\": \"640x480\", \"hfov_deg\": 60, \"threads\": 1"
+      << ", \"sweeps\": " << sweeps << ", \"image\": \"640x480\", \"hfov_deg\": 60, \"threads\": 1"
       << ", \"usurf\": " << reportJson(params.toString(), ours);
   if (!o.flag("no-orb")) {
     const cv::Ptr<cv::ORB> orb = cv::ORB::create(orbFeatures);
-    const DetectorReport peer =
-        measure(views, poses, camera, cv::NORM_HAMMING, [&](const cv::Mat& img, ViewFeatures& f) {
+    const DetectorReport peer = measure(
+        views, poses, camera, cv::NORM_HAMMING, sweeps, [&](const cv::Mat& img, ViewFeatures& f) {
           orb->detectAndCompute(img, cv::noArray(), f.keypoints, f.descriptors);
         });
     out << ", \"orb\": " << reportJson("nfeatures=" + std::to_string(orbFeatures), peer);

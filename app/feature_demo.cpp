@@ -2,7 +2,6 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -79,7 +78,8 @@ int runFeatureDemo(const std::vector<std::string>& args) {
   std::printf("  mean %.2f ms per frame (detection + descriptors, one thread)\n",
               totalMs / viewCount);
 
-  while (tiles.size() % 2 != 0 && tiles.size() > 1) tiles.push_back(cv::Mat::zeros(tiles[0].size(), tiles[0].type()));
+  while (tiles.size() % 2 != 0 && tiles.size() > 1)
+    tiles.push_back(cv::Mat::zeros(tiles[0].size(), tiles[0].type()));
   cv::Mat mosaic;
   if (tiles.size() == 1) {
     mosaic = tiles[0];
@@ -96,8 +96,8 @@ int runFeatureDemo(const std::vector<std::string>& args) {
     std::cerr << "microsnap demo: cannot write '" << outPath << "'\n";
     return 1;
   }
-  std::cout << "  wrote " << outPath << " (" << mosaic.cols << "x" << mosaic.rows
-            << ", first " << tiles.size() << " views annotated)\n";
+  std::cout << "  wrote " << outPath << " (" << mosaic.cols << "x" << mosaic.rows << ", first "
+            << tiles.size() << " views annotated)\n";
   return 0;
 }
 

@@ -1,7 +1,6 @@
 #include "app/feature_quality.h"
 
 #include <limits>
-
 #include <opencv2/features2d.hpp>
 
 namespace microsnap::app {
@@ -40,15 +39,15 @@ double PairQuality::precision() const {
 }
 
 PairQuality evaluatePair(const ViewFeatures& a, const ViewFeatures& b, const cv::Matx33d& aToB,
-                         const cv::Size& imageSize, int normType,
-                         const QualityCriteria& criteria) {
+                         const cv::Size& imageSize, int normType, const QualityCriteria& criteria) {
   PairQuality q;
   for (const cv::KeyPoint& kp : a.keypoints) {
     const cv::Point2d mapped = apply(aToB, kp.pt);
     if (!inside(mapped, imageSize)) continue;
     ++q.mappedInside;
     double nearest = std::numeric_limits<double>::infinity();
-    for (const cv::KeyPoint& other : b.keypoints) nearest = std::min(nearest, distance(mapped, other.pt));
+    for (const cv::KeyPoint& other : b.keypoints)
+      nearest = std::min(nearest, distance(mapped, other.pt));
     if (nearest <= criteria.repeatTolerance_px) ++q.repeated;
   }
   if (a.descriptors.rows < 1 || b.descriptors.rows < 2) return q;

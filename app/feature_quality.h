@@ -3,10 +3,9 @@
 // exact homography H = K R K^-1 between two views as ground truth.
 #pragma once
 
-#include <vector>
-
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
+#include <vector>
 
 namespace microsnap::app {
 

@@ -30,6 +30,7 @@ demo only:
   --out FILE            annotated PNG (microsnap-features.png)
 bench features only:
   --orb-features N      ORB's nfeatures (500)
+  --sweeps N            passes over all views; each view keeps its best time (5)
   --no-orb              measure U-SURF alone
 )";
 

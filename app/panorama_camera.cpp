@@ -1,10 +1,9 @@
 #include "app/panorama_camera.h"
 
 #include <cmath>
-#include <stdexcept>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 
 namespace microsnap::app {
 
@@ -20,9 +19,10 @@ PanoramaCamera::PanoramaCamera(const cv::Mat& panorama, const features::PinholeC
   }
   const double aspect = static_cast<double>(panorama.cols) / panorama.rows;
   if (std::abs(aspect - 2.0) > 0.02 || panorama.rows < 8) {
-    throw std::invalid_argument("PanoramaCamera: an equirectangular panorama is twice as wide as "
-                                "tall; got " + std::to_string(panorama.cols) + "x" +
-                                std::to_string(panorama.rows));
+    throw std::invalid_argument(
+        "PanoramaCamera: an equirectangular panorama is twice as wide as "
+        "tall; got " +
+        std::to_string(panorama.cols) + "x" + std::to_string(panorama.rows));
   }
   if (panorama.channels() == 3) {
     cv::cvtColor(panorama, panorama_, cv::COLOR_BGR2GRAY);

@@ -2,9 +2,8 @@
 // for any orientation, so experiments get exact rotational ground truth.
 #pragma once
 
-#include <string>
-
 #include <opencv2/core/mat.hpp>
+#include <string>
 
 #include "features/camera_model.h"
 

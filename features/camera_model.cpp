@@ -1,10 +1,9 @@
 #include "camera_model.h"
 
 #include <cmath>
+#include <opencv2/core.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <opencv2/core.hpp>
 
 namespace microsnap::features {
 
@@ -50,7 +49,9 @@ PinholeCamera PinholeCamera::fromHorizontalFov(int width, int height, double hfo
   return c;
 }
 
-cv::Matx33d PinholeCamera::K() const { return {fx, 0, cx, 0, fy, cy, 0, 0, 1}; }
+cv::Matx33d PinholeCamera::K() const {
+  return {fx, 0, cx, 0, fy, cy, 0, 0, 1};
+}
 
 double PinholeCamera::verticalFov_deg() const {
   return radToDeg(2.0 * std::atan(0.5 * height / fy));

@@ -8,10 +8,9 @@
 // image clockwise as seen by the viewer (the camera's right side goes down).
 #pragma once
 
-#include <optional>
-
 #include <opencv2/core/matx.hpp>
 #include <opencv2/core/types.hpp>
+#include <optional>
 
 namespace microsnap::features {
 
@@ -28,8 +27,12 @@ struct Orientation {
 };
 
 inline constexpr double kPi = 3.14159265358979323846;
-inline double degToRad(double deg) { return deg * kPi / 180.0; }
-inline double radToDeg(double rad) { return rad * 180.0 / kPi; }
+inline double degToRad(double deg) {
+  return deg * kPi / 180.0;
+}
+inline double radToDeg(double rad) {
+  return rad * 180.0 / kPi;
+}
 
 // Rotation from camera to world coordinates: R = Ry(yaw) * Rx(pitch) * Rz(roll).
 cv::Matx33d cameraToWorld(const Orientation& o);

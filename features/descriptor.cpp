@@ -9,7 +9,7 @@ namespace microsnap::features {
 
 namespace {
 
-constexpr int kSamples = 20;  // per side of the window: 4 sub-regions x 5 samples
+constexpr int kSamples = 20;    // per side of the window: 4 sub-regions x 5 samples
 constexpr float kSigma = 3.3f;  // Gaussian weight, in units of s
 
 // Gaussian weights of the 20 x 20 samples, separable: w(u, v) = g(u) * g(v).
@@ -25,8 +25,7 @@ const std::array<float, kSamples>& gaussian1d() {
   return g;
 }
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-    !defined(MICROSNAP_NO_CLONES)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(MICROSNAP_NO_CLONES)
 #define MICROSNAP_CPU_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #else
 #define MICROSNAP_CPU_CLONES
@@ -34,9 +33,9 @@ const std::array<float, kSamples>& gaussian1d() {
 
 // Weighted Haar responses of one row of 20 samples.  xs[u] is the left column
 // of sample u's wavelet, r0 the table row at its top; h is the (even) side.
-// A wavelet that would leave the image (inside[u] == 0) gives zero.  The
-// loop over u vectorises with gathers; the table is modular like boxSum's.
-MICROSNAP_CPU_CLONES
+// With kChecked, a wavelet that would leave the image (inside[u] == 0) gives
+// zero.  The table is modular like boxSum's.
+template <bool kChecked>
 void haarRow(const std::uint32_t* r0, std::ptrdiff_t stride, const int* __restrict xs,
              const std::uint8_t* __restrict inside, int h, const float* __restrict weight,
              float* __restrict dx, float* __restrict dy) {
@@ -44,16 +43,52 @@ void haarRow(const std::uint32_t* r0, std::ptrdiff_t stride, const int* __restri
   const std::uint32_t* r1 = r0 + m * stride;
   const std::uint32_t* r2 = r0 + h * stride;
   for (int u = 0; u < kSamples; ++u) {
-    const int a = inside[u] ? xs[u] : 0;  // a harmless address when outside
+    if (kChecked && !inside[u]) {
+      dx[u] = dy[u] = 0.0f;
+      continue;
+    }
+    const int a = xs[u];
     const std::uint32_t t00 = r0[a], t0m = r0[a + m], t0h = r0[a + h];
     const std::uint32_t t10 = r1[a], t1h = r1[a + h];
     const std::uint32_t t20 = r2[a], t2m = r2[a + m], t2h = r2[a + h];
     // dx = right half - left half; dy = bottom half - top half.
     const auto x = static_cast<std::int32_t>(t2h - t0h - 2u * (t2m - t0m) + t20 - t00);
     const auto y = static_cast<std::int32_t>(t2h - 2u * t1h + t0h - t20 + 2u * t10 - t00);
-    const float w = inside[u] ? weight[u] : 0.0f;
-    dx[u] = static_cast<float>(x) * w;
-    dy[u] = static_cast<float>(y) * w;
+    dx[u] = static_cast<float>(x) * weight[u];
+    dy[u] = static_cast<float>(y) * weight[u];
+  }
+}
+
+// Per-sample running sums over the five rows of one row of sub-regions: the
+// four sums of the 64-d descriptor, or the eight of the 128-d one (sums of dx
+// split by the sign of dy, sums of dy by the sign of dx).
+struct ColumnSums {
+  static constexpr int kMax = 8;
+  alignas(64) float sum[kMax][kSamples];
+};
+
+MICROSNAP_CPU_CLONES
+void accumulateRow(const float* __restrict dx, const float* __restrict dy, bool extended,
+                   ColumnSums& c) {
+  if (!extended) {
+    for (int u = 0; u < kSamples; ++u) {
+      c.sum[0][u] += dx[u];
+      c.sum[1][u] += dy[u];
+      c.sum[2][u] += std::abs(dx[u]);
+      c.sum[3][u] += std::abs(dy[u]);
+    }
+    return;
+  }
+  for (int u = 0; u < kSamples; ++u) {
+    const bool dyPos = dy[u] >= 0.0f, dxPos = dx[u] >= 0.0f;
+    c.sum[0][u] += dyPos ? dx[u] : 0.0f;
+    c.sum[1][u] += dyPos ? std::abs(dx[u]) : 0.0f;
+    c.sum[2][u] += dyPos ? 0.0f : dx[u];
+    c.sum[3][u] += dyPos ? 0.0f : std::abs(dx[u]);
+    c.sum[4][u] += dxPos ? dy[u] : 0.0f;
+    c.sum[5][u] += dxPos ? std::abs(dy[u]) : 0.0f;
+    c.sum[6][u] += dxPos ? 0.0f : dy[u];
+    c.sum[7][u] += dxPos ? 0.0f : std::abs(dy[u]);
   }
 }
 
@@ -66,40 +101,44 @@ void describe(const IntegralImage& integral, const cv::KeyPoint& kp, bool extend
   // Left column / top row of the wavelet of sample u (v).
   std::array<int, kSamples> xs{}, ys{};
   std::array<std::uint8_t, kSamples> colInside{};
+  bool allColumnsInside = true;
   for (int u = 0; u < kSamples; ++u) {
     const float offset = (static_cast<float>(u) - 9.5f) * s - 0.5f * static_cast<float>(h - 1);
-    xs[u] = static_cast<int>(std::lround(kp.pt.x + offset));
-    ys[u] = static_cast<int>(std::lround(kp.pt.y + offset));
+    xs[u] = static_cast<int>(std::floor(kp.pt.x + offset + 0.5f));
+    ys[u] = static_cast<int>(std::floor(kp.pt.y + offset + 0.5f));
     colInside[u] = xs[u] >= 0 && xs[u] + h <= width;
+    allColumnsInside = allColumnsInside && colInside[u];
   }
-  const int length = descriptorLength(extended);
-  std::fill_n(out, length, 0.0f);
-  const int cellWidth = extended ? 8 : 4;
+  const int values = extended ? 8 : 4;
+  std::fill_n(out, descriptorLength(extended), 0.0f);
+  ColumnSums sums{};
   std::array<float, kSamples> weight{}, dx{}, dy{};
   for (int v = 0; v < kSamples; ++v) {
-    if (ys[v] < 0 || ys[v] + h > height) continue;  // the whole row lies outside
-    for (int u = 0; u < kSamples; ++u) weight[u] = g[u] * g[v];
-    haarRow(integral.data() + ys[v] * integral.stride(), integral.stride(), xs.data(),
-            colInside.data(), h, weight.data(), dx.data(), dy.data());
-    float* cells = out + (v / 5) * 4 * cellWidth;
-    for (int u = 0; u < kSamples; ++u) {
-      float* cell = cells + (u / 5) * cellWidth;
-      if (!extended) {
-        cell[0] += dx[u];
-        cell[1] += dy[u];
-        cell[2] += std::abs(dx[u]);
-        cell[3] += std::abs(dy[u]);
+    if (ys[v] >= 0 && ys[v] + h <= height) {  // otherwise the whole row lies outside
+      for (int u = 0; u < kSamples; ++u) weight[u] = g[u] * g[v];
+      const std::uint32_t* r0 = integral.data() + ys[v] * integral.stride();
+      if (allColumnsInside) {
+        haarRow<false>(r0, integral.stride(), xs.data(), nullptr, h, weight.data(), dx.data(),
+                       dy.data());
       } else {
-        float* xPart = cell + (dy[u] >= 0.0f ? 0 : 2);
-        xPart[0] += dx[u];
-        xPart[1] += std::abs(dx[u]);
-        float* yPart = cell + 4 + (dx[u] >= 0.0f ? 0 : 2);
-        yPart[0] += dy[u];
-        yPart[1] += std::abs(dy[u]);
+        haarRow<true>(r0, integral.stride(), xs.data(), colInside.data(), h, weight.data(),
+                      dx.data(), dy.data());
+      }
+      accumulateRow(dx.data(), dy.data(), extended, sums);
+    }
+    if (v % 5 != 4) continue;
+    // A row of four sub-regions is complete: fold each group of five columns.
+    float* cells = out + (v / 5) * 4 * values;
+    for (int cell = 0; cell < 4; ++cell) {
+      for (int k = 0; k < values; ++k) {
+        const float* col = sums.sum[k] + 5 * cell;
+        cells[cell * values + k] = col[0] + col[1] + col[2] + col[3] + col[4];
       }
     }
+    sums = ColumnSums{};
   }
   double norm2 = 0.0;
+  const int length = descriptorLength(extended);
   for (int i = 0; i < length; ++i) norm2 += static_cast<double>(out[i]) * out[i];
   if (norm2 > 0.0) {
     const float inv = static_cast<float>(1.0 / std::sqrt(norm2));

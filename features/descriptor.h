@@ -1,17 +1,18 @@
 // The upright SURF descriptor (Bay et al. 2008, section 4.2, U-SURF).
 #pragma once
 
-#include <vector>
-
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
+#include <vector>
 
 #include "integral_image.h"
 
 namespace microsnap::features {
 
 // Descriptor length: 64, or 128 when `extended`.
-inline int descriptorLength(bool extended) { return extended ? 128 : 64; }
+inline int descriptorLength(bool extended) {
+  return extended ? 128 : 64;
+}
 
 // One row of `descriptors` (CV_32F, keypoints.size() x descriptorLength) per
 // keypoint.  For scale s = 1.2 * size / 9: a 20s x 20s window, axis-aligned,

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 
 namespace microsnap::features {
 
@@ -131,33 +131,33 @@ void FastHessianDetector::detectOctave(const IntegralImage& integral,
         const int n = std::min(8, tail - word);
         std::memcpy(&bits, cand + word, static_cast<std::size_t>(n));
         for (; bits != 0; bits &= bits - 1) {
-        const int c = word + std::countr_zero(bits) / 8;
-        const float v = centreRow[c];
-        bool isMax = true;
-        for (int pl = 0; pl < 3 && isMax; ++pl) {
-          for (int dr = 0; dr < 3 && isMax; ++dr) {
-            const float* q = planes[pl][dr] + c - 1;
-            for (int dc = 0; dc < 3; ++dc) {
-              if ((pl != 1 || dr != 1 || dc != 1) && !(v > q[dc])) {
-                isMax = false;
-                break;
+          const int c = word + std::countr_zero(bits) / 8;
+          const float v = centreRow[c];
+          bool isMax = true;
+          for (int pl = 0; pl < 3 && isMax; ++pl) {
+            for (int dr = 0; dr < 3 && isMax; ++dr) {
+              const float* q = planes[pl][dr] + c - 1;
+              for (int dc = 0; dc < 3; ++dc) {
+                if ((pl != 1 || dr != 1 || dc != 1) && !(v > q[dc])) {
+                  isMax = false;
+                  break;
+                }
               }
             }
           }
-        }
-        if (!isMax) continue;
-        auto n = [&](int pl, int dr, int dc) { return planes[pl][dr][c - 1 + dc]; };
-        std::array<float, 3> offset{};
-        float value = 0.0f;
-        if (!interpolateMaximum(n, offset, value)) continue;
-        const int cx = c * step;
-        const int cy = r * step;
-        const HessianResponse h =
-            hessianAt(integral.data(), integral.stride(), cx, cy, filters[m]);
-        const float x = (static_cast<float>(c) + offset[0]) * static_cast<float>(step);
-        const float y = (static_cast<float>(r) + offset[1]) * static_cast<float>(step);
-        const float size = static_cast<float>(filters[m].size) + offset[2] * sizeStep;
-        keypoints.emplace_back(x, y, size, -1.0f, value, octave, h.trace() > 0.0f ? 1 : -1);
+          if (!isMax) continue;
+          auto n = [&](int pl, int dr, int dc) { return planes[pl][dr][c - 1 + dc]; };
+          std::array<float, 3> offset{};
+          float value = 0.0f;
+          if (!interpolateMaximum(n, offset, value)) continue;
+          const int cx = c * step;
+          const int cy = r * step;
+          const HessianResponse h =
+              hessianAt(integral.data(), integral.stride(), cx, cy, filters[m]);
+          const float x = (static_cast<float>(c) + offset[0]) * static_cast<float>(step);
+          const float y = (static_cast<float>(r) + offset[1]) * static_cast<float>(step);
+          const float size = static_cast<float>(filters[m].size) + offset[2] * sizeStep;
+          keypoints.emplace_back(x, y, size, -1.0f, value, octave, h.trace() > 0.0f ? 1 : -1);
         }
       }
     }

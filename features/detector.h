@@ -4,9 +4,8 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
-
 #include <opencv2/core/types.hpp>
+#include <vector>
 
 #include "hessian_row.h"
 #include "integral_image.h"
@@ -26,7 +25,9 @@ struct DetectorSettings {
 int filterSize(int octave, int layer);
 
 // SURF scale of a keypoint of filter size L: s = 1.2 L / 9.
-inline float scaleOfFilterSize(float size) { return 1.2f * size / 9.0f; }
+inline float scaleOfFilterSize(float size) {
+  return 1.2f * size / 9.0f;
+}
 
 // Finds the interest points of an image given by its integral image.  Each
 // cv::KeyPoint carries: pt (sub-pixel), size = interpolated filter size L,

@@ -5,7 +5,9 @@ namespace microsnap::features {
 namespace {
 
 // Floor division for a positive divisor.
-int floorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+int floorDiv(int a, int b) {
+  return a >= 0 ? a / b : -((-a + b - 1) / b);
+}
 
 // Splits one table row into `step` planes: dst[q][k] = src[k * step + q].
 // kStep > 0 lets the compiler turn the inner loop into shuffles.
@@ -75,8 +77,7 @@ RowKernel RowKernel::of(const HessianFilter& f, const SampledTable& table) {
   return k;
 }
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-    !defined(MICROSNAP_NO_CLONES)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(MICROSNAP_NO_CLONES)
 #define MICROSNAP_CPU_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #else
 #define MICROSNAP_CPU_CLONES

@@ -16,8 +16,8 @@ void require(bool ok, const std::string& what) {
 }
 
 std::string describeType(const cv::Mat& m) {
-  return cv::typeToString(m.type()) + " (" + std::to_string(m.cols) + "x" +
-         std::to_string(m.rows) + ")";
+  return cv::typeToString(m.type()) + " (" + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
+         ")";
 }
 
 // Strongest first; ties broken by position so the order never depends on the
@@ -34,11 +34,12 @@ bool stronger(const cv::KeyPoint& a, const cv::KeyPoint& b) {
 void UsurfParams::validate() const {
   require(std::isfinite(hessianThreshold) && hessianThreshold >= 0.0,
           "hessianThreshold must be a finite number >= 0, got " + std::to_string(hessianThreshold));
-  require(nOctaves >= 1 && nOctaves <= 6, "nOctaves must be in 1..6, got " + std::to_string(nOctaves));
+  require(nOctaves >= 1 && nOctaves <= 6,
+          "nOctaves must be in 1..6, got " + std::to_string(nOctaves));
   require(nOctaveLayers >= 1 && nOctaveLayers <= 8,
           "nOctaveLayers must be in 1..8, got " + std::to_string(nOctaveLayers));
-  require(maxKeypoints >= 0, "maxKeypoints must be >= 0 (0 keeps all), got " +
-                                 std::to_string(maxKeypoints));
+  require(maxKeypoints >= 0,
+          "maxKeypoints must be >= 0 (0 keeps all), got " + std::to_string(maxKeypoints));
   require(initSampleStep >= 1 && initSampleStep <= 8,
           "initSampleStep must be in 1..8, got " + std::to_string(initSampleStep));
 }
@@ -51,16 +52,22 @@ std::string UsurfParams::toString() const {
   return s.str();
 }
 
-Usurf::Usurf(const UsurfParams& params) { setParams(params); }
+Usurf::Usurf(const UsurfParams& params) {
+  setParams(params);
+}
 
-cv::Ptr<Usurf> Usurf::create(const UsurfParams& params) { return cv::makePtr<Usurf>(params); }
+cv::Ptr<Usurf> Usurf::create(const UsurfParams& params) {
+  return cv::makePtr<Usurf>(params);
+}
 
 void Usurf::setParams(const UsurfParams& params) {
   params.validate();
   params_ = params;
 }
 
-int Usurf::descriptorSize() const { return descriptorLength(params_.extended); }
+int Usurf::descriptorSize() const {
+  return descriptorLength(params_.extended);
+}
 
 void Usurf::detectAndCompute(cv::InputArray imageArg, cv::InputArray maskArg,
                              std::vector<cv::KeyPoint>& keypoints, cv::OutputArray descriptors,
@@ -84,9 +91,8 @@ void Usurf::detectAndCompute(cv::InputArray imageArg, cv::InputArray maskArg,
 
   integral_.compute(image);
   if (!useProvidedKeypoints) {
-    const DetectorSettings settings{static_cast<float>(params_.hessianThreshold),
-                                    params_.nOctaves, params_.nOctaveLayers,
-                                    params_.initSampleStep};
+    const DetectorSettings settings{static_cast<float>(params_.hessianThreshold), params_.nOctaves,
+                                    params_.nOctaveLayers, params_.initSampleStep};
     detector_.detect(integral_, settings, keypoints);
     if (!mask.empty()) {
       std::erase_if(keypoints, [&](const cv::KeyPoint& kp) {

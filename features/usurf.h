@@ -3,10 +3,9 @@
 // Feature2D.  Debian's OpenCV has no xfeatures2d, so this is our own.
 #pragma once
 
+#include <opencv2/features2d.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/features2d.hpp>
 
 #include "detector.h"
 #include "integral_image.h"

@@ -59,7 +59,8 @@ TEST(BadInput, ImagesSmallerThanTheFiltersGiveNoKeypoints) {
   UsurfParams p;
   p.hessianThreshold = 0;
   Usurf usurf(p);
-  for (const auto& [rows, cols] : {std::pair{1, 1}, {5, 5}, {8, 200}, {200, 8}, {9, 9}, {11, 11}, {1, 640}}) {
+  for (const auto& [rows, cols] :
+       {std::pair{1, 1}, {5, 5}, {8, 200}, {200, 8}, {9, 9}, {11, 11}, {1, 640}}) {
     const cv::Mat img(rows, cols, CV_8UC1);
     cv::randu(img, 0, 256);
     std::vector<cv::KeyPoint> kps;
@@ -93,11 +94,17 @@ TEST(BadInput, ParametersOutOfRangeAreNamed) {
     return messageOf([&] { Usurf u(p); });
   };
   EXPECT_NE(message([](UsurfParams& p) { p.nOctaves = 0; }).find("nOctaves"), std::string::npos);
-  EXPECT_NE(message([](UsurfParams& p) { p.nOctaveLayers = 0; }).find("nOctaveLayers"), std::string::npos);
-  EXPECT_NE(message([](UsurfParams& p) { p.hessianThreshold = -1; }).find("hessianThreshold"), std::string::npos);
-  EXPECT_NE(message([](UsurfParams& p) { p.hessianThreshold = std::nan(""); }).find("hessianThreshold"), std::string::npos);
-  EXPECT_NE(message([](UsurfParams& p) { p.maxKeypoints = -5; }).find("maxKeypoints"), std::string::npos);
-  EXPECT_NE(message([](UsurfParams& p) { p.initSampleStep = 0; }).find("initSampleStep"), std::string::npos);
+  EXPECT_NE(message([](UsurfParams& p) { p.nOctaveLayers = 0; }).find("nOctaveLayers"),
+            std::string::npos);
+  EXPECT_NE(message([](UsurfParams& p) { p.hessianThreshold = -1; }).find("hessianThreshold"),
+            std::string::npos);
+  EXPECT_NE(
+      message([](UsurfParams& p) { p.hessianThreshold = std::nan(""); }).find("hessianThreshold"),
+      std::string::npos);
+  EXPECT_NE(message([](UsurfParams& p) { p.maxKeypoints = -5; }).find("maxKeypoints"),
+            std::string::npos);
+  EXPECT_NE(message([](UsurfParams& p) { p.initSampleStep = 0; }).find("initSampleStep"),
+            std::string::npos);
 }
 
 TEST(BadInput, PanoramaOfTheWrongShapeIsNamed) {

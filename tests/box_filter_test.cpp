@@ -50,7 +50,8 @@ TEST(IntegralImage, EqualsNaiveSumsOnRandomImages) {
     for (int y = 0; y <= rows; ++y) {
       for (int x = 0; x <= cols; ++x) {
         const long expected = (x == 0 || y == 0) ? 0 : naiveSum(img, 0, 0, x - 1, y - 1);
-        ASSERT_EQ(static_cast<long>(ii.at(y, x)), expected) << rows << "x" << cols << " at " << y << "," << x;
+        ASSERT_EQ(static_cast<long>(ii.at(y, x)), expected)
+            << rows << "x" << cols << " at " << y << "," << x;
       }
     }
   }
@@ -92,7 +93,8 @@ TEST(HessianFilter, EveryFilterSizeEqualsThePixelByPixelFilter) {
       const int size = filterSize(octave, layer);
       if (size > 119) continue;
       const HessianFilter f = HessianFilter::ofSize(size);
-      for (const auto& [cx, cy] : {std::pair{f.half(), f.half()}, {64, 60}, {129 - f.half(), 119 - f.half()}}) {
+      for (const auto& [cx, cy] :
+           {std::pair{f.half(), f.half()}, {64, 60}, {129 - f.half(), 119 - f.half()}}) {
         const HessianResponse got = hessianAt(ii.data(), ii.stride(), cx, cy, f);
         const HessianResponse want = naiveHessian(img, cx, cy, size);
         EXPECT_NEAR(got.dxx, want.dxx, 1e-3f * (1 + std::abs(want.dxx))) << "size " << size;
@@ -107,7 +109,7 @@ TEST(HessianFilter, FollowsBaysLayout) {
   const HessianFilter f = HessianFilter::ofSize(9);
   EXPECT_EQ(f.xxOuter.area(), 9 * 5);  // three 3x5 lobes
   EXPECT_EQ(f.xxInner.area(), 3 * 5);
-  EXPECT_EQ(f.xyA.area(), 9);          // 3x3 quadrants
+  EXPECT_EQ(f.xyA.area(), 9);  // 3x3 quadrants
   EXPECT_EQ(filterSize(0, 0), 9);
   EXPECT_EQ(filterSize(0, 3), 27);
   EXPECT_EQ(filterSize(1, 0), 15);
@@ -135,7 +137,8 @@ TEST(HessianRow, VectorisedRowEqualsSinglePositions) {
       hessianDeterminantRow(table.at(y, 0), k, j0, j1, row.data());
       for (int j = j0; j < j1; ++j) {
         const float want = hessianAt(ii.data(), ii.stride(), j * step, y, f).determinant();
-        ASSERT_NEAR(row[j], want, 1e-3f * (1 + std::abs(want))) << "size " << size << " step " << step;
+        ASSERT_NEAR(row[j], want, 1e-3f * (1 + std::abs(want)))
+            << "size " << size << " step " << step;
       }
     }
   }

@@ -39,8 +39,8 @@ TEST(Orientation, YawTurnsRightPitchTiltsUp) {
   EXPECT_NEAR(radToDeg(kCamera.bearingAt({639.5, 239.5}, {}).azimuth_rad), 30.0, 1e-9);
   EXPECT_GT(kCamera.bearingAt({319.5, 0}, {}).elevation_rad, 0.0);
   // Roll turns the image clockwise: a point right of centre appears lower.
-  const auto rolled = kCamera.pixelOf(kCamera.bearingAt({419.5, 239.5}, {}),
-                                      Orientation::fromDegrees(0, 0, -10));
+  const auto rolled =
+      kCamera.pixelOf(kCamera.bearingAt({419.5, 239.5}, {}), Orientation::fromDegrees(0, 0, -10));
   ASSERT_TRUE(rolled);
   EXPECT_GT(rolled->y, 239.5);
 }
@@ -56,7 +56,8 @@ TEST(Orientation, BearingAndPixelAreInverse) {
 }
 
 TEST(Orientation, HomographyAgreesWithBearings) {
-  const Orientation a = Orientation::fromDegrees(-175, 5, 0), b = Orientation::fromDegrees(176, -3, 4);
+  const Orientation a = Orientation::fromDegrees(-175, 5, 0),
+                    b = Orientation::fromDegrees(176, -3, 4);
   const cv::Matx33d h = rotationHomography(kCamera, a, b);
   const cv::Point2d p(200, 300);
   const cv::Vec3d q = h * cv::Vec3d(p.x, p.y, 1);

@@ -1,7 +1,7 @@
 // Command-line options reject what they do not understand, naming it.
-#include <gtest/gtest.h>
-
 #include "app/cli.h"
+
+#include <gtest/gtest.h>
 
 namespace microsnap::app {
 namespace {
@@ -18,7 +18,8 @@ std::string usageError(const std::vector<std::string>& args) {
 }
 
 TEST(Options, ParsesValuesAndFlags) {
-  const Options o("cmd", {"--views", "12", "--fast", "--step", "-2.5"}, {"views", "step"}, {"fast"});
+  const Options o("cmd", {"--views", "12", "--fast", "--step", "-2.5"}, {"views", "step"},
+                  {"fast"});
   EXPECT_EQ(o.integer("views", 1, 1, 100), 12);
   EXPECT_DOUBLE_EQ(o.real("step", 1.0, -10.0, 10.0), -2.5);
   EXPECT_TRUE(o.flag("fast"));
@@ -29,7 +30,8 @@ TEST(Options, NamesWhatIsWrong) {
   EXPECT_EQ(usageError({"--colour", "red"}), "cmd: unknown option '--colour'");
   EXPECT_EQ(usageError({"stray"}), "cmd: unexpected argument 'stray'");
   EXPECT_EQ(usageError({"--views"}), "cmd: --views needs a value");
-  EXPECT_EQ(usageError({"--views", "12x"}), "cmd: --views expects a whole number in 1..100, got '12x'");
+  EXPECT_EQ(usageError({"--views", "12x"}),
+            "cmd: --views expects a whole number in 1..100, got '12x'");
   EXPECT_EQ(usageError({"--views", "0"}), "cmd: --views expects a whole number in 1..100, got '0'");
   EXPECT_EQ(usageError({"--step", "nan"}), "cmd: --step expects a number in [-10, 10], got 'nan'");
   EXPECT_EQ(usageError({"--step", "11"}), "cmd: --step expects a number in [-10, 10], got '11'");

@@ -46,9 +46,11 @@ TEST(Descriptor, UnchangedUnderAffineBrightnessChange) {
   ASSERT_GT(kps.size(), 50u);
   usurf.detectAndCompute(changed, cv::noArray(), kps, altered, /*useProvidedKeypoints=*/true);
   double worst = 1.0;
-  for (int i = 0; i < original.rows; ++i) worst = std::min(worst, cosine(original.row(i), altered.row(i)));
-  std::printf("[ figure   ] worst descriptor cosine under I' = 0.7 I + 30: %.4f over %zu keypoints\n",
-              worst, kps.size());
+  for (int i = 0; i < original.rows; ++i)
+    worst = std::min(worst, cosine(original.row(i), altered.row(i)));
+  std::printf(
+      "[ figure   ] worst descriptor cosine under I' = 0.7 I + 30: %.4f over %zu keypoints\n",
+      worst, kps.size());
   EXPECT_GE(worst, 0.99);
 }
 
@@ -86,7 +88,8 @@ TEST(Descriptor, KeypointsAtTheBorderGetFiniteDescriptors) {
   const cv::Mat img = test::randomImage(100, 100, 23);
   Usurf usurf(targetParams());
   std::vector<cv::KeyPoint> kps = {cv::KeyPoint(0.f, 0.f, 27.f), cv::KeyPoint(99.f, 50.f, 51.f),
-                                   cv::KeyPoint(50.f, 50.f, 500.f), cv::KeyPoint(-30.f, 200.f, 9.f)};
+                                   cv::KeyPoint(50.f, 50.f, 500.f),
+                                   cv::KeyPoint(-30.f, 200.f, 9.f)};
   cv::Mat d;
   usurf.compute(img, kps, d);
   ASSERT_EQ(d.rows, 4);

@@ -43,7 +43,8 @@ double peakScaleOfBoxFilters(const cv::Mat& img, int cx, int cy) {
   std::vector<double> det;
   const int maxHalf = std::min({cx, cy, img.cols - 1 - cx, img.rows - 1 - cy});
   for (int size = 9; (size - 1) / 2 <= maxHalf; size += 6) {
-    det.push_back(hessianAt(ii.data(), ii.stride(), cx, cy, HessianFilter::ofSize(size)).determinant());
+    det.push_back(
+        hessianAt(ii.data(), ii.stride(), cx, cy, HessianFilter::ofSize(size)).determinant());
   }
   const auto best = std::max_element(det.begin() + 1, det.end() - 1) - det.begin();
   const double a = det[best - 1], b = det[best], c = det[best + 1];
@@ -58,9 +59,10 @@ struct BlobCase {
 
 class GaussianBlob : public ::testing::TestWithParam<BlobCase> {};
 
-std::vector<cv::KeyPoint> blobKeypoints(const BlobCase& c, double cx, double cy, cv::Mat* image = nullptr) {
-  const cv::Mat img = test::gaussianBlob(400, 400, cx, cy, c.sigma, c.amplitude > 0 ? 40 : 215,
-                                         c.amplitude);
+std::vector<cv::KeyPoint> blobKeypoints(const BlobCase& c, double cx, double cy,
+                                        cv::Mat* image = nullptr) {
+  const cv::Mat img =
+      test::gaussianBlob(400, 400, cx, cy, c.sigma, c.amplitude > 0 ? 40 : 215, c.amplitude);
   if (image) *image = img;
   return detect(img);
 }

@@ -43,11 +43,11 @@ Sweep sweep(double pitch_deg, int views) {
 TEST(Repeatability, NineDegreeYawSteps) {
   for (const double pitch : {0.0, -15.0}) {
     const Sweep s = sweep(pitch, 12);
-    std::printf("[ figure   ] pitch %5.1f deg: repeatability %.3f (%d of %d mapped keypoints), "
-                "match precision %.3f (%d of %d ratio-0.7 matches), median %g keypoints\n",
-                pitch, s.quality.repeatability(), s.quality.repeated, s.quality.mappedInside,
-                s.quality.precision(), s.quality.correctMatches, s.quality.matches,
-                s.medianKeypoints);
+    std::printf(
+        "[ figure   ] pitch %5.1f deg: repeatability %.3f (%d of %d mapped keypoints), "
+        "match precision %.3f (%d of %d ratio-0.7 matches), median %g keypoints\n",
+        pitch, s.quality.repeatability(), s.quality.repeated, s.quality.mappedInside,
+        s.quality.precision(), s.quality.correctMatches, s.quality.matches, s.medianKeypoints);
     EXPECT_GT(s.quality.mappedInside, 1000);
     EXPECT_GE(s.quality.repeatability(), 0.75);
     EXPECT_GE(s.quality.precision(), 0.9);
