@@ -53,6 +53,43 @@ bool interpolateMaximum(const Neighbour& n, std::array<float, 3>& offset, float&
   return true;
 }
 
+// The three layers (below, here, above) of three rows (r - 1, r, r + 1) around
+// a row of candidate maxima.
+using Neighbourhood = std::array<std::array<const float*, 3>, 3>;
+
+bool isStrictMaximum(const Neighbourhood& n, int c) {
+  const float v = n[1][1][c];
+  for (int layer = 0; layer < 3; ++layer) {
+    for (int row = 0; row < 3; ++row) {
+      const float* q = n[layer][row] + c - 1;
+      for (int dc = 0; dc < 3; ++dc) {
+        if ((layer != 1 || row != 1 || dc != 1) && !(v > q[dc])) return false;
+      }
+    }
+  }
+  return true;
+}
+
+// Calls visit(c) for every c in [c0, c1] where row[c] exceeds the threshold
+// and both its row neighbours.  The first pass is a vectorisable byte mask;
+// the second skips eight zero bytes at a time, since candidates are rare.
+template <typename Visit>
+void forEachRowCandidate(const float* row, int c0, int c1, float threshold,
+                         std::vector<std::uint8_t>& scratch, Visit visit) {
+  if (c1 < c0) return;
+  scratch.resize(static_cast<std::size_t>(c1) + 1);
+  std::uint8_t* cand = scratch.data();
+  for (int c = c0; c <= c1; ++c) {
+    const float v = row[c];
+    cand[c] = static_cast<std::uint8_t>((v > threshold) & (v > row[c - 1]) & (v > row[c + 1]));
+  }
+  for (int word = c0; word <= c1; word += 8) {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, cand + word, static_cast<std::size_t>(std::min(8, c1 + 1 - word)));
+    for (; bits != 0; bits &= bits - 1) visit(word + std::countr_zero(bits) / 8);
+  }
+}
+
 }  // namespace
 
 void FastHessianDetector::detect(const IntegralImage& integral, const DetectorSettings& settings,
@@ -109,57 +146,24 @@ void FastHessianDetector::detectOctave(const IntegralImage& integral,
     for (int m = 1; m + 1 < layers; ++m) {
       // Every neighbour, in the layer above (the largest filter) too, must be valid.
       if (r - 1 < rows[m + 1].lo || r + 1 > rows[m + 1].hi) continue;
-      const float* below[3] = {row(m - 1, r - 1), row(m - 1, r), row(m - 1, r + 1)};
-      const float* here[3] = {row(m, r - 1), row(m, r), row(m, r + 1)};
-      const float* above[3] = {row(m + 1, r - 1), row(m + 1, r), row(m + 1, r + 1)};
-      const float* const* planes[3] = {below, here, above};
+      const Neighbourhood hood = {{{row(m - 1, r - 1), row(m - 1, r), row(m - 1, r + 1)},
+                                   {row(m, r - 1), row(m, r), row(m, r + 1)},
+                                   {row(m + 1, r - 1), row(m + 1, r), row(m + 1, r + 1)}}};
       const int c0 = cols[m + 1].lo + 1;
       const int c1 = cols[m + 1].hi - 1;
-      const float* centreRow = here[1];
-      // Cheap first pass, vectorised: above threshold and above both row neighbours.
-      candidates_.resize(static_cast<std::size_t>(gridCols));
-      std::uint8_t* cand = candidates_.data();
-      for (int c = c0; c <= c1; ++c) {
-        const float v = centreRow[c];
-        cand[c] = static_cast<std::uint8_t>((v > threshold) & (v > centreRow[c - 1]) &
-                                            (v > centreRow[c + 1]));
-      }
-      // Candidates are rare: skip eight zero bytes at a time.
-      const int tail = c1 + 1;
-      for (int word = c0; word < tail; word += 8) {
-        std::uint64_t bits = 0;
-        const int n = std::min(8, tail - word);
-        std::memcpy(&bits, cand + word, static_cast<std::size_t>(n));
-        for (; bits != 0; bits &= bits - 1) {
-          const int c = word + std::countr_zero(bits) / 8;
-          const float v = centreRow[c];
-          bool isMax = true;
-          for (int pl = 0; pl < 3 && isMax; ++pl) {
-            for (int dr = 0; dr < 3 && isMax; ++dr) {
-              const float* q = planes[pl][dr] + c - 1;
-              for (int dc = 0; dc < 3; ++dc) {
-                if ((pl != 1 || dr != 1 || dc != 1) && !(v > q[dc])) {
-                  isMax = false;
-                  break;
-                }
-              }
-            }
-          }
-          if (!isMax) continue;
-          auto n = [&](int pl, int dr, int dc) { return planes[pl][dr][c - 1 + dc]; };
-          std::array<float, 3> offset{};
-          float value = 0.0f;
-          if (!interpolateMaximum(n, offset, value)) continue;
-          const int cx = c * step;
-          const int cy = r * step;
-          const HessianResponse h =
-              hessianAt(integral.data(), integral.stride(), cx, cy, filters[m]);
-          const float x = (static_cast<float>(c) + offset[0]) * static_cast<float>(step);
-          const float y = (static_cast<float>(r) + offset[1]) * static_cast<float>(step);
-          const float size = static_cast<float>(filters[m].size) + offset[2] * sizeStep;
-          keypoints.emplace_back(x, y, size, -1.0f, value, octave, h.trace() > 0.0f ? 1 : -1);
-        }
-      }
+      forEachRowCandidate(hood[1][1], c0, c1, threshold, candidates_, [&](int c) {
+        if (!isStrictMaximum(hood, c)) return;
+        auto at = [&](int layer, int dr, int dc) { return hood[layer][dr][c - 1 + dc]; };
+        std::array<float, 3> offset{};
+        float value = 0.0f;
+        if (!interpolateMaximum(at, offset, value)) return;
+        const HessianResponse h =
+            hessianAt(integral.data(), integral.stride(), c * step, r * step, filters[m]);
+        const float x = (static_cast<float>(c) + offset[0]) * static_cast<float>(step);
+        const float y = (static_cast<float>(r) + offset[1]) * static_cast<float>(step);
+        const float size = static_cast<float>(filters[m].size) + offset[2] * sizeStep;
+        keypoints.emplace_back(x, y, size, -1.0f, value, octave, h.trace() > 0.0f ? 1 : -1);
+      });
     }
   }
 }

@@ -10,6 +10,7 @@ add_executable(microsnap_tests
   descriptor_test.cpp
   detector_test.cpp
   repeatability_test.cpp
+  robustness_test.cpp
   test_images.cpp)
 target_link_libraries(microsnap_tests PRIVATE microsnap_app GTest::gtest_main microsnap_warnings)
 target_compile_definitions(microsnap_tests PRIVATE
