@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 
+#include "cpu_dispatch.h"
 #include "detector.h"
 
 namespace microsnap::features {
@@ -24,12 +25,6 @@ const std::array<float, kSamples>& gaussian1d() {
   }();
   return g;
 }
-
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(MICROSNAP_NO_CLONES)
-#define MICROSNAP_CPU_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
-#else
-#define MICROSNAP_CPU_CLONES
-#endif
 
 // Weighted Haar responses of one row of 20 samples.  xs[u] is the left column
 // of sample u's wavelet, r0 the table row at its top; h is the (even) side.

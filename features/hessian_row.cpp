@@ -1,5 +1,7 @@
 #include "hessian_row.h"
 
+#include "cpu_dispatch.h"
+
 namespace microsnap::features {
 
 namespace {
@@ -76,12 +78,6 @@ RowKernel RowKernel::of(const HessianFilter& f, const SampledTable& table) {
   k.normalisation = f.normalisation();
   return k;
 }
-
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(MICROSNAP_NO_CLONES)
-#define MICROSNAP_CPU_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
-#else
-#define MICROSNAP_CPU_CLONES
-#endif
 
 // Written so that the compiler vectorises over j: the 32 offsets are loop
 // invariants, each box sum is four contiguous loads, and the uint32
