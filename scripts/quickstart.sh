@@ -50,6 +50,9 @@ fi
 echo "== Release build, warnings as errors"
 build "$root/build" -DCMAKE_BUILD_TYPE=Release -DMICROSNAP_WERROR=ON
 ctest --test-dir "$root/build" --output-on-failure -j "$jobs"
+echo "== figures measured by the tests"
+ctest --test-dir "$root/build" -V -R 'Repeatability|GaussianBlob|Brightness|Robustness' |
+  grep -o '\[ figure   \].*' || true
 
 echo "== AddressSanitizer + UBSan build"
 build "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMICROSNAP_WERROR=ON \
