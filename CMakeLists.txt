@@ -30,8 +30,14 @@ if(MICROSNAP_SANITIZE)
 endif()
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(lemon REQUIRED)
+add_library(lemon_graph INTERFACE)  # Debian's lemonConfig.cmake defines variables only
+target_include_directories(lemon_graph SYSTEM INTERFACE ${LEMON_INCLUDE_DIRS})
+target_link_libraries(lemon_graph INTERFACE ${LEMON_LIBRARIES})
 
 add_subdirectory(features)
+add_subdirectory(graph)
 add_subdirectory(app)
 
 if(MICROSNAP_BUILD_TESTS)

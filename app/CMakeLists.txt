@@ -5,13 +5,15 @@ add_library(microsnap_app STATIC
   feature_bench.cpp
   feature_demo.cpp
   feature_quality.cpp
+  motion.cpp
   panorama_camera.cpp
+  script.cpp
   usurf_options.cpp)
 target_include_directories(microsnap_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(microsnap_app PRIVATE
   MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 target_link_libraries(microsnap_app
-  PUBLIC microsnap_features opencv_imgproc opencv_imgcodecs opencv_features2d
+  PUBLIC microsnap_features microsnap_graph opencv_imgproc opencv_imgcodecs opencv_features2d
   PRIVATE microsnap_warnings)
 
 add_executable(microsnap main.cpp)

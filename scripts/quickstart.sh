@@ -18,7 +18,8 @@ esac
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 jobs=$(nproc 2>/dev/null || echo 2)
 
-packages=(g++ cmake make pkg-config libopencv-dev libgtest-dev libbenchmark-dev)
+packages=(g++ cmake make pkg-config libopencv-dev liblemon-dev libeigen3-dev libgtest-dev
+  libbenchmark-dev)
 
 install_missing() {
   local missing=()

@@ -9,8 +9,11 @@ add_executable(microsnap_tests
   cli_test.cpp
   descriptor_test.cpp
   detector_test.cpp
+  motion_test.cpp
+  orientation_tracker_test.cpp
   repeatability_test.cpp
   robustness_test.cpp
+  script_test.cpp
   test_images.cpp)
 target_link_libraries(microsnap_tests PRIVATE microsnap_app GTest::gtest_main microsnap_warnings)
 target_compile_definitions(microsnap_tests PRIVATE

@@ -1,0 +1,97 @@
+// The headless script: a repeatable experiment on the virtual panorama camera.
+// Format and semantics: docs/HEADLESS.md.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core/matx.hpp>
+
+namespace microsnap::app {
+
+// A mistake in a script: the message starts with "FILE:LINE: ".
+struct ScriptError : std::runtime_error {
+  ScriptError(const std::string& file, int line, const std::string& what);
+  std::string file;
+  int line;
+};
+
+struct GyroModel {
+  double rate_hz = 200.0;               // samples per second
+  double noise_deg_s = 0.0;             // white noise, standard deviation per axis
+  cv::Vec3d bias_deg_s{0.0, 0.0, 0.0};  // constant, camera axes x (right), y (down), z (fwd)
+  double scale = 1.0;                   // measured = scale * true + bias + noise
+  double dropProbability = 0.0;         // each sample lost with this probability
+};
+
+struct MotionSegment {
+  enum class Kind { Rotate, Hold, Sway };
+  Kind kind = Kind::Hold;
+  double yawRate_deg_s = 0.0;  // Rotate
+  double pitchRate_deg_s = 0.0;
+  double yawAmplitude_deg = 0.0;  // Sway: yaw += A sin(2 pi t / P), pitch += B sin(4 pi t / P)
+  double pitchAmplitude_deg = 0.0;
+  double period_s = 1.0;
+  double duration_s = 0.0;
+  int line = 0;
+};
+
+struct TargetSelection {
+  enum class Kind { Bearing, Node };
+  Kind kind = Kind::Bearing;
+  double azimuth_deg = 0.0;  // Bearing: the node nearest to this world bearing
+  double elevation_deg = 0.0;
+  long nodeId = -1;  // Node
+  double at_s = 0.0;  // takes effect from this time on
+  int line = 0;
+};
+
+struct Expectation {
+  enum class Kind {
+    RouteRotation,   // the route's net yaw rotation at time at_s is value_deg +- tolerance_deg
+    LoopClosedBy,    // a loop closure is accepted before the camera has turned value_deg in yaw
+    NoFalseClosures  // no accepted closure merges bearings more than 1 degree apart
+  };
+  Kind kind = Kind::NoFalseClosures;
+  double value_deg = 0.0;
+  double tolerance_deg = 0.0;
+  double at_s = 0.0;
+  int line = 0;
+};
+
+struct ScriptParam {
+  std::string name;   // a stage parameter, e.g. "guardThreshold"
+  std::string value;  // checked by whoever applies it
+  int line = 0;
+};
+
+struct HeadlessScript {
+  std::string path;      // the script file, for messages
+  std::string panorama;  // resolved: relative paths are taken from the script's folder
+  int width = 640;
+  int height = 480;
+  double hfov_deg = 60.0;
+  double fps = 24.0;
+  int jpegQuality = 90;  // 0: no JPEG round trip
+  std::uint64_t seed = 1;
+  double frameDropProbability = 0.0;
+  GyroModel gyro;
+  double startYaw_deg = 0.0, startPitch_deg = 0.0, startRoll_deg = 0.0;
+  std::vector<MotionSegment> motion;
+  std::vector<TargetSelection> targets;
+  std::vector<Expectation> expectations;
+  std::vector<ScriptParam> params;
+
+  [[nodiscard]] double duration_s() const;  // sum of the motion segments
+};
+
+// Parses script text; `path` names it in errors and anchors relative panorama
+// paths.  Throws ScriptError for the first problem found.
+HeadlessScript parseScript(const std::string& text, const std::string& path);
+// Reads and parses a file; a missing or unreadable file is a ScriptError at line 0.
+HeadlessScript loadScript(const std::string& path);
+
+}  // namespace microsnap::app

@@ -1,0 +1,1 @@
+#include "graph/orientation_tracker.h"

@@ -1,0 +1,56 @@
+// Camera orientation from the gyroscope: the angular rates integrated between
+// frame times (Eigen quaternions), as the microsnapshot stage needs them to turn
+// image positions into world bearings.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+
+#include <Eigen/Geometry>
+#include <opencv2/core/matx.hpp>
+
+#include "features/camera_model.h"
+
+namespace microsnap::graph {
+
+// One gyroscope reading: angular velocity of the camera in its own frame
+// (x right, y down, z forward; right-handed), radians per second, at t_ns.
+struct GyroSample {
+  std::int64_t t_ns = 0;
+  Eigen::Vector3d rate_rad_s = Eigen::Vector3d::Zero();
+};
+
+// Camera-to-world rotation as a quaternion, and back to the matrix and the
+// yaw/pitch/roll of features::cameraToWorld.
+Eigen::Quaterniond toQuaternion(const features::Orientation& o);
+cv::Matx33d toMatx(const Eigen::Quaterniond& q);
+
+// Integrates gyro samples into the camera-to-world orientation.  Between two
+// samples the rate is the mean of both (midpoint rule); after the last sample
+// the last rate holds (a lost reading falls back to the last one, as in the
+// thesis).  Samples must come in time order; older ones are ignored and counted.
+class OrientationTracker {
+ public:
+  OrientationTracker(const Eigen::Quaterniond& start, std::int64_t start_ns);
+
+  void addGyro(const GyroSample& sample);
+  // Orientation at t_ns >= the last queried time (frames come in order); the
+  // tracker advances its state to t_ns.
+  Eigen::Quaterniond orientationAt(std::int64_t t_ns);
+
+  [[nodiscard]] std::int64_t outOfOrderSamples() const { return outOfOrder_; }
+  // Longest time between two consecutive samples seen so far (0 before two).
+  [[nodiscard]] std::int64_t longestGap_ns() const { return longestGap_; }
+
+ private:
+  Eigen::Quaterniond q_;         // orientation at now_
+  std::int64_t now_;             // time of q_
+  Eigen::Vector3d lastRate_ = Eigen::Vector3d::Zero();
+  std::int64_t lastSample_ns_ = 0;
+  bool haveSample_ = false;
+  std::deque<GyroSample> pending_;  // samples after now_
+  std::int64_t outOfOrder_ = 0;
+  std::int64_t longestGap_ = 0;
+};
+
+}  // namespace microsnap::graph
