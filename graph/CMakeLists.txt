@@ -1,6 +1,10 @@
 # graph/: the view graph, the microsnapshot stage and routing.  features/ types only.
 add_library(microsnap_graph STATIC
-  orientation_tracker.cpp)
+  bearing_index.cpp
+  microsnapshot.cpp
+  orientation_tracker.cpp
+  route.cpp
+  view_graph.cpp)
 target_include_directories(microsnap_graph PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(microsnap_graph
   PUBLIC microsnap_features lemon_graph Eigen3::Eigen

@@ -13,7 +13,9 @@ add_executable(microsnap_tests
   orientation_tracker_test.cpp
   repeatability_test.cpp
   robustness_test.cpp
+  route_test.cpp
   script_test.cpp
+  view_graph_test.cpp
   test_images.cpp)
 target_link_libraries(microsnap_tests PRIVATE microsnap_app GTest::gtest_main microsnap_warnings)
 target_compile_definitions(microsnap_tests PRIVATE

@@ -1,0 +1,64 @@
+#include "graph/bearing_index.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace microsnap::graph {
+
+BearingIndex::BearingIndex(double cell_deg)
+    : cell_deg_(cell_deg),
+      cols_(static_cast<int>(std::ceil(360.0 / cell_deg))),
+      rows_(static_cast<int>(std::ceil(180.0 / cell_deg))),
+      cells_(static_cast<std::size_t>(cols_) * rows_) {}
+
+int BearingIndex::cellIndex(const features::Bearing& b) const {
+  double az = features::radToDeg(b.azimuth_rad) + 180.0;
+  az -= 360.0 * std::floor(az / 360.0);
+  const double el = std::clamp(features::radToDeg(b.elevation_rad) + 90.0, 0.0, 179.999);
+  const int c = std::min(cols_ - 1, static_cast<int>(az / cell_deg_));
+  const int r = std::min(rows_ - 1, static_cast<int>(el / cell_deg_));
+  return r * cols_ + c;
+}
+
+void BearingIndex::place(int id, const features::Bearing& b) {
+  if (id >= static_cast<int>(cellOf_.size())) {
+    cellOf_.resize(static_cast<std::size_t>(id) + 1, -1);
+    slotInCell_.resize(static_cast<std::size_t>(id) + 1, -1);
+  }
+  const int cell = cellIndex(b);
+  const int old = cellOf_[id];
+  if (old == cell) return;
+  if (old >= 0) {  // swap-remove from the old cell
+    std::vector<int>& v = cells_[old];
+    const int slot = slotInCell_[id];
+    v[slot] = v.back();
+    slotInCell_[v[slot]] = slot;
+    v.pop_back();
+  }
+  cellOf_[id] = cell;
+  slotInCell_[id] = static_cast<int>(cells_[cell].size());
+  cells_[cell].push_back(id);
+}
+
+void BearingIndex::query(const features::Bearing& centre, double radius_deg,
+                         std::vector<int>& out) const {
+  const double el = features::radToDeg(centre.elevation_rad);
+  const double elLo = std::max(-90.0, el - radius_deg), elHi = std::min(90.0, el + radius_deg);
+  const int r0 = std::clamp(static_cast<int>((elLo + 90.0) / cell_deg_), 0, rows_ - 1);
+  const int r1 = std::clamp(static_cast<int>((elHi + 90.0) / cell_deg_), 0, rows_ - 1);
+  // In the metric of rotation.h yaw and pitch are alike, so the yaw span is the radius.
+  const int span = std::min(cols_, static_cast<int>(std::ceil(radius_deg / cell_deg_)) + 1);
+  double az = features::radToDeg(centre.azimuth_rad) + 180.0;
+  az -= 360.0 * std::floor(az / 360.0);
+  const int c = static_cast<int>(az / cell_deg_);
+  const int cLo = c - span, cHi = std::min(c + span, cLo + cols_ - 1);
+  for (int r = r0; r <= r1; ++r) {
+    for (int cc = cLo; cc <= cHi; ++cc) {
+      const int col = ((cc % cols_) + cols_) % cols_;
+      const auto& v = cells_[static_cast<std::size_t>(r) * cols_ + col];
+      out.insert(out.end(), v.begin(), v.end());
+    }
+  }
+}
+
+}  // namespace microsnap::graph

@@ -1,0 +1,135 @@
+// The microsnapshot stage (thesis section 4): persistent U-SURF features become
+// nodes of the view graph, joined by the rotations between them, with guarded
+// loop closure.  Deterministic given its inputs and seed.
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "features/camera_model.h"
+#include "graph/bearing_index.h"
+#include "graph/route.h"
+#include "graph/view_graph.h"
+
+namespace microsnap::graph {
+
+// Every parameter of the stage, with the thesis's values where it gives them.
+struct MicrosnapshotParams {
+  int persistenceFrames = 3;          // a feature counts once seen in this many frames in a row
+  double persistenceGate_px = 24.0;   // frame-to-frame search radius around the gyro prediction
+  double persistenceDistance = 0.30;  // L2 descriptor distance for the same feature, frame to frame
+  int maxPerFrame = 50;               // hard cap on persistent features per frame (strongest)
+  double matchDistance = 0.30;        // L2 descriptor distance for "same feature" against the graph
+  double matchRatio = 0.8;            // best must beat the second best by this ratio
+  int connections = 7;                // arcs per feature to features that left the view
+  double guardThreshold = 0.5;        // context agreement needed to accept a re-found feature
+  int guardMinExpected = 3;           // fewer neighbours expected in view: not enough context
+  double guardRadius_px = 10.0;       // a neighbour is seen if a detection matches this close
+  double localMargin_deg = 15.0;      // nodes this far beyond the view are matched every frame
+  int wideSlice = 2000;               // nodes of the whole graph checked per wide pass
+  int wideEvery = 4;                  // a wide pass every this many frames
+  double closureSlack_deg = 10.0;     // a re-found node may sit this far from its new bearing ...
+  double gyroDrift_deg_s = 0.5;       // ... plus this much per second since it was last seen
+  std::uint64_t seed = 1;             // for the random choice of connections
+
+  // Sets a parameter by name from text; throws std::invalid_argument naming it.
+  void set(const std::string& name, const std::string& value);
+  [[nodiscard]] std::string toString() const;
+};
+
+// What the stage is given per frame.
+struct FrameInput {
+  FrameIndex frame = 0;
+  std::int64_t t_ns = 0;
+  std::vector<cv::KeyPoint> keypoints;  // raw U-SURF detections; class_id = Laplacian sign
+  cv::Mat descriptors;                  // CV_32F, one 64-d row per keypoint
+  cv::Matx33d cameraToWorld;            // the orientation estimate at t_ns
+};
+
+enum class Association { Continued, Refound, New };
+
+struct Observation {
+  int keypoint = -1;  // index into FrameInput::keypoints
+  int node = -1;
+  Association kind = Association::New;
+  features::Bearing bearing;  // estimated, from the orientation
+  Rotation2 offset;           // from the optical axis to this observation
+};
+
+struct FrameReport {
+  FrameIndex frame = 0;
+  int raw = 0;
+  int persistent = 0;  // seen in persistenceFrames frames in a row
+  int considered = 0;  // after the cap
+  int continued = 0, refound = 0, added = 0;
+  int closuresAccepted = 0;     // re-found nodes not visible in the preceding frame
+  int closuresRejected = 0;     // matches the context guard refused
+  int closuresImplausible = 0;  // matches too far from the bearing the gyro allows
+  int arcsAdded = 0, arcsUpdated = 0;
+  std::vector<Observation> observations;
+  double persistence_ms = 0.0, matching_ms = 0.0, insertion_ms = 0.0;
+};
+
+class MicrosnapshotStage {
+ public:
+  MicrosnapshotStage(const features::PinholeCamera& camera, const MicrosnapshotParams& params);
+
+  // Processes one frame (frames in time order; dropped frames simply missing).
+  FrameReport process(const FrameInput& frame);
+
+  [[nodiscard]] const ViewGraph& graph() const { return graph_; }
+  [[nodiscard]] const MicrosnapshotParams& params() const { return params_; }
+  // The nodes visible in the last frame with their offsets from its optical axis.
+  [[nodiscard]] std::vector<RouteSource> routeSources() const;
+  // The node whose bearing estimate is nearest `b` (INVALID for an empty graph).
+  [[nodiscard]] Node nearestNode(const features::Bearing& b) const;
+
+ private:
+  struct Detection {  // one raw feature of a frame
+    cv::Point2f pt;
+    float response;
+    int laplacian;
+    int age = 1;    // frames in a row it has been seen
+    int node = -1;  // its node, when it was associated in its frame
+    Descriptor descriptor;
+  };
+  struct Frame {
+    FrameIndex index = -1;
+    std::int64_t t_ns = 0;
+    cv::Matx33d cameraToWorld;
+    std::vector<Detection> detections;
+    std::vector<std::vector<int>> grid;  // detection indices by 32-px cell
+    int gridCols = 0, gridRows = 0;
+    std::vector<Observation> observations;
+  };
+
+  void loadDetections(const FrameInput& in, Frame& f) const;
+  void trackFromPrevious(Frame& f) const;
+  std::vector<int> selectPersistent(const Frame& f, FrameReport& report) const;
+  int matchGraph(const Frame& f, const Detection& d, const features::Bearing& b,
+                 const std::vector<int>& local, const std::vector<char>& claimed,
+                 FrameReport& report);
+  bool contextAgrees(const Frame& f, const Detection& d, const features::Bearing& b,
+                     Node candidate) const;
+  void connectToPrevious(const Frame& f, FrameReport& report);
+  features::Bearing bearingOf(const Frame& f, const cv::Point2f& p) const;
+  Rotation2 offsetOf(const Frame& f, const features::Bearing& b) const;
+  template <typename Visit>
+  void forDetectionsNear(const Frame& f, const cv::Point2f& p, double radius, Visit visit) const;
+
+  features::PinholeCamera camera_;
+  MicrosnapshotParams params_;
+  ViewGraph graph_;
+  BearingIndex index_;
+  std::mt19937_64 rng_;
+  Frame previous_;
+  Frame current_;
+  int wideCursor_ = 0;
+  std::int64_t framesProcessed_ = 0;
+};
+
+}  // namespace microsnap::graph

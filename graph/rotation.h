@@ -1,0 +1,45 @@
+// Rotations between bearings, as the view graph's arcs carry them.
+#pragma once
+
+#include <cmath>
+
+#include "features/camera_model.h"
+
+namespace microsnap::graph {
+
+// Wraps an angle in degrees into [-180, 180).
+inline double wrap180(double deg) {
+  double w = std::fmod(deg + 180.0, 360.0);
+  if (w < 0.0) w += 360.0;
+  return w - 180.0;
+}
+
+// The rotation that turns the camera from one bearing to another: yaw (right
+// positive) and pitch (up positive) in degrees, roll ignored.  As a 2-D vector
+// these add along a path; their length is the arc length of the view graph.
+struct Rotation2 {
+  double dyaw_deg = 0.0;
+  double dpitch_deg = 0.0;
+
+  [[nodiscard]] double length_deg() const { return std::hypot(dyaw_deg, dpitch_deg); }
+  [[nodiscard]] Rotation2 inverse() const { return {-dyaw_deg, -dpitch_deg}; }
+  Rotation2& operator+=(const Rotation2& o) {
+    dyaw_deg += o.dyaw_deg;
+    dpitch_deg += o.dpitch_deg;
+    return *this;
+  }
+  friend Rotation2 operator+(Rotation2 a, const Rotation2& b) { return a += b; }
+};
+
+// From bearing a to bearing b, yaw wrapped to [-180, 180).
+inline Rotation2 rotationBetween(const features::Bearing& a, const features::Bearing& b) {
+  return {wrap180(features::radToDeg(b.azimuth_rad - a.azimuth_rad)),
+          features::radToDeg(b.elevation_rad - a.elevation_rad)};
+}
+
+// The same metric on bearings (a flat cylinder: wrapped yaw, pitch), degrees.
+inline double bearingDistance_deg(const features::Bearing& a, const features::Bearing& b) {
+  return rotationBetween(a, b).length_deg();
+}
+
+}  // namespace microsnap::graph

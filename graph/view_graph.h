@@ -1,0 +1,96 @@
+// The view graph of microsnapshots: a LEMON digraph whose nodes are persistent
+// features and whose arcs are the rotations between them.  The structure knows
+// only nodes and arcs; what is known about them lives in maps beside it, and the
+// algorithms that read them (microsnapshot.h, route.h) live elsewhere.
+#pragma once
+
+#include <lemon/list_graph.h>
+
+#include <array>
+#include <cstdint>
+#include <opencv2/core/matx.hpp>
+#include <optional>
+
+#include "features/camera_model.h"
+#include "graph/lemon_cxx20.h"
+#include "graph/rotation.h"
+
+namespace microsnap::graph {
+
+inline constexpr int kDescriptorLength = 64;
+using Descriptor = std::array<float, kDescriptorLength>;
+using FrameIndex = std::int64_t;
+using Digraph = lemon::ListDigraph;
+using Node = Digraph::Node;
+using Arc = Digraph::Arc;
+
+// Squared L2 distance of two descriptors.
+float distanceSquared(const Descriptor& a, const Descriptor& b);
+
+class ViewGraph {
+ public:
+  ViewGraph();
+  ViewGraph(const ViewGraph&) = delete;
+  ViewGraph& operator=(const ViewGraph&) = delete;
+
+  // A new node seen first at `frame` with this bearing (from the gyro estimate).
+  Node addNode(const Descriptor& descriptor, int laplacian, const features::Bearing& bearing,
+               FrameIndex frame, std::int64_t t_ns);
+  // Another observation of `n`: the bearing estimate becomes the mean direction
+  // of all observations.
+  void observe(Node n, const features::Bearing& bearing, FrameIndex frame, std::int64_t t_ns);
+
+  // Adds the arcs from -> to (value) and to -> from (its inverse), or, when
+  // they exist, moves both values to the count-weighted mean of all
+  // observations.  Returns true when the arcs were new.
+  bool connect(Node from, Node to, const Rotation2& value);
+  [[nodiscard]] std::optional<Arc> findArc(Node from, Node to) const;
+
+  [[nodiscard]] const Digraph& digraph() const { return g_; }
+  [[nodiscard]] int nodeCount() const { return nodes_; }
+  [[nodiscard]] int arcCount() const { return arcs_; }
+  [[nodiscard]] int id(Node n) const { return Digraph::id(n); }
+  [[nodiscard]] Node nodeFromId(int id) const { return Digraph::nodeFromId(id); }
+  [[nodiscard]] bool valid(int id) const { return id >= 0 && id < nodes_; }
+
+  [[nodiscard]] const Descriptor& descriptor(Node n) const { return descriptor_[n]; }
+  [[nodiscard]] int laplacian(Node n) const { return laplacian_[n]; }
+  [[nodiscard]] const features::Bearing& bearing(Node n) const { return bearing_[n]; }
+  [[nodiscard]] FrameIndex firstFrame(Node n) const { return firstFrame_[n]; }
+  [[nodiscard]] FrameIndex lastFrame(Node n) const { return lastFrame_[n]; }
+  [[nodiscard]] std::int64_t lastSeen_ns(Node n) const { return lastSeen_ns_[n]; }
+  [[nodiscard]] int observations(Node n) const { return observations_[n]; }
+
+  [[nodiscard]] const Rotation2& rotation(Arc a) const { return rotation_[a]; }
+  [[nodiscard]] int count(Arc a) const { return count_[a]; }
+  // Arc lengths in degrees, the length map routing runs on.
+  [[nodiscard]] const Digraph::ArcMap<double>& lengthMap() const { return length_; }
+
+  // Lowest ratio, over all arcs, of the arc's length to the distance between
+  // its nodes' bearing estimates (capped at 1): scaling the bearing distance by
+  // it gives an A* heuristic that is consistent on this graph (see route.h).
+  // Never increases as arcs change, so it stays a valid bound.
+  [[nodiscard]] double heuristicScale() const { return heuristicScale_; }
+
+ private:
+  void setArc(Arc a, const Rotation2& value);
+  void tightenHeuristicScale(Arc a);
+
+  Digraph g_;
+  Digraph::NodeMap<Descriptor> descriptor_;
+  Digraph::NodeMap<std::int8_t> laplacian_;
+  Digraph::NodeMap<cv::Vec3d> directionSum_;  // sum of unit observation directions
+  Digraph::NodeMap<features::Bearing> bearing_;
+  Digraph::NodeMap<FrameIndex> firstFrame_;
+  Digraph::NodeMap<FrameIndex> lastFrame_;
+  Digraph::NodeMap<std::int64_t> lastSeen_ns_;
+  Digraph::NodeMap<int> observations_;
+  Digraph::ArcMap<Rotation2> rotation_;
+  Digraph::ArcMap<int> count_;
+  Digraph::ArcMap<double> length_;
+  int nodes_ = 0;
+  int arcs_ = 0;
+  double heuristicScale_ = 1.0;
+};
+
+}  // namespace microsnap::graph
