@@ -5,6 +5,9 @@ add_library(microsnap_app STATIC
   feature_bench.cpp
   feature_demo.cpp
   feature_quality.cpp
+  experiment.cpp
+  headless_command.cpp
+  pivot_demo.cpp
   motion.cpp
   panorama_camera.cpp
   script.cpp

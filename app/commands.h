@@ -19,9 +19,15 @@ std::string bundledPanoramaPath();
 extern const std::set<std::string> kUsurfOptions;
 features::UsurfParams usurfParamsFrom(const Options& options);
 
-// microsnap demo: renders views of a panorama, extracts U-SURF, prints
+// microsnap demo features: renders views of a panorama, extracts U-SURF, prints
 // features and time per view, writes an annotated PNG.
 int runFeatureDemo(const std::vector<std::string>& args);
+
+// microsnap headless SCRIPT [--quiet]: a scripted experiment (docs/HEADLESS.md).
+int runHeadless(const std::vector<std::string>& args);
+
+// microsnap demo: the pivot experiment on the bundled panorama, told as it happens.
+int runPivotDemo(const std::vector<std::string>& args);
 
 // microsnap bench features: speed and quality of U-SURF beside OpenCV's ORB,
 // as one JSON object on stdout.

@@ -9,6 +9,7 @@
 
 #include "app/commands.h"
 #include "app/feature_quality.h"
+#include "app/json.h"
 #include "app/panorama_camera.h"
 
 namespace microsnap::app {
@@ -61,23 +62,6 @@ DetectorReport measure(const std::vector<cv::Mat>& views,
     r.quality += evaluatePair(found[i], found[i + 1], h, size, normType);
   }
   return r;
-}
-
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
 }
 
 std::string reportJson(const std::string& params, const DetectorReport& r) {

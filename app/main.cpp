@@ -11,12 +11,17 @@ namespace {
 constexpr const char* kUsage = R"(usage: microsnap [COMMAND] [OPTIONS]
 
 Commands:
-  demo                  (default) U-SURF on views of the bundled panorama:
+  demo [--script FILE]  (default) the pivot experiment on the bundled panorama:
+                        the route to a target as the camera turns, the loop closing
+  demo features         U-SURF on views of the bundled panorama:
                         features and time per view, annotated PNG
+  headless SCRIPT [--quiet]
+                        a scripted experiment (docs/HEADLESS.md): JSON per frame and a
+                        summary; exit 0 expectations hold, 1 one failed, 2 bad script
   bench features        speed and quality of U-SURF beside OpenCV's ORB, as JSON
   help                  this text
 
-Options of demo and bench features:
+Options of demo features and bench features:
   --panorama FILE       equirectangular panorama (default: the bundled one)
   --views N             number of views (demo 8, bench 40)
   --step DEG            yaw between views (9)
@@ -26,7 +31,7 @@ Options of demo and bench features:
   --layers N            nOctaveLayers (2: filter sizes 9, 15, 21, 27 in octave 1)
   --max-keypoints N     keep the N strongest (0: all)
   --sample-step N       sampling step of the first octave (1)
-demo only:
+demo features only:
   --out FILE            annotated PNG (microsnap-features.png)
 bench features only:
   --orb-features N      ORB's nfeatures (500)
@@ -42,8 +47,11 @@ int main(int argc, char** argv) {
   try {
     if (args.empty() || args[0] == "demo") {
       if (!args.empty()) args.erase(args.begin());
-      return runFeatureDemo(args);
+      if (!args.empty() && args[0] == "features")
+        return runFeatureDemo({args.begin() + 1, args.end()});
+      return runPivotDemo(args);
     }
+    if (args[0] == "headless") return runHeadless({args.begin() + 1, args.end()});
     if (args[0] == "help" || args[0] == "--help" || args[0] == "-h") {
       std::cout << kUsage;
       return 0;
@@ -54,7 +62,7 @@ int main(int argc, char** argv) {
       }
       return runFeatureBench({args.begin() + 2, args.end()});
     }
-    if (args[0].rfind("--", 0) == 0) return runFeatureDemo(args);
+    if (args[0].rfind("--", 0) == 0) return runPivotDemo(args);
     throw UsageError("microsnap: unknown command '" + args[0] + "'");
   } catch (const UsageError& e) {
     std::cerr << "error: " << e.what() << "\n\n" << kUsage;

@@ -3,12 +3,11 @@
 #pragma once
 
 #include <cstdint>
+#include <opencv2/core/matx.hpp>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <opencv2/core/matx.hpp>
 
 namespace microsnap::app {
 
@@ -44,7 +43,7 @@ struct TargetSelection {
   Kind kind = Kind::Bearing;
   double azimuth_deg = 0.0;  // Bearing: the node nearest to this world bearing
   double elevation_deg = 0.0;
-  long nodeId = -1;  // Node
+  long nodeId = -1;   // Node
   double at_s = 0.0;  // takes effect from this time on
   int line = 0;
 };

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <opencv2/core.hpp>
 #include <sstream>
 #include <stdexcept>
 
@@ -53,6 +54,7 @@ void MicrosnapshotParams::set(const std::string& name, const std::string& value)
   if (name == "localMargin_deg") return parseInto(name, value, localMargin_deg, 0, 180);
   if (name == "wideSlice") return parseInto(name, value, wideSlice, 0, 1e9);
   if (name == "wideEvery") return parseInto(name, value, wideEvery, 1, 1e6);
+  if (name == "refindRadius_deg") return parseInto(name, value, refindRadius_deg, 0, 360);
   if (name == "closureSlack_deg") return parseInto(name, value, closureSlack_deg, 0, 360);
   if (name == "gyroDrift_deg_s") return parseInto(name, value, gyroDrift_deg_s, 0, 360);
   if (name == "seed") return parseInto(name, value, seed, 0, 1.8e19);
@@ -67,8 +69,9 @@ std::string MicrosnapshotParams::toString() const {
     << " connections=" << connections << " guardThreshold=" << guardThreshold
     << " guardMinExpected=" << guardMinExpected << " guardRadius_px=" << guardRadius_px
     << " localMargin_deg=" << localMargin_deg << " wideSlice=" << wideSlice
-    << " wideEvery=" << wideEvery << " closureSlack_deg=" << closureSlack_deg
-    << " gyroDrift_deg_s=" << gyroDrift_deg_s << " seed=" << seed;
+    << " wideEvery=" << wideEvery << " refindRadius_deg=" << refindRadius_deg
+    << " closureSlack_deg=" << closureSlack_deg << " gyroDrift_deg_s=" << gyroDrift_deg_s
+    << " seed=" << seed;
   return s.str();
 }
 
@@ -224,6 +227,7 @@ bool MicrosnapshotStage::contextAgrees(const Frame& f, const Detection& d,
 int MicrosnapshotStage::matchGraph(const Frame& f, const Detection& d, const features::Bearing& b,
                                    const std::vector<int>& local, const std::vector<char>& claimed,
                                    FrameReport& report) {
+  lastMatchClosed_ = false;
   float best = std::numeric_limits<float>::infinity(), second = best;
   int bestId = -1;
   auto consider = [&](int id) {
@@ -262,21 +266,25 @@ int MicrosnapshotStage::matchGraph(const Frame& f, const Detection& d, const fea
   if (std::isfinite(second) && best > ratio2 * second) return -1;  // ambiguous
 
   const Node n = graph_.nodeFromId(bestId);
+  // Seen a moment ago and only its track broke: it must be where it was (up to
+  // the drift since); no loop to close, so no guard.  Otherwise a loop closure:
+  // the gyro's estimate may have drifted further, and the guard must agree.
+  const bool recent = graph_.lastFrame(n) >= previous_.index - params_.persistenceFrames;
   const double since_s = 1e-9 * static_cast<double>(f.t_ns - graph_.lastSeen_ns(n));
-  const double allowed =
-      params_.closureSlack_deg + params_.gyroDrift_deg_s * std::max(0.0, since_s);
+  const double allowed = params_.refindRadius_deg +
+                         params_.gyroDrift_deg_s * std::max(0.0, since_s) +
+                         (recent ? 0.0 : params_.closureSlack_deg);
   if (bearingDistance_deg(b, graph_.bearing(n)) > allowed) {
     ++report.closuresImplausible;
     return -1;
   }
-  // Seen a moment ago and only its track broke: no loop to close, no guard.
-  const bool recent = graph_.lastFrame(n) >= previous_.index - params_.persistenceFrames;
   if (recent) return bestId;
   if (!contextAgrees(f, d, b, n)) {
     ++report.closuresRejected;
     return -1;
   }
   ++report.closuresAccepted;
+  lastMatchClosed_ = true;
   return bestId;
 }
 
@@ -332,16 +340,20 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
     claimed[node] = 1;
     current_.observations.push_back({i, node, kind, b, offsetOf(current_, b)});
   };
+  // Only detections associated in this frame carry a node to the next one: a
+  // track that drops out of the cap for a frame must be matched again.
+  std::vector<int> inherited(current_.detections.size(), -1);
+  for (std::size_t i = 0; i < current_.detections.size(); ++i) {
+    std::swap(inherited[i], current_.detections[i].node);
+  }
   // Features that continue a node of the preceding frame claim it first.
   std::vector<int> unmatched;
   for (const int i : persistent) {
-    Detection& d = current_.detections[i];
-    if (d.node >= 0 && !claimed[d.node]) {
-      const features::Bearing b = bearingOf(current_, d.pt);
-      associate(i, d.node, Association::Continued, b);
+    const Detection& d = current_.detections[i];
+    if (inherited[i] >= 0 && !claimed[inherited[i]]) {
+      associate(i, inherited[i], Association::Continued, bearingOf(current_, d.pt));
       ++report.continued;
     } else {
-      d.node = -1;
       unmatched.push_back(i);
     }
   }
@@ -351,6 +363,7 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
     const int found = matchGraph(current_, d, b, local, claimed, report);
     if (found >= 0) {
       associate(i, found, Association::Refound, b);
+      current_.observations.back().loopClosure = lastMatchClosed_;
       ++report.refound;
     } else {
       const Node n = graph_.addNode(d.descriptor, d.laplacian, b, in.frame, in.t_ns);

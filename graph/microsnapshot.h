@@ -20,7 +20,7 @@ namespace microsnap::graph {
 // Every parameter of the stage, with the thesis's values where it gives them.
 struct MicrosnapshotParams {
   int persistenceFrames = 3;          // a feature counts once seen in this many frames in a row
-  double persistenceGate_px = 24.0;   // frame-to-frame search radius around the gyro prediction
+  double persistenceGate_px = 8.0;    // frame-to-frame search radius around the gyro prediction
   double persistenceDistance = 0.30;  // L2 descriptor distance for the same feature, frame to frame
   int maxPerFrame = 50;               // hard cap on persistent features per frame (strongest)
   double matchDistance = 0.30;        // L2 descriptor distance for "same feature" against the graph
@@ -32,8 +32,9 @@ struct MicrosnapshotParams {
   double localMargin_deg = 15.0;      // nodes this far beyond the view are matched every frame
   int wideSlice = 2000;               // nodes of the whole graph checked per wide pass
   int wideEvery = 4;                  // a wide pass every this many frames
-  double closureSlack_deg = 10.0;     // a re-found node may sit this far from its new bearing ...
-  double gyroDrift_deg_s = 0.5;       // ... plus this much per second since it was last seen
+  double refindRadius_deg = 1.0;      // a re-found node may sit this far from its new bearing,
+  double gyroDrift_deg_s = 0.5;       // plus this much per second since it was last seen,
+  double closureSlack_deg = 10.0;     // plus this much when it closes a loop
   std::uint64_t seed = 1;             // for the random choice of connections
 
   // Sets a parameter by name from text; throws std::invalid_argument naming it.
@@ -58,6 +59,7 @@ struct Observation {
   Association kind = Association::New;
   features::Bearing bearing;  // estimated, from the orientation
   Rotation2 offset;           // from the optical axis to this observation
+  bool loopClosure = false;   // Refound a node not seen for a while: a loop was closed
 };
 
 struct FrameReport {
@@ -129,6 +131,7 @@ class MicrosnapshotStage {
   Frame previous_;
   Frame current_;
   int wideCursor_ = 0;
+  bool lastMatchClosed_ = false;  // set by matchGraph
   std::int64_t framesProcessed_ = 0;
 };
 

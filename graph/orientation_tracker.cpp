@@ -1,1 +1,90 @@
 #include "graph/orientation_tracker.h"
+
+#include <algorithm>
+
+namespace microsnap::graph {
+namespace {
+
+// q <- q * exp([w]x dt): the body rate turns the camera about its own axes, so
+// the step multiplies on the right of the camera-to-world rotation.
+void rotateBy(Eigen::Quaterniond& q, const Eigen::Vector3d& rate_rad_s, std::int64_t dt_ns) {
+  const double dt_s = static_cast<double>(dt_ns) * 1e-9;
+  const double speed_rad_s = rate_rad_s.norm();
+  const double angle_rad = speed_rad_s * dt_s;
+  // A zero rate has no axis, and the step would be the identity anyway.
+  if (!(angle_rad > 0.0)) return;
+  q = q * Eigen::Quaterniond(Eigen::AngleAxisd(angle_rad, rate_rad_s / speed_rad_s));
+  // Every step renormalises: it costs a few flops and keeps rounding from
+  // accumulating into a non-rotation over hours of samples.
+  q.normalize();
+}
+
+}  // namespace
+
+Eigen::Quaterniond toQuaternion(const features::Orientation& o) {
+  // From the matrix itself, so the quaternion cannot disagree with
+  // cameraToWorld about axis order or signs.
+  const cv::Matx33d r = features::cameraToWorld(o);
+  Eigen::Matrix3d m;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) m(i, j) = r(i, j);
+  }
+  return Eigen::Quaterniond(m).normalized();
+}
+
+cv::Matx33d toMatx(const Eigen::Quaterniond& q) {
+  const Eigen::Matrix3d m = q.normalized().toRotationMatrix();
+  cv::Matx33d r;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r(i, j) = m(i, j);
+  }
+  return r;
+}
+
+OrientationTracker::OrientationTracker(const Eigen::Quaterniond& start, std::int64_t start_ns)
+    : q_(start.normalized()), now_(start_ns) {}
+
+void OrientationTracker::addGyro(const GyroSample& sample) {
+  // A sample before now_ would change a past that has already been handed
+  // out; one at or before the last sample (a duplicate or a reordering) has no
+  // interval of its own.  Both are dropped rather than guessed at.
+  if (sample.t_ns < now_ || (haveSample_ && sample.t_ns <= lastSample_ns_)) {
+    ++outOfOrder_;
+    return;
+  }
+  if (haveSample_) longestGap_ = std::max(longestGap_, sample.t_ns - lastSample_ns_);
+  haveSample_ = true;
+  lastSample_ns_ = sample.t_ns;
+  pending_.push_back(sample);
+}
+
+Eigen::Quaterniond OrientationTracker::orientationAt(std::int64_t t_ns) {
+  // The state cannot run backwards: an earlier time gets the current state.
+  const std::int64_t target_ns = std::max(t_ns, now_);
+  while (now_ < target_ns || (!pending_.empty() && pending_.front().t_ns <= now_)) {
+    if (pending_.empty()) {
+      // Past the last sample its rate holds (zero if there never was one).
+      if (rateKnown_) rotateBy(q_, lastRate_, target_ns - now_);
+      now_ = target_ns;
+      break;
+    }
+    const GyroSample& next = pending_.front();
+    // Midpoint rule: the mean of the rates at both ends of the interval, held
+    // over all of it, so a split at t_ns gives the same rotation as none.
+    if (rateKnown_) {
+      const std::int64_t end_ns = std::min(next.t_ns, target_ns);
+      rotateBy(q_, 0.5 * (lastRate_ + next.rate_rad_s), end_ns - now_);
+      now_ = end_ns;
+    } else {
+      now_ = std::min(next.t_ns, target_ns);  // no rate yet: the camera stays put
+    }
+    if (next.t_ns <= now_) {
+      lastRate_ = next.rate_rad_s;
+      rateKnown_ = true;
+      pending_.pop_front();
+    }
+  }
+  return q_;
+}
+
+}  // namespace microsnap::graph

@@ -3,10 +3,9 @@
 // image positions into world bearings.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <deque>
-
-#include <Eigen/Geometry>
 #include <opencv2/core/matx.hpp>
 
 #include "features/camera_model.h"
@@ -43,14 +42,17 @@ class OrientationTracker {
   [[nodiscard]] std::int64_t longestGap_ns() const { return longestGap_; }
 
  private:
-  Eigen::Quaterniond q_;         // orientation at now_
-  std::int64_t now_;             // time of q_
+  Eigen::Quaterniond q_;  // orientation at now_
+  std::int64_t now_;      // time of q_
   Eigen::Vector3d lastRate_ = Eigen::Vector3d::Zero();
   std::int64_t lastSample_ns_ = 0;
   bool haveSample_ = false;
   std::deque<GyroSample> pending_;  // samples after now_
   std::int64_t outOfOrder_ = 0;
   std::int64_t longestGap_ = 0;
+  // Whether a sample at or before now_ has been integrated: until then the
+  // rate is zero, afterwards lastRate_ is the rate of the latest such sample.
+  bool rateKnown_ = false;
 };
 
 }  // namespace microsnap::graph

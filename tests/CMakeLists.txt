@@ -24,7 +24,7 @@ gtest_discover_tests(microsnap_tests DISCOVERY_TIMEOUT 60)
 
 # The commands as a user runs them.
 add_test(NAME cli.demo_writes_png
-  COMMAND microsnap demo --views 2 --out ${CMAKE_CURRENT_BINARY_DIR}/demo.png)
+  COMMAND microsnap demo features --views 2 --out ${CMAKE_CURRENT_BINARY_DIR}/demo.png)
 set_tests_properties(cli.demo_writes_png PROPERTIES
   PASS_REGULAR_EXPRESSION "wrote .*demo.png \\(1280x480")
 add_test(NAME cli.bench_prints_json COMMAND microsnap bench features --views 3)
@@ -34,7 +34,7 @@ add_test(NAME cli.bad_option_is_named COMMAND microsnap bench features --views m
 set_tests_properties(cli.bad_option_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "--views expects a whole number in 2..10000, got 'many'")
 add_test(NAME cli.missing_panorama_is_named
-  COMMAND microsnap demo --panorama ${CMAKE_CURRENT_BINARY_DIR}/no-such-file.jpg)
+  COMMAND microsnap demo features --panorama ${CMAKE_CURRENT_BINARY_DIR}/no-such-file.jpg)
 set_tests_properties(cli.missing_panorama_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "cannot read panorama image '.*no-such-file.jpg'")
 

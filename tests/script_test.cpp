@@ -1,1 +1,517 @@
+// The headless script parser: a valid script becomes the struct it describes,
+// and every kind of mistake stops it with "FILE:LINE: what was wrong".
+#include "app/script.h"
+
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace microsnap::app {
+namespace {
+
+constexpr const char* kPath = "scripts/test.msnap";
+// The two lines every script needs; mistakes below are written from line 3 on.
+constexpr const char* kMinimal = "panorama pano.jpg\nhold 10\n";
+
+// The message of the ScriptError that parsing `text` throws, or "" if none.
+std::string errorOf(const std::string& text) {
+  try {
+    (void)parseScript(text, kPath);
+  } catch (const ScriptError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The same for a mistake appended to a minimal valid script (so at line 3).
+std::string errorOfLine(const std::string& line) {
+  return errorOf(kMinimal + line + "\n");
+}
+
+TEST(ScriptParse, FullScriptFillsEveryField) {
+  const std::string text =
+      "panorama /data/pano.jpg\n"
+      "camera 320 240 75.5\n"
+      "fps 30\n"
+      "jpeg 0\n"
+      "seed 18446744073709551615\n"
+      "frame_drop 0.25\n"
+      "gyro 400 noise 0.1 bias 0.5 -0.25 1e-2 scale 1.02 drop 0.01\n"
+      "start 90 -10.5 3\n"
+      "rotate 30 -5 12\n"
+      "hold 2.5\n"
+      "sway 10 4 2 6\n"
+      "target bearing -45 5 at 3\n"
+      "target node 7\n"
+      "expect route_rotation 360 within 3 at 12\n"
+      "expect loop_closed by 400\n"
+      "expect no_false_closures\n"
+      "param guardThreshold 0.8\n"
+      "param mode fast_2\n";
+  const HeadlessScript s = parseScript(text, kPath);
+  EXPECT_EQ(s.path, kPath);
+  EXPECT_EQ(s.panorama, "/data/pano.jpg");
+  EXPECT_EQ(s.width, 320);
+  EXPECT_EQ(s.height, 240);
+  EXPECT_DOUBLE_EQ(s.hfov_deg, 75.5);
+  EXPECT_DOUBLE_EQ(s.fps, 30.0);
+  EXPECT_EQ(s.jpegQuality, 0);
+  EXPECT_EQ(s.seed, 18446744073709551615ULL);
+  EXPECT_DOUBLE_EQ(s.frameDropProbability, 0.25);
+  EXPECT_DOUBLE_EQ(s.gyro.rate_hz, 400.0);
+  EXPECT_DOUBLE_EQ(s.gyro.noise_deg_s, 0.1);
+  EXPECT_DOUBLE_EQ(s.gyro.bias_deg_s[0], 0.5);
+  EXPECT_DOUBLE_EQ(s.gyro.bias_deg_s[1], -0.25);
+  EXPECT_DOUBLE_EQ(s.gyro.bias_deg_s[2], 0.01);
+  EXPECT_DOUBLE_EQ(s.gyro.scale, 1.02);
+  EXPECT_DOUBLE_EQ(s.gyro.dropProbability, 0.01);
+  EXPECT_DOUBLE_EQ(s.startYaw_deg, 90.0);
+  EXPECT_DOUBLE_EQ(s.startPitch_deg, -10.5);
+  EXPECT_DOUBLE_EQ(s.startRoll_deg, 3.0);
+
+  ASSERT_EQ(s.motion.size(), 3U);
+  EXPECT_EQ(s.motion[0].kind, MotionSegment::Kind::Rotate);
+  EXPECT_DOUBLE_EQ(s.motion[0].yawRate_deg_s, 30.0);
+  EXPECT_DOUBLE_EQ(s.motion[0].pitchRate_deg_s, -5.0);
+  EXPECT_DOUBLE_EQ(s.motion[0].duration_s, 12.0);
+  EXPECT_EQ(s.motion[0].line, 9);
+  EXPECT_EQ(s.motion[1].kind, MotionSegment::Kind::Hold);
+  EXPECT_DOUBLE_EQ(s.motion[1].duration_s, 2.5);
+  EXPECT_EQ(s.motion[1].line, 10);
+  EXPECT_EQ(s.motion[2].kind, MotionSegment::Kind::Sway);
+  EXPECT_DOUBLE_EQ(s.motion[2].yawAmplitude_deg, 10.0);
+  EXPECT_DOUBLE_EQ(s.motion[2].pitchAmplitude_deg, 4.0);
+  EXPECT_DOUBLE_EQ(s.motion[2].period_s, 2.0);
+  EXPECT_DOUBLE_EQ(s.motion[2].duration_s, 6.0);
+  EXPECT_EQ(s.motion[2].line, 11);
+  EXPECT_DOUBLE_EQ(s.duration_s(), 20.5);
+
+  ASSERT_EQ(s.targets.size(), 2U);
+  EXPECT_EQ(s.targets[0].kind, TargetSelection::Kind::Bearing);
+  EXPECT_DOUBLE_EQ(s.targets[0].azimuth_deg, -45.0);
+  EXPECT_DOUBLE_EQ(s.targets[0].elevation_deg, 5.0);
+  EXPECT_DOUBLE_EQ(s.targets[0].at_s, 3.0);
+  EXPECT_EQ(s.targets[0].line, 12);
+  EXPECT_EQ(s.targets[1].kind, TargetSelection::Kind::Node);
+  EXPECT_EQ(s.targets[1].nodeId, 7);
+  EXPECT_DOUBLE_EQ(s.targets[1].at_s, 0.0);
+  EXPECT_EQ(s.targets[1].line, 13);
+
+  ASSERT_EQ(s.expectations.size(), 3U);
+  EXPECT_EQ(s.expectations[0].kind, Expectation::Kind::RouteRotation);
+  EXPECT_DOUBLE_EQ(s.expectations[0].value_deg, 360.0);
+  EXPECT_DOUBLE_EQ(s.expectations[0].tolerance_deg, 3.0);
+  EXPECT_DOUBLE_EQ(s.expectations[0].at_s, 12.0);
+  EXPECT_EQ(s.expectations[0].line, 14);
+  EXPECT_EQ(s.expectations[1].kind, Expectation::Kind::LoopClosedBy);
+  EXPECT_DOUBLE_EQ(s.expectations[1].value_deg, 400.0);
+  EXPECT_EQ(s.expectations[1].line, 15);
+  EXPECT_EQ(s.expectations[2].kind, Expectation::Kind::NoFalseClosures);
+  EXPECT_EQ(s.expectations[2].line, 16);
+
+  ASSERT_EQ(s.params.size(), 2U);
+  EXPECT_EQ(s.params[0].name, "guardThreshold");
+  EXPECT_EQ(s.params[0].value, "0.8");
+  EXPECT_EQ(s.params[0].line, 17);
+  EXPECT_EQ(s.params[1].name, "mode");
+  EXPECT_EQ(s.params[1].value, "fast_2");
+  EXPECT_EQ(s.params[1].line, 18);
+}
+
+TEST(ScriptParse, AbsentLinesKeepDefaults) {
+  const HeadlessScript s = parseScript(kMinimal, kPath);
+  EXPECT_EQ(s.width, 640);
+  EXPECT_EQ(s.height, 480);
+  EXPECT_DOUBLE_EQ(s.hfov_deg, 60.0);
+  EXPECT_DOUBLE_EQ(s.fps, 24.0);
+  EXPECT_EQ(s.jpegQuality, 90);
+  EXPECT_EQ(s.seed, 1U);
+  EXPECT_DOUBLE_EQ(s.frameDropProbability, 0.0);
+  const GyroModel ideal;
+  EXPECT_DOUBLE_EQ(s.gyro.rate_hz, ideal.rate_hz);
+  EXPECT_DOUBLE_EQ(s.gyro.noise_deg_s, 0.0);
+  EXPECT_EQ(s.gyro.bias_deg_s, cv::Vec3d(0.0, 0.0, 0.0));
+  EXPECT_DOUBLE_EQ(s.gyro.scale, 1.0);
+  EXPECT_DOUBLE_EQ(s.gyro.dropProbability, 0.0);
+  EXPECT_DOUBLE_EQ(s.startYaw_deg, 0.0);
+  EXPECT_DOUBLE_EQ(s.startPitch_deg, 0.0);
+  EXPECT_DOUBLE_EQ(s.startRoll_deg, 0.0);
+  EXPECT_TRUE(s.targets.empty());
+  EXPECT_TRUE(s.expectations.empty());
+  EXPECT_TRUE(s.params.empty());
+}
+
+TEST(ScriptParse, GyroOptionsInAnyOrderAndOnlyTheGivenOnesChange) {
+  const HeadlessScript s =
+      parseScript(std::string(kMinimal) + "gyro 100 drop 0.5 noise 2\n", kPath);
+  EXPECT_DOUBLE_EQ(s.gyro.rate_hz, 100.0);
+  EXPECT_DOUBLE_EQ(s.gyro.dropProbability, 0.5);
+  EXPECT_DOUBLE_EQ(s.gyro.noise_deg_s, 2.0);
+  EXPECT_DOUBLE_EQ(s.gyro.scale, 1.0);
+  EXPECT_EQ(s.gyro.bias_deg_s, cv::Vec3d(0.0, 0.0, 0.0));
+}
+
+TEST(ScriptParse, StartRollIsOptional) {
+  const HeadlessScript s = parseScript(std::string(kMinimal) + "start -30 89\n", kPath);
+  EXPECT_DOUBLE_EQ(s.startYaw_deg, -30.0);
+  EXPECT_DOUBLE_EQ(s.startPitch_deg, 89.0);
+  EXPECT_DOUBLE_EQ(s.startRoll_deg, 0.0);
+}
+
+TEST(ScriptParse, CommentsAndBlankLinesAreIgnoredButCounted) {
+  const std::string text =
+      "# a pivot\n"
+      "\n"
+      "   \t\n"
+      "panorama pano.jpg   # the bundled one\n"
+      "fps 12#no space before the comment\n"
+      "\trotate  10   0   3 \r\n"
+      "# hold 99\n"
+      "hold 1\n";
+  const HeadlessScript s = parseScript(text, kPath);
+  EXPECT_DOUBLE_EQ(s.fps, 12.0);
+  ASSERT_EQ(s.motion.size(), 2U);
+  EXPECT_EQ(s.motion[0].line, 6);
+  EXPECT_DOUBLE_EQ(s.motion[0].yawRate_deg_s, 10.0);
+  EXPECT_EQ(s.motion[1].line, 8);
+  EXPECT_DOUBLE_EQ(s.motion[1].duration_s, 1.0);
+}
+
+TEST(ScriptParse, RelativePanoramaIsTakenFromTheScriptsFolder) {
+  EXPECT_EQ(parseScript("panorama pano.jpg\nhold 1\n", "/exp/scripts/a.msnap").panorama,
+            "/exp/scripts/pano.jpg");
+  EXPECT_EQ(parseScript("panorama ../assets/p.jpg\nhold 1\n", "scripts/a.msnap").panorama,
+            "scripts/../assets/p.jpg");
+  // A script in the working directory: the path stays as written.
+  EXPECT_EQ(parseScript("panorama sub/p.jpg\nhold 1\n", "a.msnap").panorama, "sub/p.jpg");
+}
+
+TEST(ScriptParse, AbsolutePanoramaIsKept) {
+  EXPECT_EQ(parseScript("panorama /data/p.jpg\nhold 1\n", "/exp/scripts/a.msnap").panorama,
+            "/data/p.jpg");
+}
+
+TEST(ScriptParse, DurationIsTheSumOfTheSegments) {
+  HeadlessScript s;
+  EXPECT_DOUBLE_EQ(s.duration_s(), 0.0);
+  s = parseScript("panorama p.jpg\nrotate 10 0 1.5\nhold 2\nsway 5 5 1 0.5\n", kPath);
+  EXPECT_DOUBLE_EQ(s.duration_s(), 4.0);
+}
+
+TEST(ScriptParse, TimesUpToTheEndOfTheMotionAreAccepted) {
+  // 0.1 + 0.2 is a hair above 0.3 in binary; 0.3 + 0.6 a hair below 0.9.
+  const HeadlessScript s = parseScript(
+      "panorama p.jpg\nhold 0.3\nhold 0.6\ntarget node 0 at 0.9\n"
+      "expect route_rotation 0 within 1 at 0.9\n",
+      kPath);
+  EXPECT_DOUBLE_EQ(s.targets[0].at_s, 0.9);
+  EXPECT_DOUBLE_EQ(s.expectations[0].at_s, 0.9);
+}
+
+TEST(ScriptError, MessageStartsWithFileAndLine) {
+  const ScriptError e("dir/x.msnap", 12, "fps: something");
+  EXPECT_STREQ(e.what(), "dir/x.msnap:12: fps: something");
+  EXPECT_EQ(e.file, "dir/x.msnap");
+  EXPECT_EQ(e.line, 12);
+}
+
+TEST(ScriptError, CarriesTheFileAndLineOfTheMistake) {
+  try {
+    (void)parseScript("panorama p.jpg\n\nhold 1\nfps 0\n", "s/x.msnap");
+    FAIL() << "no ScriptError";
+  } catch (const ScriptError& e) {
+    EXPECT_EQ(e.file, "s/x.msnap");
+    EXPECT_EQ(e.line, 4);
+  }
+}
+
+TEST(ScriptErrors, UnknownKeyword) {
+  EXPECT_EQ(errorOfLine("rotat 10 0 1"), "scripts/test.msnap:3: unknown keyword 'rotat'");
+  EXPECT_EQ(errorOfLine("FPS 30"),
+            "scripts/test.msnap:3: unknown keyword 'FPS' (keywords are lowercase)");
+}
+
+TEST(ScriptErrors, MissingArgument) {
+  EXPECT_EQ(errorOfLine("rotate 10 0"),
+            "scripts/test.msnap:3: rotate: expected 3 numbers (yaw rate, pitch rate, duration), "
+            "got 2");
+  EXPECT_EQ(errorOfLine("hold"), "scripts/test.msnap:3: hold: expected 1 number (duration), got 0");
+  EXPECT_EQ(errorOfLine("sway 1 2 3"),
+            "scripts/test.msnap:3: sway: expected 4 numbers (yaw amplitude, pitch amplitude, "
+            "period, duration), got 3");
+  EXPECT_EQ(errorOfLine("camera 640 480"),
+            "scripts/test.msnap:3: camera: expected 3 numbers (width, height, horizontal field of "
+            "view), got 2");
+  EXPECT_EQ(errorOfLine("fps"),
+            "scripts/test.msnap:3: fps: expected 1 number (frames per second), "
+            "got 0");
+  EXPECT_EQ(errorOfLine("start 10"),
+            "scripts/test.msnap:3: start: expected 2 or 3 numbers (yaw, pitch[, roll]), got 1");
+  EXPECT_EQ(errorOfLine("gyro"),
+            "scripts/test.msnap:3: gyro: expected the sample rate in Hz, then options");
+  EXPECT_EQ(errorOfLine("gyro 200 bias 1 2"),
+            "scripts/test.msnap:3: gyro: bias expects 3 numbers, got 2");
+  EXPECT_EQ(errorOfLine("gyro 200 noise"),
+            "scripts/test.msnap:3: gyro: noise expects 1 number, got 0");
+  EXPECT_EQ(errorOfLine("target"),
+            "scripts/test.msnap:3: target: expected 'bearing AZ EL' or 'node ID'");
+  EXPECT_EQ(errorOfLine("target bearing 10"),
+            "scripts/test.msnap:3: target bearing: expected 2 numbers (azimuth, elevation), got 1");
+  EXPECT_EQ(errorOfLine("target node"),
+            "scripts/test.msnap:3: target node: expected 1 number (node id), got 0");
+  EXPECT_EQ(errorOfLine("target node 1 at"),
+            "scripts/test.msnap:3: target node: expected 1 number after 'at' (time), got 0");
+  EXPECT_EQ(errorOfLine("expect route_rotation 90 within 2"),
+            "scripts/test.msnap:3: expect route_rotation: expected 'route_rotation DEG within TOL "
+            "at T', got 'route_rotation 90 within 2'");
+  EXPECT_EQ(errorOfLine("expect loop_closed 400"),
+            "scripts/test.msnap:3: expect loop_closed: expected 'loop_closed by ANGLE', got "
+            "'loop_closed 400'");
+  EXPECT_EQ(errorOfLine("expect"),
+            "scripts/test.msnap:3: expect: expected route_rotation, "
+            "loop_closed or no_false_closures");
+  EXPECT_EQ(errorOfLine("param guardThreshold"),
+            "scripts/test.msnap:3: param: expected 2 arguments (name, value), got 1");
+  EXPECT_EQ(errorOf("panorama\nhold 1\n"),
+            "scripts/test.msnap:1: panorama: expected 1 argument (the panorama's path), got 0");
+}
+
+TEST(ScriptErrors, ExtraArgument) {
+  EXPECT_EQ(errorOfLine("hold 1 2"),
+            "scripts/test.msnap:3: hold: expected 1 number (duration), got 2");
+  EXPECT_EQ(errorOfLine("rotate 10 0 1 5"),
+            "scripts/test.msnap:3: rotate: expected 3 numbers (yaw rate, pitch rate, duration), "
+            "got 4");
+  EXPECT_EQ(errorOfLine("start 1 2 3 4"),
+            "scripts/test.msnap:3: start: expected 2 or 3 numbers (yaw, pitch[, roll]), got 4");
+  EXPECT_EQ(errorOf("panorama my pano.jpg\nhold 1\n"),
+            "scripts/test.msnap:1: panorama: expected 1 argument (the panorama's path), got 2");
+  EXPECT_EQ(errorOfLine("target bearing 10 0 5"),
+            "scripts/test.msnap:3: target bearing: expected 'at T' or the end of the line, got "
+            "'5'");
+  EXPECT_EQ(errorOfLine("target node 1 at 2 3"),
+            "scripts/test.msnap:3: target node: expected 1 number after 'at' (time), got 2");
+  EXPECT_EQ(errorOfLine("expect no_false_closures now"),
+            "scripts/test.msnap:3: expect no_false_closures: expected 'no_false_closures (nothing "
+            "more)', got 'no_false_closures now'");
+  EXPECT_EQ(errorOfLine("param mode fast slow"),
+            "scripts/test.msnap:3: param: expected 2 arguments (name, value), got 3");
+}
+
+TEST(ScriptErrors, NotANumber) {
+  EXPECT_EQ(errorOfLine("fps 12x"), "scripts/test.msnap:3: fps: expected a number, got '12x'");
+  EXPECT_EQ(errorOfLine("fps 1e999x"),
+            "scripts/test.msnap:3: fps: expected a number, got '1e999x'");
+  EXPECT_EQ(errorOfLine("fps +24"), "scripts/test.msnap:3: fps: expected a number, got '+24'");
+  EXPECT_EQ(errorOfLine("fps nan"),
+            "scripts/test.msnap:3: fps: expected a finite number, got 'nan'");
+  EXPECT_EQ(errorOfLine("start inf 0"),
+            "scripts/test.msnap:3: start: yaw: expected a finite number, got 'inf'");
+  EXPECT_EQ(errorOfLine("camera 640.5 480 60"),
+            "scripts/test.msnap:3: camera: width: expected a whole number, got '640.5'");
+  EXPECT_EQ(errorOfLine("jpeg high"),
+            "scripts/test.msnap:3: jpeg: expected a whole number, got 'high'");
+  EXPECT_EQ(errorOfLine("seed -1"),
+            "scripts/test.msnap:3: seed: expected a whole number, got '-1'");
+  EXPECT_EQ(errorOfLine("rotate 10 zero 1"),
+            "scripts/test.msnap:3: rotate: pitch rate: expected a number, got 'zero'");
+  EXPECT_EQ(errorOfLine("gyro 200 bias 1 y 3"),
+            "scripts/test.msnap:3: gyro: bias y: expected a number, got 'y'");
+  EXPECT_EQ(errorOfLine("target node 1.5"),
+            "scripts/test.msnap:3: target node: id: expected a whole number, got '1.5'");
+  EXPECT_EQ(errorOfLine("expect loop_closed by many"),
+            "scripts/test.msnap:3: expect loop_closed: angle: expected a number, got 'many'");
+}
+
+TEST(ScriptErrors, NumberOutOfRange) {
+  const auto at3 = [](const std::string& what) { return "scripts/test.msnap:3: " + what; };
+  EXPECT_EQ(errorOfLine("fps 0"), at3("fps: '0' is out of range (0, 240]"));
+  EXPECT_EQ(errorOfLine("fps 240.5"), at3("fps: '240.5' is out of range (0, 240]"));
+  EXPECT_EQ(errorOfLine("fps 1e999"), at3("fps: '1e999' is out of range (0, 240]"));
+  EXPECT_EQ(errorOfLine("camera 8 480 60"), at3("camera: width: '8' is out of range 16..4096"));
+  EXPECT_EQ(errorOfLine("camera 640 4097 60"),
+            at3("camera: height: '4097' is out of range 16..4096"));
+  EXPECT_EQ(errorOfLine("camera 640 480 180"),
+            at3("camera: field of view: '180' is out of range (0, 180)"));
+  EXPECT_EQ(errorOfLine("jpeg 101"), at3("jpeg: '101' is out of range 0..100"));
+  EXPECT_EQ(errorOfLine("seed 18446744073709551616"),
+            at3("seed: '18446744073709551616' is out of range 0..18446744073709551615"));
+  EXPECT_EQ(errorOfLine("frame_drop 1"), at3("frame_drop: '1' is out of range [0, 1)"));
+  EXPECT_EQ(errorOfLine("gyro 0"), at3("gyro: rate: '0' is out of range (0, 10000]"));
+  EXPECT_EQ(errorOfLine("gyro 200 noise -0.1"), at3("gyro: noise: '-0.1' must be >= 0"));
+  EXPECT_EQ(errorOfLine("gyro 200 scale 0"), at3("gyro: scale: '0' is out of range (0, 10]"));
+  EXPECT_EQ(errorOfLine("gyro 200 drop 1"), at3("gyro: drop: '1' is out of range [0, 1)"));
+  EXPECT_EQ(errorOfLine("start 0 90"), at3("start: pitch: '90' is out of range [-89, 89]"));
+  EXPECT_EQ(errorOfLine("rotate 721 0 1"),
+            at3("rotate: yaw rate: '721' is out of range [-720, 720]"));
+  EXPECT_EQ(errorOfLine("rotate 10 -721 1"),
+            at3("rotate: pitch rate: '-721' is out of range [-720, 720]"));
+  EXPECT_EQ(errorOfLine("rotate 10 0 0"), at3("rotate: duration: '0' must be > 0"));
+  EXPECT_EQ(errorOfLine("hold -1"), at3("hold: duration: '-1' must be > 0"));
+  EXPECT_EQ(errorOfLine("sway 91 0 1 1"), at3("sway: yaw amplitude: '91' is out of range [0, 90]"));
+  EXPECT_EQ(errorOfLine("sway 0 -1 1 1"),
+            at3("sway: pitch amplitude: '-1' is out of range [0, 90]"));
+  EXPECT_EQ(errorOfLine("sway 1 1 0 1"), at3("sway: period: '0' must be > 0"));
+  EXPECT_EQ(errorOfLine("target bearing 361 0"),
+            at3("target bearing: azimuth: '361' is out of range [-360, 360]"));
+  EXPECT_EQ(errorOfLine("target bearing 0 -91"),
+            at3("target bearing: elevation: '-91' is out of range [-90, 90]"));
+  EXPECT_EQ(errorOfLine("target node -1"), at3("target node: id: '-1' must be >= 0"));
+  EXPECT_EQ(errorOfLine("target node 1 at -1"), at3("target node: time: '-1' must be >= 0"));
+  EXPECT_EQ(errorOfLine("expect route_rotation 90 within 0 at 1"),
+            at3("expect route_rotation: tolerance: '0' must be > 0"));
+  EXPECT_EQ(errorOfLine("expect loop_closed by 0"),
+            at3("expect loop_closed: angle: '0' must be > 0"));
+}
+
+TEST(ScriptErrors, UnknownGyroOption) {
+  EXPECT_EQ(errorOfLine("gyro 200 nosie 0.1"),
+            "scripts/test.msnap:3: gyro: unknown option 'nosie' (expected noise, bias, scale or "
+            "drop)");
+  EXPECT_EQ(errorOfLine("gyro 200 0.1"),
+            "scripts/test.msnap:3: gyro: unknown option '0.1' (expected noise, bias, scale or "
+            "drop)");
+}
+
+TEST(ScriptErrors, GyroOptionGivenTwice) {
+  EXPECT_EQ(errorOfLine("gyro 200 noise 0.1 scale 1 noise 0.2"),
+            "scripts/test.msnap:3: gyro: option 'noise' given twice");
+}
+
+TEST(ScriptErrors, MalformedTargetOrExpectKind) {
+  EXPECT_EQ(errorOfLine("target landmark 3"),
+            "scripts/test.msnap:3: target: expected 'bearing' or 'node', got 'landmark'");
+  EXPECT_EQ(errorOfLine("expect closure"),
+            "scripts/test.msnap:3: expect: expected route_rotation, loop_closed or "
+            "no_false_closures, got 'closure'");
+}
+
+TEST(ScriptErrors, ParamNameMustBeIdentifierLike) {
+  EXPECT_EQ(errorOfLine("param 2fast 1"),
+            "scripts/test.msnap:3: param: '2fast' is not a name (a letter, then letters, digits or "
+            "_)");
+  EXPECT_EQ(errorOfLine("param guard-threshold 1"),
+            "scripts/test.msnap:3: param: 'guard-threshold' is not a name (a letter, then letters, "
+            "digits or _)");
+}
+
+TEST(ScriptErrors, SingleValuedKeywordGivenTwice) {
+  EXPECT_EQ(errorOf("panorama p.jpg\nhold 1\nfps 24\n# again:\nfps 30\n"),
+            "scripts/test.msnap:5: fps: given twice (first at line 3)");
+  for (const std::string line :
+       {"camera 640 480 60", "jpeg 90", "seed 3", "frame_drop 0", "gyro 200", "start 0 0"}) {
+    const std::string keyword = line.substr(0, line.find(' '));
+    EXPECT_EQ(errorOfLine(line + "\n" + line),
+              "scripts/test.msnap:4: " + keyword + ": given twice (first at line 3)");
+  }
+  EXPECT_EQ(errorOfLine("panorama other.jpg"),
+            "scripts/test.msnap:3: panorama: given twice (first at line 1)");
+}
+
+TEST(ScriptErrors, RepeatableKeywordsMayRepeat) {
+  const HeadlessScript s = parseScript(
+      "panorama p.jpg\nhold 1\nhold 1\ntarget node 1\ntarget node 2\n"
+      "expect no_false_closures\nexpect no_false_closures\nparam a 1\nparam a 2\n",
+      kPath);
+  EXPECT_EQ(s.motion.size(), 2U);
+  EXPECT_EQ(s.targets.size(), 2U);
+  EXPECT_EQ(s.expectations.size(), 2U);
+  EXPECT_EQ(s.params.size(), 2U);
+}
+
+TEST(ScriptErrors, NoMotion) {
+  EXPECT_EQ(errorOf("panorama p.jpg\nfps 24\n# nothing moves\n"),
+            "scripts/test.msnap:3: the script has no motion (rotate, hold or sway)");
+  EXPECT_EQ(errorOf("panorama p.jpg"),
+            "scripts/test.msnap:1: the script has no motion (rotate, hold or sway)");
+}
+
+TEST(ScriptErrors, MissingPanorama) {
+  EXPECT_EQ(errorOf("fps 24\nhold 1\n"), "scripts/test.msnap:2: the script has no panorama line");
+  EXPECT_EQ(errorOf(""), "scripts/test.msnap:1: the script has no panorama line");
+}
+
+TEST(ScriptErrors, TargetTimeBeyondTheMotion) {
+  EXPECT_EQ(errorOf("panorama p.jpg\nhold 4\ntarget node 2 at 4.5\nrotate 10 0 0.25\n"),
+            "scripts/test.msnap:3: target: time 4.5 s is beyond the end of the motion (4.25 s)");
+}
+
+TEST(ScriptErrors, ExpectTimeBeyondTheMotion) {
+  EXPECT_EQ(errorOf("panorama p.jpg\nhold 4\nexpect route_rotation 0 within 1 at 5\n"),
+            "scripts/test.msnap:3: expect: time 5 s is beyond the end of the motion (4 s)");
+}
+
+TEST(ScriptErrors, EarliestLateTimeIsReported) {
+  EXPECT_EQ(errorOf("panorama p.jpg\nhold 1\nexpect route_rotation 0 within 1 at 3\n"
+                    "target bearing 0 0 at 2\n"),
+            "scripts/test.msnap:3: expect: time 3 s is beyond the end of the motion (1 s)");
+  EXPECT_EQ(errorOf("panorama p.jpg\nhold 1\ntarget bearing 0 0 at 2\n"
+                    "expect route_rotation 0 within 1 at 3\n"),
+            "scripts/test.msnap:3: target: time 2 s is beyond the end of the motion (1 s)");
+}
+
+// A folder of its own per test and process: ctest runs tests in parallel, and
+// other build trees may run the same suite at the same time.
+class ScriptLoad : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = std::filesystem::temp_directory_path() /
+           ("microsnap-" + std::string(test->name()) + "-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::string write(const std::string& name, const std::string& text) const {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  std::filesystem::path dir_;
+};
+
+// The ScriptError that loading `path` throws; line -1 if none.
+ScriptError loadError(const std::string& path) {
+  try {
+    (void)loadScript(path);
+  } catch (const ScriptError& e) {
+    return e;
+  }
+  return {"", -1, "no error"};
+}
+
+TEST_F(ScriptLoad, MissingFileIsLineZero) {
+  const std::string path = (dir_ / "no-such-script.msnap").string();
+  const ScriptError e = loadError(path);
+  EXPECT_EQ(e.line, 0);
+  EXPECT_EQ(e.file, path);
+  EXPECT_EQ(std::string(e.what()), path + ":0: no such script file");
+}
+
+TEST_F(ScriptLoad, DirectoryIsLineZero) {
+  const ScriptError e = loadError(dir_.string());
+  EXPECT_EQ(e.line, 0);
+  EXPECT_EQ(std::string(e.what()), dir_.string() + ":0: is a directory, not a script file");
+}
+
+TEST_F(ScriptLoad, ReadsTheFileAndAnchorsThePanoramaThere) {
+  const std::string path = write("pivot.msnap", "panorama pano.jpg\nrotate 30 0 12\n");
+  const HeadlessScript s = loadScript(path);
+  EXPECT_EQ(s.path, path);
+  EXPECT_EQ(s.panorama, (dir_ / "pano.jpg").string());
+  ASSERT_EQ(s.motion.size(), 1U);
+  EXPECT_DOUBLE_EQ(s.motion[0].duration_s, 12.0);
+}
+
+TEST_F(ScriptLoad, MistakesInTheFileNameItsPathAndLine) {
+  const std::string path = write("bad.msnap", "panorama p.jpg\nhold 1\nfps 0\n");
+  const ScriptError e = loadError(path);
+  EXPECT_EQ(e.line, 3);
+  EXPECT_EQ(std::string(e.what()), path + ":3: fps: '0' is out of range (0, 240]");
+}
+
+}  // namespace
+}  // namespace microsnap::app

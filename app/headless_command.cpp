@@ -1,0 +1,41 @@
+// microsnap headless SCRIPT: one scripted experiment, JSON lines out, exit code
+// 0 (all expectations hold), 1 (one failed) or 2 (bad script).
+#include <fstream>
+#include <iostream>
+
+#include "app/commands.h"
+#include "app/experiment.h"
+#include "app/script.h"
+
+namespace microsnap::app {
+
+int runHeadless(const std::vector<std::string>& args) {
+  if (args.empty() || args[0].rfind("--", 0) == 0) {
+    throw UsageError("microsnap headless: expected a script file, e.g. assets/scripts/pivot.msnap");
+  }
+  const Options o("microsnap headless", {args.begin() + 1, args.end()}, {}, {"quiet"});
+  HeadlessScript script;
+  ExperimentSummary summary;
+  try {
+    script = loadScript(args[0]);
+    summary = runExperiment(script, [&](const FrameRecord& f) {
+      if (!o.flag("quiet")) std::cout << frameJson(f) << "\n";
+    });
+  } catch (const ScriptError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const std::runtime_error& e) {  // the panorama could not be read
+    std::cerr << args[0] << ": " << e.what() << "\n";
+    return 2;
+  }
+  std::cout << summaryJson(script, summary) << std::endl;
+  for (const ExpectationResult& e : summary.expectations) {
+    if (!e.passed) {
+      std::cerr << script.path << ":" << e.expectation.line << ": expectation failed: " << e.detail
+                << "\n";
+    }
+  }
+  return summary.passed() ? 0 : 1;
+}
+
+}  // namespace microsnap::app
