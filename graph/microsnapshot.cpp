@@ -224,6 +224,16 @@ bool MicrosnapshotStage::contextAgrees(const Frame& f, const Detection& d,
          static_cast<double>(seen) > params_.guardThreshold * expected;
 }
 
+// A track may slide along a ridge a few pixels per frame; anchored to its
+// node's bearing it cannot wander off to another place.
+bool MicrosnapshotStage::staysWithItsNode(const features::Bearing& b, int node,
+                                          std::int64_t t_ns) const {
+  const Node n = graph_.nodeFromId(node);
+  const double since_s = 1e-9 * static_cast<double>(t_ns - graph_.lastSeen_ns(n));
+  return bearingDistance_deg(b, graph_.bearing(n)) <=
+         params_.refindRadius_deg + params_.gyroDrift_deg_s * std::max(0.0, since_s);
+}
+
 int MicrosnapshotStage::matchGraph(const Frame& f, const Detection& d, const features::Bearing& b,
                                    const std::vector<int>& local, const std::vector<char>& claimed,
                                    FrameReport& report) {
@@ -350,8 +360,9 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
   std::vector<int> unmatched;
   for (const int i : persistent) {
     const Detection& d = current_.detections[i];
-    if (inherited[i] >= 0 && !claimed[inherited[i]]) {
-      associate(i, inherited[i], Association::Continued, bearingOf(current_, d.pt));
+    const features::Bearing b = bearingOf(current_, d.pt);
+    if (inherited[i] >= 0 && !claimed[inherited[i]] && staysWithItsNode(b, inherited[i], in.t_ns)) {
+      associate(i, inherited[i], Association::Continued, b);
       ++report.continued;
     } else {
       unmatched.push_back(i);

@@ -38,6 +38,21 @@ add_test(NAME cli.missing_panorama_is_named
 set_tests_properties(cli.missing_panorama_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "cannot read panorama image '.*no-such-file.jpg'")
 
+# The thesis's experiments as scripts: exit 0 when every expectation holds.
+foreach(script pivot handheld aliased)
+  add_test(NAME headless.${script}
+    COMMAND microsnap headless ${PROJECT_SOURCE_DIR}/assets/scripts/${script}.msnap --quiet)
+endforeach()
+# Exit codes: 2 for a bad script (naming file and line), 1 for a failed expectation.
+add_test(NAME headless.bad_script_exits_2
+  COMMAND sh -c "$<TARGET_FILE:microsnap> headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bad_keyword.msnap; test $? -eq 2")
+set_tests_properties(headless.bad_script_exits_2 PROPERTIES
+  PASS_REGULAR_EXPRESSION "bad_keyword.msnap:3: .*rotat")
+add_test(NAME headless.failed_expectation_exits_1
+  COMMAND sh -c "$<TARGET_FILE:microsnap> headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/failing_expectation.msnap --quiet; test $? -eq 1")
+set_tests_properties(headless.failed_expectation_exits_1 PROPERTIES
+  PASS_REGULAR_EXPRESSION "failing_expectation.msnap:6: expectation failed: route yaw")
+
 if(MICROSNAP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
