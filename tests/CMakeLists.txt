@@ -9,6 +9,7 @@ add_executable(microsnap_tests
   cli_test.cpp
   descriptor_test.cpp
   detector_test.cpp
+  microsnapshot_test.cpp
   motion_test.cpp
   orientation_tracker_test.cpp
   repeatability_test.cpp

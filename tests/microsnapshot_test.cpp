@@ -1,0 +1,169 @@
+// The microsnapshot stage on synthetic frames whose answer is known.
+#include "graph/microsnapshot.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <random>
+
+namespace microsnap::graph {
+namespace {
+
+const features::PinholeCamera kCamera = features::PinholeCamera::fromHorizontalFov(640, 480, 60);
+
+// A feature: where it is in the image and its (random, unit) descriptor.
+struct Synthetic {
+  cv::Point2f pt;
+  std::vector<float> descriptor;
+};
+
+std::vector<Synthetic> makeFeatures(int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> x(40, 600), y(40, 440);
+  std::normal_distribution<float> g(0, 1);
+  std::vector<Synthetic> out;
+  for (int i = 0; i < n; ++i) {
+    Synthetic s{{x(rng), y(rng)}, std::vector<float>(64)};
+    float norm = 0;
+    for (float& v : s.descriptor) {
+      v = g(rng);
+      norm += v * v;
+    }
+    for (float& v : s.descriptor) v /= std::sqrt(norm);
+    out.push_back(s);
+  }
+  return out;
+}
+
+FrameInput frame(FrameIndex k, const std::vector<Synthetic>& visible,
+                 const features::Orientation& o = {}) {
+  FrameInput in;
+  in.frame = k;
+  in.t_ns = k * 41'666'667;
+  in.cameraToWorld = features::cameraToWorld(o);
+  in.descriptors.create(static_cast<int>(visible.size()), 64, CV_32F);
+  for (std::size_t i = 0; i < visible.size(); ++i) {
+    in.keypoints.emplace_back(visible[i].pt, 20.0f, -1.0f, 5000.0f - static_cast<float>(i), 0, 1);
+    std::copy(visible[i].descriptor.begin(), visible[i].descriptor.end(),
+              in.descriptors.ptr<float>(static_cast<int>(i)));
+  }
+  return in;
+}
+
+TEST(Microsnapshot, FeaturesBecomeNodesAfterThreeFrames) {
+  MicrosnapshotStage stage(kCamera, {});
+  const auto f = makeFeatures(10, 1);
+  EXPECT_EQ(stage.process(frame(0, f)).added, 0);
+  EXPECT_EQ(stage.process(frame(1, f)).added, 0);
+  const FrameReport third = stage.process(frame(2, f));
+  EXPECT_EQ(third.persistent, 10);
+  EXPECT_EQ(third.added, 10);
+  EXPECT_EQ(stage.graph().nodeCount(), 10);
+}
+
+TEST(Microsnapshot, AStillCameraDoesNotGrowTheGraph) {
+  MicrosnapshotStage stage(kCamera, {});
+  const auto f = makeFeatures(30, 2);
+  for (int k = 0; k < 40; ++k) stage.process(frame(k, f));
+  EXPECT_EQ(stage.graph().nodeCount(), 30);
+  EXPECT_EQ(stage.graph().arcCount(), 0);  // nothing ever left the view
+  const FrameReport last = stage.process(frame(40, f));
+  EXPECT_EQ(last.continued, 30);
+  EXPECT_EQ(last.added + last.refound, 0);
+}
+
+TEST(Microsnapshot, CapKeepsTheStrongestFifty) {
+  MicrosnapshotStage stage(kCamera, {});
+  const auto f = makeFeatures(80, 3);
+  for (int k = 0; k < 3; ++k) stage.process(frame(k, f));
+  const FrameReport r = stage.process(frame(3, f));
+  EXPECT_EQ(r.persistent, 80);
+  EXPECT_EQ(r.considered, 50);
+  EXPECT_EQ(stage.graph().nodeCount(), 50);
+  for (const Observation& o : r.observations) EXPECT_LT(o.keypoint, 50);  // by response
+}
+
+TEST(Microsnapshot, ArcsJoinVisibleFeaturesToThoseThatLeftAndCarryTheirRotation) {
+  MicrosnapshotStage stage(kCamera, {});
+  const auto f = makeFeatures(3, 4);
+  for (int k = 0; k < 4; ++k) stage.process(frame(k, f));       // nodes 0, 1, 2
+  const FrameReport r = stage.process(frame(4, {f[1], f[2]}));  // feature 0 left
+  EXPECT_EQ(r.arcsAdded, 4);
+  const ViewGraph& g = stage.graph();
+  const Node n0 = g.nodeFromId(0), n1 = g.nodeFromId(1), n2 = g.nodeFromId(2);
+  ASSERT_TRUE(g.findArc(n0, n1) && g.findArc(n1, n0) && g.findArc(n0, n2));
+  EXPECT_FALSE(g.findArc(n1, n2));  // seen together: never joined
+  const Rotation2 want = rotationBetween(kCamera.bearingAt(cv::Point2d(f[0].pt), {}),
+                                         kCamera.bearingAt(cv::Point2d(f[1].pt), {}));
+  EXPECT_NEAR(g.rotation(*g.findArc(n0, n1)).dyaw_deg, want.dyaw_deg, 1e-4);
+  EXPECT_NEAR(g.rotation(*g.findArc(n0, n1)).dpitch_deg, want.dpitch_deg, 1e-4);
+  EXPECT_NEAR(g.rotation(*g.findArc(n1, n0)).dyaw_deg, -want.dyaw_deg, 1e-4);
+}
+
+TEST(Microsnapshot, EachFeatureJoinsAtMostSevenOfTheDeparted) {
+  MicrosnapshotStage stage(kCamera, {});
+  const auto gone = makeFeatures(20, 5);
+  const auto stay = makeFeatures(5, 6);
+  std::vector<Synthetic> all = gone;
+  all.insert(all.end(), stay.begin(), stay.end());
+  for (int k = 0; k < 4; ++k) stage.process(frame(k, all));
+  const FrameReport r = stage.process(frame(4, stay));
+  EXPECT_EQ(r.arcsAdded, 5 * 7 * 2);
+  for (int id = 20; id < 25; ++id) {
+    int degree = 0;
+    for (Digraph::OutArcIt a(stage.graph().digraph(), stage.graph().nodeFromId(id));
+         a != lemon::INVALID; ++a) {
+      ++degree;
+    }
+    EXPECT_EQ(degree, 7);
+  }
+}
+
+TEST(Microsnapshot, SameSeedSameGraphOtherSeedOtherChoice) {
+  const auto gone = makeFeatures(30, 7);
+  const auto stay = makeFeatures(10, 8);
+  std::vector<Synthetic> all = gone;
+  all.insert(all.end(), stay.begin(), stay.end());
+  auto run = [&](std::uint64_t seed) {
+    MicrosnapshotParams p;
+    p.seed = seed;
+    MicrosnapshotStage stage(kCamera, p);
+    for (int k = 0; k < 4; ++k) stage.process(frame(k, all));
+    stage.process(frame(4, stay));
+    std::map<std::pair<int, int>, double> arcs;
+    const ViewGraph& g = stage.graph();
+    for (Digraph::ArcIt a(g.digraph()); a != lemon::INVALID; ++a) {
+      arcs[{g.id(g.digraph().source(a)), g.id(g.digraph().target(a))}] = g.rotation(a).dyaw_deg;
+    }
+    return arcs;
+  };
+  EXPECT_EQ(run(11), run(11));
+  EXPECT_NE(run(11), run(12));
+}
+
+TEST(Microsnapshot, AFeatureSeenAgainAfterAGapIsReFoundNotAdded) {
+  MicrosnapshotStage stage(kCamera, {});
+  const auto f = makeFeatures(12, 9);
+  for (int k = 0; k < 4; ++k) stage.process(frame(k, f));
+  const std::vector<Synthetic> few(f.begin(), f.begin() + 6);
+  for (int k = 4; k < 8; ++k) stage.process(frame(k, few));  // six of them hide for 4 frames
+  int refound = 0;
+  for (int k = 8; k < 12; ++k) refound += stage.process(frame(k, f)).refound;
+  EXPECT_EQ(stage.graph().nodeCount(), 12);
+  EXPECT_EQ(refound, 6);
+}
+
+TEST(Microsnapshot, BadFramesAreNamed) {
+  MicrosnapshotStage stage(kCamera, {});
+  FrameInput in = frame(0, makeFeatures(3, 10));
+  in.descriptors = cv::Mat(2, 64, CV_32F);
+  EXPECT_THROW(stage.process(in), std::invalid_argument);
+  MicrosnapshotParams p;
+  EXPECT_THROW(p.set("guardThreshold", "1.5"), std::invalid_argument);
+  EXPECT_THROW(p.set("noSuchParameter", "1"), std::invalid_argument);
+  p.set("connections", "5");
+  EXPECT_EQ(p.connections, 5);
+}
+
+}  // namespace
+}  // namespace microsnap::graph
