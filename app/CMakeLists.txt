@@ -7,6 +7,7 @@ add_library(microsnap_app STATIC
   feature_quality.cpp
   experiment.cpp
   headless_command.cpp
+  pipeline_bench.cpp
   pivot_demo.cpp
   motion.cpp
   panorama_camera.cpp

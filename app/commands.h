@@ -33,4 +33,10 @@ int runPivotDemo(const std::vector<std::string>& args);
 // as one JSON object on stdout.
 int runFeatureBench(const std::vector<std::string>& args);
 
+// microsnap bench pipeline: frames per second of the whole stage on a pivot.
+int runPipelineBench(const std::vector<std::string>& args);
+
+// microsnap bench route: route time on synthetic graphs, LEMON Dijkstra and A*.
+int runRouteBench(const std::vector<std::string>& args);
+
 }  // namespace microsnap::app

@@ -62,6 +62,7 @@ std::string fmt(double v) {
 struct Truth {
   std::vector<features::Bearing> bearing;  // true bearing at the first observation
   std::vector<double> firstYawTurned_deg;
+  std::vector<char> known;  // false for benchmark prior nodes, never observed
 };
 
 }  // namespace
@@ -85,6 +86,8 @@ void PipelineParams::set(const std::string& name, const std::string& value) {
     hessianThreshold = number(0, 1e9);
   } else if (name == "rawFeatures") {
     rawFeatures = static_cast<int>(number(1, 100000));
+  } else if (name == "priorNodes") {
+    priorNodes = static_cast<int>(number(0, 1e7));
   } else if (name == "routeAlgorithm") {
     if (value == "dijkstra") {
       routeAlgorithm = graph::RouteAlgorithm::Dijkstra;
@@ -131,6 +134,7 @@ ExperimentSummary runExperiment(const HeadlessScript& script,
   up.maxKeypoints = params.rawFeatures;
   features::Usurf usurf(up);
   graph::MicrosnapshotStage stage(camera, params.stage);
+  stage.addPriorNodes(params.priorNodes, script.seed + 7);
   graph::RoutePlanner planner;
   Truth truth;
 
@@ -204,6 +208,8 @@ ExperimentSummary runExperiment(const HeadlessScript& script,
       if (o.kind == graph::Association::New) {
         truth.bearing.resize(static_cast<std::size_t>(o.node) + 1);
         truth.firstYawTurned_deg.resize(static_cast<std::size_t>(o.node) + 1);
+        truth.known.resize(static_cast<std::size_t>(o.node) + 1, 0);
+        truth.known[o.node] = 1;
         truth.bearing[o.node] = actual;
         truth.firstYawTurned_deg[o.node] = f.yawTurned_deg;
       } else if (graph::bearingDistance_deg(actual, truth.bearing[o.node]) > 1.0) {
@@ -236,11 +242,12 @@ ExperimentSummary runExperiment(const HeadlessScript& script,
           target = static_cast<int>(pendingTarget->nodeId);
           pendingTarget = nullptr;
         }
-      } else if (!truth.bearing.empty()) {
+      } else if (std::count(truth.known.begin(), truth.known.end(), 1) > 0) {
         const features::Bearing want{features::degToRad(pendingTarget->azimuth_deg),
                                      features::degToRad(pendingTarget->elevation_deg)};
         double best = 1e9;
         for (int id = 0; id < static_cast<int>(truth.bearing.size()); ++id) {
+          if (!truth.known[id]) continue;
           const double d = graph::bearingDistance_deg(truth.bearing[id], want);
           if (d < best) {
             best = d;

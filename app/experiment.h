@@ -22,6 +22,7 @@ struct PipelineParams {
   int rawFeatures = 300;  // U-SURF keeps the strongest N per frame (thesis: 200-300 raw)
   graph::RouteAlgorithm routeAlgorithm = graph::RouteAlgorithm::Dijkstra;
   graph::MicrosnapshotParams stage;
+  int priorNodes = 0;  // benchmarks: random nodes added before the first frame
 
   // Sets a pipeline or stage parameter by name; std::invalid_argument if unknown or bad.
   void set(const std::string& name, const std::string& value);

@@ -19,6 +19,10 @@ Commands:
                         a scripted experiment (docs/HEADLESS.md): JSON per frame and a
                         summary; exit 0 expectations hold, 1 one failed, 2 bad script
   bench features        speed and quality of U-SURF beside OpenCV's ORB, as JSON
+  bench pipeline [--panorama FILE] [--seconds S] [--prior-nodes N] [--route dijkstra|astar]
+                        frames per second of the whole stage on a pivot, as JSON
+  bench route [--nodes N] [--queries Q] [--neighbours K (12: ~14 arcs per node)]
+                        route time on synthetic view graphs, Dijkstra and A*, as JSON
   help                  this text
 
 Options of demo features and bench features:
@@ -57,10 +61,13 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (args[0] == "bench") {
-      if (args.size() < 2 || args[1] != "features") {
-        throw UsageError("microsnap bench: expected 'bench features'");
-      }
-      return runFeatureBench({args.begin() + 2, args.end()});
+      const std::string what = args.size() >= 2 ? args[1] : "";
+      const std::vector<std::string> rest(args.begin() + std::min<std::size_t>(2, args.size()),
+                                          args.end());
+      if (what == "features") return runFeatureBench(rest);
+      if (what == "pipeline") return runPipelineBench(rest);
+      if (what == "route") return runRouteBench(rest);
+      throw UsageError("microsnap bench: expected 'bench features', 'bench pipeline' or 'bench route'");
     }
     if (args[0].rfind("--", 0) == 0) return runPivotDemo(args);
     throw UsageError("microsnap: unknown command '" + args[0] + "'");

@@ -412,6 +412,26 @@ std::vector<RouteSource> MicrosnapshotStage::routeSources() const {
   return s;
 }
 
+void MicrosnapshotStage::addPriorNodes(int count, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> azimuth(-features::kPi, features::kPi);
+  std::uniform_real_distribution<double> sinElevation(-std::sin(features::degToRad(60.0)),
+                                                      std::sin(features::degToRad(60.0)));
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  for (int i = 0; i < count; ++i) {
+    Descriptor d;
+    float norm = 0.0f;
+    for (float& v : d) {
+      v = g(rng);
+      norm += v * v;
+    }
+    for (float& v : d) v /= std::sqrt(norm);
+    const features::Bearing b{azimuth(rng), std::asin(sinElevation(rng))};
+    const Node n = graph_.addNode(d, i % 2 == 0 ? 1 : -1, b, -1, -1'000'000'000'000);
+    index_.place(graph_.id(n), b);
+  }
+}
+
 Node MicrosnapshotStage::nearestNode(const features::Bearing& b) const {
   Node best = lemon::INVALID;
   double bestD = std::numeric_limits<double>::infinity();

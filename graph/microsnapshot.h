@@ -87,6 +87,10 @@ class MicrosnapshotStage {
   [[nodiscard]] const MicrosnapshotParams& params() const { return params_; }
   // The nodes visible in the last frame with their offsets from its optical axis.
   [[nodiscard]] std::vector<RouteSource> routeSources() const;
+  // For benchmarks of scale: adds `count` nodes at random bearings (elevation
+  // within +-60 degrees) with random descriptors, as if seen long ago, without
+  // arcs.  They cost what real nodes cost to match against but never match.
+  void addPriorNodes(int count, std::uint64_t seed);
   // The node whose bearing estimate is nearest `b` (INVALID for an empty graph).
   [[nodiscard]] Node nearestNode(const features::Bearing& b) const;
 
