@@ -39,12 +39,15 @@ int runPipelineBench(const std::vector<std::string>& args) {
   const double seconds = o.real("seconds", 60.0, 1.0, 3600.0);
   script.gyro.noise_deg_s = 0.05;
   script.startPitch_deg = -5.0;
-  // The pivot, with the pitch rocking +-15 degrees so the graph keeps growing.
+  // The pivot, with the pitch sweeping between -35 and +25 degrees (a new band
+  // of the panorama on every turn) so the graph keeps growing.
   for (double t = 0; t < seconds; t += 3.0) {
     MotionSegment m;
     m.kind = MotionSegment::Kind::Rotate;
     m.yawRate_deg_s = 30.0;
-    m.pitchRate_deg_s = (static_cast<int>(t / 3.0) % 2 == 0) ? 10.0 : -10.0;
+    const int leg = static_cast<int>(t / 3.0) % 4;
+    m.pitchRate_deg_s = leg < 2 ? 5.0 : -5.0;
+    if (static_cast<int>(t / 12.0) % 2 == 1) m.pitchRate_deg_s = -m.pitchRate_deg_s;
     m.duration_s = std::min(3.0, seconds - t);
     script.motion.push_back(m);
   }

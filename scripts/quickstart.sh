@@ -52,8 +52,12 @@ echo "== Release build, warnings as errors"
 build "$root/build" -DCMAKE_BUILD_TYPE=Release -DMICROSNAP_WERROR=ON
 ctest --test-dir "$root/build" --output-on-failure -j "$jobs"
 echo "== figures measured by the tests"
-ctest --test-dir "$root/build" -V -R 'Repeatability|GaussianBlob|Brightness|Robustness' |
+ctest --test-dir "$root/build" -V -R 'Repeatability|GaussianBlob|Brightness|Robustness|AStar' |
   grep -o '\[ figure   \].*' || true
+for script in pivot handheld aliased; do  # their summaries: errors, switch angle, closures
+  "$root/build/app/microsnap" headless "$root/assets/scripts/$script.msnap" --quiet 2>&1 |
+    sed "s/^/[ figure   ] $script: /" || true
+done
 
 echo "== AddressSanitizer + UBSan build"
 build "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMICROSNAP_WERROR=ON \
