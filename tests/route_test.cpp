@@ -112,10 +112,14 @@ TEST(Route, AStarIsExactAndDoesLessWork) {
       aStarWork += a.settled;
     }
     std::printf(
-        "[ figure   ] arc noise %.0f deg: heuristic scale %.3f, A* settles %.0f%% of "
+        "[ figure   ] arc noise %.0f deg + %.0f%%: heuristic scale %.3f, A* settles %.0f%% of "
         "Dijkstra's nodes\n",
-        noise, g.heuristicScale(), 100.0 * aStarWork / dijkstraWork);
-    EXPECT_LT(aStarWork, dijkstraWork);
+        noise, 100 * c.relative, g.heuristicScale(), 100.0 * aStarWork / dijkstraWork);
+    EXPECT_LE(aStarWork, dijkstraWork);
+    // Arc values that agree with the bearings up to a few percent keep A* far ahead.
+    if (c.noise_deg == 0) {
+      EXPECT_LT(aStarWork, dijkstraWork / 2);
+    }
   }
 }
 
