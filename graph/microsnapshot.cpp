@@ -77,7 +77,14 @@ std::string MicrosnapshotParams::toString() const {
 
 MicrosnapshotStage::MicrosnapshotStage(const features::PinholeCamera& camera,
                                        const MicrosnapshotParams& params)
-    : camera_(camera), params_(params), index_(5.0), rng_(params.seed) {}
+    : camera_(camera),
+      params_(params),
+      // The image's half diagonal as an angle, plus the margin.
+      localRadius_deg_(features::radToDeg(std::atan(
+                           0.5 * std::hypot(camera.width / camera.fx, camera.height / camera.fy))) +
+                       params.localMargin_deg),
+      index_(5.0),
+      rng_(params.seed) {}
 
 features::Bearing MicrosnapshotStage::bearingOf(const Frame& f, const cv::Point2f& p) const {
   return features::bearingOf(f.cameraToWorld * camera_.ray(cv::Point2d(p.x, p.y)));
@@ -191,9 +198,8 @@ std::vector<int> MicrosnapshotStage::selectPersistent(const Frame& f, FrameRepor
 // The guard of thesis section 4.2, made geometric: if `d` really is
 // `candidate`, the candidate's graph neighbours keep their bearings relative
 // to it, so those that fall inside the image must be found there again.
-bool MicrosnapshotStage::contextAgrees(const Frame& f, const Detection& d,
-                                       const features::Bearing& b, Node candidate) const {
-  (void)d;
+bool MicrosnapshotStage::contextAgrees(const Frame& f, const features::Bearing& b,
+                                       Node candidate) const {
   const Rotation2 shift = rotationBetween(b, graph_.bearing(candidate));
   const Digraph& g = graph_.digraph();
   const float maxD2 = static_cast<float>(params_.matchDistance * params_.matchDistance);
@@ -260,13 +266,11 @@ int MicrosnapshotStage::matchGraph(const Frame& f, const Detection& d, const fea
     const int n = graph_.nodeCount();
     const int slice = std::min(params_.wideSlice, n);
     const features::Bearing axis = features::bearingOf(f.cameraToWorld * cv::Vec3d(0, 0, 1));
-    const double localRadius =
-        0.5 * std::hypot(camera_.width / camera_.fx, camera_.height / camera_.fy) *
-            57.29577951308232 +
-        params_.localMargin_deg;
     for (int k = 0; k < slice; ++k) {
       const int id = (wideCursor_ + k) % n;
-      if (bearingDistance_deg(graph_.bearing(graph_.nodeFromId(id)), axis) <= localRadius) continue;
+      if (bearingDistance_deg(graph_.bearing(graph_.nodeFromId(id)), axis) <= localRadius_deg_) {
+        continue;  // already among the local candidates
+      }
       consider(id);
     }
   }
@@ -289,7 +293,7 @@ int MicrosnapshotStage::matchGraph(const Frame& f, const Detection& d, const fea
     return -1;
   }
   if (recent) return bestId;
-  if (!contextAgrees(f, d, b, n)) {
+  if (!contextAgrees(f, b, n)) {
     ++report.closuresRejected;
     return -1;
   }
@@ -334,14 +338,10 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
 
   const auto t1 = std::chrono::steady_clock::now();
   const features::Bearing axis = features::bearingOf(current_.cameraToWorld * cv::Vec3d(0, 0, 1));
-  const double viewRadius =
-      0.5 * std::hypot(camera_.width / camera_.fx, camera_.height / camera_.fy) *
-          57.29577951308232 +
-      params_.localMargin_deg;
   std::vector<int> local;
-  index_.query(axis, viewRadius, local);
+  index_.query(axis, localRadius_deg_, local);
   std::erase_if(local, [&](int id) {
-    return bearingDistance_deg(graph_.bearing(graph_.nodeFromId(id)), axis) > viewRadius;
+    return bearingDistance_deg(graph_.bearing(graph_.nodeFromId(id)), axis) > localRadius_deg_;
   });
   std::vector<char> claimed(static_cast<std::size_t>(graph_.nodeCount()), 0);
   auto associate = [&](int i, int node, Association kind, const features::Bearing& b) {

@@ -120,8 +120,7 @@ class MicrosnapshotStage {
                  const std::vector<int>& local, const std::vector<char>& claimed,
                  FrameReport& report);
   bool staysWithItsNode(const features::Bearing& b, int node, std::int64_t t_ns) const;
-  bool contextAgrees(const Frame& f, const Detection& d, const features::Bearing& b,
-                     Node candidate) const;
+  bool contextAgrees(const Frame& f, const features::Bearing& b, Node candidate) const;
   void connectToPrevious(const Frame& f, FrameReport& report);
   features::Bearing bearingOf(const Frame& f, const cv::Point2f& p) const;
   Rotation2 offsetOf(const Frame& f, const features::Bearing& b) const;
@@ -130,6 +129,7 @@ class MicrosnapshotStage {
 
   features::PinholeCamera camera_;
   MicrosnapshotParams params_;
+  double localRadius_deg_;  // nodes this close to the optical axis are matched every frame
   ViewGraph graph_;
   BearingIndex index_;
   std::mt19937_64 rng_;
