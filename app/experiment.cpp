@@ -213,6 +213,7 @@ ExperimentSummary runExperiment(const HeadlessScript& script,
         truth.bearing[o.node] = actual;
         truth.firstYawTurned_deg[o.node] = f.yawTurned_deg;
       } else if (graph::bearingDistance_deg(actual, truth.bearing[o.node]) > 1.0) {
+        if (getenv("MS_DEBUG") && o.loopClosure) fprintf(stderr, "FALSE frame=%d node=%d first=%lld off=%.2f px=(%.0f,%.0f) size=%.1f orient_err=%.2f pitch=%.1f\n", k, o.node, (long long)stage.graph().firstFrame(stage.graph().nodeFromId(o.node)), graph::bearingDistance_deg(actual, truth.bearing[o.node]), in.keypoints[o.keypoint].pt.x, in.keypoints[o.keypoint].pt.y, in.keypoints[o.keypoint].size, f.orientationError_deg, f.truePitch_deg);
         // A node now stands for two places: a false closure, or a wrong track.
         (o.loopClosure
              ? f.falseClosures

@@ -200,17 +200,27 @@ std::vector<int> MicrosnapshotStage::selectPersistent(const Frame& f, FrameRepor
 // to it, so those that fall inside the image must be found there again.
 bool MicrosnapshotStage::contextAgrees(const Frame& f, const features::Bearing& b,
                                        Node candidate) const {
-  const Rotation2 shift = rotationBetween(b, graph_.bearing(candidate));
+  // The correction the closure implies: the smallest rotation taking the node's
+  // direction onto the feature's (the gyro's drift since), applied to every
+  // neighbour as a rigid rotation.
+  const cv::Vec3d to = features::directionOf(b);
+  const cv::Vec3d from = features::directionOf(graph_.bearing(candidate));
+  const cv::Vec3d axis = from.cross(to);
+  const double angle = std::atan2(cv::norm(axis), from.dot(to));
+  cv::Matx33d correction = cv::Matx33d::eye();
+  if (cv::norm(axis) > 1e-12) {  // Rodrigues: I + sin(a) K + (1 - cos(a)) K^2
+    const cv::Vec3d u = axis / cv::norm(axis);
+    const cv::Matx33d k(0, -u[2], u[1], u[2], 0, -u[0], -u[1], u[0], 0);
+    correction += std::sin(angle) * k + (1.0 - std::cos(angle)) * (k * k);
+  }
+  const cv::Matx33d toImage = f.cameraToWorld.t() * correction;
   const Digraph& g = graph_.digraph();
   const float maxD2 = static_cast<float>(params_.matchDistance * params_.matchDistance);
   const double margin = 4.0;
   int expected = 0, seen = 0;
   for (Digraph::OutArcIt a(g, candidate); a != lemon::INVALID; ++a) {
     const Node k = g.target(a);
-    const features::Bearing& bk = graph_.bearing(k);
-    const features::Bearing predicted{bk.azimuth_rad - features::degToRad(shift.dyaw_deg),
-                                      bk.elevation_rad - features::degToRad(shift.dpitch_deg)};
-    const auto px = camera_.project(f.cameraToWorld.t() * features::directionOf(predicted));
+    const auto px = camera_.project(toImage * features::directionOf(graph_.bearing(k)));
     if (!px || px->x < margin || px->y < margin || px->x > camera_.width - 1 - margin ||
         px->y > camera_.height - 1 - margin) {
       continue;

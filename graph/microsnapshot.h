@@ -28,7 +28,7 @@ struct MicrosnapshotParams {
   int connections = 7;                // arcs per feature to features that left the view
   double guardThreshold = 0.5;        // context agreement needed to accept a re-found feature
   int guardMinExpected = 3;           // fewer neighbours expected in view: not enough context
-  double guardRadius_px = 5.0;        // a neighbour is seen if a detection matches this close
+  double guardRadius_px = 2.0;            // a neighbour is seen if a detection matches this close
   double localMargin_deg = 15.0;      // nodes this far beyond the view are matched every frame
   int wideSlice = 2000;               // nodes of the whole graph checked per wide pass
   int wideEvery = 4;                  // a wide pass every this many frames

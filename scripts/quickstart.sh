@@ -54,7 +54,7 @@ ctest --test-dir "$root/build" --output-on-failure -j "$jobs"
 echo "== figures measured by the tests"
 ctest --test-dir "$root/build" -V -R 'Repeatability|GaussianBlob|Brightness|Robustness|AStar' |
   grep -o '\[ figure   \].*' || true
-for script in pivot handheld aliased; do  # their summaries: errors, switch angle, closures
+for script in pivot handheld aliased aliased-guard-only; do  # their summaries: errors, switch angle, closures
   "$root/build/app/microsnap" headless "$root/assets/scripts/$script.msnap" --quiet 2>&1 |
     sed "s/^/[ figure   ] $script: /" || true
 done

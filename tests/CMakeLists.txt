@@ -40,7 +40,7 @@ set_tests_properties(cli.missing_panorama_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "cannot read panorama image '.*no-such-file.jpg'")
 
 # The thesis's experiments as scripts: exit 0 when every expectation holds.
-foreach(script pivot handheld aliased)
+foreach(script pivot handheld aliased aliased-guard-only)
   add_test(NAME headless.${script}
     COMMAND microsnap headless ${PROJECT_SOURCE_DIR}/assets/scripts/${script}.msnap --quiet)
 endforeach()
