@@ -73,65 +73,68 @@ Route RoutePlanner::aStar(const ViewGraph& graph, const std::vector<RouteSource>
                           Node target) {
   const Digraph& g = graph.digraph();
   const auto n = static_cast<std::size_t>(graph.nodeCount());
-  if (dist_.size() < n) {
-    dist_.resize(n);
-    predArc_.resize(n);
-    stamp_.resize(n, 0);
-    closed_.resize(n, 0);
-  }
+  if (state_.size() < n) state_.resize(n, State{0.0, -1, 0, false});
   if (++query_ == 0) {  // the stamp wrapped: forget everything once
-    std::fill(stamp_.begin(), stamp_.end(), 0);
+    for (State& s : state_) s.stamp = 0;
     query_ = 1;
   }
+  // h(v) = c * bearing distance to the goal, in degrees (see route.h).
   const double c = graph.heuristicScale();
   const features::Bearing goal = graph.bearing(target);
-  auto h = [&](Node v) { return c * bearingDistance_deg(graph.bearing(v), goal); };
-  auto fresh = [&](int id) {
-    if (stamp_[id] != query_) {
-      stamp_[id] = query_;
-      dist_[id] = std::numeric_limits<double>::infinity();
-      predArc_[id] = -1;
-      closed_[id] = 0;
-    }
+  const double goalAz = features::radToDeg(goal.azimuth_rad);
+  const double goalEl = features::radToDeg(goal.elevation_rad);
+  auto h = [&](Node v) {
+    const features::Bearing& b = graph.bearing(v);
+    double dy = features::radToDeg(b.azimuth_rad) - goalAz;  // in (-360, 360)
+    if (dy >= 180.0) dy -= 360.0;
+    if (dy < -180.0) dy += 360.0;
+    const double dp = features::radToDeg(b.elevation_rad) - goalEl;
+    return c * std::sqrt(dy * dy + dp * dp);
+  };
+  auto at = [&](int id) -> State& {
+    State& s = state_[id];
+    if (s.stamp != query_) s = State{std::numeric_limits<double>::infinity(), -1, query_, false};
+    return s;
   };
 
   using Entry = std::pair<double, int>;  // (distance + heuristic, node id)
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
   const auto offsets = offsetsById(graph, sources);
   for (const auto& [id, offset] : offsets) {
-    fresh(id);
-    dist_[id] = offset.length_deg();
-    open.emplace(dist_[id] + h(graph.nodeFromId(id)), id);
+    State& s = at(id);
+    s.dist = offset.length_deg();
+    open.emplace(s.dist + h(graph.nodeFromId(id)), id);
   }
   Route r;
   const int targetId = graph.id(target);
   const auto& length = graph.lengthMap();
   while (!open.empty()) {
-    const auto [key, id] = open.top();
+    const int id = open.top().second;
     open.pop();
-    if (closed_[id]) continue;  // a stale entry
-    closed_[id] = 1;
+    State& u = state_[id];
+    if (u.closed) continue;  // a stale entry
+    u.closed = true;
     ++r.settled;
     if (id == targetId) break;
-    const Node u = graph.nodeFromId(id);
-    for (Digraph::OutArcIt a(g, u); a != lemon::INVALID; ++a) {
+    const double du = u.dist;
+    for (Digraph::OutArcIt a(g, graph.nodeFromId(id)); a != lemon::INVALID; ++a) {
       const Node v = g.target(a);
       const int vid = graph.id(v);
-      fresh(vid);
-      const double d = dist_[id] + length[a];
-      if (closed_[vid] || !(d < dist_[vid])) continue;
-      dist_[vid] = d;
-      predArc_[vid] = Digraph::id(a);
+      State& sv = at(vid);
+      const double d = du + length[a];
+      if (sv.closed || !(d < sv.dist)) continue;
+      sv.dist = d;
+      sv.predArc = Digraph::id(a);
       open.emplace(d + h(v), vid);
     }
   }
-  if (stamp_[targetId] != query_ || !closed_[targetId]) return r;
-  r.length_deg = dist_[targetId];
+  if (state_[targetId].stamp != query_ || !state_[targetId].closed) return r;
+  r.length_deg = state_[targetId].dist;
   tracePath(
       graph, target,
       [&](Node v) {
-        return predArc_[graph.id(v)] < 0 ? Arc(lemon::INVALID)
-                                         : Digraph::arcFromId(predArc_[graph.id(v)]);
+        const int arc = state_[graph.id(v)].predArc;
+        return arc < 0 ? Arc(lemon::INVALID) : Digraph::arcFromId(arc);
       },
       offsets, r);
   return r;

@@ -45,10 +45,14 @@ class RoutePlanner {
   Route dijkstra(const ViewGraph& graph, const std::vector<RouteSource>& sources, Node target);
   Route aStar(const ViewGraph& graph, const std::vector<RouteSource>& sources, Node target);
 
-  std::vector<double> dist_;
-  std::vector<int> predArc_;          // arc id, -1 for a source
-  std::vector<std::uint32_t> stamp_;  // dist_/predArc_ valid when == query_
-  std::vector<std::uint8_t> closed_;
+  // Per-node search state in one place, so a relaxation touches one cache line.
+  struct State {
+    double dist;
+    int predArc;          // arc id, -1 for a source
+    std::uint32_t stamp;  // the rest is valid when stamp == query_
+    bool closed;
+  };
+  std::vector<State> state_;
   std::uint32_t query_ = 0;
 };
 
