@@ -80,8 +80,7 @@ int runPipelineBench(const std::vector<std::string>& args) {
       << ", \"nodes\": " << s.nodes << ", \"arcs\": " << s.arcs
       << ", \"fps\": " << (ms > 0 ? 1000.0 / ms : 0.0) << ", \"pipeline_ms_median\": " << ms
       << ", \"pipeline_ms_p90\": " << percentile(pipeline, 0.9)
-      << ", \"frames_at_4000_nodes\": " << framesAtScale
-      << ", \"fps_at_4000_nodes\": "
+      << ", \"frames_at_4000_nodes\": " << framesAtScale << ", \"fps_at_4000_nodes\": "
       << (pipelineAtScale.empty() ? 0.0 : 1000.0 / median(pipelineAtScale))
       << ", \"median_ms\": {\"decode\": " << med(&StageTimes::decode_ms)
       << ", \"features\": " << med(&StageTimes::features_ms)
@@ -154,9 +153,13 @@ int runRouteBench(const std::vector<std::string>& args) {
   const double build_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
+  const auto t1 = std::chrono::steady_clock::now();
+  const graph::RouteSnapshot snapshot(g);
+  const double snapshot_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
   graph::RoutePlanner planner;
   std::uniform_int_distribution<int> pick(0, nodes - 1);
-  std::vector<double> dijkstraMs, aStarMs, dijkstraSettled, aStarSettled;
+  std::vector<double> dijkstraMs, aStarMs, snapshotMs, dijkstraSettled, aStarSettled;
   int mismatches = 0, unreachable = 0;
   for (int q = 0; q < queries; ++q) {
     const std::vector<graph::RouteSource> from = {{g.nodeFromId(pick(rng)), {0.5, 0.2}}};
@@ -170,6 +173,11 @@ int runRouteBench(const std::vector<std::string>& args) {
     };
     const graph::Route d = timed(graph::RouteAlgorithm::Dijkstra, dijkstraMs);
     const graph::Route a = timed(graph::RouteAlgorithm::AStar, aStarMs);
+    const auto ts = std::chrono::steady_clock::now();
+    const graph::Route s = planner.find(snapshot, from, g.id(to), g);
+    snapshotMs.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - ts).count());
+    if (s.reachable != d.reachable || std::abs(s.length_deg - d.length_deg) > 1e-6) ++mismatches;
     dijkstraSettled.push_back(d.settled);
     aStarSettled.push_back(a.settled);
     if (!d.reachable) ++unreachable;
@@ -187,7 +195,10 @@ int runRouteBench(const std::vector<std::string>& args) {
       << ", \"settled_median\": " << median(dijkstraSettled) << "}"
       << ", \"astar\": {\"ms_median\": " << median(aStarMs)
       << ", \"ms_p90\": " << percentile(aStarMs, 0.9)
-      << ", \"settled_median\": " << median(aStarSettled) << "}}";
+      << ", \"settled_median\": " << median(aStarSettled) << "}"
+      << ", \"astar_on_snapshot\": {\"snapshot_build_ms\": " << snapshot_ms
+      << ", \"ms_median\": " << median(snapshotMs)
+      << ", \"ms_p90\": " << percentile(snapshotMs, 0.9) << "}}";
   std::cout << out.str() << std::endl;
   return mismatches == 0 ? 0 : 1;
 }

@@ -69,15 +69,18 @@ Route RoutePlanner::dijkstra(const ViewGraph& graph, const std::vector<RouteSour
   return r;
 }
 
-Route RoutePlanner::aStar(const ViewGraph& graph, const std::vector<RouteSource>& sources,
-                          Node target) {
-  const Digraph& g = graph.digraph();
-  const auto n = static_cast<std::size_t>(graph.nodeCount());
-  if (state_.size() < n) state_.resize(n, State{0.0, -1, 0, false});
+void RoutePlanner::beginQuery(std::size_t nodes) {
+  if (state_.size() < nodes) state_.resize(nodes, State{0.0, -1, 0, false});
   if (++query_ == 0) {  // the stamp wrapped: forget everything once
     for (State& s : state_) s.stamp = 0;
     query_ = 1;
   }
+}
+
+Route RoutePlanner::aStar(const ViewGraph& graph, const std::vector<RouteSource>& sources,
+                          Node target) {
+  const Digraph& g = graph.digraph();
+  beginQuery(static_cast<std::size_t>(graph.nodeCount()));
   // h(v) = c * bearing distance to the goal, in degrees (see route.h).
   const double c = graph.heuristicScale();
   const features::Bearing goal = graph.bearing(target);
@@ -137,6 +140,95 @@ Route RoutePlanner::aStar(const ViewGraph& graph, const std::vector<RouteSource>
         return arc < 0 ? Arc(lemon::INVALID) : Digraph::arcFromId(arc);
       },
       offsets, r);
+  return r;
+}
+
+RouteSnapshot::RouteSnapshot(const ViewGraph& graph) : heuristicScale_(graph.heuristicScale()) {
+  const Digraph& g = graph.digraph();
+  const int n = graph.nodeCount();
+  firstArc_.assign(static_cast<std::size_t>(n) + 1, 0);
+  place_.resize(n);
+  target_.reserve(graph.arcCount());
+  length_.reserve(graph.arcCount());
+  rotation_.reserve(graph.arcCount());
+  for (int id = 0; id < n; ++id) {
+    const Node u = graph.nodeFromId(id);
+    firstArc_[id] = static_cast<int>(target_.size());
+    place_[id] = {features::radToDeg(graph.bearing(u).azimuth_rad),
+                  features::radToDeg(graph.bearing(u).elevation_rad)};
+    for (Digraph::OutArcIt a(g, u); a != lemon::INVALID; ++a) {
+      target_.push_back(graph.id(g.target(a)));
+      length_.push_back(graph.lengthMap()[a]);
+      rotation_.push_back(graph.rotation(a));
+    }
+  }
+  firstArc_[n] = static_cast<int>(target_.size());
+}
+
+Route RoutePlanner::find(const RouteSnapshot& s, const std::vector<RouteSource>& sources,
+                         int targetId, const ViewGraph& graph) {
+  Route r;
+  if (sources.empty() || targetId < 0 || targetId >= s.nodeCount()) return r;
+  beginQuery(static_cast<std::size_t>(s.nodeCount()));
+  const double c = s.heuristicScale_;
+  const RouteSnapshot::Place goal = s.place_[targetId];
+  auto h = [&](int v) {
+    const RouteSnapshot::Place& p = s.place_[v];
+    double dy = p.azimuth_deg - goal.azimuth_deg;
+    if (dy >= 180.0) dy -= 360.0;
+    if (dy < -180.0) dy += 360.0;
+    const double dp = p.elevation_deg - goal.elevation_deg;
+    return c * std::sqrt(dy * dy + dp * dp);
+  };
+  auto at = [&](int id) -> State& {
+    State& st = state_[id];
+    if (st.stamp != query_) st = State{std::numeric_limits<double>::infinity(), -1, query_, false};
+    return st;
+  };
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  const auto offsets = offsetsById(graph, sources);
+  for (const auto& [id, offset] : offsets) {
+    State& st = at(id);
+    st.dist = offset.length_deg();
+    open.emplace(st.dist + h(id), id);
+  }
+  while (!open.empty()) {
+    const int id = open.top().second;
+    open.pop();
+    State& u = state_[id];
+    if (u.closed) continue;
+    u.closed = true;
+    ++r.settled;
+    if (id == targetId) break;
+    const double du = u.dist;
+    for (int a = s.firstArc_[id], end = s.firstArc_[id + 1]; a < end; ++a) {
+      const int v = s.target_[a];
+      State& sv = at(v);
+      const double d = du + s.length_[a];
+      if (sv.closed || !(d < sv.dist)) continue;
+      sv.dist = d;
+      sv.predArc = a;  // an index into the snapshot's arcs
+      open.emplace(d + h(v), v);
+    }
+  }
+  if (state_[targetId].stamp != query_ || !state_[targetId].closed) return r;
+  r.length_deg = state_[targetId].dist;
+  // Walk back: the source of snapshot arc a is the node whose range holds it.
+  Rotation2 arcs;
+  int v = targetId;
+  r.path.push_back(v);
+  while (state_[v].predArc >= 0) {
+    const int a = state_[v].predArc;
+    arcs += s.rotation_[a];
+    v = static_cast<int>(std::upper_bound(s.firstArc_.begin(), s.firstArc_.end(), a) -
+                         s.firstArc_.begin()) -
+        1;
+    r.path.push_back(v);
+  }
+  std::reverse(r.path.begin(), r.path.end());
+  r.net = offsets.at(v) + arcs;
+  r.reachable = true;
   return r;
 }
 

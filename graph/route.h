@@ -34,16 +34,45 @@ struct Route {
 
 enum class RouteAlgorithm { Dijkstra, AStar };
 
+// A read-only copy of the graph laid out for searching (compressed sparse
+// rows: each node's arcs side by side with their lengths and rotations, and
+// the bearings in degrees).  On a large graph that changes little, searching
+// the copy is several times faster than walking ListDigraph's arc lists.
+class RouteSnapshot {
+ public:
+  explicit RouteSnapshot(const ViewGraph& graph);
+
+  [[nodiscard]] int nodeCount() const { return static_cast<int>(firstArc_.size()) - 1; }
+  [[nodiscard]] double heuristicScale() const { return heuristicScale_; }
+
+ private:
+  friend class RoutePlanner;
+  std::vector<int> firstArc_;  // arcs of node i: [firstArc_[i], firstArc_[i + 1])
+  std::vector<int> target_;
+  std::vector<double> length_;
+  std::vector<Rotation2> rotation_;
+  struct Place {
+    double azimuth_deg, elevation_deg;
+  };
+  std::vector<Place> place_;  // one read per neighbour for the heuristic
+  double heuristicScale_ = 1.0;
+};
+
 // Reusable search state; one per thread.  Scratch arrays grow with the graph
 // and are reset lazily, so a query costs what it explores, not the graph size.
 class RoutePlanner {
  public:
   Route find(const ViewGraph& graph, const std::vector<RouteSource>& sources, Node target,
              RouteAlgorithm algorithm);
+  // A* on a snapshot; sources and target by node id.  The same routes as on the graph.
+  Route find(const RouteSnapshot& snapshot, const std::vector<RouteSource>& sources, int targetId,
+             const ViewGraph& graph);
 
  private:
   Route dijkstra(const ViewGraph& graph, const std::vector<RouteSource>& sources, Node target);
   Route aStar(const ViewGraph& graph, const std::vector<RouteSource>& sources, Node target);
+
+  void beginQuery(std::size_t nodes);
 
   // Per-node search state in one place, so a relaxation touches one cache line.
   struct State {

@@ -95,6 +95,7 @@ TEST(Route, AStarIsExactAndDoesLessWork) {
     ViewGraph g;
     randomGraph(g, 3000, 7, c.noise_deg, c.relative, 42 + static_cast<int>(noise));
     RoutePlanner planner;
+    const RouteSnapshot snapshot(g);
     std::mt19937_64 rng(7);
     std::uniform_int_distribution<int> pick(0, g.nodeCount() - 1);
     long dijkstraWork = 0, aStarWork = 0;
@@ -103,9 +104,14 @@ TEST(Route, AStarIsExactAndDoesLessWork) {
       const Node to = g.nodeFromId(pick(rng));
       const Route d = planner.find(g, from, to, RouteAlgorithm::Dijkstra);
       const Route a = planner.find(g, from, to, RouteAlgorithm::AStar);
+      const Route s = planner.find(snapshot, from, g.id(to), g);
       ASSERT_EQ(d.reachable, a.reachable);
+      ASSERT_EQ(d.reachable, s.reachable);
       if (!d.reachable) continue;
       ASSERT_NEAR(a.length_deg, d.length_deg, 1e-9) << "noise " << noise << " query " << q;
+      ASSERT_NEAR(s.length_deg, d.length_deg, 1e-9) << "snapshot, noise " << noise;
+      EXPECT_EQ(s.path, a.path);
+      EXPECT_NEAR(s.net.dyaw_deg, a.net.dyaw_deg, 1e-9);
       const Rotation2 arcs = sumRotations(g, a.path);
       EXPECT_NEAR(a.net.dyaw_deg, arcs.dyaw_deg + 1.0, 1e-9);
       dijkstraWork += d.settled;
