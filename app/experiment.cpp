@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <sstream>
@@ -107,8 +108,9 @@ bool ExperimentSummary::passed() const {
                      [](const ExpectationResult& e) { return e.passed; });
 }
 
-ExperimentSummary runExperiment(const HeadlessScript& script,
-                                const std::function<void(const FrameRecord&)>& onFrame) {
+namespace {
+
+PipelineParams paramsOf(const HeadlessScript& script) {
   PipelineParams params;
   params.stage.seed = script.seed;
   for (const ScriptParam& p : script.params) {
@@ -118,208 +120,230 @@ ExperimentSummary runExperiment(const HeadlessScript& script,
       throw ScriptError(script.path, p.line, e.what());
     }
   }
-  const auto camera =
-      features::PinholeCamera::fromHorizontalFov(script.width, script.height, script.hfov_deg);
-  const PanoramaCamera pano = PanoramaCamera::load(script.panorama, camera);
-  const features::Orientation start = features::Orientation::fromDegrees(
-      script.startYaw_deg, script.startPitch_deg, script.startRoll_deg);
-  const MotionProfile motion(start, script.motion);
-  graph::OrientationTracker tracker(graph::toQuaternion(start), 0);
-  std::mt19937_64 gyroRng(script.seed * 2654435761u + 1), dropRng(script.seed + 99);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  return params;
+}
 
+features::UsurfParams usurfParamsOf(const PipelineParams& params) {
   features::UsurfParams up;
   up.hessianThreshold = params.hessianThreshold;
   up.nOctaveLayers = 2;
   up.maxKeypoints = params.rawFeatures;
-  features::Usurf usurf(up);
-  graph::MicrosnapshotStage stage(camera, params.stage);
-  stage.addPriorNodes(params.priorNodes, script.seed + 7);
-  graph::RoutePlanner planner;
-  Truth truth;
+  return up;
+}
 
-  ExperimentSummary s;
-  std::vector<StageTimes> times;
-  std::vector<const TargetSelection*> targets;
-  for (const TargetSelection& t : script.targets) targets.push_back(&t);
-  std::stable_sort(targets.begin(), targets.end(),
-                   [](auto* a, auto* b) { return a->at_s < b->at_s; });
-  std::size_t nextTarget = 0;
-  const TargetSelection* pendingTarget = nullptr;
-  int target = -1;
-  double previousNetYaw = 0;
-  bool havePreviousRoute = false;
-  std::vector<FrameRecord> atTimes;  // the first frame at or after each expectation time
-  std::vector<std::pair<double, FrameRecord>> snapshots;
-  double errorSum = 0;
+// One run of a script: the simulated world, the pipeline under test, the
+// ground truth kept beside it, and the summary it adds up to.
+class Experiment {
+ public:
+  explicit Experiment(const HeadlessScript& script)
+      : script_(script),
+        params_(paramsOf(script)),
+        camera_(features::PinholeCamera::fromHorizontalFov(script.width, script.height,
+                                                           script.hfov_deg)),
+        pano_(PanoramaCamera::load(script.panorama, camera_)),
+        start_(features::Orientation::fromDegrees(script.startYaw_deg, script.startPitch_deg,
+                                                  script.startRoll_deg)),
+        motion_(start_, script.motion),
+        tracker_(graph::toQuaternion(start_), 0),
+        gyroRng_(script.seed * 2654435761u + 1),
+        dropRng_(script.seed + 99),
+        usurf_(usurfParamsOf(params_)),
+        stage_(camera_, params_.stage) {
+    stage_.addPriorNodes(params_.priorNodes, script.seed + 7);
+    for (const TargetSelection& t : script.targets) targets_.push_back(&t);
+    std::stable_sort(targets_.begin(), targets_.end(),
+                     [](auto* a, auto* b) { return a->at_s < b->at_s; });
+  }
 
-  const int frameCount = static_cast<int>(std::floor(motion.duration_s() * script.fps + 1e-9)) + 1;
-  double lastGyro_s = 0.0;
-  for (int k = 0; k < frameCount; ++k) {
-    const double t = k / script.fps;
-    const auto t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
-    // The gyro keeps streaming whether or not the frame arrives.
-    for (const graph::GyroSample& g : simulateGyro(motion, script.gyro, lastGyro_s, t, gyroRng)) {
-      tracker.addGyro(g);
-      ++s.gyroSamples;
+  ExperimentSummary run(const std::function<void(const FrameRecord&)>& onFrame) {
+    const int frames = static_cast<int>(std::floor(motion_.duration_s() * script_.fps + 1e-9)) + 1;
+    for (int k = 0; k < frames; ++k) {
+      const double t = k / script_.fps;
+      feedGyro(t);  // the gyro keeps streaming whether or not the frame arrives
+      if (k > 0 && unit_(dropRng_) < script_.frameDropProbability) {
+        ++s_.droppedFrames;
+        continue;
+      }
+      FrameRecord f = processFrame(k, t);
+      ++s_.frames;
+      if (onFrame) onFrame(f);
     }
-    lastGyro_s = t;
-    if (k > 0 && unit(dropRng) < script.frameDropProbability) {
-      ++s.droppedFrames;
-      continue;
+    finish();
+    return s_;
+  }
+
+ private:
+  void feedGyro(double t) {
+    for (const graph::GyroSample& g :
+         simulateGyro(motion_, script_.gyro, lastGyro_s_, t, gyroRng_)) {
+      tracker_.addGyro(g);
+      ++s_.gyroSamples;
     }
+    lastGyro_s_ = t;
+  }
+
+  FrameRecord processFrame(int k, double t) {
     FrameRecord f;
     f.frame = k;
     f.t_s = t;
-    const features::Orientation truthNow = motion.orientationAt(t);
-    f.yawTurned_deg = motion.yawTurned_deg(t);
+    const features::Orientation truthNow = motion_.orientationAt(t);
+    f.yawTurned_deg = motion_.yawTurned_deg(t);
     f.trueYaw_deg = features::radToDeg(truthNow.yaw_rad);
     f.truePitch_deg = features::radToDeg(truthNow.pitch_rad);
 
     auto t0 = Clock::now();
-    cv::Mat view = pano.render(truthNow);
+    cv::Mat view = pano_.render(truthNow);
     f.ms.render_ms = msSince(t0);
-    if (script.jpegQuality > 0) {
+    if (script_.jpegQuality > 0) {  // the real decode path
       std::vector<std::uint8_t> jpeg;
-      cv::imencode(".jpg", view, jpeg, {cv::IMWRITE_JPEG_QUALITY, script.jpegQuality});
+      cv::imencode(".jpg", view, jpeg, {cv::IMWRITE_JPEG_QUALITY, script_.jpegQuality});
       t0 = Clock::now();
       view = cv::imdecode(jpeg, cv::IMREAD_GRAYSCALE);
       f.ms.decode_ms = msSince(t0);
     }
-    const cv::Matx33d estimate = graph::toMatx(tracker.orientationAt(t_ns));
-    f.orientationError_deg = angleBetween(estimate, features::cameraToWorld(truthNow));
-
     graph::FrameInput in;
     in.frame = k;
-    in.t_ns = t_ns;
-    in.cameraToWorld = estimate;
+    in.t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+    in.cameraToWorld = graph::toMatx(tracker_.orientationAt(in.t_ns));
+    f.orientationError_deg = angleBetween(in.cameraToWorld, features::cameraToWorld(truthNow));
     t0 = Clock::now();
-    usurf.detectAndCompute(view, cv::noArray(), in.keypoints, in.descriptors);
+    usurf_.detectAndCompute(view, cv::noArray(), in.keypoints, in.descriptors);
     f.ms.features_ms = msSince(t0);
-    f.report = stage.process(in);
+    f.report = stage_.process(in);
     f.ms.persistence_ms = f.report.persistence_ms;
     f.ms.matching_ms = f.report.matching_ms;
     f.ms.insertion_ms = f.report.insertion_ms;
 
-    // Score the frame's associations against the panorama's truth.
+    score(in, truthNow, f);
+    selectTarget(t);
+    route(truthNow, f);
+    f.nodes = stage_.graph().nodeCount();
+    f.arcs = stage_.graph().arcCount();
+    times_.push_back(f.ms);
+    for (const Expectation& e : script_.expectations) {
+      if (e.kind == Expectation::Kind::RouteRotation && t + 1e-9 >= e.at_s &&
+          std::none_of(atTimes_.begin(), atTimes_.end(),
+                       [&](const auto& p) { return p.first == e.at_s; })) {
+        atTimes_.emplace_back(e.at_s, f);
+      }
+    }
+    return f;
+  }
+
+  // The frame's associations against the panorama's truth.
+  void score(const graph::FrameInput& in, const features::Orientation& truthNow, FrameRecord& f) {
     for (const graph::Observation& o : f.report.observations) {
       const features::Bearing actual =
-          camera.bearingAt(cv::Point2d(in.keypoints[o.keypoint].pt), truthNow);
+          camera_.bearingAt(cv::Point2d(in.keypoints[o.keypoint].pt), truthNow);
+      const auto id = static_cast<std::size_t>(o.node);
       if (o.kind == graph::Association::New) {
-        truth.bearing.resize(static_cast<std::size_t>(o.node) + 1);
-        truth.firstYawTurned_deg.resize(static_cast<std::size_t>(o.node) + 1);
-        truth.known.resize(static_cast<std::size_t>(o.node) + 1, 0);
-        truth.known[o.node] = 1;
-        truth.bearing[o.node] = actual;
-        truth.firstYawTurned_deg[o.node] = f.yawTurned_deg;
-      } else if (graph::bearingDistance_deg(actual, truth.bearing[o.node]) > 1.0) {
-        if (getenv("MS_DEBUG") && o.loopClosure) fprintf(stderr, "FALSE frame=%d node=%d first=%lld off=%.2f px=(%.0f,%.0f) size=%.1f orient_err=%.2f pitch=%.1f\n", k, o.node, (long long)stage.graph().firstFrame(stage.graph().nodeFromId(o.node)), graph::bearingDistance_deg(actual, truth.bearing[o.node]), in.keypoints[o.keypoint].pt.x, in.keypoints[o.keypoint].pt.y, in.keypoints[o.keypoint].size, f.orientationError_deg, f.truePitch_deg);
+        truth_.bearing.resize(std::max(truth_.bearing.size(), id + 1));
+        truth_.firstYawTurned_deg.resize(truth_.bearing.size());
+        truth_.known.resize(truth_.bearing.size(), 0);
+        truth_.bearing[id] = actual;
+        truth_.firstYawTurned_deg[id] = f.yawTurned_deg;
+        truth_.known[id] = 1;
+      } else if (graph::bearingDistance_deg(actual, truth_.bearing[id]) > 1.0) {
         // A node now stands for two places: a false closure, or a wrong track.
         (o.loopClosure
              ? f.falseClosures
              : (o.kind == graph::Association::Continued ? f.wrongTracks : f.wrongRefinds))++;
       }
-      if (o.loopClosure) {
-        if (std::abs(f.yawTurned_deg - truth.firstYawTurned_deg[o.node]) >= 180.0) ++f.loopClosures;
+      if (o.loopClosure && std::abs(f.yawTurned_deg - truth_.firstYawTurned_deg[id]) >= 180.0) {
+        ++f.loopClosures;
       }
     }
-    s.falseClosures += f.falseClosures;
-    s.wrongTracks += f.wrongTracks;
-    s.wrongRefinds += f.wrongRefinds;
-    s.loopClosures += f.loopClosures;
-    if (f.loopClosures > 0 && s.firstLoopClosureAt_deg < 0)
-      s.firstLoopClosureAt_deg = f.yawTurned_deg;
-    s.closuresAccepted += f.report.closuresAccepted;
-    s.closuresRejected += f.report.closuresRejected;
-    s.closuresImplausible += f.report.closuresImplausible;
-
-    // Targets take effect at their time; a bearing picks the node truly nearest it.
-    while (nextTarget < targets.size() && targets[nextTarget]->at_s <= t + 1e-9) {
-      pendingTarget = targets[nextTarget++];
+    s_.falseClosures += f.falseClosures;
+    s_.wrongTracks += f.wrongTracks;
+    s_.wrongRefinds += f.wrongRefinds;
+    s_.loopClosures += f.loopClosures;
+    if (f.loopClosures > 0 && s_.firstLoopClosureAt_deg < 0) {
+      s_.firstLoopClosureAt_deg = f.yawTurned_deg;
     }
-    if (pendingTarget) {
-      if (pendingTarget->kind == TargetSelection::Kind::Node) {
-        if (stage.graph().valid(static_cast<int>(pendingTarget->nodeId))) {
-          target = static_cast<int>(pendingTarget->nodeId);
-          pendingTarget = nullptr;
-        }
-      } else if (std::count(truth.known.begin(), truth.known.end(), 1) > 0) {
-        const features::Bearing want{features::degToRad(pendingTarget->azimuth_deg),
-                                     features::degToRad(pendingTarget->elevation_deg)};
-        double best = 1e9;
-        for (int id = 0; id < static_cast<int>(truth.bearing.size()); ++id) {
-          if (!truth.known[id]) continue;
-          const double d = graph::bearingDistance_deg(truth.bearing[id], want);
-          if (d < best) {
-            best = d;
-            target = id;
-          }
-        }
-        pendingTarget = nullptr;
-      }
-    }
-    if (target >= 0) {
-      t0 = Clock::now();
-      f.route.targetSet = true;
-      f.route.target = target;
-      f.route.route = planner.find(stage.graph(), stage.routeSources(),
-                                   stage.graph().nodeFromId(target), params.routeAlgorithm);
-      f.ms.route_ms = msSince(t0);
-      if (f.route.route.reachable) {
-        const graph::Rotation2 want =
-            graph::rotationBetween(trueAxis(truthNow), truth.bearing[target]);
-        const double net = f.route.route.net.dyaw_deg;
-        f.route.trueYaw_deg = want.dyaw_deg + 360.0 * std::round((net - want.dyaw_deg) / 360.0);
-        f.route.truePitch_deg = want.dpitch_deg;
-        f.route.error_deg = std::hypot(net - f.route.trueYaw_deg,
-                                       f.route.route.net.dpitch_deg - f.route.truePitch_deg);
-        errorSum += f.route.error_deg;
-        s.routeErrorMax_deg = std::max(s.routeErrorMax_deg, f.route.error_deg);
-        ++s.routeFrames;
-        // The route jumps to the other way round: |net yaw| falls by more than 180.
-        if (havePreviousRoute && s.routeSwitchAt_deg < 0 &&
-            std::abs(previousNetYaw) - std::abs(net) > 180.0) {
-          s.routeSwitchAt_deg = f.yawTurned_deg;
-        }
-        previousNetYaw = net;
-        havePreviousRoute = true;
-      }
-    }
-    f.nodes = stage.graph().nodeCount();
-    f.arcs = stage.graph().arcCount();
-    times.push_back(f.ms);
-    for (const Expectation& e : script.expectations) {
-      if (e.kind == Expectation::Kind::RouteRotation && t + 1e-9 >= e.at_s &&
-          std::none_of(snapshots.begin(), snapshots.end(),
-                       [&](const auto& p) { return p.first == e.at_s; })) {
-        snapshots.emplace_back(e.at_s, f);
-      }
-    }
-    ++s.frames;
-    if (onFrame) onFrame(f);
+    s_.closuresAccepted += f.report.closuresAccepted;
+    s_.closuresRejected += f.report.closuresRejected;
+    s_.closuresImplausible += f.report.closuresImplausible;
   }
 
-  s.nodes = stage.graph().nodeCount();
-  s.arcs = stage.graph().arcCount();
-  s.heuristicScale = stage.graph().heuristicScale();
-  s.routeErrorMean_deg = s.routeFrames > 0 ? errorSum / s.routeFrames : 0.0;
-  auto med = [&](double StageTimes::*m) {
-    std::vector<double> v;
-    for (const StageTimes& st : times) v.push_back(st.*m);
-    return median(v);
-  };
-  s.medianMs = {med(&StageTimes::render_ms),   med(&StageTimes::decode_ms),
-                med(&StageTimes::features_ms), med(&StageTimes::persistence_ms),
-                med(&StageTimes::matching_ms), med(&StageTimes::insertion_ms),
-                med(&StageTimes::route_ms)};
+  // Targets take effect at their time; a bearing picks the node truly nearest it.
+  void selectTarget(double t) {
+    while (nextTarget_ < targets_.size() && targets_[nextTarget_]->at_s <= t + 1e-9) {
+      pending_ = targets_[nextTarget_++];
+    }
+    if (!pending_) return;
+    if (pending_->kind == TargetSelection::Kind::Node) {
+      if (stage_.graph().valid(static_cast<int>(pending_->nodeId))) {
+        target_ = static_cast<int>(pending_->nodeId);
+        pending_ = nullptr;
+      }
+      return;
+    }
+    const features::Bearing want{features::degToRad(pending_->azimuth_deg),
+                                 features::degToRad(pending_->elevation_deg)};
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t id = 0; id < truth_.bearing.size(); ++id) {
+      const double d = graph::bearingDistance_deg(truth_.bearing[id], want);
+      if (truth_.known[id] && d < best) {
+        best = d;
+        target_ = static_cast<int>(id);
+      }
+    }
+    if (target_ >= 0) pending_ = nullptr;
+  }
 
-  for (const Expectation& e : script.expectations) {
+  void route(const features::Orientation& truthNow, FrameRecord& f) {
+    if (target_ < 0) return;
+    const auto t0 = Clock::now();
+    f.route.targetSet = true;
+    f.route.target = target_;
+    f.route.route = planner_.find(stage_.graph(), stage_.routeSources(),
+                                  stage_.graph().nodeFromId(target_), params_.routeAlgorithm);
+    f.ms.route_ms = msSince(t0);
+    if (!f.route.route.reachable) return;
+    // The true rotation, on the route's branch (the long way round reads -300).
+    const graph::Rotation2 want =
+        graph::rotationBetween(trueAxis(truthNow), truth_.bearing[target_]);
+    const double net = f.route.route.net.dyaw_deg;
+    f.route.trueYaw_deg = want.dyaw_deg + 360.0 * std::round((net - want.dyaw_deg) / 360.0);
+    f.route.truePitch_deg = want.dpitch_deg;
+    f.route.error_deg =
+        std::hypot(net - f.route.trueYaw_deg, f.route.route.net.dpitch_deg - f.route.truePitch_deg);
+    errorSum_ += f.route.error_deg;
+    s_.routeErrorMax_deg = std::max(s_.routeErrorMax_deg, f.route.error_deg);
+    ++s_.routeFrames;
+    // The route jumps to the other way round: |net yaw| falls by more than 180.
+    if (havePreviousRoute_ && s_.routeSwitchAt_deg < 0 &&
+        std::abs(previousNetYaw_) - std::abs(net) > 180.0) {
+      s_.routeSwitchAt_deg = f.yawTurned_deg;
+    }
+    previousNetYaw_ = net;
+    havePreviousRoute_ = true;
+  }
+
+  void finish() {
+    s_.nodes = stage_.graph().nodeCount();
+    s_.arcs = stage_.graph().arcCount();
+    s_.heuristicScale = stage_.graph().heuristicScale();
+    s_.routeErrorMean_deg = s_.routeFrames > 0 ? errorSum_ / s_.routeFrames : 0.0;
+    auto med = [&](double StageTimes::*m) {
+      std::vector<double> v;
+      for (const StageTimes& st : times_) v.push_back(st.*m);
+      return median(v);
+    };
+    s_.medianMs = {med(&StageTimes::render_ms),   med(&StageTimes::decode_ms),
+                   med(&StageTimes::features_ms), med(&StageTimes::persistence_ms),
+                   med(&StageTimes::matching_ms), med(&StageTimes::insertion_ms),
+                   med(&StageTimes::route_ms)};
+    for (const Expectation& e : script_.expectations) s_.expectations.push_back(evaluate(e));
+  }
+
+  [[nodiscard]] ExpectationResult evaluate(const Expectation& e) const {
     ExpectationResult r{e, false, ""};
     switch (e.kind) {
       case Expectation::Kind::RouteRotation: {
-        const auto it = std::find_if(snapshots.begin(), snapshots.end(),
+        const auto it = std::find_if(atTimes_.begin(), atTimes_.end(),
                                      [&](const auto& p) { return p.first == e.at_s; });
-        if (it == snapshots.end() || !it->second.route.route.reachable) {
+        if (it == atTimes_.end() || !it->second.route.route.reachable) {
           r.detail = "no route at t=" + fmt(e.at_s) + " s";
         } else {
           const double net = it->second.route.route.net.dyaw_deg;
@@ -332,20 +356,52 @@ ExperimentSummary runExperiment(const HeadlessScript& script,
       }
       case Expectation::Kind::LoopClosedBy:
         r.passed =
-            s.firstLoopClosureAt_deg >= 0 && std::abs(s.firstLoopClosureAt_deg) <= e.value_deg;
-        r.detail = s.firstLoopClosureAt_deg >= 0
-                       ? "first loop closed at " + fmt(s.firstLoopClosureAt_deg) + " deg turned"
+            s_.firstLoopClosureAt_deg >= 0 && std::abs(s_.firstLoopClosureAt_deg) <= e.value_deg;
+        r.detail = s_.firstLoopClosureAt_deg >= 0
+                       ? "first loop closed at " + fmt(s_.firstLoopClosureAt_deg) + " deg turned"
                        : "no loop closed";
         break;
       case Expectation::Kind::NoFalseClosures:
-        r.passed = s.falseClosures == 0;
-        r.detail = std::to_string(s.falseClosures) + " false closures of " +
-                   std::to_string(s.closuresAccepted) + " accepted";
+        r.passed = s_.falseClosures == 0;
+        r.detail = std::to_string(s_.falseClosures) + " false closures of " +
+                   std::to_string(s_.closuresAccepted) + " accepted";
         break;
     }
-    s.expectations.push_back(r);
+    return r;
   }
-  return s;
+
+  const HeadlessScript& script_;
+  PipelineParams params_;
+  features::PinholeCamera camera_;
+  PanoramaCamera pano_;
+  features::Orientation start_;
+  MotionProfile motion_;
+  graph::OrientationTracker tracker_;
+  std::mt19937_64 gyroRng_, dropRng_;
+  std::uniform_real_distribution<double> unit_{0.0, 1.0};
+  features::Usurf usurf_;
+  graph::MicrosnapshotStage stage_;
+  graph::RoutePlanner planner_;
+  Truth truth_;
+
+  ExperimentSummary s_;
+  std::vector<StageTimes> times_;
+  std::vector<const TargetSelection*> targets_;
+  std::size_t nextTarget_ = 0;
+  const TargetSelection* pending_ = nullptr;
+  int target_ = -1;
+  double lastGyro_s_ = 0.0;
+  double previousNetYaw_ = 0.0;
+  bool havePreviousRoute_ = false;
+  double errorSum_ = 0.0;
+  std::vector<std::pair<double, FrameRecord>> atTimes_;  // first frame at each expectation time
+};
+
+}  // namespace
+
+ExperimentSummary runExperiment(const HeadlessScript& script,
+                                const std::function<void(const FrameRecord&)>& onFrame) {
+  return Experiment(script).run(onFrame);
 }
 
 std::string frameJson(const FrameRecord& f) {
