@@ -1,0 +1,16 @@
+# net/: the stream protocol, the Boost.Asio receiver thread, the sender.
+# Stands alone: no features/, no graph/.
+find_package(Boost 1.74 REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(microsnap_net STATIC
+  handoff_queue.cpp
+  protocol.cpp
+  reassembler.cpp
+  receiver.cpp
+  sender.cpp)
+target_include_directories(microsnap_net PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(microsnap_net
+  PUBLIC Boost::headers Threads::Threads
+  PRIVATE OpenSSL::Crypto microsnap_warnings)

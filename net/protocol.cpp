@@ -1,0 +1,412 @@
+#include "net/protocol.h"
+
+#include <openssl/crypto.h>
+#include <openssl/evp.h>
+#include <openssl/hmac.h>
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+
+namespace microsnap::net {
+
+namespace {
+
+constexpr std::size_t kCrcOffset = 28;
+
+// Little-endian output into a growing buffer.
+class Writer {
+ public:
+  explicit Writer(std::vector<std::uint8_t>& out) : out_(out) {}
+  template <typename T>
+  void put(T v) {
+    static_assert(std::is_integral_v<T>);
+    using U = std::make_unsigned_t<T>;
+    const U u = static_cast<U>(v);
+    for (std::size_t i = 0; i < sizeof(T); ++i)
+      out_.push_back(static_cast<std::uint8_t>(u >> (8 * i)));
+  }
+  void putDouble(double v) { put(std::bit_cast<std::uint64_t>(v)); }
+  void putBytes(std::span<const std::uint8_t> b) { out_.insert(out_.end(), b.begin(), b.end()); }
+
+ private:
+  std::vector<std::uint8_t>& out_;
+};
+
+// Little-endian input that fails softly: reading past the end sets !ok().
+class Reader {
+ public:
+  explicit Reader(std::span<const std::uint8_t> in) : in_(in) {}
+  template <typename T>
+  T get() {
+    static_assert(std::is_integral_v<T>);
+    using U = std::make_unsigned_t<T>;
+    if (!take(sizeof(T))) return T{};
+    U u = 0;
+    for (std::size_t i = 0; i < sizeof(T); ++i)
+      u |= static_cast<U>(static_cast<U>(in_[pos_ - sizeof(T) + i]) << (8 * i));
+    return static_cast<T>(u);
+  }
+  double getDouble() { return std::bit_cast<double>(get<std::uint64_t>()); }
+  std::span<const std::uint8_t> getBytes(std::size_t n) {
+    if (!take(n)) return {};
+    return in_.subspan(pos_ - n, n);
+  }
+  [[nodiscard]] bool ok() const { return ok_; }
+  [[nodiscard]] std::size_t remaining() const { return ok_ ? in_.size() - pos_ : 0; }
+
+ private:
+  bool take(std::size_t n) {
+    if (!ok_ || in_.size() - pos_ < n) {
+      ok_ = false;
+      return false;
+    }
+    pos_ += n;
+    return true;
+  }
+  std::span<const std::uint8_t> in_;
+  std::size_t pos_ = 0;
+  bool ok_ = true;
+};
+
+const std::array<std::uint32_t, 256>& crcTable() {
+  static const std::array<std::uint32_t, 256> table = [] {
+    std::array<std::uint32_t, 256> t{};
+    for (std::uint32_t i = 0; i < 256; ++i) {
+      std::uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  return table;
+}
+
+// The datagram CRC covers header and payload with the CRC field read as zero.
+std::uint32_t datagramCrc(std::span<const std::uint8_t> signedPart) {
+  static constexpr std::array<std::uint8_t, 4> kZero{};
+  std::uint32_t c = crc32(signedPart.first(kCrcOffset));
+  c = crc32(kZero, c);
+  return crc32(signedPart.subspan(kHeaderBytes), c);
+}
+
+std::array<std::uint8_t, kTagBytes> tagOf(std::span<const std::uint8_t> bytes, const Key& key) {
+  std::array<std::uint8_t, kTagBytes> tag{};
+  unsigned int length = 0;
+  HMAC(EVP_sha256(), key.bytes.data(), static_cast<int>(key.bytes.size()), bytes.data(),
+       bytes.size(), tag.data(), &length);
+  return tag;
+}
+
+bool finite(std::initializer_list<double> values) {
+  for (double v : values) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+void encodePayload(Writer& w, const Hello& h) {
+  if (h.name.size() > kMaxNameBytes)
+    throw std::invalid_argument("hello: name longer than 64 bytes");
+  w.put(h.width);
+  w.put(h.height);
+  for (double v : {h.fx, h.fy, h.cx, h.cy}) w.putDouble(v);
+  w.put(static_cast<std::uint8_t>(h.radtan ? 1 : 0));
+  for (double v : h.distortion) w.putDouble(v);
+  w.putDouble(h.frameRate_hz);
+  w.putDouble(h.gyroRate_hz);
+  w.put(h.origin_ns);
+  for (double v : h.start) w.putDouble(v);
+  w.put(static_cast<std::uint8_t>(h.name.size()));
+  w.putBytes({reinterpret_cast<const std::uint8_t*>(h.name.data()), h.name.size()});
+}
+
+void encodePayload(Writer& w, const Fragment& f) {
+  if (f.data.size() > kMaxFragmentData) throw std::invalid_argument("fragment: too much data");
+  w.put(f.frameId);
+  w.put(f.index);
+  w.put(f.count);
+  w.put(f.totalBytes);
+  w.put(f.frameCrc);
+  w.put(f.offset);
+  w.put(f.capture_ns);
+  w.putBytes(f.data);
+}
+
+void encodePayload(Writer& w, const GyroBatch& g) {
+  if (g.readings.empty() || g.readings.size() > kMaxGyroPerBatch) {
+    throw std::invalid_argument("gyro batch: 1.." + std::to_string(kMaxGyroPerBatch) + " readings");
+  }
+  w.put(g.firstIndex);
+  w.put(static_cast<std::uint16_t>(g.readings.size()));
+  w.put(std::uint16_t{0});
+  for (const GyroReading& r : g.readings) {
+    w.put(r.t_ns);
+    for (double v : r.rate_rad_s) w.putDouble(v);
+  }
+}
+
+void encodePayload(Writer& w, const Bye& b) {
+  w.put(b.framesSent);
+  w.put(b.gyroSent);
+}
+
+std::optional<Hello> decodeHello(Reader& r) {
+  Hello h;
+  h.width = r.get<std::uint16_t>();
+  h.height = r.get<std::uint16_t>();
+  h.fx = r.getDouble();
+  h.fy = r.getDouble();
+  h.cx = r.getDouble();
+  h.cy = r.getDouble();
+  const auto radtan = r.get<std::uint8_t>();
+  for (double& v : h.distortion) v = r.getDouble();
+  h.frameRate_hz = r.getDouble();
+  h.gyroRate_hz = r.getDouble();
+  h.origin_ns = r.get<std::int64_t>();
+  for (double& v : h.start) v = r.getDouble();
+  const auto nameBytes = r.get<std::uint8_t>();
+  const auto name = r.getBytes(nameBytes);
+  if (!r.ok() || r.remaining() != 0 || radtan > 1 || nameBytes > kMaxNameBytes) return {};
+  h.radtan = radtan == 1;
+  h.name.assign(name.begin(), name.end());
+  if (h.width == 0 || h.height == 0 ||
+      !finite({h.fx, h.fy, h.cx, h.cy, h.distortion[0], h.distortion[1], h.distortion[2],
+               h.distortion[3], h.frameRate_hz, h.gyroRate_hz, h.start[0], h.start[1], h.start[2],
+               h.start[3]}) ||
+      !(h.fx > 0) || !(h.fy > 0) || h.frameRate_hz < 0 || h.gyroRate_hz < 0 ||
+      h.gyroRate_hz > 100000) {
+    return {};
+  }
+  const double norm = std::sqrt(h.start[0] * h.start[0] + h.start[1] * h.start[1] +
+                                h.start[2] * h.start[2] + h.start[3] * h.start[3]);
+  if (std::abs(norm - 1.0) > 1e-6) return {};
+  return h;
+}
+
+std::optional<Fragment> decodeFragment(Reader& r) {
+  Fragment f;
+  f.frameId = r.get<std::uint32_t>();
+  f.index = r.get<std::uint16_t>();
+  f.count = r.get<std::uint16_t>();
+  f.totalBytes = r.get<std::uint32_t>();
+  f.frameCrc = r.get<std::uint32_t>();
+  f.offset = r.get<std::uint32_t>();
+  f.capture_ns = r.get<std::int64_t>();
+  f.data = r.getBytes(r.remaining());
+  if (!r.ok() || f.count == 0 || f.index >= f.count || f.totalBytes == 0 ||
+      f.totalBytes > kMaxFrameBytes || f.data.empty() ||
+      static_cast<std::uint64_t>(f.offset) + f.data.size() > f.totalBytes ||
+      static_cast<std::uint64_t>(f.count) * kMaxFragmentData < f.totalBytes) {
+    return {};
+  }
+  return f;
+}
+
+std::optional<GyroBatch> decodeGyro(Reader& r) {
+  GyroBatch g;
+  g.firstIndex = r.get<std::uint32_t>();
+  const auto count = r.get<std::uint16_t>();
+  const auto reserved = r.get<std::uint16_t>();
+  if (!r.ok() || count == 0 || count > kMaxGyroPerBatch || reserved != 0 ||
+      r.remaining() != count * kGyroSampleBytes) {
+    return {};
+  }
+  g.readings.resize(count);
+  for (GyroReading& reading : g.readings) {
+    reading.t_ns = r.get<std::int64_t>();
+    for (double& v : reading.rate_rad_s) v = r.getDouble();
+    if (!finite({reading.rate_rad_s[0], reading.rate_rad_s[1], reading.rate_rad_s[2]})) return {};
+  }
+  for (std::size_t i = 1; i < g.readings.size(); ++i) {
+    if (g.readings[i].t_ns <= g.readings[i - 1].t_ns) return {};  // a batch is in time order
+  }
+  return g;
+}
+
+std::optional<Bye> decodeBye(Reader& r) {
+  Bye b;
+  b.framesSent = r.get<std::uint32_t>();
+  b.gyroSent = r.get<std::uint32_t>();
+  if (!r.ok() || r.remaining() != 0) return {};
+  return b;
+}
+
+}  // namespace
+
+const char* rejectName(Reject r) {
+  switch (r) {
+    case Reject::Truncated:
+      return "truncated";
+    case Reject::Oversize:
+      return "oversize";
+    case Reject::BadMagic:
+      return "bad_magic";
+    case Reject::BadVersion:
+      return "bad_version";
+    case Reject::BadType:
+      return "bad_type";
+    case Reject::BadChecksum:
+      return "bad_checksum";
+    case Reject::Unauthenticated:
+      return "unauthenticated";
+    case Reject::BadTag:
+      return "bad_tag";
+    case Reject::Malformed:
+      return "malformed";
+    case Reject::kCount:
+      break;
+  }
+  return "?";
+}
+
+std::uint32_t crc32(std::span<const std::uint8_t> bytes, std::uint32_t crc) {
+  const auto& table = crcTable();
+  std::uint32_t c = ~crc;
+  for (std::uint8_t b : bytes) c = table[(c ^ b) & 0xFF] ^ (c >> 8);
+  return ~c;
+}
+
+Key loadKeyFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read key file '" + path + "'");
+  Key key;
+  key.bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  if (in.bad()) throw std::runtime_error("cannot read key file '" + path + "'");
+  if (!key.bytes.empty() && key.bytes.back() == '\n') key.bytes.pop_back();
+  if (!key.bytes.empty() && key.bytes.back() == '\r') key.bytes.pop_back();
+  if (key.bytes.size() < 16) {
+    throw std::runtime_error("key file '" + path + "' holds " + std::to_string(key.bytes.size()) +
+                             " bytes; a key needs at least 16");
+  }
+  return key;
+}
+
+std::vector<std::uint8_t> encode(const Header& header, const Payload& payload, const Key& key) {
+  std::vector<std::uint8_t> out;
+  out.reserve(kMaxDatagramBytes);
+  Writer w(out);
+  const std::uint8_t flags = key.empty() ? 0 : kFlagAuthenticated;
+  w.put(kMagic);
+  w.put(kVersion);
+  w.put(static_cast<std::uint8_t>(std::visit(
+      [](const auto& p) {
+        using T = std::decay_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, Hello>) return MessageType::Hello;
+        if constexpr (std::is_same_v<T, Fragment>) return MessageType::Fragment;
+        if constexpr (std::is_same_v<T, GyroBatch>) return MessageType::Gyro;
+        if constexpr (std::is_same_v<T, Bye>) return MessageType::Bye;
+      },
+      payload)));
+  w.put(flags);
+  w.put(std::uint8_t{0});
+  w.put(header.session);
+  w.put(header.sequence);
+  w.put(header.sent_ns);
+  w.put(std::uint16_t{0});  // payload length, patched below
+  w.put(std::uint16_t{0});
+  w.put(std::uint32_t{0});  // CRC, patched below
+  std::visit([&](const auto& p) { encodePayload(w, p); }, payload);
+  const std::size_t payloadBytes = out.size() - kHeaderBytes;
+  if (payloadBytes > kMaxPayloadBytes) throw std::invalid_argument("datagram payload too large");
+  out[24] = static_cast<std::uint8_t>(payloadBytes);
+  out[25] = static_cast<std::uint8_t>(payloadBytes >> 8);
+  const std::uint32_t c = datagramCrc(out);
+  for (int i = 0; i < 4; ++i) out[kCrcOffset + i] = static_cast<std::uint8_t>(c >> (8 * i));
+  if (!key.empty()) {
+    const auto tag = tagOf(out, key);
+    out.insert(out.end(), tag.begin(), tag.end());
+  }
+  return out;
+}
+
+std::vector<Fragment> fragment(std::span<const std::uint8_t> jpeg, std::uint32_t frameId,
+                               std::int64_t capture_ns) {
+  if (jpeg.empty() || jpeg.size() > kMaxFrameBytes) {
+    throw std::invalid_argument("frame of " + std::to_string(jpeg.size()) +
+                                " bytes: a frame has 1.." + std::to_string(kMaxFrameBytes));
+  }
+  const std::size_t count = (jpeg.size() + kMaxFragmentData - 1) / kMaxFragmentData;
+  const std::uint32_t crc = crc32(jpeg);
+  std::vector<Fragment> out(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    Fragment& f = out[i];
+    f.frameId = frameId;
+    f.index = static_cast<std::uint16_t>(i);
+    f.count = static_cast<std::uint16_t>(count);
+    f.totalBytes = static_cast<std::uint32_t>(jpeg.size());
+    f.frameCrc = crc;
+    f.offset = static_cast<std::uint32_t>(i * kMaxFragmentData);
+    f.capture_ns = capture_ns;
+    f.data = jpeg.subspan(f.offset, std::min(kMaxFragmentData, jpeg.size() - f.offset));
+  }
+  return out;
+}
+
+Decoded decode(std::span<const std::uint8_t> datagram, const Key& key) {
+  Decoded d;
+  auto refuse = [&](Reject why) {
+    d.reject = why;
+    return d;
+  };
+  if (datagram.size() > kMaxDatagramBytes) return refuse(Reject::Oversize);
+  if (datagram.size() < kHeaderBytes) return refuse(Reject::Truncated);
+  Reader r(datagram);
+  if (r.get<std::uint32_t>() != kMagic) return refuse(Reject::BadMagic);
+  if (r.get<std::uint8_t>() != kVersion) return refuse(Reject::BadVersion);
+  const auto type = r.get<std::uint8_t>();
+  if (type < 1 || type > 4) return refuse(Reject::BadType);
+  const auto flags = r.get<std::uint8_t>();
+  const auto reserved8 = r.get<std::uint8_t>();
+  Header h;
+  h.type = static_cast<MessageType>(type);
+  h.flags = flags;
+  h.session = r.get<std::uint32_t>();
+  h.sequence = r.get<std::uint32_t>();
+  h.sent_ns = r.get<std::int64_t>();
+  const auto payloadBytes = r.get<std::uint16_t>();
+  const auto reserved16 = r.get<std::uint16_t>();
+  const auto crc = r.get<std::uint32_t>();
+  if ((flags & ~kFlagAuthenticated) != 0 || reserved8 != 0 || reserved16 != 0) {
+    return refuse(Reject::Malformed);
+  }
+  const bool tagged = (flags & kFlagAuthenticated) != 0;
+  const std::size_t expected = kHeaderBytes + payloadBytes + (tagged ? kTagBytes : 0);
+  if (datagram.size() < expected) return refuse(Reject::Truncated);
+  if (datagram.size() > expected || payloadBytes > kMaxPayloadBytes)
+    return refuse(Reject::Oversize);
+  const auto signedPart = datagram.first(kHeaderBytes + payloadBytes);
+  if (datagramCrc(signedPart) != crc) return refuse(Reject::BadChecksum);
+  if (!key.empty() && !tagged) return refuse(Reject::Unauthenticated);
+  if (tagged && !key.empty()) {
+    const auto want = tagOf(signedPart, key);
+    if (CRYPTO_memcmp(want.data(), datagram.data() + signedPart.size(), kTagBytes) != 0) {
+      return refuse(Reject::BadTag);
+    }
+  }
+  d.unverified = tagged && key.empty();
+  Reader body(datagram.subspan(kHeaderBytes, payloadBytes));
+  std::optional<Payload> payload;
+  switch (h.type) {
+    case MessageType::Hello:
+      if (auto p = decodeHello(body)) payload = std::move(*p);
+      break;
+    case MessageType::Fragment:
+      if (auto p = decodeFragment(body)) payload = *p;
+      break;
+    case MessageType::Gyro:
+      if (auto p = decodeGyro(body)) payload = std::move(*p);
+      break;
+    case MessageType::Bye:
+      if (auto p = decodeBye(body)) payload = *p;
+      break;
+  }
+  if (!payload) return refuse(Reject::Malformed);
+  d.message = Message{h, std::move(*payload)};
+  return d;
+}
+
+}  // namespace microsnap::net

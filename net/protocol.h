@@ -1,0 +1,146 @@
+// The microsnap stream protocol, version 1: what a handheld sender puts in
+// each UDP datagram.  The byte layout is specified in docs/PROTOCOL.md; this
+// header is its C++ side: the messages, an encoder per message type and one
+// decoder that either returns a checked message or says why it refused.
+//
+// Every multi-byte field is little-endian.  A datagram is a 32-byte header,
+// a payload, and (when authenticated) a 32-byte HMAC-SHA-256 tag; it never
+// exceeds kMaxDatagramBytes, so WLAN paths need no IP fragmentation.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+namespace microsnap::net {
+
+inline constexpr std::uint32_t kMagic = 0x504E534D;  // "MSNP" on the wire
+inline constexpr std::uint8_t kVersion = 1;
+inline constexpr std::size_t kHeaderBytes = 32;
+inline constexpr std::size_t kTagBytes = 32;            // HMAC-SHA-256
+inline constexpr std::size_t kMaxDatagramBytes = 1400;  // header + payload + tag
+inline constexpr std::size_t kMaxPayloadBytes = kMaxDatagramBytes - kHeaderBytes - kTagBytes;
+inline constexpr std::size_t kFragmentHeaderBytes = 28;
+inline constexpr std::size_t kMaxFragmentData = kMaxPayloadBytes - kFragmentHeaderBytes;
+inline constexpr std::size_t kGyroSampleBytes = 32;  // t_ns + three float64 rates
+inline constexpr std::size_t kGyroBatchHeaderBytes = 8;
+inline constexpr std::size_t kMaxGyroPerBatch =
+    (kMaxPayloadBytes - kGyroBatchHeaderBytes) / kGyroSampleBytes;
+inline constexpr std::uint32_t kMaxFrameBytes = 4u << 20;  // 4 MiB: a JPEG far larger is an error
+inline constexpr std::size_t kMaxNameBytes = 64;
+
+enum class MessageType : std::uint8_t { Hello = 1, Fragment = 2, Gyro = 3, Bye = 4 };
+inline constexpr std::uint8_t kFlagAuthenticated = 0x01;
+
+struct Header {
+  MessageType type = MessageType::Hello;
+  std::uint8_t flags = 0;
+  std::uint32_t session = 0;   // chosen at random by the sender at start
+  std::uint32_t sequence = 0;  // per session, +1 per datagram
+  std::int64_t sent_ns = 0;    // sender's monotonic clock when sent
+};
+
+// Sent first and then once a second: who is sending and with what camera.
+struct Hello {
+  std::uint16_t width = 0, height = 0;  // pixels of the frames that follow
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  bool radtan = false;                      // radial-tangential distortion follows
+  std::array<double, 4> distortion{};       // k1 k2 p1 p2 (zero when !radtan)
+  double frameRate_hz = 0;                  // nominal
+  double gyroRate_hz = 0;                   // 0: this sender has no gyroscope
+  std::int64_t origin_ns = 0;               // sender time at which `start` holds
+  std::array<double, 4> start{1, 0, 0, 0};  // camera-to-world quaternion w x y z at origin_ns
+  std::string name;                         // UTF-8, at most kMaxNameBytes
+  bool operator==(const Hello&) const = default;
+};
+
+// One piece of one JPEG.  Fragments of a frame all carry the same frame id,
+// count, total size, CRC and capture time; index i holds bytes
+// [offset, offset + data.size()).
+struct Fragment {
+  std::uint32_t frameId = 0;
+  std::uint16_t index = 0, count = 0;
+  std::uint32_t totalBytes = 0;
+  std::uint32_t frameCrc = 0;  // CRC-32 (IEEE) of the whole JPEG
+  std::uint32_t offset = 0;
+  std::int64_t capture_ns = 0;         // sender's clock at exposure
+  std::span<const std::uint8_t> data;  // points into the datagram
+};
+
+struct GyroReading {
+  std::int64_t t_ns = 0;
+  std::array<double, 3> rate_rad_s{};  // camera frame: x right, y down, z forward
+};
+
+// Consecutive readings; firstIndex numbers them over the session so a lost
+// batch shows as a jump.
+struct GyroBatch {
+  std::uint32_t firstIndex = 0;
+  std::vector<GyroReading> readings;
+};
+
+// The sender's last word: what it sent, so the receiver can count the loss.
+struct Bye {
+  std::uint32_t framesSent = 0;
+  std::uint32_t gyroSent = 0;
+};
+
+using Payload = std::variant<Hello, Fragment, GyroBatch, Bye>;
+
+struct Message {
+  Header header;
+  Payload payload;
+};
+
+// Why a datagram was refused; each cause has its own counter in the receiver.
+enum class Reject : std::uint8_t {
+  Truncated,  // shorter than its header says
+  Oversize,   // longer than kMaxDatagramBytes, or than its header says
+  BadMagic,
+  BadVersion,
+  BadType,
+  BadChecksum,      // the datagram's CRC-32 does not match
+  Unauthenticated,  // a key is set and the datagram carries no tag
+  BadTag,           // the tag does not match the key
+  Malformed,        // fields out of range or inconsistent
+  kCount
+};
+const char* rejectName(Reject r);
+
+// CRC-32 (IEEE 802.3, reflected, as zlib's crc32): crc32({}) = 0.
+std::uint32_t crc32(std::span<const std::uint8_t> bytes, std::uint32_t crc = 0);
+
+// The pre-shared key for HMAC-SHA-256; an empty key means no authentication.
+struct Key {
+  std::vector<std::uint8_t> bytes;
+  [[nodiscard]] bool empty() const { return bytes.empty(); }
+};
+// Reads a key file: its bytes, one trailing newline removed.  Throws
+// std::runtime_error naming the file when it cannot be read or holds fewer
+// than 16 bytes.
+Key loadKeyFile(const std::string& path);
+
+// Builds one datagram.  With a non-empty key the tag is appended and the
+// authenticated flag set.  Fragment data and batches must fit (see the
+// kMax... constants); the encoder throws std::invalid_argument otherwise.
+std::vector<std::uint8_t> encode(const Header& header, const Payload& payload, const Key& key);
+
+// Splits a JPEG into fragments of at most kMaxFragmentData bytes.
+std::vector<Fragment> fragment(std::span<const std::uint8_t> jpeg, std::uint32_t frameId,
+                               std::int64_t capture_ns);
+
+struct Decoded {
+  std::optional<Message> message;  // set when accepted
+  Reject reject = Reject::Malformed;
+  bool unverified = false;  // carried a tag, but no key was set to check it
+};
+// Checks and parses a datagram.  A Fragment's data points into `datagram`.
+// Never throws and never reads outside `datagram`.
+Decoded decode(std::span<const std::uint8_t> datagram, const Key& key);
+
+}  // namespace microsnap::net

@@ -1,0 +1,134 @@
+#include "net/sender.h"
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/udp.hpp>
+#include <chrono>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+namespace microsnap::net {
+
+namespace asio = boost::asio;
+using asio::ip::udp;
+
+struct Sender::Impl {
+  asio::io_context io;
+  udp::socket socket{io};
+  udp::endpoint target;
+  Key key;
+  std::uint32_t session = 0;
+  std::uint32_t sequence = 0;
+  std::uint32_t nextFrame = 0;
+  std::uint32_t nextGyro = 0;
+  SenderStats stats;
+  std::function<void(std::vector<std::uint8_t>)> tap;
+};
+
+Sender::Sender(const std::string& host, std::uint16_t port, Key key, std::uint32_t session)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.key = std::move(key);
+  boost::system::error_code ec;
+  udp::resolver resolver(m.io);
+  const auto results = resolver.resolve(udp::v4(), host, std::to_string(port), ec);
+  if (ec || results.empty()) {
+    throw std::runtime_error("cannot resolve " + host + ":" + std::to_string(port) +
+                             (ec ? ": " + ec.message() : ""));
+  }
+  m.target = *results.begin();
+  m.socket.open(m.target.protocol(), ec);
+  if (ec) throw std::runtime_error("cannot open a UDP socket: " + ec.message());
+  boost::system::error_code ignored;
+  m.socket.set_option(asio::socket_base::send_buffer_size(1 << 20), ignored);
+  m.session = session != 0 ? session : [] {
+    std::random_device rd;
+    std::uint32_t s = 0;
+    while (s == 0) s = rd();
+    return s;
+  }();
+}
+
+Sender::~Sender() = default;
+
+std::int64_t Sender::now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+void Sender::raw(std::span<const std::uint8_t> datagram) {
+  Impl& m = *impl_;
+  ++m.stats.datagrams;
+  m.stats.bytes += datagram.size();
+  if (m.tap) {
+    m.tap(std::vector<std::uint8_t>(datagram.begin(), datagram.end()));
+    return;
+  }
+  boost::system::error_code ec;
+  // A full socket buffer or an ICMP "port unreachable" from an earlier send
+  // is the network's loss, not the sender's failure: UDP carries on.
+  m.socket.send_to(asio::buffer(datagram.data(), datagram.size()), m.target, 0, ec);
+}
+
+void Sender::send(const Payload& payload) {
+  Impl& m = *impl_;
+  Header h;
+  h.session = m.session;
+  h.sequence = m.sequence++;
+  h.sent_ns = now_ns();
+  raw(encode(h, payload, m.key));
+}
+
+void Sender::hello(const Hello& h) {
+  send(h);
+  ++impl_->stats.hellos;
+}
+
+std::uint32_t Sender::frame(std::span<const std::uint8_t> jpeg, std::int64_t capture_ns,
+                            std::chrono::nanoseconds spread) {
+  const std::uint32_t id = impl_->nextFrame++;
+  const std::vector<Fragment> fragments = fragment(jpeg, id, capture_ns);
+  const auto start = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < fragments.size(); ++i) {
+    if (spread.count() > 0 && i > 0) {
+      std::this_thread::sleep_until(start + spread * static_cast<std::int64_t>(i) /
+                                                static_cast<std::int64_t>(fragments.size()));
+    }
+    send(fragments[i]);
+  }
+  ++impl_->stats.frames;
+  return id;
+}
+
+void Sender::gyro(std::span<const GyroReading> readings) {
+  Impl& m = *impl_;
+  for (std::size_t i = 0; i < readings.size(); i += kMaxGyroPerBatch) {
+    GyroBatch batch;
+    batch.firstIndex = m.nextGyro;
+    const std::size_t n = std::min(kMaxGyroPerBatch, readings.size() - i);
+    batch.readings.assign(readings.begin() + static_cast<std::ptrdiff_t>(i),
+                          readings.begin() + static_cast<std::ptrdiff_t>(i + n));
+    m.nextGyro += static_cast<std::uint32_t>(n);
+    send(batch);
+    m.stats.gyroReadings += n;
+  }
+}
+
+void Sender::bye() {
+  Impl& m = *impl_;
+  send(Bye{static_cast<std::uint32_t>(m.stats.frames), m.nextGyro});
+}
+
+void Sender::setTap(std::function<void(std::vector<std::uint8_t>)> tap) {
+  impl_->tap = std::move(tap);
+}
+
+std::uint32_t Sender::session() const {
+  return impl_->session;
+}
+const SenderStats& Sender::stats() const {
+  return impl_->stats;
+}
+
+}  // namespace microsnap::net

@@ -1,0 +1,59 @@
+// The sending side of the protocol: packs hello, frames, gyro readings and
+// bye into datagrams and sends them over UDP (Boost.Asio, blocking sends).
+// Pacing is the caller's: the sender sends what it is given, when.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "net/protocol.h"
+
+namespace microsnap::net {
+
+struct SenderStats {
+  std::uint64_t datagrams = 0, bytes = 0, frames = 0, gyroReadings = 0, hellos = 0;
+};
+
+class Sender {
+ public:
+  // Resolves host:port (throws std::runtime_error naming them when it cannot).
+  // `session` 0 picks a random one.
+  Sender(const std::string& host, std::uint16_t port, Key key, std::uint32_t session = 0);
+  ~Sender();
+  Sender(const Sender&) = delete;
+  Sender& operator=(const Sender&) = delete;
+
+  void hello(const Hello& h);
+  // Sends a frame's fragments; returns its frame id (0, 1, 2, ... per session).
+  // With a spread, the fragments are paced evenly over that time instead of
+  // leaving in one burst (a burst can overrun the receiver's socket buffer or
+  // a WLAN access point's queue).
+  std::uint32_t frame(std::span<const std::uint8_t> jpeg, std::int64_t capture_ns,
+                      std::chrono::nanoseconds spread = std::chrono::nanoseconds(0));
+  // Sends readings in batches of at most kMaxGyroPerBatch.
+  void gyro(std::span<const GyroReading> readings);
+  void bye();
+
+  // Sends raw bytes as one datagram (tests: garbage, replays of datagrams).
+  void raw(std::span<const std::uint8_t> datagram);
+  // Every datagram the sender builds passes through here instead of the socket
+  // when set (tests: a fault injector in the same process).
+  void setTap(std::function<void(std::vector<std::uint8_t>)> tap);
+
+  [[nodiscard]] std::uint32_t session() const;
+  [[nodiscard]] const SenderStats& stats() const;
+  // The sender's monotonic clock, ns (steady_clock).
+  static std::int64_t now_ns();
+
+ private:
+  void send(const Payload& payload);
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace microsnap::net
