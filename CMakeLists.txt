@@ -17,6 +17,7 @@ option(MICROSNAP_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(MICROSNAP_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(MICROSNAP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MICROSNAP_BUILD_BENCHMARKS "Build the Google Benchmark target" ON)
+option(MICROSNAP_BUILD_FUZZERS "Build the libFuzzer targets (Clang only)" OFF)
 
 # Warnings for our own targets only (not for third-party headers).
 add_library(microsnap_warnings INTERFACE)

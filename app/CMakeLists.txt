@@ -1,5 +1,12 @@
 # app/: executables, the virtual panorama camera, command-line options, and
 # the feature-quality measures shared by the bench command and the tests.
+# The EuRoC/ASL recording reader and writer, alone so a fuzz target can link just it.
+add_library(microsnap_recording STATIC recording.cpp)
+target_include_directories(microsnap_recording PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(microsnap_recording
+  PUBLIC opencv_core Eigen3::Eigen
+  PRIVATE microsnap_warnings)
+
 add_library(microsnap_app STATIC
   cli.cpp
   feature_bench.cpp
@@ -17,7 +24,7 @@ target_include_directories(microsnap_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(microsnap_app PRIVATE
   MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 target_link_libraries(microsnap_app
-  PUBLIC microsnap_features microsnap_graph opencv_imgproc opencv_imgcodecs opencv_features2d
+  PUBLIC microsnap_recording microsnap_features microsnap_graph opencv_imgproc opencv_imgcodecs opencv_features2d
   PRIVATE microsnap_warnings)
 
 add_executable(microsnap main.cpp)

@@ -12,6 +12,7 @@ add_executable(microsnap_tests
   microsnapshot_test.cpp
   motion_test.cpp
   orientation_tracker_test.cpp
+  recording_test.cpp
   repeatability_test.cpp
   robustness_test.cpp
   route_test.cpp
@@ -20,7 +21,8 @@ add_executable(microsnap_tests
   test_images.cpp)
 target_link_libraries(microsnap_tests PRIVATE microsnap_app GTest::gtest_main microsnap_warnings)
 target_compile_definitions(microsnap_tests PRIVATE
-  MICROSNAP_TEST_PANORAMA="${PROJECT_SOURCE_DIR}/assets/pannellum/examplepano_4096x2048.jpg")
+  MICROSNAP_TEST_PANORAMA="${PROJECT_SOURCE_DIR}/assets/pannellum/examplepano_4096x2048.jpg"
+  MICROSNAP_TEST_EUROC="${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt")
 gtest_discover_tests(microsnap_tests DISCOVERY_TIMEOUT 60)
 
 # The commands as a user runs them.
@@ -56,4 +58,8 @@ set_tests_properties(headless.failed_expectation_exits_1 PROPERTIES
 
 if(MICROSNAP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+
+if(MICROSNAP_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

@@ -1,0 +1,37 @@
+# tests/fuzz/: libFuzzer targets (Clang only), built with MICROSNAP_BUILD_FUZZERS=ON.
+# Run one on a scratch copy of its seeds, e.g.
+#   mkdir -p /tmp/corpus && cp tests/fuzz/corpus/recording_csv/* /tmp/corpus
+#   build/tests/fuzz/fuzz_recording_csv -max_total_time=60 /tmp/corpus
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(WARNING "MICROSNAP_BUILD_FUZZERS needs Clang (libFuzzer); no fuzz targets built")
+  return()
+endif()
+
+set(MICROSNAP_FUZZ_SANITIZERS address,undefined)
+
+# microsnap_add_fuzzer(NAME SOURCE LIBS...): a libFuzzer target with ASan and UBSan that links
+# only LIBS. Our own libraries among LIBS get coverage instrumentation too, since the code under
+# test lives there; the sanitizer runtimes come with them, so whatever else links them (the test
+# suite, in a fuzz build) still links.
+function(microsnap_add_fuzzer name source)
+  add_executable(${name} ${source})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,${MICROSNAP_FUZZ_SANITIZERS}
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,${MICROSNAP_FUZZ_SANITIZERS})
+  target_link_libraries(${name} PRIVATE ${ARGN} microsnap_warnings)
+  foreach(lib IN LISTS ARGN)
+    if(NOT TARGET ${lib})
+      continue()
+    endif()
+    get_target_property(type ${lib} TYPE)
+    get_target_property(imported ${lib} IMPORTED)
+    if(imported OR NOT type MATCHES "^(STATIC|SHARED|OBJECT)_LIBRARY$")
+      continue()
+    endif()
+    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,${MICROSNAP_FUZZ_SANITIZERS}
+                           -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+    target_link_options(${lib} INTERFACE -fsanitize=${MICROSNAP_FUZZ_SANITIZERS})
+  endforeach()
+endfunction()
+
+microsnap_add_fuzzer(fuzz_recording_csv fuzz_recording_csv.cpp microsnap_recording)
