@@ -30,7 +30,7 @@ if(MICROSNAP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d videoio)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(lemon REQUIRED)
 add_library(lemon_graph INTERFACE)  # Debian's lemonConfig.cmake defines variables only

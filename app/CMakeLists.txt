@@ -1,5 +1,6 @@
 # app/: executables, the virtual panorama camera, command-line options, and
 # the feature-quality measures shared by the bench command and the tests.
+
 # The EuRoC/ASL recording reader and writer, alone so a fuzz target can link just it.
 add_library(microsnap_recording STATIC recording.cpp)
 target_include_directories(microsnap_recording PUBLIC ${PROJECT_SOURCE_DIR})
@@ -13,6 +14,7 @@ add_library(microsnap_app STATIC
   feature_demo.cpp
   feature_quality.cpp
   experiment.cpp
+  pipeline.cpp
   headless_command.cpp
   pipeline_bench.cpp
   pivot_demo.cpp
@@ -24,8 +26,9 @@ target_include_directories(microsnap_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(microsnap_app PRIVATE
   MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 target_link_libraries(microsnap_app
-  PUBLIC microsnap_recording microsnap_features microsnap_graph opencv_imgproc opencv_imgcodecs opencv_features2d
+  PUBLIC microsnap_recording microsnap_net microsnap_features microsnap_graph opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d opencv_videoio
   PRIVATE microsnap_warnings)
 
 add_executable(microsnap main.cpp)
 target_link_libraries(microsnap PRIVATE microsnap_app microsnap_warnings)
+

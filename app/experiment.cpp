@@ -68,41 +68,6 @@ struct Truth {
 
 }  // namespace
 
-void PipelineParams::set(const std::string& name, const std::string& value) {
-  auto number = [&](double lo, double hi) {
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(value, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != value.size() || !std::isfinite(v) || v < lo || v > hi) {
-      throw std::invalid_argument("parameter " + name + ": '" + value + "' is not a number in [" +
-                                  fmt(lo) + ", " + fmt(hi) + "]");
-    }
-    return v;
-  };
-  if (name == "hessianThreshold") {
-    hessianThreshold = number(0, 1e9);
-  } else if (name == "rawFeatures") {
-    rawFeatures = static_cast<int>(number(1, 100000));
-  } else if (name == "priorNodes") {
-    priorNodes = static_cast<int>(number(0, 1e7));
-  } else if (name == "routeAlgorithm") {
-    if (value == "dijkstra") {
-      routeAlgorithm = graph::RouteAlgorithm::Dijkstra;
-    } else if (value == "astar") {
-      routeAlgorithm = graph::RouteAlgorithm::AStar;
-    } else {
-      throw std::invalid_argument("parameter routeAlgorithm: '" + value +
-                                  "' is neither dijkstra nor astar");
-    }
-  } else {
-    stage.set(name, value);
-  }
-}
-
 bool ExperimentSummary::passed() const {
   return std::all_of(expectations.begin(), expectations.end(),
                      [](const ExpectationResult& e) { return e.passed; });
@@ -123,12 +88,13 @@ PipelineParams paramsOf(const HeadlessScript& script) {
   return params;
 }
 
-features::UsurfParams usurfParamsOf(const PipelineParams& params) {
-  features::UsurfParams up;
-  up.hessianThreshold = params.hessianThreshold;
-  up.nOctaveLayers = 2;
-  up.maxKeypoints = params.rawFeatures;
-  return up;
+StreamOrigin originOf(const HeadlessScript& script, const features::Orientation& start) {
+  StreamOrigin o;
+  o.origin_ns = 0;
+  o.start = graph::toQuaternion(start);
+  o.frameRate_hz = script.fps;
+  o.gyroRate_hz = script.gyro.rate_hz;
+  return o;
 }
 
 // One run of a script: the simulated world, the pipeline under test, the
@@ -144,16 +110,15 @@ class Experiment {
         start_(features::Orientation::fromDegrees(script.startYaw_deg, script.startPitch_deg,
                                                   script.startRoll_deg)),
         motion_(start_, script.motion),
-        tracker_(graph::toQuaternion(start_), 0),
         gyroRng_(script.seed * 2654435761u + 1),
         dropRng_(script.seed + 99),
-        usurf_(usurfParamsOf(params_)),
-        stage_(camera_, params_.stage) {
-    stage_.addPriorNodes(params_.priorNodes, script.seed + 7);
+        pipeline_(camera_, params_, originOf(script, start_)) {
     for (const TargetSelection& t : script.targets) targets_.push_back(&t);
     std::stable_sort(targets_.begin(), targets_.end(),
                      [](auto* a, auto* b) { return a->at_s < b->at_s; });
   }
+
+  [[nodiscard]] const graph::ViewGraph& graph() const { return pipeline_.stage().graph(); }
 
   ExperimentSummary run(const std::function<void(const FrameRecord&)>& onFrame) {
     const int frames = static_cast<int>(std::floor(motion_.duration_s() * script_.fps + 1e-9)) + 1;
@@ -176,7 +141,7 @@ class Experiment {
   void feedGyro(double t) {
     for (const graph::GyroSample& g :
          simulateGyro(motion_, script_.gyro, lastGyro_s_, t, gyroRng_)) {
-      tracker_.addGyro(g);
+      pipeline_.addGyro(g);
       ++s_.gyroSamples;
     }
     lastGyro_s_ = t;
@@ -194,31 +159,29 @@ class Experiment {
     auto t0 = Clock::now();
     cv::Mat view = pano_.render(truthNow);
     f.ms.render_ms = msSince(t0);
-    if (script_.jpegQuality > 0) {  // the real decode path
+    const auto t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+    if (script_.jpegQuality > 0) {  // the real decode path, as a sender's frames take
       std::vector<std::uint8_t> jpeg;
       cv::imencode(".jpg", view, jpeg, {cv::IMWRITE_JPEG_QUALITY, script_.jpegQuality});
-      t0 = Clock::now();
-      view = cv::imdecode(jpeg, cv::IMREAD_GRAYSCALE);
-      f.ms.decode_ms = msSince(t0);
+      f.pipeline = *pipeline_.processEncoded(jpeg, t_ns);
+    } else {
+      f.pipeline = pipeline_.process(view, t_ns);
     }
-    graph::FrameInput in;
-    in.frame = k;
-    in.t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
-    in.cameraToWorld = graph::toMatx(tracker_.orientationAt(in.t_ns));
-    f.orientationError_deg = angleBetween(in.cameraToWorld, features::cameraToWorld(truthNow));
-    t0 = Clock::now();
-    usurf_.detectAndCompute(view, cv::noArray(), in.keypoints, in.descriptors);
-    f.ms.features_ms = msSince(t0);
-    f.report = stage_.process(in);
-    f.ms.persistence_ms = f.report.persistence_ms;
-    f.ms.matching_ms = f.report.matching_ms;
-    f.ms.insertion_ms = f.report.insertion_ms;
-
-    score(in, truthNow, f);
+    f.report = f.pipeline.report;
+    f.ms = StageTimes{f.ms.render_ms,
+                      f.pipeline.ms.decode_ms,
+                      f.pipeline.ms.features_ms,
+                      f.pipeline.ms.persistence_ms,
+                      f.pipeline.ms.matching_ms,
+                      f.pipeline.ms.insertion_ms,
+                      0.0};
+    f.orientationError_deg =
+        angleBetween(f.pipeline.cameraToWorld, features::cameraToWorld(truthNow));
+    score(f.pipeline.keypoints, truthNow, f);
     selectTarget(t);
     route(truthNow, f);
-    f.nodes = stage_.graph().nodeCount();
-    f.arcs = stage_.graph().arcCount();
+    f.nodes = graph().nodeCount();
+    f.arcs = graph().arcCount();
     times_.push_back(f.ms);
     for (const Expectation& e : script_.expectations) {
       if (e.kind == Expectation::Kind::RouteRotation && t + 1e-9 >= e.at_s &&
@@ -231,10 +194,11 @@ class Experiment {
   }
 
   // The frame's associations against the panorama's truth.
-  void score(const graph::FrameInput& in, const features::Orientation& truthNow, FrameRecord& f) {
+  void score(const std::vector<cv::KeyPoint>& keypoints, const features::Orientation& truthNow,
+             FrameRecord& f) {
     for (const graph::Observation& o : f.report.observations) {
       const features::Bearing actual =
-          camera_.bearingAt(cv::Point2d(in.keypoints[o.keypoint].pt), truthNow);
+          camera_.bearingAt(cv::Point2d(keypoints[o.keypoint].pt), truthNow);
       const auto id = static_cast<std::size_t>(o.node);
       if (o.kind == graph::Association::New) {
         truth_.bearing.resize(std::max(truth_.bearing.size(), id + 1));
@@ -272,7 +236,7 @@ class Experiment {
     }
     if (!pending_) return;
     if (pending_->kind == TargetSelection::Kind::Node) {
-      if (stage_.graph().valid(static_cast<int>(pending_->nodeId))) {
+      if (graph().valid(static_cast<int>(pending_->nodeId))) {
         target_ = static_cast<int>(pending_->nodeId);
         pending_ = nullptr;
       }
@@ -293,12 +257,12 @@ class Experiment {
 
   void route(const features::Orientation& truthNow, FrameRecord& f) {
     if (target_ < 0) return;
-    const auto t0 = Clock::now();
+    pipeline_.setTarget(target_);
+    pipeline_.route(f.pipeline);
     f.route.targetSet = true;
     f.route.target = target_;
-    f.route.route = planner_.find(stage_.graph(), stage_.routeSources(),
-                                  stage_.graph().nodeFromId(target_), params_.routeAlgorithm);
-    f.ms.route_ms = msSince(t0);
+    f.route.route = f.pipeline.route;
+    f.ms.route_ms = f.pipeline.ms.route_ms;
     if (!f.route.route.reachable) return;
     // The true rotation, on the route's branch (the long way round reads -300).
     const graph::Rotation2 want =
@@ -321,9 +285,10 @@ class Experiment {
   }
 
   void finish() {
-    s_.nodes = stage_.graph().nodeCount();
-    s_.arcs = stage_.graph().arcCount();
-    s_.heuristicScale = stage_.graph().heuristicScale();
+    s_.nodes = graph().nodeCount();
+    s_.arcs = graph().arcCount();
+    s_.heuristicScale = graph().heuristicScale();
+    s_.graphDigest = graphDigest(graph());
     s_.routeErrorMean_deg = s_.routeFrames > 0 ? errorSum_ / s_.routeFrames : 0.0;
     auto med = [&](double StageTimes::*m) {
       std::vector<double> v;
@@ -376,12 +341,9 @@ class Experiment {
   PanoramaCamera pano_;
   features::Orientation start_;
   MotionProfile motion_;
-  graph::OrientationTracker tracker_;
   std::mt19937_64 gyroRng_, dropRng_;
   std::uniform_real_distribution<double> unit_{0.0, 1.0};
-  features::Usurf usurf_;
-  graph::MicrosnapshotStage stage_;
-  graph::RoutePlanner planner_;
+  Pipeline pipeline_;
   Truth truth_;
 
   ExperimentSummary s_;
@@ -457,6 +419,7 @@ std::string summaryJson(const HeadlessScript& script, const ExperimentSummary& s
     << ", \"route_error_mean_deg\": " << s.routeErrorMean_deg
     << ", \"route_error_max_deg\": " << s.routeErrorMax_deg
     << ", \"route_frames\": " << s.routeFrames << ", \"heuristic_scale\": " << s.heuristicScale
+    << ", \"graph_digest\": \"" << s.graphDigest << "\""
     << ", \"median_ms\": {\"render\": " << s.medianMs.render_ms
     << ", \"decode\": " << s.medianMs.decode_ms << ", \"features\": " << s.medianMs.features_ms
     << ", \"persistence\": " << s.medianMs.persistence_ms

@@ -9,32 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "app/pipeline.h"
 #include "app/script.h"
-#include "features/usurf.h"
-#include "graph/microsnapshot.h"
-#include "graph/route.h"
 
 namespace microsnap::app {
-
-// What runs besides the stage's own parameters (set by `param` lines too).
-struct PipelineParams {
-  double hessianThreshold = 1000.0;
-  int rawFeatures = 300;  // U-SURF keeps the strongest N per frame (thesis: 200-300 raw)
-  graph::RouteAlgorithm routeAlgorithm = graph::RouteAlgorithm::Dijkstra;
-  graph::MicrosnapshotParams stage;
-  int priorNodes = 0;  // benchmarks: random nodes added before the first frame
-
-  // Sets a pipeline or stage parameter by name; std::invalid_argument if unknown or bad.
-  void set(const std::string& name, const std::string& value);
-};
-
-struct StageTimes {
-  double render_ms = 0, decode_ms = 0, features_ms = 0, persistence_ms = 0, matching_ms = 0,
-         insertion_ms = 0, route_ms = 0;
-  [[nodiscard]] double pipeline_ms() const {  // what a live frame costs: not the rendering
-    return decode_ms + features_ms + persistence_ms + matching_ms + insertion_ms + route_ms;
-  }
-};
 
 struct RouteRecord {
   bool targetSet = false;
@@ -50,7 +28,8 @@ struct FrameRecord {
   double yawTurned_deg = 0;  // by the true motion
   double trueYaw_deg = 0, truePitch_deg = 0;
   double orientationError_deg = 0;  // gyro estimate against the truth
-  graph::FrameReport report;
+  PipelineFrame pipeline;           // what the shared pipeline made of the frame
+  graph::FrameReport report;        // = pipeline.report
   int nodes = 0, arcs = 0;
   int falseClosures = 0;  // in this frame: closures merging places > 1 deg apart
   int wrongTracks = 0;    // continued observations > 1 deg from their node's place
@@ -76,6 +55,7 @@ struct ExperimentSummary {
   double routeErrorMean_deg = 0, routeErrorMax_deg = 0;
   int routeFrames = 0;
   double heuristicScale = 1.0;
+  std::string graphDigest;  // equal for equal graphs (see app/pipeline.h)
   StageTimes medianMs;
   std::vector<ExpectationResult> expectations;
   [[nodiscard]] bool passed() const;

@@ -19,7 +19,7 @@ add_executable(microsnap_tests
   script_test.cpp
   view_graph_test.cpp
   test_images.cpp)
-target_link_libraries(microsnap_tests PRIVATE microsnap_app GTest::gtest_main microsnap_warnings)
+target_link_libraries(microsnap_tests PRIVATE microsnap_app microsnap_net GTest::gtest_main microsnap_warnings)
 target_compile_definitions(microsnap_tests PRIVATE
   MICROSNAP_TEST_PANORAMA="${PROJECT_SOURCE_DIR}/assets/pannellum/examplepano_4096x2048.jpg"
   MICROSNAP_TEST_EUROC="${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt")

@@ -1,0 +1,230 @@
+#include "app/pipeline.h"
+
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace microsnap::app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f", v);
+  return b;
+}
+
+features::UsurfParams usurfParamsOf(const PipelineParams& params) {
+  features::UsurfParams up;
+  up.hessianThreshold = params.hessianThreshold;
+  up.nOctaveLayers = 2;
+  up.maxKeypoints = params.rawFeatures;
+  return up;
+}
+
+}  // namespace
+
+void PipelineParams::set(const std::string& name, const std::string& value) {
+  auto number = [&](double lo, double hi) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != value.size() || !std::isfinite(v) || v < lo || v > hi) {
+      throw std::invalid_argument("parameter " + name + ": '" + value + "' is not a number in [" +
+                                  fmt(lo) + ", " + fmt(hi) + "]");
+    }
+    return v;
+  };
+  if (name == "hessianThreshold") {
+    hessianThreshold = number(0, 1e9);
+  } else if (name == "rawFeatures") {
+    rawFeatures = static_cast<int>(number(1, 100000));
+  } else if (name == "priorNodes") {
+    priorNodes = static_cast<int>(number(0, 1e7));
+  } else if (name == "routeAlgorithm") {
+    if (value == "dijkstra") {
+      routeAlgorithm = graph::RouteAlgorithm::Dijkstra;
+    } else if (value == "astar") {
+      routeAlgorithm = graph::RouteAlgorithm::AStar;
+    } else {
+      throw std::invalid_argument("parameter routeAlgorithm: '" + value +
+                                  "' is neither dijkstra nor astar");
+    }
+  } else {
+    stage.set(name, value);
+  }
+}
+
+Pipeline::Pipeline(const features::PinholeCamera& camera, const PipelineParams& params,
+                   const StreamOrigin& origin)
+    : camera_(camera),
+      params_(params),
+      origin_(origin),
+      tracker_(origin.start, origin.origin_ns),
+      usurf_(usurfParamsOf(params)),
+      stage_(camera, params.stage) {
+  stage_.addPriorNodes(params_.priorNodes, params_.stage.seed + 7);
+}
+
+void Pipeline::setLensDistortion(const std::array<double, 4>& k1k2p1p2) {
+  // Undistorting onto the same K keeps the pinhole model the stage uses; the
+  // maps are computed once, each frame costs one remap.
+  const cv::Matx33d K = camera_.K();
+  const cv::Mat d = (cv::Mat_<double>(1, 4) << k1k2p1p2[0], k1k2p1p2[1], k1k2p1p2[2], k1k2p1p2[3]);
+  cv::initUndistortRectifyMap(K, d, cv::noArray(), K, cv::Size(camera_.width, camera_.height),
+                              CV_16SC2, undistortX_, undistortY_);
+}
+
+void Pipeline::addGyro(const graph::GyroSample& sample) {
+  if (lastGyro_ && origin_.gyroRate_hz > 0 && sample.t_ns > lastGyro_->t_ns) {
+    const double period_ns = 1e9 / origin_.gyroRate_hz;
+    const double gap_ns = static_cast<double>(sample.t_ns - lastGyro_->t_ns);
+    if (gap_ns > 1.5 * period_ns) {
+      // Lost readings: the last rate holds over the gap, on the nominal grid.
+      ++gyroGaps_;
+      gapSinceFrame_ = true;
+      for (int k = 1; k * period_ns < gap_ns - 0.5 * period_ns; ++k) {
+        graph::GyroSample bridge = *lastGyro_;
+        bridge.t_ns = lastGyro_->t_ns + std::llround(k * period_ns);
+        tracker_.addGyro(bridge);
+        ++gyroBridged_;
+      }
+    }
+  }
+  if (!lastGyro_ || sample.t_ns > lastGyro_->t_ns) lastGyro_ = sample;
+  tracker_.addGyro(sample);
+  ++gyroReadings_;
+}
+
+graph::FrameIndex Pipeline::indexFor(std::int64_t t_ns) {
+  if (origin_.frameRate_hz <= 0) return lastIndex_ + 1;
+  const double periods =
+      static_cast<double>(t_ns - (lastFrame_ns_ ? *lastFrame_ns_ : origin_.origin_ns)) *
+      origin_.frameRate_hz * 1e-9;
+  const auto steps = static_cast<graph::FrameIndex>(std::llround(periods));
+  // A jittery clock may put two frames within one period: they still count as two.
+  return lastFrame_ns_ ? lastIndex_ + std::max<graph::FrameIndex>(1, steps)
+                       : std::max<graph::FrameIndex>(0, steps);
+}
+
+std::optional<PipelineFrame> Pipeline::processEncoded(std::span<const std::uint8_t> bytes,
+                                                      std::int64_t t_ns) {
+  const auto t0 = Clock::now();
+  cv::Mat encoded(1, static_cast<int>(bytes.size()), CV_8U,
+                  const_cast<std::uint8_t*>(bytes.data()));
+  cv::Mat gray = bytes.empty() ? cv::Mat() : cv::imdecode(encoded, cv::IMREAD_GRAYSCALE);
+  if (gray.empty()) return std::nullopt;
+  const double decode_ms = msSince(t0);
+  PipelineFrame f = process(gray, t_ns);
+  f.ms.decode_ms = decode_ms;
+  return f;
+}
+
+PipelineFrame Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
+                                std::optional<graph::FrameIndex> index) {
+  if (gray.type() != CV_8UC1 || gray.cols != camera_.width || gray.rows != camera_.height) {
+    throw std::invalid_argument("frame is " + std::to_string(gray.cols) + "x" +
+                                std::to_string(gray.rows) + ", the camera " +
+                                std::to_string(camera_.width) + "x" +
+                                std::to_string(camera_.height) + " 8-bit gray");
+  }
+  if (lastFrame_ns_ && t_ns <= *lastFrame_ns_) {
+    throw std::invalid_argument("frame time " + std::to_string(t_ns) + " ns is not after " +
+                                std::to_string(*lastFrame_ns_) + " ns");
+  }
+  PipelineFrame f;
+  f.index = index ? *index : indexFor(t_ns);
+  f.t_ns = t_ns;
+  f.gyroGap = gapSinceFrame_;
+  gapSinceFrame_ = false;
+  lastFrame_ns_ = t_ns;
+  lastIndex_ = f.index;
+
+  cv::Mat image = gray;
+  auto t0 = Clock::now();
+  if (!undistortX_.empty()) cv::remap(gray, image, undistortX_, undistortY_, cv::INTER_LINEAR);
+  graph::FrameInput in;
+  in.frame = f.index;
+  in.t_ns = t_ns;
+  in.cameraToWorld = graph::toMatx(tracker_.orientationAt(t_ns));
+  f.cameraToWorld = in.cameraToWorld;
+  usurf_.detectAndCompute(image, cv::noArray(), in.keypoints, in.descriptors);
+  f.ms.features_ms = msSince(t0);
+  f.report = stage_.process(in);
+  f.ms.persistence_ms = f.report.persistence_ms;
+  f.ms.matching_ms = f.report.matching_ms;
+  f.ms.insertion_ms = f.report.insertion_ms;
+  f.nodes = stage_.graph().nodeCount();
+  f.arcs = stage_.graph().arcCount();
+
+  f.keypoints = std::move(in.keypoints);
+  return f;
+}
+
+void Pipeline::route(PipelineFrame& f) {
+  f.target = -1;
+  f.route = {};
+  f.ms.route_ms = 0;
+  if (target_ < 0 || !stage_.graph().valid(target_)) return;
+  const auto t0 = Clock::now();
+  f.target = target_;
+  f.route = planner_.find(stage_.graph(), stage_.routeSources(), stage_.graph().nodeFromId(target_),
+                          params_.routeAlgorithm);
+  f.ms.route_ms = msSince(t0);
+}
+
+bool Pipeline::setTargetNear(const features::Bearing& b) {
+  const graph::Node n = stage_.nearestNode(b);
+  if (n == lemon::INVALID) return false;
+  target_ = stage_.graph().id(n);
+  return true;
+}
+
+std::string graphDigest(const graph::ViewGraph& g) {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a, 64 bit
+  auto mix = [&](std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) {
+      h ^= (v >> (8 * i)) & 0xFF;
+      h *= 1099511628211ull;
+    }
+  };
+  const graph::Digraph& d = g.digraph();
+  mix(static_cast<std::uint64_t>(g.nodeCount()));
+  mix(static_cast<std::uint64_t>(g.arcCount()));
+  for (int id = 0; id < g.nodeCount(); ++id) {
+    const graph::Node n = g.nodeFromId(id);
+    mix(std::bit_cast<std::uint64_t>(g.bearing(n).azimuth_rad));
+    mix(std::bit_cast<std::uint64_t>(g.bearing(n).elevation_rad));
+    mix(static_cast<std::uint64_t>(g.laplacian(n)));
+    mix(static_cast<std::uint64_t>(g.firstFrame(n)));
+    mix(static_cast<std::uint64_t>(g.observations(n)));
+    for (float v : g.descriptor(n)) mix(std::bit_cast<std::uint32_t>(v));
+  }
+  for (graph::Digraph::ArcIt a(d); a != lemon::INVALID; ++a) {
+    mix(static_cast<std::uint64_t>(d.id(d.source(a))));
+    mix(static_cast<std::uint64_t>(d.id(d.target(a))));
+    mix(std::bit_cast<std::uint64_t>(g.rotation(a).dyaw_deg));
+    mix(std::bit_cast<std::uint64_t>(g.rotation(a).dpitch_deg));
+    mix(static_cast<std::uint64_t>(g.count(a)));
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+}  // namespace microsnap::app

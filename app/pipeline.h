@@ -1,0 +1,127 @@
+// The processing every mode shares (live, replay, headless): image bytes in,
+// decode, U-SURF, the microsnapshot stage, the route to the target; gyro
+// readings in, the orientation tracker.  One class so the three modes cannot
+// drift apart: given the same frames and readings they build the same graph.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "features/camera_model.h"
+#include "features/usurf.h"
+#include "graph/microsnapshot.h"
+#include "graph/orientation_tracker.h"
+#include "graph/route.h"
+
+namespace microsnap::app {
+
+// What runs besides the stage's own parameters (set by `param` lines too).
+struct PipelineParams {
+  double hessianThreshold = 1000.0;
+  int rawFeatures = 300;  // U-SURF keeps the strongest N per frame (thesis: 200-300 raw)
+  graph::RouteAlgorithm routeAlgorithm = graph::RouteAlgorithm::Dijkstra;
+  graph::MicrosnapshotParams stage;
+  int priorNodes = 0;  // benchmarks: random nodes added before the first frame
+
+  // Sets a pipeline or stage parameter by name; std::invalid_argument if unknown or bad.
+  void set(const std::string& name, const std::string& value);
+};
+
+struct StageTimes {
+  double render_ms = 0, decode_ms = 0, features_ms = 0, persistence_ms = 0, matching_ms = 0,
+         insertion_ms = 0, route_ms = 0;
+  [[nodiscard]] double pipeline_ms() const {  // what a live frame costs: not the rendering
+    return decode_ms + features_ms + persistence_ms + matching_ms + insertion_ms + route_ms;
+  }
+};
+
+// Where the stream's clock and orientation start, and how fast it runs.
+struct StreamOrigin {
+  std::int64_t origin_ns = 0;                                 // time at which `start` holds
+  Eigen::Quaterniond start = Eigen::Quaterniond::Identity();  // camera-to-world
+  double frameRate_hz = 0;  // nominal; 0 unknown (frames are then numbered one by one)
+  double gyroRate_hz = 0;   // nominal; 0: no gyroscope
+};
+
+struct PipelineFrame {
+  graph::FrameIndex index = 0;  // from the timestamps: lost frames leave gaps
+  std::int64_t t_ns = 0;
+  cv::Matx33d cameraToWorld;            // the gyro's estimate used for this frame
+  bool gyroGap = false;                 // readings were missing since the previous frame
+  std::vector<cv::KeyPoint> keypoints;  // U-SURF's, indexed by the report's observations
+  graph::FrameReport report;
+  int nodes = 0, arcs = 0;
+  int target = -1;  // node id, -1 none (set by Pipeline::route)
+  graph::Route route;
+  StageTimes ms;
+};
+
+class Pipeline {
+ public:
+  Pipeline(const features::PinholeCamera& camera, const PipelineParams& params,
+           const StreamOrigin& origin);
+
+  // Radial-tangential lens distortion (k1 k2 p1 p2): frames are undistorted
+  // onto the same pinhole camera before features are found.
+  void setLensDistortion(const std::array<double, 4>& k1k2p1p2);
+
+  // A gyro reading on the stream's clock, in time order.  A gap longer than
+  // 1.5 nominal periods is bridged by the last rate (the thesis's rule),
+  // repeated on the nominal grid, and flagged on the next frame.
+  void addGyro(const graph::GyroSample& sample);
+
+  // Decodes an image file (JPEG, PNG) to gray and processes it; nullopt when
+  // the bytes are not an image (the caller counts it).
+  std::optional<PipelineFrame> processEncoded(std::span<const std::uint8_t> bytes,
+                                              std::int64_t t_ns);
+  // Processes a gray 8-bit image of the camera's size taken at t_ns (after
+  // every earlier frame).  Its index follows from the nominal frame rate;
+  // `index` overrides it.
+  PipelineFrame process(const cv::Mat& gray, std::int64_t t_ns,
+                        std::optional<graph::FrameIndex> index = {});
+
+  // The route from this frame's view to the target (none without a target).
+  void route(PipelineFrame& f);
+
+  // The target by node id (-1 clears it).
+  void setTarget(int nodeId) { target_ = nodeId; }
+  // The node whose estimated bearing is nearest; false while the graph is empty.
+  bool setTargetNear(const features::Bearing& b);
+  [[nodiscard]] int target() const { return target_; }
+
+  [[nodiscard]] const graph::MicrosnapshotStage& stage() const { return stage_; }
+  [[nodiscard]] const features::PinholeCamera& camera() const { return camera_; }
+  [[nodiscard]] std::int64_t gyroReadings() const { return gyroReadings_; }
+  [[nodiscard]] std::int64_t gyroBridged() const { return gyroBridged_; }
+  [[nodiscard]] std::int64_t gyroGaps() const { return gyroGaps_; }
+  [[nodiscard]] std::int64_t gyroRejected() const { return tracker_.outOfOrderSamples(); }
+
+ private:
+  graph::FrameIndex indexFor(std::int64_t t_ns);
+
+  features::PinholeCamera camera_;
+  PipelineParams params_;
+  StreamOrigin origin_;
+  graph::OrientationTracker tracker_;
+  features::Usurf usurf_;
+  graph::MicrosnapshotStage stage_;
+  graph::RoutePlanner planner_;
+  int target_ = -1;
+  std::optional<graph::GyroSample> lastGyro_;
+  bool gapSinceFrame_ = false;
+  std::int64_t gyroReadings_ = 0, gyroBridged_ = 0, gyroGaps_ = 0;
+  std::optional<std::int64_t> lastFrame_ns_;
+  graph::FrameIndex lastIndex_ = -1;
+  cv::Mat undistortX_, undistortY_;
+};
+
+// A digest of the graph (bearings, descriptors' first values, arcs and their
+// rotations), to compare two runs: equal graphs give equal digests.
+std::string graphDigest(const graph::ViewGraph& g);
+
+}  // namespace microsnap::app
