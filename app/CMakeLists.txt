@@ -15,12 +15,18 @@ add_library(microsnap_app STATIC
   feature_quality.cpp
   experiment.cpp
   pipeline.cpp
+  stream_processor.cpp
+  stream_options.cpp
+  live_command.cpp
+  replay_command.cpp
   headless_command.cpp
   pipeline_bench.cpp
   pivot_demo.cpp
   motion.cpp
   panorama_camera.cpp
   script.cpp
+  send.cpp
+  send_command.cpp
   usurf_options.cpp)
 target_include_directories(microsnap_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(microsnap_app PRIVATE
@@ -32,3 +38,5 @@ target_link_libraries(microsnap_app
 add_executable(microsnap main.cpp)
 target_link_libraries(microsnap PRIVATE microsnap_app microsnap_warnings)
 
+add_executable(microsnap-send send_main.cpp)
+target_link_libraries(microsnap-send PRIVATE microsnap_app microsnap_warnings)

@@ -26,6 +26,12 @@ int runFeatureDemo(const std::vector<std::string>& args);
 // microsnap headless SCRIPT [--quiet]: a scripted experiment (docs/HEADLESS.md).
 int runHeadless(const std::vector<std::string>& args);
 
+// microsnap live: receive a sender's UDP stream and map it (docs/PROTOCOL.md).
+int runLive(const std::vector<std::string>& args);
+
+// microsnap replay DIR: a recording (EuRoC/ASL layout) through the same processing.
+int runReplay(const std::vector<std::string>& args);
+
 // microsnap demo: the pivot experiment on the bundled panorama, told as it happens.
 int runPivotDemo(const std::vector<std::string>& args);
 

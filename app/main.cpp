@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/stream_options.h"
 
 namespace {
 
@@ -18,6 +19,12 @@ Commands:
   headless SCRIPT [--quiet]
                         a scripted experiment (docs/HEADLESS.md): JSON per frame and a
                         summary; exit 0 expectations hold, 1 one failed, 2 bad script
+  live [--port P] [--record DIR] [--target AZ,EL] ...
+                        receive a microsnap-send stream over UDP and map it live:
+                        JSON per frame and a summary (docs/PROTOCOL.md)
+  replay DIR [--fast | --speed X] [--start S] [--target AZ,EL] ...
+                        a recording in the EuRoC/ASL layout (ours or a public EuRoC
+                        sequence) through the same processing, with a progress bar
   bench features        speed and quality of U-SURF beside OpenCV's ORB, as JSON
   bench pipeline [--panorama FILE] [--seconds S] [--prior-nodes N] [--route dijkstra|astar]
                         frames per second of the whole stage on a pivot, as JSON
@@ -25,7 +32,24 @@ Commands:
                         route time on synthetic view graphs, Dijkstra and A*, as JSON
   help                  this text
 
-Options of demo features and bench features:
+Options of live:
+  --bind ADDR           listen on this address (0.0.0.0)
+  --port P              UDP port (5600; 0 picks a free one and prints it)
+  --accept-from IP      only datagrams from this sender address
+  --key-file FILE       require HMAC-SHA-256 with this pre-shared key (docs/PROTOCOL.md)
+  --record DIR          write everything received to DIR in the EuRoC/ASL layout
+  --idle S              stop after S seconds without data (default: at the sender's bye
+                        or Ctrl-C)
+  --queue N             frames the processing queue holds; beyond, the oldest is dropped (4)
+  --quiet               the summary only
+Options of replay:
+  --fast                as fast as possible (default: real time by the timestamps)
+  --speed X             X times real time
+  --start S             begin S seconds into the recording
+  --progress, --no-progress   the progress bar (default: when stderr is a terminal)
+  --quiet               the summary only
+Options of live and replay:
+%STREAM%Options of demo features and bench features:
   --panorama FILE       equirectangular panorama (default: the bundled one)
   --views N             number of views (demo 8, bench 40)
   --step DEG            yaw between views (9)
@@ -43,6 +67,14 @@ bench features only:
   --no-orb              measure U-SURF alone
 )";
 
+// The usage text with the options live and replay share filled in.
+std::string usage() {
+  std::string u = kUsage;
+  const std::string mark = "%STREAM%";
+  u.replace(u.find(mark), mark.size(), microsnap::app::kStreamOptionsHelp);
+  return u;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -56,8 +88,10 @@ int main(int argc, char** argv) {
       return runPivotDemo(args);
     }
     if (args[0] == "headless") return runHeadless({args.begin() + 1, args.end()});
+    if (args[0] == "live") return runLive({args.begin() + 1, args.end()});
+    if (args[0] == "replay") return runReplay({args.begin() + 1, args.end()});
     if (args[0] == "help" || args[0] == "--help" || args[0] == "-h") {
-      std::cout << kUsage;
+      std::cout << usage();
       return 0;
     }
     if (args[0] == "bench") {
@@ -67,12 +101,13 @@ int main(int argc, char** argv) {
       if (what == "features") return runFeatureBench(rest);
       if (what == "pipeline") return runPipelineBench(rest);
       if (what == "route") return runRouteBench(rest);
-      throw UsageError("microsnap bench: expected 'bench features', 'bench pipeline' or 'bench route'");
+      throw UsageError(
+          "microsnap bench: expected 'bench features', 'bench pipeline' or 'bench route'");
     }
     if (args[0].rfind("--", 0) == 0) return runPivotDemo(args);
     throw UsageError("microsnap: unknown command '" + args[0] + "'");
   } catch (const UsageError& e) {
-    std::cerr << "error: " << e.what() << "\n\n" << kUsage;
+    std::cerr << "error: " << e.what() << "\n\n" << usage();
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";

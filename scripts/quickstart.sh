@@ -19,7 +19,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 jobs=$(nproc 2>/dev/null || echo 2)
 
 packages=(g++ cmake make pkg-config libopencv-dev liblemon-dev libeigen3-dev libgtest-dev
-  libbenchmark-dev)
+  libbenchmark-dev libboost-dev libssl-dev)
 
 install_missing() {
   local missing=()
@@ -52,7 +52,7 @@ echo "== Release build, warnings as errors"
 build "$root/build" -DCMAKE_BUILD_TYPE=Release -DMICROSNAP_WERROR=ON
 ctest --test-dir "$root/build" --output-on-failure -j "$jobs"
 echo "== figures measured by the tests"
-ctest --test-dir "$root/build" -V -R 'Repeatability|GaussianBlob|Brightness|Robustness|AStar' |
+ctest --test-dir "$root/build" -V -R 'Repeatability|GaussianBlob|Brightness|Robustness|AStar|Fault|live\.' |
   grep -o '\[ figure   \].*' || true
 for script in pivot handheld aliased aliased-guard-only; do  # their summaries: errors, switch angle, closures
   "$root/build/app/microsnap" headless "$root/assets/scripts/$script.msnap" --quiet 2>&1 |

@@ -10,6 +10,7 @@ add_executable(microsnap_tests
   descriptor_test.cpp
   detector_test.cpp
   microsnapshot_test.cpp
+  live_pipeline_test.cpp
   motion_test.cpp
   orientation_tracker_test.cpp
   recording_test.cpp
@@ -22,7 +23,8 @@ add_executable(microsnap_tests
 target_link_libraries(microsnap_tests PRIVATE microsnap_app microsnap_net GTest::gtest_main microsnap_warnings)
 target_compile_definitions(microsnap_tests PRIVATE
   MICROSNAP_TEST_PANORAMA="${PROJECT_SOURCE_DIR}/assets/pannellum/examplepano_4096x2048.jpg"
-  MICROSNAP_TEST_EUROC="${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt")
+  MICROSNAP_TEST_EUROC="${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt"
+  MICROSNAP_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
 gtest_discover_tests(microsnap_tests DISCOVERY_TIMEOUT 60)
 
 # The commands as a user runs them.
@@ -55,6 +57,44 @@ add_test(NAME headless.failed_expectation_exits_1
   COMMAND sh -c "$<TARGET_FILE:microsnap> headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/failing_expectation.msnap --quiet; test $? -eq 1")
 set_tests_properties(headless.failed_expectation_exits_1 PROPERTIES
   PASS_REGULAR_EXPRESSION "failing_expectation.msnap:6: expectation failed: route yaw")
+
+# Live mode end to end: microsnap-send -> UDP loopback -> microsnap live (recording)
+# -> microsnap replay; live, replay and headless must build the same graph.
+add_test(NAME live.send_live_record_replay_match_headless
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/live_roundtrip.sh $<TARGET_FILE:microsnap>
+          $<TARGET_FILE:microsnap-send> ${CMAKE_CURRENT_SOURCE_DIR}/scripts/live-pivot.msnap 57611
+          ${CMAKE_CURRENT_BINARY_DIR}/live_roundtrip)
+set_tests_properties(live.send_live_record_replay_match_headless PROPERTIES TIMEOUT 300)
+add_test(NAME live.bad_key_file_is_named
+  COMMAND sh -c "$<TARGET_FILE:microsnap> live --key-file ${CMAKE_CURRENT_BINARY_DIR}/no-such.key; test $? -eq 2")
+set_tests_properties(live.bad_key_file_is_named PROPERTIES
+  PASS_REGULAR_EXPRESSION "cannot read key file '.*no-such.key'")
+add_test(NAME live.refuses_to_overwrite_a_recording
+  COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --record ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt/mav0; test $? -eq 2")
+set_tests_properties(live.refuses_to_overwrite_a_recording PROPERTIES
+  PASS_REGULAR_EXPRESSION "already holds a recording")
+add_test(NAME send.needs_one_source
+  COMMAND sh -c "$<TARGET_FILE:microsnap-send> --to 127.0.0.1:5600; test $? -eq 2")
+set_tests_properties(send.needs_one_source PROPERTIES
+  PASS_REGULAR_EXPRESSION "exactly one source")
+add_test(NAME send.bad_port_is_named
+  COMMAND sh -c "$<TARGET_FILE:microsnap-send> --images . --to 127.0.0.1:99999; test $? -eq 2")
+set_tests_properties(send.bad_port_is_named PROPERTIES
+  PASS_REGULAR_EXPRESSION "--to: '99999' is not a port number")
+
+# Replay: the bundled excerpt of the public EuRoC V1_01 sequence (PNG, 752x480,
+# pinhole-radtan), and recordings broken on purpose.
+add_test(NAME replay.euroc_excerpt
+  COMMAND microsnap replay ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt --fast --quiet --no-progress)
+set_tests_properties(replay.euroc_excerpt PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"mode\": \"replay\".*\"frames\": 6, .*\"distortion\": \"radial-tangential\".*\"gyro_readings\": [1-9]")
+add_test(NAME replay.broken_recording_names_file_and_line
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/broken_recording.sh $<TARGET_FILE:microsnap>
+          ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt ${CMAKE_CURRENT_BINARY_DIR}/broken_recording)
+add_test(NAME replay.missing_recording_exits_2
+  COMMAND sh -c "$<TARGET_FILE:microsnap> replay ${CMAKE_CURRENT_BINARY_DIR}/no-such-recording; test $? -eq 2")
+set_tests_properties(replay.missing_recording_exits_2 PROPERTIES
+  PASS_REGULAR_EXPRESSION "no-such-recording")
 
 if(MICROSNAP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

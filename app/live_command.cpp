@@ -1,0 +1,211 @@
+// microsnap live: receive a sender's stream over UDP and map it as it comes.
+//   receiver thread (net/) -> HandoffQueue (newest frame wins) -> this thread:
+//   StreamProcessor (decode, U-SURF, stage, route) -> JSON lines on stdout.
+// With --record DIR a recorder thread writes every received item, in the
+// EuRoC/ASL layout, from its own queue, so a slow frame never costs the
+// recording a frame.
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "app/commands.h"
+#include "app/json.h"
+#include "app/recording.h"
+#include "app/stream_options.h"
+#include "app/stream_processor.h"
+#include "net/receiver.h"
+
+namespace microsnap::app {
+
+namespace {
+
+std::atomic<bool> gStop{false};
+
+extern "C" void onSignal(int) {
+  gStop = true;
+}
+
+CameraInfo cameraInfoOf(const net::Hello& h) {
+  CameraInfo c;
+  c.width = h.width;
+  c.height = h.height;
+  c.fx = h.fx;
+  c.fy = h.fy;
+  c.cx = h.cx;
+  c.cy = h.cy;
+  c.radtan = h.radtan;
+  c.distortion = h.distortion;
+  c.rate_hz = h.frameRate_hz;
+  c.origin_ns = h.origin_ns;
+  c.start = h.start;
+  return c;
+}
+
+// Writes what the receiver hands it until the stream ends.  A failing disk
+// stops the recording (said once), never the live run.
+class Recorder {
+ public:
+  Recorder(std::string dir, net::HandoffQueue& queue) : dir_(std::move(dir)), queue_(queue) {
+    thread_ = std::thread([this] { run(); });
+  }
+  ~Recorder() { join(); }
+  void join() {
+    if (thread_.joinable()) thread_.join();
+  }
+  [[nodiscard]] std::string json() const {
+    return "{\"dir\": " + jsonString(dir_) + ", \"frames\": " + std::to_string(frames_) +
+           ", \"gyro\": " + std::to_string(gyro_) +
+           ", \"dropped_frames\": " + std::to_string(queue_.droppedFrames()) +
+           ", \"error\": " + (error_.empty() ? "null" : jsonString(error_)) + "}";
+  }
+
+ private:
+  void run() {
+    while (true) {
+      auto item = queue_.pop(std::chrono::milliseconds(200));
+      if (!item) {
+        if (queue_.closed()) return;
+        continue;
+      }
+      if (std::holds_alternative<net::EndItem>(*item)) break;
+      if (!error_.empty()) continue;
+      try {
+        write(*item);
+      } catch (const std::exception& e) {
+        error_ = e.what();
+        std::cerr << "error: recording stopped: " << error_ << "\n";
+      }
+    }
+    if (writer_) writer_->close();
+  }
+
+  void write(const net::StreamItem& item) {
+    if (const auto* h = std::get_if<net::HelloItem>(&item)) {
+      if (!writer_) {
+        writer_ =
+            std::make_unique<RecordingWriter>(dir_, cameraInfoOf(h->hello), h->hello.gyroRate_hz);
+        hasGyro_ = h->hello.gyroRate_hz > 0;
+      }
+    } else if (const auto* f = std::get_if<net::FrameItem>(&item)) {
+      if (!writer_) return;
+      writer_->addFrame(f->capture_ns, f->bytes, "jpg");
+      ++frames_;
+    } else if (const auto* g = std::get_if<net::GyroItem>(&item)) {
+      if (!writer_ || !hasGyro_) return;
+      for (const net::GyroReading& r : g->readings) {
+        writer_->addGyro(r.t_ns,
+                         Eigen::Vector3d(r.rate_rad_s[0], r.rate_rad_s[1], r.rate_rad_s[2]));
+        ++gyro_;
+      }
+    }
+  }
+
+  std::string dir_;
+  net::HandoffQueue& queue_;
+  std::unique_ptr<RecordingWriter> writer_;
+  bool hasGyro_ = false;
+  std::int64_t frames_ = 0, gyro_ = 0;
+  std::string error_;
+  std::thread thread_;
+};
+
+}  // namespace
+
+int runLive(const std::vector<std::string>& args) {
+  std::set<std::string> valueOptions = {"bind",   "port", "accept-from", "key-file",
+                                        "record", "idle", "queue"};
+  valueOptions.insert(kStreamOptions.begin(), kStreamOptions.end());
+  const Options o("microsnap live", args, valueOptions, {"quiet"});
+  net::ReceiverConfig config;
+  config.bindAddress = o.text("bind", "0.0.0.0");
+  config.port = static_cast<std::uint16_t>(o.integer("port", 5600, 0, 65535));
+  config.acceptFrom = o.text("accept-from", "");
+  const double idle_s = o.real("idle", 0, 0, 1e6);
+  const int queueFrames = o.integer("queue", 4, 1, 1000);
+  PipelineParams params;
+  TargetChoice target;
+  try {
+    if (o.has("key-file")) config.key = net::loadKeyFile(o.text("key-file", ""));
+    params = streamParamsFrom(o);
+    target = targetFrom(o);
+  } catch (const ScriptError& e) {
+    throw UsageError(std::string("--params-from: ") + e.what());
+  } catch (const UsageError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw UsageError(e.what());
+  }
+  const std::string recordDir = o.text("record", "");
+  if (!recordDir.empty() && std::filesystem::exists(recordDir + "/cam0/data.csv")) {
+    throw UsageError("--record: '" + recordDir +
+                     "' already holds a recording (cam0/data.csv); choose a new folder");
+  }
+
+  net::HandoffQueue queue(static_cast<std::size_t>(queueFrames),
+                          net::HandoffQueue::Policy::NewestWins);
+  std::unique_ptr<net::HandoffQueue> recordQueue;
+  if (!recordDir.empty()) {
+    recordQueue =
+        std::make_unique<net::HandoffQueue>(256, net::HandoffQueue::Policy::NewestWins, 1 << 16);
+  }
+  net::Receiver receiver(config, queue, recordQueue.get());
+  receiver.start();  // std::runtime_error naming address and port
+  std::unique_ptr<Recorder> recorder;
+  if (recordQueue) recorder = std::make_unique<Recorder>(recordDir, *recordQueue);
+  std::cerr << "listening on " << config.bindAddress << ":" << receiver.port()
+            << (config.key.empty() ? "" : " (authenticated)")
+            << (recordDir.empty() ? "" : ", recording to " + recordDir) << std::endl;
+
+  gStop = false;
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  const bool quiet = o.flag("quiet");
+  StreamProcessor processor(
+      params, target,
+      quiet ? StreamProcessor::LineSink{}
+            : [](const std::string& line) { std::cout << line << "\n"; },
+      [](const std::string& w) { std::cerr << "warning: " << w << "\n"; });
+  auto lastItem = std::chrono::steady_clock::now();
+  bool announced = false;
+  while (!gStop) {
+    auto item = queue.pop(std::chrono::milliseconds(100));
+    if (!item) {
+      if (idle_s > 0 && processor.hello() &&
+          std::chrono::steady_clock::now() - lastItem > std::chrono::duration<double>(idle_s)) {
+        std::cerr << "no data for " << idle_s << " s: stopping\n";
+        break;
+      }
+      continue;
+    }
+    lastItem = std::chrono::steady_clock::now();
+    if (!announced && std::holds_alternative<net::HelloItem>(*item)) {
+      const auto& h = std::get<net::HelloItem>(*item);
+      std::cerr << "sender '" << h.hello.name << "' at " << h.sender << ": " << h.hello.width << "x"
+                << h.hello.height << ", " << h.hello.frameRate_hz << " fps, gyro "
+                << (h.hello.gyroRate_hz > 0 ? std::to_string(h.hello.gyroRate_hz) + " Hz" : "none")
+                << std::endl;
+      announced = true;
+    }
+    if (!processor.consume(std::move(*item))) break;
+  }
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  receiver.stop();
+  if (recordQueue) {
+    recordQueue->push(net::EndItem{"stopped"});  // after everything the receiver pushed
+    recorder->join();
+  }
+  const net::ReceiverStats stats = receiver.stats();
+  std::cout << "{\"summary\": true, \"mode\": \"live\", \"end\": "
+            << jsonString(processor.endReason().empty() ? (gStop ? "signal" : "idle")
+                                                        : processor.endReason())
+            << ", " << processor.summaryMembers() << ", \"receiver\": " << stats.json()
+            << ", \"recording\": " << (recorder ? recorder->json() : "null") << "}" << std::endl;
+  return 0;
+}
+
+}  // namespace microsnap::app

@@ -1,0 +1,222 @@
+// microsnap replay DIR: a recording in the EuRoC/ASL layout through the same
+// processing as a live stream.  A reader thread turns the recording into the
+// stream's items (hello from sensor.yaml, gyro and frames in time order) and
+// hands them over a blocking queue (back-pressure: nothing is dropped); this
+// thread processes them, in real time by the timestamps or as fast as it can.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <thread>
+
+#include "app/commands.h"
+#include "app/json.h"
+#include "app/recording.h"
+#include "app/stream_options.h"
+#include "app/stream_processor.h"
+#include "net/handoff_queue.h"
+
+namespace microsnap::app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+net::Hello helloOf(const Recording& r) {
+  const CameraInfo& c = r.camera();
+  net::Hello h;
+  h.width = static_cast<std::uint16_t>(c.width);
+  h.height = static_cast<std::uint16_t>(c.height);
+  h.fx = c.fx;
+  h.fy = c.fy;
+  h.cx = c.cx;
+  h.cy = c.cy;
+  h.radtan = c.radtan;
+  h.distortion = c.distortion;
+  h.frameRate_hz = c.rate_hz;
+  h.gyroRate_hz = r.hasGyro() ? r.gyroRate_hz() : 0.0;
+  // Our recordings keep the live run's world frame; others start at the
+  // identity with the first frame.
+  h.origin_ns = c.origin_ns.value_or(r.frames().front().t_ns);
+  h.start = c.start;
+  h.name = "replay";
+  return h;
+}
+
+struct ReplayPlan {
+  double speed = 1.0;  // 0: as fast as possible
+  double start_s = 0;  // frames before first + start_s are not processed
+};
+
+// Reads the recording into `queue`; problems go to `problems` (under `mutex`).
+class Reader {
+ public:
+  Reader(const Recording& r, const ReplayPlan& plan, net::HandoffQueue& queue)
+      : r_(r), plan_(plan), queue_(queue) {
+    thread_ = std::thread([this] { run(); });
+  }
+  ~Reader() {
+    queue_.close();  // unblocks a push if the consumer stopped early
+    if (thread_.joinable()) thread_.join();
+  }
+  [[nodiscard]] std::vector<std::string> problems() {
+    std::lock_guard lock(mutex_);
+    return problems_;
+  }
+  [[nodiscard]] int skipped() const { return skipped_; }
+
+ private:
+  void run() {
+    const auto& frames = r_.frames();
+    const auto& gyro = r_.gyro();
+    const std::int64_t first_ns = frames.front().t_ns;
+    const auto start_ns = first_ns + static_cast<std::int64_t>(std::llround(plan_.start_s * 1e9));
+    const auto wallStart = Clock::now();
+    std::size_t g = 0;
+    if (!queue_.push(net::HelloItem{helloOf(r_), r_.root()})) return;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const FrameEntry& e = frames[i];
+      net::GyroItem batch;
+      while (g < gyro.size() && gyro[g].t_ns <= e.t_ns) {
+        const Eigen::Vector3d& w = gyro[g++].rate_rad_s;
+        batch.readings.push_back({gyro[g - 1].t_ns, {w.x(), w.y(), w.z()}});
+      }
+      if (!batch.readings.empty() && !queue_.push(std::move(batch))) return;
+      if (e.t_ns < start_ns) continue;  // the orientation still integrates the gyro above
+      if (plan_.speed > 0) {
+        std::this_thread::sleep_until(wallStart +
+                                      std::chrono::nanoseconds(static_cast<std::int64_t>(
+                                          static_cast<double>(e.t_ns - start_ns) / plan_.speed)));
+      }
+      std::string error;
+      auto bytes = r_.readFrame(i, &error);
+      if (!bytes) {
+        std::lock_guard lock(mutex_);
+        problems_.push_back(error + "; frame skipped");
+        ++skipped_;
+        continue;
+      }
+      if (!queue_.push(
+              net::FrameItem{static_cast<std::uint32_t>(i), e.t_ns, std::move(*bytes), e.file})) {
+        return;
+      }
+    }
+    queue_.push(net::EndItem{"end of recording"});
+  }
+
+  const Recording& r_;
+  ReplayPlan plan_;
+  net::HandoffQueue& queue_;
+  std::mutex mutex_;
+  std::vector<std::string> problems_;
+  std::atomic<int> skipped_{0};
+  std::thread thread_;
+};
+
+// "[########............] 48/95 frames  2.4/4.7 s  312 nodes"
+void drawProgress(std::int64_t done, std::size_t total, double t_s, double total_s, int nodes) {
+  constexpr int kWidth = 30;
+  const double share = total ? static_cast<double>(done) / static_cast<double>(total) : 1.0;
+  const int filled = static_cast<int>(std::lround(share * kWidth));
+  std::string bar(static_cast<std::size_t>(filled), '#');
+  bar.resize(kWidth, '.');
+  char line[160];
+  std::snprintf(line, sizeof line, "\r[%s] %lld/%zu frames  %.1f/%.1f s  %d nodes ", bar.c_str(),
+                static_cast<long long>(done), total, t_s, total_s, nodes);
+  std::cerr << line << std::flush;
+}
+
+}  // namespace
+
+int runReplay(const std::vector<std::string>& args) {
+  if (args.empty() || args[0].rfind("--", 0) == 0) {
+    throw UsageError(
+        "microsnap replay: expected a recording folder, e.g. assets/euroc_v1_01_excerpt");
+  }
+  std::set<std::string> valueOptions = {"speed", "start"};
+  valueOptions.insert(kStreamOptions.begin(), kStreamOptions.end());
+  const Options o("microsnap replay", {args.begin() + 1, args.end()}, valueOptions,
+                  {"fast", "quiet", "progress", "no-progress"});
+  ReplayPlan plan;
+  plan.speed = o.flag("fast") ? 0.0 : o.real("speed", 1.0, 0.01, 1000);
+  plan.start_s = o.real("start", 0, 0, 1e7);
+  PipelineParams params;
+  TargetChoice target;
+  try {
+    params = streamParamsFrom(o);
+    target = targetFrom(o);
+  } catch (const ScriptError& e) {
+    throw UsageError(std::string("--params-from: ") + e.what());
+  }
+
+  Recording recording = [&] {
+    try {
+      return Recording::open(args[0]);
+    } catch (const RecordingError& e) {
+      throw UsageError(std::string("microsnap replay: ") + e.what());
+    }
+  }();
+  for (const std::string& n : recording.notes()) std::cerr << "note: " << n << "\n";
+  for (const std::string& p : recording.problems()) std::cerr << "warning: " << p << "\n";
+  if (recording.frames().empty()) {
+    std::cerr << "error: " << args[0] << ": no frame can be replayed\n";
+    return 1;
+  }
+  const auto& frames = recording.frames();
+  const double total_s = 1e-9 * static_cast<double>(frames.back().t_ns - frames.front().t_ns);
+  const bool progress =
+      !o.flag("no-progress") && (o.flag("progress") || isatty(STDERR_FILENO) != 0);
+  const bool quiet = o.flag("quiet");
+
+  net::HandoffQueue queue(8, net::HandoffQueue::Policy::Block);
+  StreamProcessor processor(
+      params, target,
+      quiet ? StreamProcessor::LineSink{}
+            : [](const std::string& line) { std::cout << line << "\n"; },
+      [&](const std::string& w) {
+        if (progress) std::cerr << "\n";
+        std::cerr << "warning: " << w << "\n";
+      });
+  const auto wallStart = Clock::now();
+  int skipped = 0;
+  std::vector<std::string> readProblems;
+  {
+    Reader reader(recording, plan, queue);
+    auto lastDraw = Clock::now() - std::chrono::seconds(1);
+    while (auto item = queue.pop(std::chrono::hours(1))) {
+      const bool frame = std::holds_alternative<net::FrameItem>(*item);
+      const std::int64_t t_ns = frame ? std::get<net::FrameItem>(*item).capture_ns : 0;
+      if (!processor.consume(std::move(*item))) break;
+      if (progress && frame && Clock::now() - lastDraw > std::chrono::milliseconds(100)) {
+        const auto* p = processor.pipeline();
+        drawProgress(processor.counts().frames, frames.size(),
+                     1e-9 * static_cast<double>(t_ns - frames.front().t_ns), total_s,
+                     p ? p->stage().graph().nodeCount() : 0);
+        lastDraw = Clock::now();
+      }
+    }
+    readProblems = reader.problems();
+    skipped = reader.skipped();
+  }
+  if (progress) {
+    const auto* p = processor.pipeline();
+    drawProgress(processor.counts().frames, frames.size(), total_s, total_s,
+                 p ? p->stage().graph().nodeCount() : 0);
+    std::cerr << "\n";
+  }
+  for (const std::string& p : readProblems) std::cerr << "warning: " << p << "\n";
+  const double wall_s = std::chrono::duration<double>(Clock::now() - wallStart).count();
+  const std::size_t problems = recording.problems().size() + readProblems.size();
+  std::cout << "{\"summary\": true, \"mode\": \"replay\", \"recording\": "
+            << jsonString(recording.root()) << ", \"frames_listed\": " << frames.size()
+            << ", \"frames_unreadable\": " << skipped << ", \"problems\": " << problems << ", "
+            << processor.summaryMembers() << ", \"wall_s\": " << wall_s
+            << ", \"fps\": " << (wall_s > 0 ? processor.counts().frames / wall_s : 0.0) << "}"
+            << std::endl;
+  const auto& c = processor.counts();
+  return problems == 0 && c.undecodable == 0 && c.rejected == 0 ? 0 : 1;
+}
+
+}  // namespace microsnap::app

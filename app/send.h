@@ -1,0 +1,53 @@
+// microsnap-send: the handheld side.  A source yields frames (and gyro
+// readings when it has a gyroscope); the sender resizes them to the stream
+// size, converts to gray, JPEG-encodes and streams them with the protocol of
+// docs/PROTOCOL.md, paced by their timestamps.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "net/protocol.h"
+#include "net/sender.h"
+
+namespace microsnap::app {
+
+struct SendConfig {
+  enum class Source { Script, Camera, Video, Images, Recording };
+  Source source = Source::Script;
+  std::string location;  // script file, camera index or URL, video file, folder, recording
+  std::string host = "127.0.0.1";
+  std::uint16_t port = 5600;
+  net::Key key;
+  int quality = 0;     // JPEG quality 1..100; 0: the source's default (script: its own, else 90)
+  double fps = 0;      // 0: the source's own rate (images: 24)
+  double speed = 1.0;  // 1: real time; 2: twice as fast (not for a camera)
+  int width = 640, height = 480;  // stream size (a script's own size is kept)
+  double hfov_deg = 60;           // for sources without intrinsics
+  std::string name = "microsnap-send";
+  int maxFrames = 0;  // 0: all
+  double heartbeat_s = 1.0;
+};
+
+struct SendReport {
+  int frames = 0;         // sent
+  int skipped = 0;        // unreadable images, script-dropped frames
+  std::int64_t gyro = 0;  // readings sent
+  bool hasGyro = false;
+  net::SenderStats net;
+  double seconds = 0;
+  std::vector<std::string> problems;  // what was skipped and why
+};
+
+// Streams the source to config.host:port.  Throws std::runtime_error naming
+// the source when it cannot be opened at all.  `sender` (tests) replaces the
+// UDP sender built from the config; `progress` is called after every frame.
+SendReport runSend(const SendConfig& config, net::Sender* sender = nullptr,
+                   const std::function<void(const SendReport&)>& progress = {});
+
+// The microsnap-send command line; returns the exit code.
+int runSendCommand(const std::vector<std::string>& args);
+
+}  // namespace microsnap::app

@@ -1,0 +1,75 @@
+#include "app/stream_options.h"
+
+#include <cstdio>
+#include <sstream>
+
+#include "app/script.h"
+
+namespace microsnap::app {
+
+const std::set<std::string> kStreamOptions = {"params-from", "param", "seed", "target",
+                                              "target-node"};
+
+const char* const kStreamOptionsHelp =
+    R"(  --params-from SCRIPT  take the seed and `param` lines of a headless script
+  --param N=V[,N=V...]  set pipeline parameters (docs/HEADLESS.md lists them)
+  --seed N              the stage's random seed (1)
+  --target AZ,EL        route to the node nearest this bearing, degrees (world frame:
+                        the sender's start orientation)
+  --target-node ID      route to this node once it exists
+)";
+
+PipelineParams streamParamsFrom(const Options& o) {
+  PipelineParams params;
+  params.stage.seed = 1;
+  if (o.has("params-from")) {
+    const HeadlessScript script = loadScript(o.text("params-from", ""));  // ScriptError names it
+    params.stage.seed = script.seed;
+    for (const ScriptParam& p : script.params) {
+      try {
+        params.set(p.name, p.value);
+      } catch (const std::invalid_argument& e) {
+        throw ScriptError(script.path, p.line, e.what());
+      }
+    }
+  }
+  if (o.has("seed"))
+    params.stage.seed = static_cast<std::uint64_t>(o.integer("seed", 1, 0, 2147483647));
+  std::istringstream list(o.text("param", ""));
+  for (std::string item; std::getline(list, item, ',');) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw UsageError("--param expects NAME=VALUE, got '" + item + "'");
+    }
+    try {
+      params.set(item.substr(0, eq), item.substr(eq + 1));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--param: ") + e.what());
+    }
+  }
+  return params;
+}
+
+TargetChoice targetFrom(const Options& o) {
+  TargetChoice t;
+  if (o.has("target") && o.has("target-node")) {
+    throw UsageError("give --target or --target-node, not both");
+  }
+  if (o.has("target")) {
+    const std::string s = o.text("target", "");
+    double az = 0, el = 0;
+    char comma = 0, extra = 0;
+    if (std::sscanf(s.c_str(), "%lf%c%lf%c", &az, &comma, &el, &extra) != 3 || comma != ',' ||
+        !(az >= -360 && az <= 360) || !(el >= -90 && el <= 90)) {
+      throw UsageError(
+          "--target expects AZ,EL in degrees (azimuth -360..360, elevation -90..90), "
+          "got '" +
+          s + "'");
+    }
+    t.bearing = features::Bearing{features::degToRad(az), features::degToRad(el)};
+  }
+  if (o.has("target-node")) t.node = o.integer("target-node", -1, 0, 100000000);
+  return t;
+}
+
+}  // namespace microsnap::app

@@ -1,0 +1,188 @@
+#include "app/stream_processor.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "app/json.h"
+
+namespace microsnap::app {
+
+namespace {
+
+constexpr int kMaxWarnings = 20;  // then one "and more" line; the counts keep counting
+
+features::PinholeCamera cameraOf(const net::Hello& h) {
+  features::PinholeCamera c;
+  c.width = h.width;
+  c.height = h.height;
+  c.fx = h.fx;
+  c.fy = h.fy;
+  c.cx = h.cx;
+  c.cy = h.cy;
+  return c;
+}
+
+StreamOrigin originOf(const net::Hello& h) {
+  StreamOrigin o;
+  o.origin_ns = h.origin_ns;
+  o.start = Eigen::Quaterniond(h.start[0], h.start[1], h.start[2], h.start[3]).normalized();
+  o.frameRate_hz = h.frameRate_hz;
+  o.gyroRate_hz = h.gyroRate_hz;
+  return o;
+}
+
+}  // namespace
+
+StreamProcessor::StreamProcessor(PipelineParams params, TargetChoice target, LineSink frameLine,
+                                 LineSink warning)
+    : params_(std::move(params)),
+      target_(target),
+      frameLine_(std::move(frameLine)),
+      warning_(std::move(warning)) {}
+
+bool StreamProcessor::consume(net::StreamItem&& item) {
+  if (auto* h = std::get_if<net::HelloItem>(&item)) {
+    onHello(*h);
+  } else if (auto* f = std::get_if<net::FrameItem>(&item)) {
+    onFrame(*f);
+  } else if (auto* g = std::get_if<net::GyroItem>(&item)) {
+    if (!pipeline_) {
+      ++counts_.beforeHello;
+      return true;
+    }
+    for (const net::GyroReading& r : g->readings) {
+      pipeline_->addGyro(
+          {r.t_ns, Eigen::Vector3d(r.rate_rad_s[0], r.rate_rad_s[1], r.rate_rad_s[2])});
+    }
+  } else if (auto* e = std::get_if<net::EndItem>(&item)) {
+    endReason_ = e->reason;
+    return false;
+  }
+  return true;
+}
+
+void StreamProcessor::onHello(const net::HelloItem& item) {
+  ++counts_.hellos;
+  const net::Hello& h = item.hello;
+  if (pipeline_) {
+    // The graph is in the first hello's camera and world frame; a sender that
+    // changes camera mid-stream gets its frames checked against the first.
+    if (warning_) warning_("the sender's hello changed mid-stream; keeping the first camera");
+    return;
+  }
+  hello_ = h;
+  pipeline_ = std::make_unique<Pipeline>(cameraOf(h), params_, originOf(h));
+  if (h.radtan) pipeline_->setLensDistortion(h.distortion);
+  if (target_.node >= 0) pipeline_->setTarget(target_.node);
+  if (h.gyroRate_hz <= 0 && warning_) {
+    warning_("sender '" + h.name + "' (" + item.sender +
+             ") has no gyroscope: the orientation stays at its start, bearings are image-only");
+  }
+}
+
+void StreamProcessor::onFrame(const net::FrameItem& item) {
+  if (!pipeline_) {
+    ++counts_.beforeHello;
+    return;
+  }
+  auto warn = [&](const std::string& what) {
+    if (!warning_) return;
+    if (++warnings_ <= kMaxWarnings) {
+      warning_((item.source.empty() ? "" : item.source + ": ") + "frame " +
+               std::to_string(item.frameId) + " (t=" + std::to_string(item.capture_ns) +
+               " ns): " + what);
+    } else if (warnings_ == kMaxWarnings + 1) {
+      warning_("more frame problems follow; see the summary's counts");
+    }
+  };
+  std::optional<PipelineFrame> f;
+  try {
+    f = pipeline_->processEncoded(item.bytes, item.capture_ns);
+  } catch (const std::invalid_argument& e) {
+    ++counts_.rejected;
+    warn(std::string(e.what()) + "; skipped");
+    return;
+  }
+  if (!f) {
+    ++counts_.undecodable;
+    warn("not a decodable image; skipped");
+    return;
+  }
+  ++counts_.frames;
+  if (f->gyroGap) ++counts_.gyroGapFrames;
+  if (target_.bearing && pipeline_->target() < 0) pipeline_->setTargetNear(*target_.bearing);
+  pipeline_->route(*f);
+  timeSums_.decode_ms += f->ms.decode_ms;
+  timeSums_.features_ms += f->ms.features_ms;
+  timeSums_.persistence_ms += f->ms.persistence_ms;
+  timeSums_.matching_ms += f->ms.matching_ms;
+  timeSums_.insertion_ms += f->ms.insertion_ms;
+  timeSums_.route_ms += f->ms.route_ms;
+  if (frameLine_) frameLine_(frameJson(*f));
+}
+
+std::string StreamProcessor::frameJson(const PipelineFrame& f) const {
+  std::ostringstream o;
+  o.precision(6);
+  const graph::FrameReport& r = f.report;
+  const features::Bearing axis = features::bearingOf(f.cameraToWorld * cv::Vec3d(0, 0, 1));
+  o << "{\"frame\": " << f.index
+    << ", \"t\": " << 1e-9 * static_cast<double>(f.t_ns - hello_->origin_ns)
+    << ", \"view_azimuth_deg\": " << features::radToDeg(axis.azimuth_rad)
+    << ", \"view_elevation_deg\": " << features::radToDeg(axis.elevation_rad)
+    << ", \"gyro_gap\": " << (f.gyroGap ? "true" : "false") << ", \"raw\": " << r.raw
+    << ", \"persistent\": " << r.persistent << ", \"considered\": " << r.considered
+    << ", \"nodes\": " << f.nodes << ", \"arcs\": " << f.arcs << ", \"new\": " << r.added
+    << ", \"continued\": " << r.continued << ", \"refound\": " << r.refound
+    << ", \"closures_accepted\": " << r.closuresAccepted
+    << ", \"closures_rejected\": " << r.closuresRejected
+    << ", \"closures_implausible\": " << r.closuresImplausible << ", \"route\": ";
+  if (f.target < 0) {
+    o << "null";
+  } else if (!f.route.reachable) {
+    o << "{\"target\": " << f.target << ", \"reachable\": false}";
+  } else {
+    o << "{\"target\": " << f.target
+      << ", \"reachable\": true, \"length_deg\": " << f.route.length_deg
+      << ", \"net_yaw_deg\": " << f.route.net.dyaw_deg
+      << ", \"net_pitch_deg\": " << f.route.net.dpitch_deg
+      << ", \"hops\": " << f.route.path.size() - 1 << ", \"settled\": " << f.route.settled << "}";
+  }
+  o << ", \"ms\": {\"decode\": " << f.ms.decode_ms << ", \"features\": " << f.ms.features_ms
+    << ", \"persistence\": " << f.ms.persistence_ms << ", \"matching\": " << f.ms.matching_ms
+    << ", \"insertion\": " << f.ms.insertion_ms << ", \"route\": " << f.ms.route_ms << "}}";
+  return o.str();
+}
+
+std::string StreamProcessor::summaryMembers() const {
+  std::ostringstream o;
+  o.precision(6);
+  const double n = counts_.frames > 0 ? static_cast<double>(counts_.frames) : 1.0;
+  o << "\"frames\": " << counts_.frames << ", \"undecodable\": " << counts_.undecodable
+    << ", \"rejected\": " << counts_.rejected << ", \"before_hello\": " << counts_.beforeHello
+    << ", \"gyro_gap_frames\": " << counts_.gyroGapFrames;
+  if (pipeline_) {
+    const graph::ViewGraph& g = pipeline_->stage().graph();
+    o << ", \"camera\": {\"width\": " << hello_->width << ", \"height\": " << hello_->height
+      << ", \"fx\": " << hello_->fx << ", \"fy\": " << hello_->fy
+      << ", \"distortion\": " << (hello_->radtan ? "\"radial-tangential\"" : "null")
+      << ", \"sender_name\": " << jsonString(hello_->name) << "}"
+      << ", \"gyro_readings\": " << pipeline_->gyroReadings()
+      << ", \"gyro_gaps\": " << pipeline_->gyroGaps()
+      << ", \"gyro_bridged\": " << pipeline_->gyroBridged()
+      << ", \"gyro_rejected\": " << pipeline_->gyroRejected() << ", \"nodes\": " << g.nodeCount()
+      << ", \"arcs\": " << g.arcCount() << ", \"target\": " << pipeline_->target()
+      << ", \"graph_digest\": \"" << graphDigest(g) << "\"";
+  } else {
+    o << ", \"camera\": null, \"nodes\": 0, \"arcs\": 0";
+  }
+  o << ", \"mean_ms\": {\"decode\": " << timeSums_.decode_ms / n
+    << ", \"features\": " << timeSums_.features_ms / n
+    << ", \"persistence\": " << timeSums_.persistence_ms / n
+    << ", \"matching\": " << timeSums_.matching_ms / n
+    << ", \"insertion\": " << timeSums_.insertion_ms / n
+    << ", \"route\": " << timeSums_.route_ms / n << "}";
+  return o.str();
+}
+
+}  // namespace microsnap::app

@@ -1,0 +1,66 @@
+// The processing thread's side of live and replay: it takes the stream's
+// items in order (hello, gyro, frames, end), builds the Pipeline from the
+// sender's hello, and reports every frame as one JSON line.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "app/pipeline.h"
+#include "features/camera_model.h"
+#include "net/stream.h"
+
+namespace microsnap::app {
+
+// The route's target, chosen on the command line.
+struct TargetChoice {
+  std::optional<features::Bearing> bearing;  // the node nearest this world bearing
+  int node = -1;                             // or this node id, once it exists
+};
+
+struct StreamCounts {
+  std::int64_t frames = 0;         // processed
+  std::int64_t undecodable = 0;    // not an image
+  std::int64_t rejected = 0;       // wrong size, or not after the previous frame
+  std::int64_t beforeHello = 0;    // frames and gyro before any hello (no camera yet)
+  std::int64_t gyroGapFrames = 0;  // frames processed after a gyro gap
+  std::int64_t hellos = 0;
+};
+
+class StreamProcessor {
+ public:
+  using LineSink = std::function<void(const std::string&)>;
+  // `frameLine` gets each frame's JSON line (may be empty: none); `warning`
+  // gets one-line problems (the caller prints them; empty: none).
+  StreamProcessor(PipelineParams params, TargetChoice target, LineSink frameLine, LineSink warning);
+
+  // Takes the next item; false once the stream has ended.
+  bool consume(net::StreamItem&& item);
+
+  [[nodiscard]] const StreamCounts& counts() const { return counts_; }
+  [[nodiscard]] const Pipeline* pipeline() const { return pipeline_.get(); }
+  [[nodiscard]] const std::optional<net::Hello>& hello() const { return hello_; }
+  [[nodiscard]] const std::string& endReason() const { return endReason_; }
+  // The run so far as JSON members (no braces): counts, graph, digest.
+  [[nodiscard]] std::string summaryMembers() const;
+
+ private:
+  void onHello(const net::HelloItem& h);
+  void onFrame(const net::FrameItem& f);
+  std::string frameJson(const PipelineFrame& f) const;
+
+  PipelineParams params_;
+  TargetChoice target_;
+  LineSink frameLine_, warning_;
+  std::unique_ptr<Pipeline> pipeline_;
+  std::optional<net::Hello> hello_;
+  StreamCounts counts_;
+  std::string endReason_;
+  StageTimes timeSums_;
+  int warnings_ = 0;
+};
+
+}  // namespace microsnap::app

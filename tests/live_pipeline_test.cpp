@@ -1,0 +1,190 @@
+// The live mode's processing: a sender's stream over loopback UDP builds the
+// same graph, and the same route every frame, as the headless run of the same
+// script; and the stream processor copes with what a network hands it.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <opencv2/imgcodecs.hpp>
+#include <thread>
+
+#include "app/experiment.h"
+#include "app/send.h"
+#include "app/stream_processor.h"
+#include "net/handoff_queue.h"
+#include "net/receiver.h"
+
+namespace microsnap::app {
+namespace {
+
+const std::string kScript = std::string(MICROSNAP_TEST_SCRIPTS) + "/live-pivot.msnap";
+
+PipelineParams paramsOf(const HeadlessScript& s) {
+  PipelineParams p;
+  p.stage.seed = s.seed;
+  for (const ScriptParam& sp : s.params) p.set(sp.name, sp.value);
+  return p;
+}
+
+// The text after `"key": ` up to the next comma or brace.
+std::string valueOf(const std::string& line, const std::string& key) {
+  const std::string k = "\"" + key + "\": ";
+  const auto at = line.find(k);
+  if (at == std::string::npos) return {};
+  const auto from = at + k.size();
+  return line.substr(from, line.find_first_of(",}", from) - from);
+}
+
+// "frame N: net_yaw" for every frame line that has a route.
+std::vector<std::string> routesOf(const std::vector<std::string>& lines) {
+  std::vector<std::string> out;
+  for (const std::string& l : lines) {
+    const std::string yaw = valueOf(l, "net_yaw_deg");
+    if (!yaw.empty()) out.push_back(valueOf(l, "frame") + ": " + yaw);
+  }
+  return out;
+}
+
+TEST(LivePipeline, LoopbackStreamBuildsTheHeadlessGraphAndRoutes) {
+  const HeadlessScript script = loadScript(kScript);
+  std::vector<std::string> headlessLines;
+  const ExperimentSummary headless =
+      runExperiment(script, [&](const FrameRecord& f) { headlessLines.push_back(frameJson(f)); });
+
+  // A queue that never drops: this test is about equality, not overload.
+  net::HandoffQueue queue(100000, net::HandoffQueue::Policy::NewestWins);
+  net::ReceiverConfig config;
+  config.bindAddress = "127.0.0.1";
+  config.port = 0;
+  net::Receiver receiver(config, queue);
+  receiver.start();
+  TargetChoice target;
+  target.node = 3;  // as the script's `target node 3`
+  std::vector<std::string> liveLines, warnings;
+  StreamProcessor processor(
+      paramsOf(script), target, [&](const std::string& l) { liveLines.push_back(l); },
+      [&](const std::string& w) { warnings.push_back(w); });
+
+  SendConfig send;
+  send.source = SendConfig::Source::Script;
+  send.location = kScript;
+  send.port = receiver.port();
+  send.speed = 4;
+  SendReport sent;
+  std::thread sender([&] { sent = runSend(send); });
+  while (auto item = queue.pop(std::chrono::seconds(60))) {
+    if (!processor.consume(std::move(*item))) break;
+  }
+  sender.join();
+  receiver.stop();
+  const net::ReceiverStats stats = receiver.stats();
+
+  ASSERT_EQ(stats.framesUnseen + stats.framesDroppedTotal(), 0u) << stats.json();
+  EXPECT_EQ(processor.endReason(), "bye");
+  EXPECT_EQ(processor.counts().frames, headless.frames);
+  EXPECT_EQ(sent.skipped, headless.droppedFrames);  // the script's own frame loss
+  ASSERT_NE(processor.pipeline(), nullptr);
+  EXPECT_EQ(graphDigest(processor.pipeline()->stage().graph()), headless.graphDigest);
+  EXPECT_EQ(processor.pipeline()->stage().graph().nodeCount(), headless.nodes);
+  // Headless targets the node from t = 0.5 s on, live from the start: every
+  // frame headless routes, live routes the same way.
+  const auto liveRoutes = routesOf(liveLines), headlessRoutes = routesOf(headlessLines);
+  EXPECT_GT(headlessRoutes.size(), 100u);
+  for (const std::string& r : headlessRoutes) {
+    EXPECT_NE(std::find(liveRoutes.begin(), liveRoutes.end(), r), liveRoutes.end()) << r;
+  }
+  EXPECT_TRUE(warnings.empty()) << warnings.front();
+}
+
+net::Hello helloFor(int width, int height, double gyroRate_hz) {
+  net::Hello h;
+  h.width = static_cast<std::uint16_t>(width);
+  h.height = static_cast<std::uint16_t>(height);
+  h.fx = h.fy = 550;
+  h.cx = (width - 1) / 2.0;
+  h.cy = (height - 1) / 2.0;
+  h.frameRate_hz = 20;
+  h.gyroRate_hz = gyroRate_hz;
+  h.origin_ns = 1'000'000'000;
+  h.name = "test";
+  return h;
+}
+
+std::vector<std::uint8_t> noiseJpeg(int width, int height, int seed) {
+  cv::Mat m(height, width, CV_8UC1);
+  cv::setRNGSeed(seed);
+  cv::randu(m, 0, 255);
+  std::vector<std::uint8_t> out;
+  cv::imencode(".jpg", m, out);
+  return out;
+}
+
+net::FrameItem frameItem(std::uint32_t id, std::int64_t t_ns, std::vector<std::uint8_t> bytes) {
+  return net::FrameItem{id, t_ns, std::move(bytes), "test"};
+}
+
+net::GyroItem gyro(std::int64_t from_ns, std::int64_t to_ns, std::int64_t step_ns) {
+  net::GyroItem g;
+  for (std::int64_t t = from_ns; t <= to_ns; t += step_ns) g.readings.push_back({t, {0, 0.1, 0}});
+  return g;
+}
+
+TEST(StreamProcessor, CountsWhatItCannotUseAndKeepsGoing) {
+  std::vector<std::string> lines, warnings;
+  StreamProcessor p(
+      PipelineParams{}, TargetChoice{}, [&](const std::string& l) { lines.push_back(l); },
+      [&](const std::string& w) { warnings.push_back(w); });
+  // Before any hello there is no camera: counted, not processed.
+  p.consume(frameItem(0, 1'000'000'000, noiseJpeg(160, 120, 1)));
+  EXPECT_EQ(p.counts().beforeHello, 1);
+  p.consume(net::HelloItem{helloFor(160, 120, 200), "127.0.0.1:1"});
+  p.consume(frameItem(1, 1'050'000'000, noiseJpeg(160, 120, 2)));
+  p.consume(frameItem(2, 1'100'000'000, {0x12, 0x34, 0x56}));      // not an image
+  p.consume(frameItem(3, 1'150'000'000, noiseJpeg(200, 120, 3)));  // wrong size
+  p.consume(frameItem(4, 1'050'000'000, noiseJpeg(160, 120, 4)));  // not after
+  p.consume(frameItem(5, 1'200'000'000, noiseJpeg(160, 120, 5)));
+  EXPECT_EQ(p.counts().frames, 2);
+  EXPECT_EQ(p.counts().undecodable, 1);
+  EXPECT_EQ(p.counts().rejected, 2);
+  EXPECT_EQ(lines.size(), 2u);
+  ASSERT_EQ(warnings.size(), 3u);
+  EXPECT_NE(warnings[0].find("not a decodable image"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[1].find("200x120"), std::string::npos) << warnings[1];
+  EXPECT_NE(warnings[2].find("not after"), std::string::npos) << warnings[2];
+  EXPECT_FALSE(p.consume(net::EndItem{"bye"}));
+  EXPECT_EQ(p.endReason(), "bye");
+}
+
+TEST(StreamProcessor, AGyroGapIsBridgedByTheLastRateAndFlagged) {
+  std::vector<std::string> lines;
+  StreamProcessor p(PipelineParams{}, TargetChoice{},
+                    [&](const std::string& l) { lines.push_back(l); }, {});
+  const std::int64_t ms = 1'000'000;
+  p.consume(net::HelloItem{helloFor(160, 120, 200), "x"});
+  p.consume(gyro(1000 * ms, 1050 * ms, 5 * ms));
+  p.consume(frameItem(0, 1050 * ms, noiseJpeg(160, 120, 1)));
+  // 1055..1095 lost (9 readings), then the stream resumes.
+  p.consume(gyro(1100 * ms, 1100 * ms, 5 * ms));
+  p.consume(frameItem(1, 1100 * ms, noiseJpeg(160, 120, 2)));
+  p.consume(gyro(1105 * ms, 1150 * ms, 5 * ms));
+  p.consume(frameItem(2, 1150 * ms, noiseJpeg(160, 120, 3)));
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_NE(lines[0].find("\"gyro_gap\": false"), std::string::npos);
+  EXPECT_NE(lines[1].find("\"gyro_gap\": true"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[2].find("\"gyro_gap\": false"), std::string::npos);
+  EXPECT_EQ(p.counts().gyroGapFrames, 1);
+  EXPECT_EQ(p.pipeline()->gyroGaps(), 1);
+  EXPECT_EQ(p.pipeline()->gyroBridged(), 9);
+}
+
+TEST(StreamProcessor, SaysWhenTheSenderHasNoGyroscope) {
+  std::vector<std::string> warnings;
+  StreamProcessor p(PipelineParams{}, TargetChoice{}, {},
+                    [&](const std::string& w) { warnings.push_back(w); });
+  p.consume(net::HelloItem{helloFor(160, 120, 0), "10.0.0.7:5000"});
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("no gyroscope"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("10.0.0.7:5000"), std::string::npos) << warnings[0];
+}
+
+}  // namespace
+}  // namespace microsnap::app

@@ -1,0 +1,44 @@
+#!/bin/sh
+# The live mode end to end, as a user runs it: microsnap-send streams a
+# headless script's virtual camera over UDP on loopback to microsnap live,
+# which maps it and records it; the recording is then replayed.  The live,
+# replay and headless runs of the script must build the same graph (equal
+# digests), and the recording must hold every frame the receiver got.
+#   live_roundtrip.sh MICROSNAP MICROSNAP_SEND SCRIPT PORT WORKDIR
+set -eu
+microsnap=$1 send=$2 script=$3 port=$4 work=$5
+rm -rf "$work"
+mkdir -p "$work"
+opts="--params-from $script --target-node 3"
+
+"$microsnap" live --port "$port" --queue 1000 --record "$work/rec" --idle 20 $opts --quiet \
+  >"$work/live.json" 2>"$work/live.err" &
+live=$!
+i=0
+until grep -q '^listening' "$work/live.err" 2>/dev/null; do  # the socket is bound
+  i=$((i + 1))
+  [ $i -lt 100 ] || { echo "microsnap live did not start"; cat "$work/live.err"; exit 1; }
+  sleep 0.1
+done
+"$send" --script "$script" --to "127.0.0.1:$port" --speed 2 --quiet
+wait $live
+"$microsnap" headless "$script" --quiet >"$work/headless.json"
+"$microsnap" replay "$work/rec" --fast $opts --quiet --no-progress >"$work/replay.json"
+
+field() { grep -o "\"$1\": [^,}]*" "$2" | head -1 | sed 's/.*: //; s/"//g'; }
+live_digest=$(field graph_digest "$work/live.json")
+replay_digest=$(field graph_digest "$work/replay.json")
+headless_digest=$(field graph_digest "$work/headless.json")
+live_frames=$(field frames "$work/live.json")
+replay_frames=$(field frames "$work/replay.json")
+recorded=$(grep -o '"recording": {[^}]*' "$work/live.json" | grep -o '"frames": [0-9]*' | sed 's/.*: //')
+lost=$(($(field frames_unseen "$work/live.json") + $(field frames_queue_dropped "$work/live.json")))
+echo "[ figure   ] live round trip: $live_frames frames live, $recorded recorded, $replay_frames replayed, lost $lost; digests live $live_digest replay $replay_digest headless $headless_digest"
+cat "$work/live.err"
+status=0
+[ "$lost" -eq 0 ] || { echo "FAIL: loopback lost $lost frames"; status=1; }
+[ "$recorded" = "$live_frames" ] || { echo "FAIL: recorded $recorded of $live_frames frames"; status=1; }
+[ "$replay_frames" = "$live_frames" ] || { echo "FAIL: replayed $replay_frames of $live_frames"; status=1; }
+[ "$live_digest" = "$headless_digest" ] || { echo "FAIL: live graph differs from headless"; status=1; }
+[ "$replay_digest" = "$live_digest" ] || { echo "FAIL: replayed graph differs from live"; status=1; }
+exit $status
