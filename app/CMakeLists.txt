@@ -23,6 +23,7 @@ add_library(microsnap_app STATIC
   pipeline_bench.cpp
   pivot_demo.cpp
   motion.cpp
+  net_bench.cpp
   panorama_camera.cpp
   script.cpp
   send.cpp

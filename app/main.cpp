@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/net_bench.h"
 #include "app/stream_options.h"
 
 namespace {
@@ -30,6 +31,9 @@ Commands:
                         frames per second of the whole stage on a pivot, as JSON
   bench route [--nodes N] [--queries Q] [--neighbours K (12: ~14 arcs per node)]
                         route time on synthetic view graphs, Dijkstra and A*, as JSON
+  bench net [--seconds S] [--flood-rate N] [--quality Q]
+                        the stream on loopback: 30 fps of ~110 kB JPEG + 200 Hz gyro,
+                        loss and the receiver thread's CPU share, clean and under a flood
   help                  this text
 
 Options of live:
@@ -101,8 +105,10 @@ int main(int argc, char** argv) {
       if (what == "features") return runFeatureBench(rest);
       if (what == "pipeline") return runPipelineBench(rest);
       if (what == "route") return runRouteBench(rest);
+      if (what == "net") return runNetBench(rest);
       throw UsageError(
-          "microsnap bench: expected 'bench features', 'bench pipeline' or 'bench route'");
+          "microsnap bench: expected 'bench features', 'bench pipeline', 'bench route' or "
+          "'bench net'");
     }
     if (args[0].rfind("--", 0) == 0) return runPivotDemo(args);
     throw UsageError("microsnap: unknown command '" + args[0] + "'");

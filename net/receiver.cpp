@@ -342,6 +342,10 @@ void Receiver::stop() {
       m.push(EndItem{"stopped"});
     }
     m.publish();
+    // A tick (or a datagram) that completed before the timer was cancelled
+    // (or the socket closed) still runs and re-arms itself, which would keep
+    // run() going, and this join waiting, for ever.
+    m.io.stop();
   });
   m.thread.join();
 }

@@ -69,8 +69,8 @@ class Receiver {
   // Binds and starts the thread; std::runtime_error naming address and port
   // when the socket cannot be bound.
   void start();
-  // Stops the thread, closes the queue after an EndItem ("stopped") unless
-  // the stream already ended.  Idempotent.
+  // Stops the thread; pushes an EndItem ("stopped") unless the stream already
+  // ended (a bye).  The queues stay open: their owner closes them.  Idempotent.
   void stop();
   [[nodiscard]] std::uint16_t port() const;
   [[nodiscard]] ReceiverStats stats() const;

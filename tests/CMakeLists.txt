@@ -12,7 +12,10 @@ add_executable(microsnap_tests
   microsnapshot_test.cpp
   live_pipeline_test.cpp
   motion_test.cpp
+  net_loopback_test.cpp
+  net_protocol_test.cpp
   orientation_tracker_test.cpp
+  reassembler_test.cpp
   recording_test.cpp
   repeatability_test.cpp
   robustness_test.cpp
