@@ -20,9 +20,11 @@ jobs=$(nproc 2>/dev/null || echo 2)
 
 packages=(g++ cmake make pkg-config libopencv-dev liblemon-dev libeigen3-dev libgtest-dev
   libbenchmark-dev libboost-dev libssl-dev)
+fuzz_packages=(clang libclang-rt-14-dev)  # libFuzzer: the test command runs a short fuzz
 
 install_missing() {
   local missing=()
+  [ "$mode" = test ] && packages+=("${fuzz_packages[@]}")
   for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
@@ -64,3 +66,23 @@ build "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMICROSNAP_WERROR=ON
   -DMICROSNAP_SANITIZE=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-asan" --output-on-failure -j "$jobs"
+
+echo "== libFuzzer: 20 s per target from the seed corpus (tests/fuzz/)"
+CXX=clang++ cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DMICROSNAP_BUILD_FUZZERS=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF
+cmake --build "$root/build-fuzz" -j "$jobs" --target fuzz_datagram fuzz_recording_csv
+for target in fuzz_datagram:datagram fuzz_recording_csv:recording_csv; do
+  name=${target%%:*} corpus=${target##*:}
+  work=$(mktemp -d)  # new inputs go here; the seed corpus stays as committed
+  status=0
+  "$root/build-fuzz/tests/fuzz/$name" -max_total_time=20 -print_final_stats=1 "$work" \
+    "$root/tests/fuzz/corpus/$corpus" >"$work.log" 2>&1 || status=$?
+  grep -E '^stat::(number_of_executed_units|new_units_added)' "$work.log" |
+    sed "s/^/[ figure   ] $name: /" || true
+  if [ $status -ne 0 ]; then
+    tail -40 "$work.log"
+    echo "$name failed (exit $status): a crash or a sanitizer report, above"
+    exit 1
+  fi
+  rm -rf "$work" "$work.log"
+done

@@ -35,3 +35,4 @@ function(microsnap_add_fuzzer name source)
 endfunction()
 
 microsnap_add_fuzzer(fuzz_recording_csv fuzz_recording_csv.cpp microsnap_recording)
+microsnap_add_fuzzer(fuzz_datagram fuzz_datagram.cpp microsnap_net)
