@@ -26,6 +26,7 @@ add_library(microsnap_app STATIC
   net_bench.cpp
   panorama_camera.cpp
   script.cpp
+  scripted_camera.cpp
   send.cpp
   send_command.cpp
   usurf_options.cpp)

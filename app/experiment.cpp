@@ -10,8 +10,7 @@
 #include <sstream>
 
 #include "app/json.h"
-#include "app/motion.h"
-#include "app/panorama_camera.h"
+#include "app/scripted_camera.h"
 #include "graph/orientation_tracker.h"
 
 namespace microsnap::app {
@@ -73,9 +72,7 @@ bool ExperimentSummary::passed() const {
                      [](const ExpectationResult& e) { return e.passed; });
 }
 
-namespace {
-
-PipelineParams paramsOf(const HeadlessScript& script) {
+PipelineParams pipelineParamsOf(const HeadlessScript& script) {
   PipelineParams params;
   params.stage.seed = script.seed;
   for (const ScriptParam& p : script.params) {
@@ -87,6 +84,8 @@ PipelineParams paramsOf(const HeadlessScript& script) {
   }
   return params;
 }
+
+namespace {
 
 StreamOrigin originOf(const HeadlessScript& script, const features::Orientation& start) {
   StreamOrigin o;
@@ -103,16 +102,11 @@ class Experiment {
  public:
   explicit Experiment(const HeadlessScript& script)
       : script_(script),
-        params_(paramsOf(script)),
-        camera_(features::PinholeCamera::fromHorizontalFov(script.width, script.height,
-                                                           script.hfov_deg)),
-        pano_(PanoramaCamera::load(script.panorama, camera_)),
-        start_(features::Orientation::fromDegrees(script.startYaw_deg, script.startPitch_deg,
-                                                  script.startRoll_deg)),
-        motion_(start_, script.motion),
-        gyroRng_(script.seed * 2654435761u + 1),
-        dropRng_(script.seed + 99),
-        pipeline_(camera_, params_, originOf(script, start_)) {
+        params_(pipelineParamsOf(script)),
+        world_(script),
+        camera_(world_.camera()),
+        motion_(world_.motion()),
+        pipeline_(camera_, params_, originOf(script, world_.start())) {
     for (const TargetSelection& t : script.targets) targets_.push_back(&t);
     std::stable_sort(targets_.begin(), targets_.end(),
                      [](auto* a, auto* b) { return a->at_s < b->at_s; });
@@ -121,15 +115,14 @@ class Experiment {
   [[nodiscard]] const graph::ViewGraph& graph() const { return pipeline_.stage().graph(); }
 
   ExperimentSummary run(const std::function<void(const FrameRecord&)>& onFrame) {
-    const int frames = static_cast<int>(std::floor(motion_.duration_s() * script_.fps + 1e-9)) + 1;
-    for (int k = 0; k < frames; ++k) {
-      const double t = k / script_.fps;
-      feedGyro(t);  // the gyro keeps streaming whether or not the frame arrives
-      if (k > 0 && unit_(dropRng_) < script_.frameDropProbability) {
+    while (auto step = world_.next()) {
+      for (const graph::GyroSample& g : step->gyro) pipeline_.addGyro(g);
+      s_.gyroSamples += static_cast<int>(step->gyro.size());
+      if (step->dropped) {
         ++s_.droppedFrames;
         continue;
       }
-      FrameRecord f = processFrame(k, t);
+      FrameRecord f = processFrame(step->k, step->t_s);
       ++s_.frames;
       if (onFrame) onFrame(f);
     }
@@ -138,15 +131,6 @@ class Experiment {
   }
 
  private:
-  void feedGyro(double t) {
-    for (const graph::GyroSample& g :
-         simulateGyro(motion_, script_.gyro, lastGyro_s_, t, gyroRng_)) {
-      pipeline_.addGyro(g);
-      ++s_.gyroSamples;
-    }
-    lastGyro_s_ = t;
-  }
-
   FrameRecord processFrame(int k, double t) {
     FrameRecord f;
     f.frame = k;
@@ -157,7 +141,7 @@ class Experiment {
     f.truePitch_deg = features::radToDeg(truthNow.pitch_rad);
 
     auto t0 = Clock::now();
-    cv::Mat view = pano_.render(truthNow);
+    cv::Mat view = world_.render(t);
     f.ms.render_ms = msSince(t0);
     const auto t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
     if (script_.jpegQuality > 0) {  // the real decode path, as a sender's frames take
@@ -337,12 +321,9 @@ class Experiment {
 
   const HeadlessScript& script_;
   PipelineParams params_;
-  features::PinholeCamera camera_;
-  PanoramaCamera pano_;
-  features::Orientation start_;
-  MotionProfile motion_;
-  std::mt19937_64 gyroRng_, dropRng_;
-  std::uniform_real_distribution<double> unit_{0.0, 1.0};
+  ScriptedCamera world_;
+  const features::PinholeCamera& camera_;
+  const MotionProfile& motion_;
   Pipeline pipeline_;
   Truth truth_;
 
@@ -352,7 +333,6 @@ class Experiment {
   std::size_t nextTarget_ = 0;
   const TargetSelection* pending_ = nullptr;
   int target_ = -1;
-  double lastGyro_s_ = 0.0;
   double previousNetYaw_ = 0.0;
   bool havePreviousRoute_ = false;
   double errorSum_ = 0.0;

@@ -61,6 +61,10 @@ struct ExperimentSummary {
   [[nodiscard]] bool passed() const;
 };
 
+// The pipeline's parameters a script sets: its seed and its `param` lines.
+// Throws ScriptError (naming the line) for a param it cannot apply.
+PipelineParams pipelineParamsOf(const HeadlessScript& script);
+
 // Runs the script; calls onFrame after every delivered frame.  Throws
 // ScriptError for a param line it cannot apply; std::runtime_error when the
 // panorama cannot be read.

@@ -13,10 +13,9 @@
 #include <thread>
 
 #include "app/cli.h"
-#include "app/motion.h"
-#include "app/panorama_camera.h"
 #include "app/recording.h"
 #include "app/script.h"
+#include "app/scripted_camera.h"
 #include "graph/orientation_tracker.h"
 
 namespace microsnap::app {
@@ -62,23 +61,14 @@ features::PinholeCamera cameraFromFov(int width, int height, double hfov_deg) {
 // drops and gyro readings as `microsnap headless` makes of that script.
 class ScriptSource : public FrameSource {
  public:
-  explicit ScriptSource(const std::string& path)
-      : script_(loadScript(path)),
-        camera_(cameraFromFov(script_.width, script_.height, script_.hfov_deg)),
-        pano_(PanoramaCamera::load(script_.panorama, camera_)),
-        start_(features::Orientation::fromDegrees(script_.startYaw_deg, script_.startPitch_deg,
-                                                  script_.startRoll_deg)),
-        motion_(start_, script_.motion),
-        gyroRng_(script_.seed * 2654435761u + 1),
-        dropRng_(script_.seed + 99),
-        frames_(static_cast<int>(std::floor(motion_.duration_s() * script_.fps + 1e-9)) + 1) {}
+  explicit ScriptSource(const std::string& path) : script_(loadScript(path)), world_(script_) {}
 
   [[nodiscard]] SourceInfo info() const override {
     SourceInfo i;
-    i.camera = camera_;
+    i.camera = world_.camera();
     i.frameRate_hz = script_.fps;
     i.gyroRate_hz = script_.gyro.rate_hz;
-    const Eigen::Quaterniond q = graph::toQuaternion(start_);
+    const Eigen::Quaterniond q = graph::toQuaternion(world_.start());
     i.start = {q.w(), q.x(), q.y(), q.z()};
     i.keepSize = true;
     i.quality = script_.jpegQuality > 0 ? script_.jpegQuality : 90;
@@ -86,22 +76,17 @@ class ScriptSource : public FrameSource {
   }
 
   std::optional<SourceFrame> next(SendReport& report) override {
-    while (k_ < frames_) {
-      const int k = k_++;
-      const double t = k / script_.fps;
-      // The gyro streams whether or not the frame gets through (as headless).
-      for (const graph::GyroSample& g :
-           simulateGyro(motion_, script_.gyro, lastGyro_s_, t, gyroRng_)) {
+    while (auto step = world_.next()) {
+      for (const graph::GyroSample& g : step->gyro) {
         pendingGyro_.push_back({g.t_ns, {g.rate_rad_s.x(), g.rate_rad_s.y(), g.rate_rad_s.z()}});
       }
-      lastGyro_s_ = t;
-      if (k > 0 && unit_(dropRng_) < script_.frameDropProbability) {
-        ++report.skipped;  // the script's own frame loss
+      if (step->dropped) {
+        ++report.skipped;  // the script's own frame loss: its gyro goes with the next frame
         continue;
       }
       SourceFrame f;
-      f.t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
-      f.image = pano_.render(motion_.orientationAt(t));
+      f.t_ns = static_cast<std::int64_t>(std::llround(step->t_s * 1e9));
+      f.image = world_.render(step->t_s);
       f.gyro = std::move(pendingGyro_);
       pendingGyro_.clear();
       return f;
@@ -109,19 +94,9 @@ class ScriptSource : public FrameSource {
     return std::nullopt;
   }
 
-  [[nodiscard]] const HeadlessScript& script() const { return script_; }
-
  private:
   HeadlessScript script_;
-  features::PinholeCamera camera_;
-  PanoramaCamera pano_;
-  features::Orientation start_;
-  MotionProfile motion_;
-  std::mt19937_64 gyroRng_, dropRng_;
-  std::uniform_real_distribution<double> unit_{0.0, 1.0};
-  int frames_;
-  int k_ = 0;
-  double lastGyro_s_ = 0;
+  ScriptedCamera world_;
   std::vector<net::GyroReading> pendingGyro_;
 };
 

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "app/experiment.h"
 #include "app/script.h"
 
 namespace microsnap::app {
@@ -23,15 +24,7 @@ PipelineParams streamParamsFrom(const Options& o) {
   PipelineParams params;
   params.stage.seed = 1;
   if (o.has("params-from")) {
-    const HeadlessScript script = loadScript(o.text("params-from", ""));  // ScriptError names it
-    params.stage.seed = script.seed;
-    for (const ScriptParam& p : script.params) {
-      try {
-        params.set(p.name, p.value);
-      } catch (const std::invalid_argument& e) {
-        throw ScriptError(script.path, p.line, e.what());
-      }
-    }
+    params = pipelineParamsOf(loadScript(o.text("params-from", "")));  // ScriptError names it
   }
   if (o.has("seed"))
     params.stage.seed = static_cast<std::uint64_t>(o.integer("seed", 1, 0, 2147483647));

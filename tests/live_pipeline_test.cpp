@@ -18,13 +18,6 @@ namespace {
 
 const std::string kScript = std::string(MICROSNAP_TEST_SCRIPTS) + "/live-pivot.msnap";
 
-PipelineParams paramsOf(const HeadlessScript& s) {
-  PipelineParams p;
-  p.stage.seed = s.seed;
-  for (const ScriptParam& sp : s.params) p.set(sp.name, sp.value);
-  return p;
-}
-
 // The text after `"key": ` up to the next comma or brace.
 std::string valueOf(const std::string& line, const std::string& key) {
   const std::string k = "\"" + key + "\": ";
@@ -61,7 +54,7 @@ TEST(LivePipeline, LoopbackStreamBuildsTheHeadlessGraphAndRoutes) {
   target.node = 3;  // as the script's `target node 3`
   std::vector<std::string> liveLines, warnings;
   StreamProcessor processor(
-      paramsOf(script), target, [&](const std::string& l) { liveLines.push_back(l); },
+      pipelineParamsOf(script), target, [&](const std::string& l) { liveLines.push_back(l); },
       [&](const std::string& w) { warnings.push_back(w); });
 
   SendConfig send;
