@@ -68,6 +68,10 @@ add_test(NAME live.send_live_record_replay_match_headless
           $<TARGET_FILE:microsnap-send> ${CMAKE_CURRENT_SOURCE_DIR}/scripts/live-pivot.msnap 57611
           ${CMAKE_CURRENT_BINARY_DIR}/live_roundtrip)
 set_tests_properties(live.send_live_record_replay_match_headless PROPERTIES TIMEOUT 300)
+add_test(NAME live.image_folder_without_gyro
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/live_images.sh $<TARGET_FILE:microsnap>
+          $<TARGET_FILE:microsnap-send> ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt/mav0/cam0/data
+          57613 ${CMAKE_CURRENT_BINARY_DIR}/live_images)
 add_test(NAME live.bad_key_file_is_named
   COMMAND sh -c "$<TARGET_FILE:microsnap> live --key-file ${CMAKE_CURRENT_BINARY_DIR}/no-such.key; test $? -eq 2")
 set_tests_properties(live.bad_key_file_is_named PROPERTIES

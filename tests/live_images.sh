@@ -1,0 +1,25 @@
+#!/bin/sh
+# microsnap-send's image-folder source (no gyroscope) into microsnap live: the
+# frames arrive resized to 640x480, and the receiver says the sender has no gyro.
+#   live_images.sh MICROSNAP MICROSNAP_SEND IMAGE_DIR PORT WORKDIR
+set -eu
+microsnap=$1 send=$2 images=$3 port=$4 work=$5
+rm -rf "$work"
+mkdir -p "$work"
+"$microsnap" live --port "$port" --idle 20 --quiet >"$work/live.json" 2>"$work/live.err" &
+live=$!
+i=0
+until grep -q '^listening' "$work/live.err" 2>/dev/null; do
+  i=$((i + 1))
+  [ $i -lt 100 ] || { echo "microsnap live did not start"; cat "$work/live.err"; exit 1; }
+  sleep 0.1
+done
+"$send" --images "$images" --to "127.0.0.1:$port" --fps 20 --name folder-test
+wait $live
+cat "$work/live.err" "$work/live.json"
+status=0
+grep -q '"frames": 6,' "$work/live.json" || { echo "FAIL: expected 6 frames"; status=1; }
+grep -q '"width": 640, "height": 480' "$work/live.json" || { echo "FAIL: not 640x480"; status=1; }
+grep -q "has no gyroscope" "$work/live.err" || { echo "FAIL: no-gyro warning missing"; status=1; }
+grep -q '"sender_name": "folder-test"' "$work/live.json" || { echo "FAIL: sender name"; status=1; }
+exit $status
