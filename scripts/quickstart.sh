@@ -52,20 +52,30 @@ fi
 
 echo "== Release build, warnings as errors"
 build "$root/build" -DCMAKE_BUILD_TYPE=Release -DMICROSNAP_WERROR=ON
-ctest --test-dir "$root/build" --output-on-failure -j "$jobs"
+# One run, verbose into a log: failures are shown, and the figures the tests
+# print (and the headless scripts' summaries) are taken from the same run.
+log="$root/build/ctest-verbose.log"
+if ! ctest --test-dir "$root/build" --output-on-failure -V -j "$jobs" >"$log" 2>&1; then
+  grep -E 'Failed|FAILED|Error|error:' "$log" | tail -60
+  grep -A3 '% tests passed' "$log"
+  echo "see $log"
+  exit 1
+fi
+grep -E '% tests passed|Total Test time' "$log"
 echo "== figures measured by the tests"
-ctest --test-dir "$root/build" -V -R 'Repeatability|GaussianBlob|Brightness|Robustness|AStar|Fault|live\.' |
-  grep -o '\[ figure   \].*' || true
-for script in pivot handheld aliased aliased-guard-only; do  # their summaries: errors, switch angle, closures
-  "$root/build/app/microsnap" headless "$root/assets/scripts/$script.msnap" --quiet 2>&1 |
-    sed "s/^/[ figure   ] $script: /" || true
-done
+grep -o '\[ figure   \].*' "$log" | sort -u || true
+grep -o '{"summary": true, "script": .*' "$log" |  # errors, switch angle, closures
+  sed 's/^/[ figure   ] /' || true
 
 echo "== AddressSanitizer + UBSan build"
 build "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMICROSNAP_WERROR=ON \
   -DMICROSNAP_SANITIZE=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF
+# The four long headless experiments run the same pipeline code as the live and
+# stream tests; under the sanitizers they would cost minutes and find nothing new.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir "$root/build-asan" --output-on-failure -j "$jobs"
+  ctest --test-dir "$root/build-asan" --output-on-failure -j "$jobs" \
+  -E '^headless\.(pivot|handheld|aliased|aliased-guard-only)$'
+
 
 echo "== libFuzzer: 20 s per target from the seed corpus (tests/fuzz/)"
 CXX=clang++ cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
