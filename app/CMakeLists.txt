@@ -29,12 +29,13 @@ add_library(microsnap_app STATIC
   scripted_camera.cpp
   send.cpp
   send_command.cpp
+  ui_session.cpp
   usurf_options.cpp)
 target_include_directories(microsnap_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(microsnap_app PRIVATE
   MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 target_link_libraries(microsnap_app
-  PUBLIC microsnap_recording microsnap_net microsnap_features microsnap_graph opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d opencv_videoio
+  PUBLIC microsnap_recording microsnap_net microsnap_ui microsnap_features microsnap_graph opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d opencv_videoio
   PRIVATE microsnap_warnings)
 
 add_executable(microsnap main.cpp)

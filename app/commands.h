@@ -32,6 +32,9 @@ int runLive(const std::vector<std::string>& args);
 // microsnap replay DIR: a recording (EuRoC/ASL layout) through the same processing.
 int runReplay(const std::vector<std::string>& args);
 
+// microsnap (no command, with a display): the window on the bundled pivot script.
+int runBundledUi();
+
 // microsnap demo: the pivot experiment on the bundled panorama, told as it happens.
 int runPivotDemo(const std::vector<std::string>& args);
 

@@ -6,14 +6,58 @@
 #include "app/commands.h"
 #include "app/experiment.h"
 #include "app/script.h"
+#include "app/ui_session.h"
 
 namespace microsnap::app {
+
+namespace {
+
+// The script's first target, as the window's initial choice (the window then
+// takes clicks).  Bearings go to the node whose estimate is nearest.
+TargetChoice firstTargetOf(const HeadlessScript& script) {
+  TargetChoice t;
+  if (script.targets.empty()) return t;
+  const TargetSelection& s = script.targets.front();
+  if (s.kind == TargetSelection::Kind::Node) {
+    t.node = static_cast<int>(s.nodeId);
+  } else {
+    t.bearing =
+        features::Bearing{features::degToRad(s.azimuth_deg), features::degToRad(s.elevation_deg)};
+  }
+  return t;
+}
+
+int runHeadlessUi(const std::string& path, const ui::WindowOptions& window) {
+  HeadlessScript script;
+  UiSource source;
+  try {
+    script = loadScript(path);
+    source.params = pipelineParamsOf(script);
+  } catch (const ScriptError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  }
+  source.kind = UiSource::Kind::Script;
+  source.path = path;
+  source.target = firstTargetOf(script);
+  return runWithUi(source, window);
+}
+
+}  // namespace
+
+int runBundledUi() {
+  ui::WindowOptions window;
+  return runHeadlessUi(std::string(MICROSNAP_ASSETS_DIR) + "/scripts/pivot.msnap", window);
+}
 
 int runHeadless(const std::vector<std::string>& args) {
   if (args.empty() || args[0].rfind("--", 0) == 0) {
     throw UsageError("microsnap headless: expected a script file, e.g. assets/scripts/pivot.msnap");
   }
-  const Options o("microsnap headless", {args.begin() + 1, args.end()}, {}, {"quiet"});
+  const std::set<std::string> uiValues(kUiOptionNames.begin(), kUiOptionNames.end());
+  const Options o("microsnap headless", {args.begin() + 1, args.end()}, uiValues,
+                  {"quiet", "ui", "no-ui"});
+  if (o.flag("ui") && !o.flag("no-ui")) return runHeadlessUi(args[0], windowOptionsFrom(o));
   HeadlessScript script;
   ExperimentSummary summary;
   try {

@@ -7,6 +7,7 @@
 #include "app/commands.h"
 #include "app/net_bench.h"
 #include "app/stream_options.h"
+#include "ui/window.h"
 
 namespace {
 
@@ -85,7 +86,14 @@ int main(int argc, char** argv) {
   using namespace microsnap::app;
   std::vector<std::string> args(argv + 1, argv + argc);
   try {
-    if (args.empty() || args[0] == "demo") {
+    if (args.empty()) {
+      // The window on the bundled pivot when there is a display; the told
+      // demo otherwise.
+      if (microsnap::ui::displayAvailable()) return runBundledUi();
+      std::cerr << "(no display: the pivot experiment as text; see README for the window)\n";
+      return runPivotDemo(args);
+    }
+    if (args[0] == "demo") {
       if (!args.empty()) args.erase(args.begin());
       if (!args.empty() && args[0] == "features")
         return runFeatureDemo({args.begin() + 1, args.end()});

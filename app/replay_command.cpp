@@ -16,6 +16,7 @@
 #include "app/recording.h"
 #include "app/stream_options.h"
 #include "app/stream_processor.h"
+#include "app/ui_session.h"
 #include "net/handoff_queue.h"
 
 namespace microsnap::app {
@@ -137,8 +138,9 @@ int runReplay(const std::vector<std::string>& args) {
   }
   std::set<std::string> valueOptions = {"speed", "start"};
   valueOptions.insert(kStreamOptions.begin(), kStreamOptions.end());
+  valueOptions.insert(kUiOptionNames.begin(), kUiOptionNames.end());
   const Options o("microsnap replay", {args.begin() + 1, args.end()}, valueOptions,
-                  {"fast", "quiet", "progress", "no-progress"});
+                  {"fast", "quiet", "progress", "no-progress", "ui", "no-ui"});
   ReplayPlan plan;
   plan.speed = o.flag("fast") ? 0.0 : o.real("speed", 1.0, 0.01, 1000);
   plan.start_s = o.real("start", 0, 0, 1e7);
@@ -151,6 +153,15 @@ int runReplay(const std::vector<std::string>& args) {
     throw UsageError(std::string("--params-from: ") + e.what());
   }
 
+  if (o.flag("ui") && !o.flag("no-ui")) {
+    UiSource source;
+    source.kind = UiSource::Kind::Replay;
+    source.path = args[0];
+    source.params = params;
+    source.target = target;
+    source.speed = plan.speed;
+    return runWithUi(source, windowOptionsFrom(o));
+  }
   Recording recording = [&] {
     try {
       return Recording::open(args[0]);

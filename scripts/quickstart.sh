@@ -19,7 +19,8 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 jobs=$(nproc 2>/dev/null || echo 2)
 
 packages=(g++ cmake make pkg-config libopencv-dev liblemon-dev libeigen3-dev libgtest-dev
-  libbenchmark-dev libboost-dev libssl-dev)
+  libbenchmark-dev libboost-dev libssl-dev libimgui-dev libglfw3-dev libgl-dev libgl1-mesa-dri
+  xvfb xauth)
 fuzz_packages=(clang libclang-rt-14-dev)  # libFuzzer: the test command runs a short fuzz
 
 install_missing() {
@@ -47,7 +48,7 @@ install_missing
 
 if [ "$mode" = run ]; then
   build "$root/build" -DCMAKE_BUILD_TYPE=Release
-  exec "$root/build/app/microsnap" demo --out "$root/build/microsnap-features.png"
+  exec "$root/build/app/microsnap"  # the window when there is a display, else the told demo
 fi
 
 echo "== Release build, warnings as errors"

@@ -103,6 +103,19 @@ add_test(NAME replay.missing_recording_exits_2
 set_tests_properties(replay.missing_recording_exits_2 PROPERTIES
   PASS_REGULAR_EXPRESSION "no-such-recording")
 
+# The window under Xvfb (not under the sanitizers: Mesa's and GLFW's own
+# allocations would read as leaks).
+add_executable(png_check png_check.cpp)
+target_link_libraries(png_check PRIVATE opencv_core opencv_imgcodecs opencv_imgproc
+                      microsnap_warnings)
+if(NOT MICROSNAP_SANITIZE)
+  add_test(NAME ui.click_routes_and_screenshot
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ui_screenshot.sh $<TARGET_FILE:microsnap>
+            $<TARGET_FILE:png_check> ${PROJECT_SOURCE_DIR}/assets/scripts/pivot.msnap
+            ${CMAKE_CURRENT_BINARY_DIR}/ui_screenshot)
+  set_tests_properties(ui.click_routes_and_screenshot PROPERTIES TIMEOUT 300)
+endif()
+
 if(MICROSNAP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()

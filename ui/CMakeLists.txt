@@ -1,0 +1,14 @@
+# ui/: the Dear ImGui window (GLFW + OpenGL 3 backends from Debian's libimgui.a).
+# Draws ui::ViewSnapshot values; knows nothing of how they are made.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+find_package(OpenGL REQUIRED)
+
+add_library(microsnap_ui STATIC window.cpp)
+target_include_directories(microsnap_ui PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(microsnap_ui SYSTEM PRIVATE /usr/include/imgui/backends)
+target_link_libraries(microsnap_ui
+  PUBLIC opencv_core
+  PRIVATE PkgConfig::IMGUI PkgConfig::GLFW OpenGL::GL opencv_imgproc opencv_imgcodecs
+          microsnap_warnings)

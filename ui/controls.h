@@ -1,0 +1,28 @@
+// What the UI asks of the processing thread: a target, pause/step/speed,
+// stop.  Atomics only, so a click never waits for a frame to finish.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+
+namespace microsnap::ui {
+
+struct Controls {
+  static constexpr int kNoRequest = -2;
+  std::atomic<int> requestedTarget{kNoRequest};  // node id, -1 clears; taken by processing
+  std::atomic<bool> paused{false};
+  std::atomic<int> steps{0};       // frames to process while paused
+  std::atomic<double> speed{1.0};  // replay/headless: times real time; 0 as fast as possible
+  std::atomic<bool> quit{false};
+  std::atomic<bool> finished{false};  // processing reached the end of its source
+
+  // The processing thread takes a pending target request, if any.
+  bool takeTarget(int& node) {
+    const int t = requestedTarget.exchange(kNoRequest);
+    if (t == kNoRequest) return false;
+    node = t;
+    return true;
+  }
+};
+
+}  // namespace microsnap::ui

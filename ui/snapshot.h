@@ -1,0 +1,85 @@
+// What the window shows, as one immutable value: the processing thread builds
+// a ViewSnapshot after a frame and publishes it with a pointer swap
+// (SnapshotSlot); the UI thread draws whatever snapshot is newest and never
+// waits for processing.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <opencv2/core/mat.hpp>
+#include <string>
+#include <vector>
+
+namespace microsnap::ui {
+
+// A keypoint of the current frame by what the stage made of it.
+enum class FeatureState : std::uint8_t { Raw, Continued, Refound, New };
+
+struct FeatureView {
+  float x = 0, y = 0;  // pixels
+  float size = 0;      // U-SURF's scale, pixels
+  FeatureState state = FeatureState::Raw;
+};
+
+struct NodeView {
+  int id = 0;
+  float azimuth_deg = 0, elevation_deg = 0;  // bearing estimate; azimuth in (-180, 180]
+  int observations = 0;
+  int degree = 0;  // outgoing arcs
+};
+
+struct RouteView {
+  bool targetSet = false;
+  int target = -1;
+  bool reachable = false;
+  double length_deg = 0, dyaw_deg = 0, dpitch_deg = 0;
+  std::vector<int> path;  // node ids from a visible node to the target
+};
+
+struct StageMs {
+  float decode = 0, features = 0, persistence = 0, matching = 0, insertion = 0, route = 0;
+};
+
+struct ViewSnapshot {
+  std::uint64_t sequence = 0;            // +1 per published snapshot
+  std::string source;                    // "replay DIR", "headless SCRIPT", "live :5600"
+  std::vector<std::string> sourceLines;  // rates, losses, progress as text
+  double progress = -1;                  // 0..1 for replay and headless; -1 live
+
+  // The current frame.
+  std::int64_t frame = 0;
+  double t_s = 0;
+  cv::Mat image;  // 8-bit gray, owned by the snapshot
+  std::vector<FeatureView> features;
+  int raw = 0, persistent = 0, considered = 0, added = 0, continued = 0, refound = 0;
+  bool gyroGap = false;
+
+  // The graph.
+  std::vector<NodeView> nodes;            // index = node id
+  std::vector<std::pair<int, int>> arcs;  // node ids; one entry per arc pair (a < b)
+  std::size_t arcCount = 0;               // directed arcs in the graph
+  float viewAzimuth_deg = 0, viewElevation_deg = 0;
+  std::vector<std::pair<float, float>> footprint;  // the view's outline (az, el), degrees
+
+  RouteView route;
+  std::int64_t closuresAccepted = 0, closuresRejected = 0, closuresImplausible = 0;
+
+  // Recent history, oldest first (a few hundred frames).
+  std::vector<float> routeLength_deg;  // NaN where no route
+  std::vector<float> framesPerSecond;
+  std::vector<StageMs> stageMs;
+};
+
+// One snapshot handed from the processing thread to the UI: publish() and
+// latest() are a pointer swap and a pointer copy, nothing else is shared.
+class SnapshotSlot {
+ public:
+  void publish(std::shared_ptr<const ViewSnapshot> s) { slot_.store(std::move(s)); }
+  [[nodiscard]] std::shared_ptr<const ViewSnapshot> latest() const { return slot_.load(); }
+
+ private:
+  std::atomic<std::shared_ptr<const ViewSnapshot>> slot_;
+};
+
+}  // namespace microsnap::ui
