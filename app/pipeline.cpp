@@ -155,9 +155,15 @@ PipelineFrame Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
   lastFrame_ns_ = t_ns;
   lastIndex_ = f.index;
 
-  cv::Mat image = gray;
+  // remap cannot work in place: the undistorted frame gets its own buffer.
+  cv::Mat image;
   auto t0 = Clock::now();
-  if (!undistortX_.empty()) cv::remap(gray, image, undistortX_, undistortY_, cv::INTER_LINEAR);
+  if (undistortX_.empty()) {
+    image = gray;
+  } else {
+    cv::remap(gray, image, undistortX_, undistortY_, cv::INTER_LINEAR);
+  }
+  f.image = image;
   graph::FrameInput in;
   in.frame = f.index;
   in.t_ns = t_ns;

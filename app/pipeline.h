@@ -53,6 +53,7 @@ struct PipelineFrame {
   std::int64_t t_ns = 0;
   cv::Matx33d cameraToWorld;            // the gyro's estimate used for this frame
   bool gyroGap = false;                 // readings were missing since the previous frame
+  cv::Mat image;                        // the gray frame the features were found in
   std::vector<cv::KeyPoint> keypoints;  // U-SURF's, indexed by the report's observations
   graph::FrameReport report;
   int nodes = 0, arcs = 0;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 
@@ -177,6 +178,41 @@ TEST(StreamProcessor, SaysWhenTheSenderHasNoGyroscope) {
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_NE(warnings[0].find("no gyroscope"), std::string::npos) << warnings[0];
   EXPECT_NE(warnings[0].find("10.0.0.7:5000"), std::string::npos) << warnings[0];
+}
+
+}  // namespace
+}  // namespace microsnap::app
+
+namespace microsnap::app {
+namespace {
+
+TEST(Pipeline, UndistortsRadialTangentialFramesLikeOpenCV) {
+  features::PinholeCamera camera;
+  camera.width = 752;
+  camera.height = 480;
+  camera.fx = 458.654;
+  camera.fy = 457.296;
+  camera.cx = 367.215;
+  camera.cy = 248.375;
+  const std::array<double, 4> d{-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05};  // EuRoC
+  Pipeline p(camera, PipelineParams{}, StreamOrigin{});
+  p.setLensDistortion(d);
+  cv::Mat board(camera.height, camera.width, CV_8UC1);
+  for (int y = 0; y < board.rows; ++y) {
+    for (int x = 0; x < board.cols; ++x)
+      board.at<std::uint8_t>(y, x) = ((x / 32 + y / 32) % 2) * 200 + 20;
+  }
+  const cv::Mat original = board.clone();
+  const PipelineFrame f = p.process(board, 1000);
+  cv::Mat expected;
+  cv::undistort(original, expected, camera.K(), cv::Mat(d), camera.K());
+  ASSERT_EQ(f.image.size(), expected.size());
+  cv::Mat diff;
+  cv::absdiff(f.image, expected, diff);
+  // Interpolation differs slightly from cv::undistort's; a broken remap differs everywhere.
+  EXPECT_LT(cv::mean(diff)[0], 2.0);
+  EXPECT_GT(cv::norm(f.image, original, cv::NORM_L1) / original.total(), 5.0);  // it did change
+  EXPECT_EQ(cv::norm(board, original, cv::NORM_INF), 0.0);  // and the input is untouched
 }
 
 }  // namespace
