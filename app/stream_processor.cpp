@@ -119,6 +119,13 @@ void StreamProcessor::onFrame(const net::FrameItem& item) {
   timeSums_.insertion_ms += f->ms.insertion_ms;
   timeSums_.route_ms += f->ms.route_ms;
   if (frameLine_) frameLine_(frameJson(*f));
+  if (frameHook_) frameHook_(*pipeline_, *f);
+}
+
+void StreamProcessor::requestTarget(int node) {
+  target_ = TargetChoice{};
+  target_.node = node;
+  if (pipeline_) pipeline_->setTarget(node);
 }
 
 std::string StreamProcessor::frameJson(const PipelineFrame& f) const {

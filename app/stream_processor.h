@@ -40,6 +40,12 @@ class StreamProcessor {
   // Takes the next item; false once the stream has ended.
   bool consume(net::StreamItem&& item);
 
+  // Called after every processed frame, with the route computed (the window's snapshots).
+  using FrameHook = std::function<void(const Pipeline&, const PipelineFrame&)>;
+  void setFrameHook(FrameHook hook) { frameHook_ = std::move(hook); }
+  // A target chosen while the stream runs (a click); -1 clears it.
+  void requestTarget(int node);
+
   [[nodiscard]] const StreamCounts& counts() const { return counts_; }
   [[nodiscard]] const Pipeline* pipeline() const { return pipeline_.get(); }
   [[nodiscard]] const std::optional<net::Hello>& hello() const { return hello_; }
@@ -55,6 +61,7 @@ class StreamProcessor {
   PipelineParams params_;
   TargetChoice target_;
   LineSink frameLine_, warning_;
+  FrameHook frameHook_;
   std::unique_ptr<Pipeline> pipeline_;
   std::optional<net::Hello> hello_;
   StreamCounts counts_;
