@@ -17,6 +17,7 @@
 #include "app/recording.h"
 #include "app/stream_options.h"
 #include "app/stream_processor.h"
+#include "app/ui_session.h"
 #include "net/receiver.h"
 
 namespace microsnap::app {
@@ -113,13 +114,39 @@ class Recorder {
   std::thread thread_;
 };
 
+void announce(const net::HelloItem& h) {
+  std::cerr << "sender '" << h.hello.name << "' at " << h.sender << ": " << h.hello.width << "x"
+            << h.hello.height << ", " << h.hello.frameRate_hz << " fps, gyro "
+            << (h.hello.gyroRate_hz > 0 ? std::to_string(h.hello.gyroRate_hz) + " Hz" : "none")
+            << std::endl;
+}
+
+// The receiver's counts for the window's Source panel.
+std::vector<std::string> receiverLines(const net::ReceiverStats& s) {
+  std::vector<std::string> out;
+  out.push_back(s.sender.empty() ? "waiting for a sender"
+                                 : "sender " + s.senderName + " at " + s.sender);
+  out.push_back(std::to_string(s.framesComplete) + " frames complete, " +
+                std::to_string(s.framesDroppedTotal()) + " dropped, " +
+                std::to_string(s.framesUnseen) + " unseen, " +
+                std::to_string(s.framesQueueDropped) + " dropped by the queue");
+  out.push_back(std::to_string(s.datagrams) + " datagrams, " + std::to_string(s.rejectedTotal()) +
+                " refused, " + std::to_string(s.otherSession) + " other session");
+  out.push_back("gyro: " + (s.hasGyro ? std::to_string(s.gyroReadings) + " readings, " +
+                                            std::to_string(s.gyroLost) + " lost"
+                                      : std::string("none")));
+  return out;
+}
+
 }  // namespace
 
 int runLive(const std::vector<std::string>& args) {
   std::set<std::string> valueOptions = {"bind",   "port", "accept-from", "key-file",
                                         "record", "idle", "queue"};
   valueOptions.insert(kStreamOptions.begin(), kStreamOptions.end());
-  const Options o("microsnap live", args, valueOptions, {"quiet"});
+  valueOptions.insert(kUiOptionNames.begin(), kUiOptionNames.end());
+  const Options o("microsnap live", args, valueOptions, {"quiet", "ui", "no-ui"});
+  const bool withUi = o.flag("ui") && !o.flag("no-ui");
   net::ReceiverConfig config;
   config.bindAddress = o.text("bind", "0.0.0.0");
   config.port = static_cast<std::uint16_t>(o.integer("port", 5600, 0, 65535));
@@ -169,28 +196,31 @@ int runLive(const std::vector<std::string>& args) {
       quiet ? StreamProcessor::LineSink{}
             : [](const std::string& line) { std::cout << line << "\n"; },
       [](const std::string& w) { std::cerr << "warning: " << w << "\n"; });
-  auto lastItem = std::chrono::steady_clock::now();
-  bool announced = false;
-  while (!gStop) {
-    auto item = queue.pop(std::chrono::milliseconds(100));
-    if (!item) {
-      if (idle_s > 0 && processor.hello() &&
-          std::chrono::steady_clock::now() - lastItem > std::chrono::duration<double>(idle_s)) {
-        std::cerr << "no data for " << idle_s << " s: stopping\n";
-        break;
+  if (withUi) {
+    const std::string name = "live " + config.bindAddress + ":" + std::to_string(receiver.port());
+    runStreamWithUi(
+        processor, queue, name, [&] { return receiverLines(receiver.stats()); },
+        windowOptionsFrom(o));
+  } else {
+    auto lastItem = std::chrono::steady_clock::now();
+    bool announced = false;
+    while (!gStop) {
+      auto item = queue.pop(std::chrono::milliseconds(100));
+      if (!item) {
+        if (idle_s > 0 && processor.hello() &&
+            std::chrono::steady_clock::now() - lastItem > std::chrono::duration<double>(idle_s)) {
+          std::cerr << "no data for " << idle_s << " s: stopping\n";
+          break;
+        }
+        continue;
       }
-      continue;
+      lastItem = std::chrono::steady_clock::now();
+      if (!announced && std::holds_alternative<net::HelloItem>(*item)) {
+        announce(std::get<net::HelloItem>(*item));
+        announced = true;
+      }
+      if (!processor.consume(std::move(*item))) break;
     }
-    lastItem = std::chrono::steady_clock::now();
-    if (!announced && std::holds_alternative<net::HelloItem>(*item)) {
-      const auto& h = std::get<net::HelloItem>(*item);
-      std::cerr << "sender '" << h.hello.name << "' at " << h.sender << ": " << h.hello.width << "x"
-                << h.hello.height << ", " << h.hello.frameRate_hz << " fps, gyro "
-                << (h.hello.gyroRate_hz > 0 ? std::to_string(h.hello.gyroRate_hz) + " Hz" : "none")
-                << std::endl;
-      announced = true;
-    }
-    if (!processor.consume(std::move(*item))) break;
   }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);

@@ -346,6 +346,43 @@ ui::WindowOptions windowOptionsFrom(const Options& o) {
   return w;
 }
 
+int runStreamWithUi(StreamProcessor& processor, net::HandoffQueue& queue,
+                    const std::string& sourceName,
+                    const std::function<std::vector<std::string>()>& sourceLines,
+                    const ui::WindowOptions& window) {
+  ui::SnapshotSlot slot;
+  ui::Controls controls;
+  SnapshotBuilder builder(sourceName);
+  bool frameDone = false;
+  processor.setFrameHook([&](const Pipeline& p, const PipelineFrame& f) {
+    const double t_s =
+        processor.hello() ? 1e-9 * static_cast<double>(f.t_ns - processor.hello()->origin_ns) : 0;
+    slot.publish(builder.build(p, f, f.image, t_s, -1, sourceLines()));
+    frameDone = true;
+  });
+  std::thread processing([&] {
+    while (!controls.quit) {
+      int node = -1;
+      if (controls.takeTarget(node)) processor.requestTarget(node);
+      if (controls.paused && controls.steps <= 0) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        continue;
+      }
+      auto item = queue.pop(std::chrono::milliseconds(100));
+      if (!item) continue;
+      frameDone = false;
+      if (!processor.consume(std::move(*item))) break;
+      if (frameDone && controls.paused && controls.steps > 0) --controls.steps;
+    }
+    controls.finished = true;
+  });
+  const int code = ui::runWindow(slot, controls, window);
+  controls.quit = true;
+  processing.join();
+  processor.setFrameHook({});
+  return code;
+}
+
 int runWithUi(const UiSource& source, const ui::WindowOptions& window) {
   ui::SnapshotSlot slot;
   ui::Controls controls;

@@ -375,7 +375,8 @@ void sourcePanel(const ViewSnapshot& s, Controls& c, UiState& ui) {
     ++c.steps;
   }
   float speed = static_cast<float>(c.speed.load());
-  if (ImGui::SliderFloat("speed", &speed, 0.0f, 8.0f, speed == 0 ? "fastest" : "%.2fx")) {
+  if (s.progress >= 0 &&  // a live stream runs at the sender's pace
+      ImGui::SliderFloat("speed", &speed, 0.0f, 8.0f, speed == 0 ? "fastest" : "%.2fx")) {
     c.speed = speed;
   }
   if (c.finished) ImGui::TextColored(ImVec4(0.6f, 1, 0.6f, 1), "end of source");
