@@ -194,6 +194,12 @@ void Pipeline::route(PipelineFrame& f) {
   f.ms.route_ms = msSince(t0);
 }
 
+void Pipeline::setStageParam(const std::string& name, const std::string& value) {
+  graph::MicrosnapshotParams p = stage_.params();
+  p.set(name, value);
+  stage_.setParams(p);
+}
+
 bool Pipeline::setTargetNear(const features::Bearing& b) {
   const graph::Node n = stage_.nearestNode(b);
   if (n == lemon::INVALID) return false;

@@ -96,6 +96,8 @@ class Pipeline {
   [[nodiscard]] int target() const { return target_; }
 
   [[nodiscard]] const graph::MicrosnapshotStage& stage() const { return stage_; }
+  // Sets a stage parameter by name from the next frame on (std::invalid_argument if bad).
+  void setStageParam(const std::string& name, const std::string& value);
   [[nodiscard]] const features::PinholeCamera& camera() const { return camera_; }
   [[nodiscard]] std::int64_t gyroReadings() const { return gyroReadings_; }
   [[nodiscard]] std::int64_t gyroBridged() const { return gyroBridged_; }

@@ -122,6 +122,11 @@ void StreamProcessor::onFrame(const net::FrameItem& item) {
   if (frameHook_) frameHook_(*pipeline_, *f);
 }
 
+void StreamProcessor::setStageParam(const std::string& name, const std::string& value) {
+  params_.stage.set(name, value);  // throws before anything changes
+  if (pipeline_) pipeline_->setStageParam(name, value);
+}
+
 void StreamProcessor::requestTarget(int node) {
   target_ = TargetChoice{};
   target_.node = node;

@@ -45,6 +45,8 @@ class StreamProcessor {
   void setFrameHook(FrameHook hook) { frameHook_ = std::move(hook); }
   // A target chosen while the stream runs (a click); -1 clears it.
   void requestTarget(int node);
+  // A stage parameter changed while the stream runs (std::invalid_argument if bad).
+  void setStageParam(const std::string& name, const std::string& value);
 
   [[nodiscard]] const StreamCounts& counts() const { return counts_; }
   [[nodiscard]] const Pipeline* pipeline() const { return pipeline_.get(); }

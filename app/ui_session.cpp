@@ -73,6 +73,73 @@ ui::FeatureState stateOf(graph::Association a) {
   return ui::FeatureState::Raw;
 }
 
+// The stage's parameters the Settings panel offers, with bounds for its sliders.
+struct SettingSpec {
+  const char* name;
+  double min, max;
+  bool integer;
+  const char* help;
+};
+constexpr SettingSpec kSettings[] = {
+    {"persistenceFrames", 1, 10, true, "frames in a row a feature must be seen"},
+    {"persistenceGate_px", 1, 50, false, "frame-to-frame search radius, px"},
+    {"persistenceDistance", 0.05, 1, false, "descriptor distance, frame to frame"},
+    {"maxPerFrame", 1, 200, true, "hard cap of persistent features per frame"},
+    {"matchDistance", 0.05, 1, false, "descriptor distance for the same feature in the graph"},
+    {"matchRatio", 0.5, 1, false, "best match must beat the second by this ratio"},
+    {"connections", 1, 20, true, "arcs per new feature to features that left the view"},
+    {"guardThreshold", 0, 1, false, "context agreement a re-found feature needs"},
+    {"guardMinExpected", 0, 20, true, "fewer expected neighbours: not enough context"},
+    {"guardRadius_px", 0.5, 10, false, "a neighbour is seen this close to a detection, px"},
+    {"refindRadius_deg", 0, 10, false, "how far a re-found node may sit from its bearing"},
+    {"gyroDrift_deg_s", 0, 10, false, "plus this per second since it was seen"},
+    {"closureSlack_deg", 0, 60, false, "plus this when it closes a loop"},
+    {"localMargin_deg", 0, 60, false, "nodes this far beyond the view are matched every frame"},
+    {"wideEvery", 1, 100, true, "a pass over the whole graph every this many frames"},
+};
+
+double valueOf(const graph::MicrosnapshotParams& p, const std::string& name) {
+  if (name == "persistenceFrames") return p.persistenceFrames;
+  if (name == "persistenceGate_px") return p.persistenceGate_px;
+  if (name == "persistenceDistance") return p.persistenceDistance;
+  if (name == "maxPerFrame") return p.maxPerFrame;
+  if (name == "matchDistance") return p.matchDistance;
+  if (name == "matchRatio") return p.matchRatio;
+  if (name == "connections") return p.connections;
+  if (name == "guardThreshold") return p.guardThreshold;
+  if (name == "guardMinExpected") return p.guardMinExpected;
+  if (name == "guardRadius_px") return p.guardRadius_px;
+  if (name == "refindRadius_deg") return p.refindRadius_deg;
+  if (name == "gyroDrift_deg_s") return p.gyroDrift_deg_s;
+  if (name == "closureSlack_deg") return p.closureSlack_deg;
+  if (name == "localMargin_deg") return p.localMargin_deg;
+  if (name == "wideEvery") return p.wideEvery;
+  return 0;
+}
+
+std::vector<ui::Setting> settingsOf(const graph::MicrosnapshotParams& now) {
+  const graph::MicrosnapshotParams defaults;
+  std::vector<ui::Setting> out;
+  for (const SettingSpec& s : kSettings) {
+    out.push_back(
+        {s.name, s.help, valueOf(now, s.name), valueOf(defaults, s.name), s.min, s.max, s.integer});
+  }
+  return out;
+}
+
+// Applies the Settings panel's changes; returns the last refusal, if any.
+std::string applySettings(Pipeline& p, ui::Controls& c) {
+  std::string error;
+  for (const auto& [name, value] : c.takeSettings()) {
+    try {
+      p.setStageParam(name, value);
+    } catch (const std::invalid_argument& e) {
+      error = e.what();
+    }
+  }
+  return error;
+}
+
 // Builds the snapshots: the graph copied as plain arrays, the frame's
 // features by state, and a rolling history.
 class SnapshotBuilder {
@@ -101,8 +168,12 @@ class SnapshotBuilder {
     s->closuresRejected = closuresRejected_;
     s->closuresImplausible = closuresImplausible_;
     historyOf(f, *s);
+    s->settings = settingsOf(p.stage().params());
+    s->settingsError = settingsError;
     return s;
   }
+
+  std::string settingsError;  // set by the processing loop
 
  private:
   static void frameOf(const PipelineFrame& f, ui::ViewSnapshot& s) {
@@ -239,6 +310,7 @@ void runScript(const UiSource& src, ui::SnapshotSlot& slot, ui::Controls& c) {
     for (const graph::GyroSample& g : step->gyro) p.addGyro(g);
     if (step->dropped) continue;
     if (!player.waitFor(step->t_s)) return;
+    if (auto e = applySettings(p, c); !e.empty()) builder.settingsError = e;
     const cv::Mat view = world.render(step->t_s);
     std::vector<std::uint8_t> jpeg;
     cv::imencode(".jpg", view, jpeg,
@@ -290,6 +362,7 @@ void runReplay(const UiSource& src, ui::SnapshotSlot& slot, ui::Controls& c) {
     }
     const double t_s = 1e-9 * static_cast<double>(e.t_ns - first_ns);
     if (!player.waitFor(t_s)) return;
+    if (auto e = applySettings(p, c); !e.empty()) builder.settingsError = e;
     auto bytes = r.readFrame(i, nullptr);
     if (!bytes) {
       ++skipped;
@@ -364,6 +437,13 @@ int runStreamWithUi(StreamProcessor& processor, net::HandoffQueue& queue,
     while (!controls.quit) {
       int node = -1;
       if (controls.takeTarget(node)) processor.requestTarget(node);
+      for (const auto& [name, value] : controls.takeSettings()) {
+        try {
+          processor.setStageParam(name, value);
+        } catch (const std::invalid_argument& e) {
+          builder.settingsError = e.what();
+        }
+      }
       if (controls.paused && controls.steps <= 0) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
         continue;

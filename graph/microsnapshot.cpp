@@ -113,6 +113,12 @@ void MicrosnapshotStage::forDetectionsNear(const Frame& f, const cv::Point2f& p,
   }
 }
 
+void MicrosnapshotStage::setParams(const MicrosnapshotParams& params) {
+  const std::uint64_t seed = params_.seed;
+  params_ = params;
+  params_.seed = seed;
+}
+
 void MicrosnapshotStage::loadDetections(const FrameInput& in, Frame& f) const {
   const auto n = static_cast<int>(in.keypoints.size());
   if (n > 0 && (in.descriptors.rows != n || in.descriptors.cols != kDescriptorLength ||

@@ -28,7 +28,7 @@ struct MicrosnapshotParams {
   int connections = 7;                // arcs per feature to features that left the view
   double guardThreshold = 0.5;        // context agreement needed to accept a re-found feature
   int guardMinExpected = 3;           // fewer neighbours expected in view: not enough context
-  double guardRadius_px = 2.0;            // a neighbour is seen if a detection matches this close
+  double guardRadius_px = 2.0;        // a neighbour is seen if a detection matches this close
   double localMargin_deg = 15.0;      // nodes this far beyond the view are matched every frame
   int wideSlice = 2000;               // nodes of the whole graph checked per wide pass
   int wideEvery = 4;                  // a wide pass every this many frames
@@ -85,6 +85,9 @@ class MicrosnapshotStage {
 
   [[nodiscard]] const ViewGraph& graph() const { return graph_; }
   [[nodiscard]] const MicrosnapshotParams& params() const { return params_; }
+  // New parameters from the next frame on (the window's Settings).  The seed
+  // stays: the random choices already made keep their sequence.
+  void setParams(const MicrosnapshotParams& params);
   // The nodes visible in the last frame with their offsets from its optical axis.
   [[nodiscard]] std::vector<RouteSource> routeSources() const;
   // For benchmarks of scale: adds `count` nodes at random bearings (elevation

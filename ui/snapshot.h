@@ -41,6 +41,13 @@ struct StageMs {
   float decode = 0, features = 0, persistence = 0, matching = 0, insertion = 0, route = 0;
 };
 
+// A parameter the Settings panel can change.
+struct Setting {
+  std::string name, help;
+  double value = 0, defaultValue = 0, min = 0, max = 1;
+  bool integer = false;
+};
+
 struct ViewSnapshot {
   std::uint64_t sequence = 0;            // +1 per published snapshot
   std::string source;                    // "replay DIR", "headless SCRIPT", "live :5600"
@@ -69,6 +76,9 @@ struct ViewSnapshot {
   std::vector<float> routeLength_deg;  // NaN where no route
   std::vector<float> framesPerSecond;
   std::vector<StageMs> stageMs;
+
+  std::vector<Setting> settings;  // the stage's parameters now
+  std::string settingsError;      // the last change the processing refused
 };
 
 // One snapshot handed from the processing thread to the UI: publish() and

@@ -387,6 +387,49 @@ void sourcePanel(const ViewSnapshot& s, Controls& c, UiState& ui) {
   ImGui::End();
 }
 
+void settingsPanel(const ViewSnapshot& s, Controls& c) {
+  ImGui::SetNextWindowPos(ImVec2(1330, 380), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(260, 500), ImGuiCond_FirstUseEver);
+  ImGui::Begin("Settings");
+  ImGui::TextWrapped("The stage's parameters; a change applies from the next frame.");
+  for (const Setting& p : s.settings) {
+    bool changed = false;
+    double v = p.value;
+    ImGui::PushID(p.name.c_str());
+    ImGui::SetNextItemWidth(110);
+    if (p.integer) {
+      int i = static_cast<int>(std::lround(v));
+      changed = ImGui::DragInt(p.name.c_str(), &i, 0.2f, static_cast<int>(p.min),
+                               static_cast<int>(p.max));
+      v = i;
+    } else {
+      float f = static_cast<float>(v);
+      changed = ImGui::DragFloat(p.name.c_str(), &f, static_cast<float>((p.max - p.min) / 500),
+                                 static_cast<float>(p.min), static_cast<float>(p.max), "%.3f");
+      v = f;
+    }
+    if (ImGui::IsItemHovered()) {
+      ImGui::SetTooltip("%s\ndefault %g", p.help.c_str(), p.defaultValue);
+    }
+    if (changed) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.9g", std::clamp(v, p.min, p.max));
+      c.postSetting(p.name, text);
+    }
+    ImGui::PopID();
+  }
+  if (ImGui::Button("Reset to the thesis's defaults")) {
+    for (const Setting& p : s.settings) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.9g", p.defaultValue);
+      c.postSetting(p.name, text);
+    }
+  }
+  if (!s.settingsError.empty())
+    ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", s.settingsError.c_str());
+  ImGui::End();
+}
+
 void helpOverlay(UiState& ui) {
   if (!ui.showHelp) return;
   ImGui::SetNextWindowPos(ImVec2(400, 200), ImGuiCond_Appearing);
@@ -502,6 +545,7 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
         routePanel(*s);
         statsPanel(*s);
         sourcePanel(*s, controls, ui);
+        settingsPanel(*s, controls);
       } else {
         ImGui::Begin("Source");
         ImGui::Text("waiting for the first frame ...");
