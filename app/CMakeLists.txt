@@ -29,6 +29,7 @@ add_library(microsnap_app STATIC
   scripted_camera.cpp
   send.cpp
   send_command.cpp
+  ui_bench.cpp
   ui_session.cpp
   usurf_options.cpp)
 target_include_directories(microsnap_app PUBLIC ${PROJECT_SOURCE_DIR})

@@ -45,6 +45,9 @@ int runFeatureBench(const std::vector<std::string>& args);
 // microsnap bench pipeline: frames per second of the whole stage on a pivot.
 int runPipelineBench(const std::vector<std::string>& args);
 
+// microsnap bench ui: the window's frame time and its cost to processing.
+int runUiBench(const std::vector<std::string>& args);
+
 // microsnap bench route: route time on synthetic graphs, LEMON Dijkstra and A*.
 int runRouteBench(const std::vector<std::string>& args);
 

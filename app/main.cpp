@@ -35,6 +35,9 @@ Commands:
   bench net [--seconds S] [--flood-rate N] [--quality Q]
                         the stream on loopback: 30 fps of ~110 kB JPEG + 200 Hz gyro,
                         loss and the receiver thread's CPU share, clean and under a flood
+  bench ui [--frames N] [--script FILE]
+                        the window's frame time with 4k and 100k nodes, and the
+                        processing rate with the window open against headless
   help                  this text
 
 Options of live:
@@ -114,9 +117,10 @@ int main(int argc, char** argv) {
       if (what == "pipeline") return runPipelineBench(rest);
       if (what == "route") return runRouteBench(rest);
       if (what == "net") return runNetBench(rest);
+      if (what == "ui") return runUiBench(rest);
       throw UsageError(
-          "microsnap bench: expected 'bench features', 'bench pipeline', 'bench route' or "
-          "'bench net'");
+          "microsnap bench: expected 'bench features', 'bench pipeline', 'bench route', "
+          "'bench net' or 'bench ui'");
     }
     if (args[0].rfind("--", 0) == 0) return runPivotDemo(args);
     throw UsageError("microsnap: unknown command '" + args[0] + "'");

@@ -7,6 +7,7 @@
 #include <imgui_impl_opengl3.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -91,6 +92,7 @@ struct UiState {
   std::int64_t clickedAtFrame = -1;
   bool clickDone = false;
   bool showHelp = false;
+  std::size_t arcsDrawn = 0;  // in the last frame (the budget shows)
 };
 
 // The largest finite value (NaN marks "none"), for a plot's scale; at least `floor`.
@@ -160,8 +162,10 @@ void graphPanel(const ViewSnapshot& s, UiState& ui, Controls& controls,
   ImGui::SetNextWindowSize(ImVec2(780, 560), ImGuiCond_FirstUseEver);
   ImGui::Begin("Graph");
   GraphView& g = ui.graph;
-  ImGui::Text("%zu nodes, %zu arcs.  Drag to pan, wheel to zoom, click a node to route to it.",
-              s.nodes.size(), s.arcCount);
+  ImGui::Text(
+      "%zu nodes, %zu arcs (%zu drawn).  Drag to pan, wheel to zoom, click a node to "
+      "route to it.",
+      s.nodes.size(), s.arcCount, ui.arcsDrawn);
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   ImVec2 size = ImGui::GetContentRegionAvail();
   size.x = std::max(size.x, 50.0f);
@@ -217,25 +221,67 @@ void graphPanel(const ViewSnapshot& s, UiState& ui, Controls& controls,
     const NodeView& n = s.nodes[static_cast<std::size_t>(id)];
     return g.toScreen(origin, size, g.nearestCopy(n.azimuth_deg), n.elevation_deg);
   };
-  // Arcs: at most a budget per frame, only those with an end in view.
-  constexpr std::size_t kArcBudget = 60000;
+  // Arcs: without anti-aliasing (hairlines by the thousand: AA triples the
+  // triangles for nothing), and at most kArcBudget of them, sampled evenly:
+  // zoomed out, a denser web shows nothing more and costs llvmpipe ~4 ms per
+  // thousand lines.
+  constexpr std::size_t kArcBudget = 3000;
+  const ImDrawListFlags flags = dl->Flags;
+  dl->Flags &= ~(ImDrawListFlags_AntiAliasedLines | ImDrawListFlags_AntiAliasedFill);
+  const std::size_t stride = (s.arcs.size() + kArcBudget - 1) / kArcBudget;  // spans them all
   std::size_t drawn = 0;
-  for (const auto& [a, b] : s.arcs) {
-    if (drawn >= kArcBudget) break;
-    const ImVec2 pa = pos(a), pb = pos(b);
+  for (std::size_t i = 0; i < s.arcs.size() && drawn < kArcBudget;
+       i += std::max<std::size_t>(1, stride)) {
+    const ImVec2 pa = pos(s.arcs[i].first), pb = pos(s.arcs[i].second);
     if (!visible(pa) && !visible(pb)) continue;
     if (std::abs(pa.x - pb.x) > 180.0f * g.pxPerDeg) continue;  // across the seam: skip
-    dl->AddLine(pa, pb, IM_COL32(90, 110, 140, 50));
+    dl->AddLine(pa, pb, IM_COL32(90, 110, 140, 60));
     ++drawn;
   }
+  ui.arcsDrawn = drawn;
+  // Nodes: one square each while few are in view; beyond, an occupancy grid
+  // of 2-px cells drawn as one rectangle per horizontal run, so the cost is
+  // bounded by the canvas, not by the graph (100k nodes stay interactive).
   const float r = std::clamp(g.pxPerDeg * 0.35f, 1.5f, 5.0f);
-  for (const NodeView& n : s.nodes) {
-    const float az = g.nearestCopy(n.azimuth_deg);
-    if (std::abs(az - g.centreAz_deg) > halfSpan) continue;
-    const ImVec2 p = g.toScreen(origin, size, az, n.elevation_deg);
-    if (!visible(p)) continue;
-    dl->AddCircleFilled(p, r, IM_COL32(200, 200, 210, 220), 6);
+  constexpr std::size_t kDirectNodes = 6000;
+  const ImU32 nodeColour = IM_COL32(200, 200, 210, 220);
+  if (s.nodes.size() <= kDirectNodes) {
+    for (const NodeView& n : s.nodes) {
+      const float az = g.nearestCopy(n.azimuth_deg);
+      if (std::abs(az - g.centreAz_deg) > halfSpan) continue;
+      const ImVec2 p = g.toScreen(origin, size, az, n.elevation_deg);
+      if (!visible(p)) continue;
+      dl->AddRectFilled(ImVec2(p.x - r * 0.7f, p.y - r * 0.7f),
+                        ImVec2(p.x + r * 0.7f, p.y + r * 0.7f), nodeColour);
+    }
+  } else {
+    constexpr float kCell = 2.0f;
+    const int cols = static_cast<int>(size.x / kCell) + 1,
+              rows = static_cast<int>(size.y / kCell) + 1;
+    std::vector<std::uint8_t> cells(static_cast<std::size_t>(cols) * rows, 0);
+    for (const NodeView& n : s.nodes) {
+      const float az = g.nearestCopy(n.azimuth_deg);
+      const ImVec2 p = g.toScreen(origin, size, az, n.elevation_deg);
+      const int cx = static_cast<int>((p.x - origin.x) / kCell),
+                cy = static_cast<int>((p.y - origin.y) / kCell);
+      if (cx >= 0 && cx < cols && cy >= 0 && cy < rows)
+        cells[static_cast<std::size_t>(cy) * cols + cx] = 1;
+    }
+    for (int y = 0; y < rows; ++y) {
+      const std::uint8_t* row = &cells[static_cast<std::size_t>(y) * cols];
+      for (int x = 0; x < cols;) {
+        if (!row[x]) {
+          ++x;
+          continue;
+        }
+        const int start = x;
+        while (x < cols && row[x]) ++x;
+        dl->AddRectFilled(ImVec2(origin.x + start * kCell, origin.y + y * kCell),
+                          ImVec2(origin.x + x * kCell, origin.y + (y + 1) * kCell), nodeColour);
+      }
+    }
   }
+  dl->Flags = flags;
   // The view's footprint.
   if (s.footprint.size() >= 3) {
     std::vector<ImVec2> pts;
@@ -497,7 +543,7 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
     return 1;
   }
   glfwMakeContextCurrent(window);
-  glfwSwapInterval(1);
+  glfwSwapInterval(options.benchmarkFrames > 0 ? 0 : 1);
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   ImGui::GetIO().IniFilename =
@@ -513,8 +559,16 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
   int result = 0;
   {
     FrameTexture& tex = texture;
+    int drawn = 0;
     while (!glfwWindowShouldClose(window) && !done) {
-      glfwPollEvents();
+      const auto frameStart = std::chrono::steady_clock::now();
+      if (options.benchmarkFrames > 0) {
+        glfwPollEvents();
+      } else {
+        // Sleep until input or 1/60 s: without vsync (Xvfb, some drivers) a
+        // busy loop would take a core from the processing thread.
+        glfwWaitEventsTimeout(1.0 / 60.0);
+      }
       const std::shared_ptr<const ViewSnapshot> s = slot.latest();
       ImGui_ImplOpenGL3_NewFrame();
       ImGui_ImplGlfw_NewFrame();
@@ -578,6 +632,14 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
         done = true;
       }
       glfwSwapBuffers(window);
+      if (options.frameTimes_ms && s) {
+        glFinish();
+        options.frameTimes_ms->push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frameStart)
+                .count());
+      }
+      if (s && options.benchmarkFrames > 0 && ++drawn >= options.benchmarkFrames) done = true;
+      if (options.closeWhenFinished && controls.finished) done = true;
     }
   }
   controls.quit = true;

@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "ui/controls.h"
 #include "ui/snapshot.h"
@@ -24,6 +25,11 @@ struct WindowOptions {
   std::string screenshotPath;
   std::int64_t screenshotAfterFrames = -1;  // -1: no screenshot
   std::string statePath;                    // JSON written with the screenshot
+  bool closeWhenFinished = false;           // close when the source has ended
+  // Benchmarks: draw this many frames without vsync, each one's time (ms,
+  // drawing and presenting, glFinish'ed) appended to *frameTimes_ms, then close.
+  int benchmarkFrames = 0;
+  std::vector<double>* frameTimes_ms = nullptr;
 };
 
 // True when a display can be opened (GLFW initialises and DISPLAY is usable).
