@@ -1,12 +1,14 @@
 #!/bin/sh
 # microsnap-send's image-folder source (no gyroscope) into microsnap live: the
 # frames arrive resized to 640x480, and the receiver says the sender has no gyro.
+# (A deep queue: this is about the source, not about overload, which newest-wins
+# handles by dropping; slow sanitizer builds would otherwise drop a frame.)
 #   live_images.sh MICROSNAP MICROSNAP_SEND IMAGE_DIR PORT WORKDIR
 set -eu
 microsnap=$1 send=$2 images=$3 port=$4 work=$5
 rm -rf "$work"
 mkdir -p "$work"
-"$microsnap" live --port "$port" --idle 20 --quiet >"$work/live.json" 2>"$work/live.err" &
+"$microsnap" live --port "$port" --queue 100 --idle 20 --quiet >"$work/live.json" 2>"$work/live.err" &
 live=$!
 i=0
 until grep -q '^listening' "$work/live.err" 2>/dev/null; do
