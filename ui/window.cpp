@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
@@ -92,8 +93,18 @@ struct UiState {
   std::int64_t clickedAtFrame = -1;
   bool clickDone = false;
   bool showHelp = false;
-  std::size_t arcsDrawn = 0;  // in the last frame (the budget shows)
+  std::size_t arcsDrawn = 0;         // in the last frame (the budget shows)
+  bool screenshotRequested = false;  // the button or F12
+  std::string lastScreenshot;        // what the last one was saved as, or why not
 };
+
+// microsnap-YYYYMMDD-HHMMSS.png in the working folder.
+std::string screenshotName() {
+  const std::time_t now = std::time(nullptr);
+  char name[64];
+  std::strftime(name, sizeof name, "microsnap-%Y%m%d-%H%M%S.png", std::localtime(&now));
+  return name;
+}
 
 // The largest finite value (NaN marks "none"), for a plot's scale; at least `floor`.
 float finiteMax(const std::vector<float>& v, float floor) {
@@ -430,6 +441,9 @@ void sourcePanel(const ViewSnapshot& s, Controls& c, UiState& ui) {
   for (const std::string& line : s.sourceLines) ImGui::TextWrapped("%s", line.c_str());
   ImGui::Separator();
   if (ImGui::Button("Help (F1)")) ui.showHelp = !ui.showHelp;
+  ImGui::SameLine();
+  if (ImGui::Button("Screenshot (F12)")) ui.screenshotRequested = true;
+  if (!ui.lastScreenshot.empty()) ImGui::TextWrapped("%s", ui.lastScreenshot.c_str());
   ImGui::End();
 }
 
@@ -483,7 +497,8 @@ void helpOverlay(UiState& ui) {
   ImGui::Text("microsnap: a view graph of microsnapshots");
   ImGui::Separator();
   ImGui::BulletText("Graph: drag to pan, mouse wheel to zoom, click a node to route to it");
-  ImGui::BulletText("Space: play / pause    .: one frame    F1: this help    Esc: quit");
+  ImGui::BulletText(
+      "Space: play / pause    .: one frame    F1: this help    F12: screenshot    Esc: quit");
   ImGui::BulletText("Camera: grey raw, green new, blue continued, yellow re-found features");
   ImGui::BulletText("Graph: white outline is the current view, orange the route, red the target");
   ImGui::End();
@@ -579,6 +594,7 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
       }
       if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape))) done = true;
       if (ImGui::IsKeyPressed(GLFW_KEY_F1)) ui.showHelp = !ui.showHelp;
+      if (ImGui::IsKeyPressed(GLFW_KEY_F12)) ui.screenshotRequested = true;
       if (ImGui::IsKeyPressed(GLFW_KEY_PERIOD)) {
         controls.paused = true;
         ++controls.steps;
@@ -613,6 +629,11 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
       glClearColor(0.08f, 0.08f, 0.1f, 1.0f);
       glClear(GL_COLOR_BUFFER_BIT);
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+      if (ui.screenshotRequested) {  // the user's: the frame just drawn, before the swap
+        ui.screenshotRequested = false;
+        const std::string name = screenshotName();
+        ui.lastScreenshot = writeScreenshot(name, w, h) ? "saved " + name : "cannot write " + name;
+      }
       // The scripted screenshot: after the click has had time to become a route.
       const bool clickSettled =
           !options.clickBearing_deg ||
