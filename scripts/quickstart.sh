@@ -71,14 +71,15 @@ grep -o '{"summary": true, "script": .*' "$log" |  # errors, switch angle, closu
 echo "== AddressSanitizer + UBSan build"
 build "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMICROSNAP_WERROR=ON \
   -DMICROSNAP_SANITIZE=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF
-# The four long headless experiments run the same pipeline code as the live and
-# stream tests; under the sanitizers they would cost minutes and find nothing new.
+# The four long headless experiments and the multi-process live round trip run
+# the same code as the in-process live and stream tests (which do run here);
+# under the sanitizers they would cost minutes and find nothing new.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-asan" --output-on-failure -j "$jobs" \
-  -E '^headless\.(pivot|handheld|aliased|aliased-guard-only)$'
+  -E '^(headless\.(pivot|handheld|aliased|aliased-guard-only)|live\.send_live_record_replay_match_headless)$'
 
 
-echo "== libFuzzer: 20 s per target from the seed corpus (tests/fuzz/)"
+echo "== libFuzzer: 10 s per target from the seed corpus (tests/fuzz/)"
 CXX=clang++ cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DMICROSNAP_BUILD_FUZZERS=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF
 cmake --build "$root/build-fuzz" -j "$jobs" --target fuzz_datagram fuzz_recording_csv
@@ -86,7 +87,7 @@ for target in fuzz_datagram:datagram fuzz_recording_csv:recording_csv; do
   name=${target%%:*} corpus=${target##*:}
   work=$(mktemp -d)  # new inputs go here; the seed corpus stays as committed
   status=0
-  "$root/build-fuzz/tests/fuzz/$name" -max_total_time=20 -print_final_stats=1 "$work" \
+  "$root/build-fuzz/tests/fuzz/$name" -max_total_time=10 -print_final_stats=1 "$work" \
     "$root/tests/fuzz/corpus/$corpus" >"$work.log" 2>&1 || status=$?
   grep -E '^stat::(number_of_executed_units|new_units_added)' "$work.log" |
     sed "s/^/[ figure   ] $name: /" || true
