@@ -25,27 +25,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-net::Hello helloOf(const Recording& r) {
-  const CameraInfo& c = r.camera();
-  net::Hello h;
-  h.width = static_cast<std::uint16_t>(c.width);
-  h.height = static_cast<std::uint16_t>(c.height);
-  h.fx = c.fx;
-  h.fy = c.fy;
-  h.cx = c.cx;
-  h.cy = c.cy;
-  h.radtan = c.radtan;
-  h.distortion = c.distortion;
-  h.frameRate_hz = c.rate_hz;
-  h.gyroRate_hz = r.hasGyro() ? r.gyroRate_hz() : 0.0;
-  // Our recordings keep the live run's world frame; others start at the
-  // identity with the first frame.
-  h.origin_ns = c.origin_ns.value_or(r.frames().front().t_ns);
-  h.start = c.start;
-  h.name = "replay";
-  return h;
-}
-
 struct ReplayPlan {
   double speed = 1.0;  // 0: as fast as possible
   double start_s = 0;  // frames before first + start_s are not processed

@@ -4,12 +4,15 @@
 #include <sstream>
 
 #include "app/json.h"
+#include "app/recording.h"
 
 namespace microsnap::app {
 
 namespace {
 
 constexpr int kMaxWarnings = 20;  // then one "and more" line; the counts keep counting
+
+}  // namespace
 
 features::PinholeCamera cameraOf(const net::Hello& h) {
   features::PinholeCamera c;
@@ -31,7 +34,26 @@ StreamOrigin originOf(const net::Hello& h) {
   return o;
 }
 
-}  // namespace
+net::Hello helloOf(const Recording& r) {
+  const CameraInfo& c = r.camera();
+  net::Hello h;
+  h.width = static_cast<std::uint16_t>(c.width);
+  h.height = static_cast<std::uint16_t>(c.height);
+  h.fx = c.fx;
+  h.fy = c.fy;
+  h.cx = c.cx;
+  h.cy = c.cy;
+  h.radtan = c.radtan;
+  h.distortion = c.distortion;
+  h.frameRate_hz = c.rate_hz;
+  h.gyroRate_hz = r.hasGyro() ? r.gyroRate_hz() : 0.0;
+  // Our recordings keep the live run's world frame; others start at the
+  // identity with the first frame.
+  h.origin_ns = c.origin_ns.value_or(r.frames().front().t_ns);
+  h.start = c.start;
+  h.name = "replay";
+  return h;
+}
 
 StreamProcessor::StreamProcessor(PipelineParams params, TargetChoice target, LineSink frameLine,
                                  LineSink warning)

@@ -15,6 +15,15 @@
 
 namespace microsnap::app {
 
+class Recording;
+
+// What a stream's hello means for the pipeline: its camera and its origin.
+features::PinholeCamera cameraOf(const net::Hello& h);
+StreamOrigin originOf(const net::Hello& h);
+// The hello a recording implies (sensor.yaml, the imu rate, our origin keys;
+// without them the identity at the first frame).
+net::Hello helloOf(const Recording& r);
+
 // The route's target, chosen on the command line.
 struct TargetChoice {
   std::optional<features::Bearing> bearing;  // the node nearest this world bearing

@@ -333,21 +333,9 @@ void runScript(const UiSource& src, ui::SnapshotSlot& slot, ui::Controls& c) {
 void runReplay(const UiSource& src, ui::SnapshotSlot& slot, ui::Controls& c) {
   const Recording r = Recording::open(src.path);
   if (r.frames().empty()) throw std::runtime_error(src.path + ": no frame can be replayed");
-  const CameraInfo& ci = r.camera();
-  features::PinholeCamera camera;
-  camera.width = ci.width;
-  camera.height = ci.height;
-  camera.fx = ci.fx;
-  camera.fy = ci.fy;
-  camera.cx = ci.cx;
-  camera.cy = ci.cy;
-  StreamOrigin origin;
-  origin.origin_ns = ci.origin_ns.value_or(r.frames().front().t_ns);
-  origin.start = Eigen::Quaterniond(ci.start[0], ci.start[1], ci.start[2], ci.start[3]);
-  origin.frameRate_hz = ci.rate_hz;
-  origin.gyroRate_hz = r.hasGyro() ? r.gyroRate_hz() : 0.0;
-  Pipeline p(camera, src.params, origin);
-  if (ci.radtan) p.setLensDistortion(ci.distortion);
+  const net::Hello hello = helloOf(r);  // as `microsnap replay` reads it
+  Pipeline p(cameraOf(hello), src.params, originOf(hello));
+  if (hello.radtan) p.setLensDistortion(hello.distortion);
   SnapshotBuilder builder("replay " + r.root());
   Player player(c);
   bool targetDone = false;
