@@ -193,6 +193,7 @@ std::vector<int> MicrosnapshotStage::selectPersistent(const Frame& f, FrameRepor
     if (f.detections[i].age >= params_.persistenceFrames) keep.push_back(i);
   }
   report.persistent = static_cast<int>(keep.size());
+  report.persistentKeypoints = keep;
   std::stable_sort(keep.begin(), keep.end(), [&](int a, int b) {
     return f.detections[a].response > f.detections[b].response;
   });

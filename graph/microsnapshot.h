@@ -73,6 +73,9 @@ struct FrameReport {
   int closuresImplausible = 0;  // matches too far from the bearing the gyro allows
   int arcsAdded = 0, arcsUpdated = 0;
   std::vector<Observation> observations;
+  // Every persistent keypoint, considered or over the cap (ascending indices
+  // into FrameInput::keypoints); those without an observation were not used.
+  std::vector<int> persistentKeypoints;
   double persistence_ms = 0.0, matching_ms = 0.0, insertion_ms = 0.0;
 };
 

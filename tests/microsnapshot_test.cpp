@@ -81,6 +81,22 @@ TEST(Microsnapshot, CapKeepsTheStrongestFifty) {
   EXPECT_EQ(r.considered, 50);
   EXPECT_EQ(stage.graph().nodeCount(), 50);
   for (const Observation& o : r.observations) EXPECT_LT(o.keypoint, 50);  // by response
+  // The report names every persistent keypoint, those the cap left out too.
+  ASSERT_EQ(r.persistentKeypoints.size(), 80u);
+  for (int i = 0; i < 80; ++i) EXPECT_EQ(r.persistentKeypoints[static_cast<std::size_t>(i)], i);
+}
+
+TEST(Microsnapshot, OnlyFeaturesSeenInARowAreNamedPersistent) {
+  MicrosnapshotStage stage(kCamera, {});
+  const auto steady = makeFeatures(20, 4);
+  for (int k = 0; k < 3; ++k) stage.process(frame(k, steady));
+  auto now = steady;
+  const auto fresh = makeFeatures(5, 5);
+  now.insert(now.end(), fresh.begin(), fresh.end());  // keypoints 20..24 appear now
+  const FrameReport r = stage.process(frame(3, now));
+  EXPECT_EQ(r.raw, 25);
+  ASSERT_EQ(r.persistentKeypoints.size(), 20u);
+  for (const int i : r.persistentKeypoints) EXPECT_LT(i, 20);
 }
 
 TEST(Microsnapshot, ArcsJoinVisibleFeaturesToThoseThatLeftAndCarryTheirRotation) {
