@@ -30,7 +30,11 @@ add_library(microsnap_app STATIC
   send.cpp
   send_command.cpp
   ui_bench.cpp
+  item_source.cpp
+  snapshot_builder.cpp
+  stream_recorder.cpp
   ui_session.cpp
+  window_recording.cpp
   usurf_options.cpp)
 target_include_directories(microsnap_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(microsnap_app PRIVATE

@@ -12,34 +12,15 @@ namespace microsnap::app {
 
 namespace {
 
-// The script's first target, as the window's initial choice (the window then
-// takes clicks).  Bearings go to the node whose estimate is nearest.
-TargetChoice firstTargetOf(const HeadlessScript& script) {
-  TargetChoice t;
-  if (script.targets.empty()) return t;
-  const TargetSelection& s = script.targets.front();
-  if (s.kind == TargetSelection::Kind::Node) {
-    t.node = static_cast<int>(s.nodeId);
-  } else {
-    t.bearing =
-        features::Bearing{features::degToRad(s.azimuth_deg), features::degToRad(s.elevation_deg)};
-  }
-  return t;
-}
-
 int runHeadlessUi(const std::string& path, const ui::WindowOptions& window) {
-  HeadlessScript script;
-  UiSource source;
   try {
-    script = loadScript(path);
-    source.params = pipelineParamsOf(script);
+    pipelineParamsOf(loadScript(path));  // a bad script exits 2 before the window opens
   } catch (const ScriptError& e) {
     std::cerr << e.what() << "\n";
     return 2;
   }
-  source.kind = UiSource::Kind::Script;
-  source.path = path;
-  source.target = firstTargetOf(script);
+  UiSource source;
+  source.path = path;  // the script brings its parameters and first target
   return runWithUi(source, window);
 }
 

@@ -14,7 +14,7 @@
 
 #include "app/commands.h"
 #include "app/json.h"
-#include "app/recording.h"
+#include "app/stream_recorder.h"
 #include "app/stream_options.h"
 #include "app/stream_processor.h"
 #include "app/ui_session.h"
@@ -30,22 +30,6 @@ extern "C" void onSignal(int) {
   gStop = true;
 }
 
-CameraInfo cameraInfoOf(const net::Hello& h) {
-  CameraInfo c;
-  c.width = h.width;
-  c.height = h.height;
-  c.fx = h.fx;
-  c.fy = h.fy;
-  c.cx = h.cx;
-  c.cy = h.cy;
-  c.radtan = h.radtan;
-  c.distortion = h.distortion;
-  c.rate_hz = h.frameRate_hz;
-  c.origin_ns = h.origin_ns;
-  c.start = h.start;
-  return c;
-}
-
 // Writes what the receiver hands it until the stream ends.  A failing disk
 // stops the recording (said once), never the live run.
 class Recorder {
@@ -58,8 +42,9 @@ class Recorder {
     if (thread_.joinable()) thread_.join();
   }
   [[nodiscard]] std::string json() const {
-    return "{\"dir\": " + jsonString(dir_) + ", \"frames\": " + std::to_string(frames_) +
-           ", \"gyro\": " + std::to_string(gyro_) +
+    return "{\"dir\": " + jsonString(dir_) +
+           ", \"frames\": " + std::to_string(writer_ ? writer_->frames() : 0) +
+           ", \"gyro\": " + std::to_string(writer_ ? writer_->gyro() : 0) +
            ", \"dropped_frames\": " + std::to_string(queue_.droppedFrames()) +
            ", \"error\": " + (error_.empty() ? "null" : jsonString(error_)) + "}";
   }
@@ -86,30 +71,15 @@ class Recorder {
 
   void write(const net::StreamItem& item) {
     if (const auto* h = std::get_if<net::HelloItem>(&item)) {
-      if (!writer_) {
-        writer_ =
-            std::make_unique<RecordingWriter>(dir_, cameraInfoOf(h->hello), h->hello.gyroRate_hz);
-        hasGyro_ = h->hello.gyroRate_hz > 0;
-      }
-    } else if (const auto* f = std::get_if<net::FrameItem>(&item)) {
-      if (!writer_) return;
-      writer_->addFrame(f->capture_ns, f->bytes, "jpg");
-      ++frames_;
-    } else if (const auto* g = std::get_if<net::GyroItem>(&item)) {
-      if (!writer_ || !hasGyro_) return;
-      for (const net::GyroReading& r : g->readings) {
-        writer_->addGyro(r.t_ns,
-                         Eigen::Vector3d(r.rate_rad_s[0], r.rate_rad_s[1], r.rate_rad_s[2]));
-        ++gyro_;
-      }
+      if (!writer_) writer_ = std::make_unique<StreamRecorder>(dir_, h->hello);
+    } else if (writer_) {
+      writer_->take(item);
     }
   }
 
   std::string dir_;
   net::HandoffQueue& queue_;
-  std::unique_ptr<RecordingWriter> writer_;
-  bool hasGyro_ = false;
-  std::int64_t frames_ = 0, gyro_ = 0;
+  std::unique_ptr<StreamRecorder> writer_;
   std::string error_;
   std::thread thread_;
 };
@@ -200,7 +170,7 @@ int runLive(const std::vector<std::string>& args) {
     const std::string name = "live " + config.bindAddress + ":" + std::to_string(receiver.port());
     runStreamWithUi(
         processor, queue, name, [&] { return receiverLines(receiver.stats()); },
-        windowOptionsFrom(o));
+        windowOptionsFrom(o), &gStop);
   } else {
     auto lastItem = std::chrono::steady_clock::now();
     bool announced = false;
@@ -231,8 +201,10 @@ int runLive(const std::vector<std::string>& args) {
   }
   const net::ReceiverStats stats = receiver.stats();
   std::cout << "{\"summary\": true, \"mode\": \"live\", \"end\": "
-            << jsonString(processor.endReason().empty() ? (gStop ? "signal" : "idle")
-                                                        : processor.endReason())
+            << jsonString(!processor.endReason().empty() ? processor.endReason()
+                          : gStop                        ? "signal"
+                          : withUi                       ? "window closed"
+                                                         : "idle")
             << ", " << processor.summaryMembers() << ", \"receiver\": " << stats.json()
             << ", \"recording\": " << (recorder ? recorder->json() : "null") << "}" << std::endl;
   return 0;

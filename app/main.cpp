@@ -14,7 +14,9 @@ namespace {
 constexpr const char* kUsage = R"(usage: microsnap [COMMAND] [OPTIONS]
 
 Commands:
-  demo [--script FILE]  (default) the pivot experiment on the bundled panorama:
+  (none)                the window on the bundled pivot script (the demo below when
+                        there is no display)
+  demo [--script FILE]  the pivot experiment on the bundled panorama, as text:
                         the route to a target as the camera turns, the loop closing
   demo features         U-SURF on views of the bundled panorama:
                         features and time per view, annotated PNG
@@ -57,7 +59,15 @@ Options of replay:
   --progress, --no-progress   the progress bar (default: when stderr is a terminal)
   --quiet               the summary only
 Options of live and replay:
-%STREAM%Options of demo features and bench features:
+%STREAM%Options of headless, live and replay: the window
+  --ui                  open the window (camera, graph, route, stats, source, settings);
+                        in it, click a node to route to it, R records, F1 helps
+  --no-ui               no window (the default)
+  --screenshot FILE     save the window as PNG after --after-frames frames, then close
+  --after-frames N      frames processed before the screenshot (60)
+  --click-bearing AZ,EL click the graph at this bearing halfway there, as a user would
+  --state FILE          the window's state as JSON with the screenshot (for tests)
+Options of demo features and bench features:
   --panorama FILE       equirectangular panorama (default: the bundled one)
   --views N             number of views (demo 8, bench 40)
   --step DEG            yaw between views (9)

@@ -13,7 +13,7 @@
 
 #include "app/commands.h"
 #include "app/json.h"
-#include "app/recording.h"
+#include "app/item_source.h"
 #include "app/stream_options.h"
 #include "app/stream_processor.h"
 #include "app/ui_session.h"
@@ -25,73 +25,37 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-struct ReplayPlan {
-  double speed = 1.0;  // 0: as fast as possible
-  double start_s = 0;  // frames before first + start_s are not processed
-};
-
-// Reads the recording into `queue`; problems go to `problems` (under `mutex`).
+// Hands the recording's items to `queue` from its own thread, paced by their
+// timestamps (or as fast as the consumer takes them).
 class Reader {
  public:
-  Reader(const Recording& r, const ReplayPlan& plan, net::HandoffQueue& queue)
-      : r_(r), plan_(plan), queue_(queue) {
+  Reader(RecordingItems& items, double speed, net::HandoffQueue& queue)
+      : items_(items), speed_(speed), queue_(queue) {
     thread_ = std::thread([this] { run(); });
   }
-  ~Reader() {
+  ~Reader() { join(); }
+  // After join() the items' problems() are complete.
+  void join() {
     queue_.close();  // unblocks a push if the consumer stopped early
     if (thread_.joinable()) thread_.join();
   }
-  [[nodiscard]] std::vector<std::string> problems() {
-    std::lock_guard lock(mutex_);
-    return problems_;
-  }
-  [[nodiscard]] int skipped() const { return skipped_; }
 
  private:
   void run() {
-    const auto& frames = r_.frames();
-    const auto& gyro = r_.gyro();
-    const std::int64_t first_ns = frames.front().t_ns;
-    const auto start_ns = first_ns + static_cast<std::int64_t>(std::llround(plan_.start_s * 1e9));
     const auto wallStart = Clock::now();
-    std::size_t g = 0;
-    if (!queue_.push(net::HelloItem{helloOf(r_), r_.root()})) return;
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-      const FrameEntry& e = frames[i];
-      net::GyroItem batch;
-      while (g < gyro.size() && gyro[g].t_ns <= e.t_ns) {
-        const Eigen::Vector3d& w = gyro[g++].rate_rad_s;
-        batch.readings.push_back({gyro[g - 1].t_ns, {w.x(), w.y(), w.z()}});
+    while (auto item = items_.next()) {
+      if (const auto* f = std::get_if<net::FrameItem>(&*item); f && speed_ > 0) {
+        std::this_thread::sleep_until(
+            wallStart + std::chrono::nanoseconds(static_cast<std::int64_t>(
+                            static_cast<double>(f->capture_ns - items_.start_ns()) / speed_)));
       }
-      if (!batch.readings.empty() && !queue_.push(std::move(batch))) return;
-      if (e.t_ns < start_ns) continue;  // the orientation still integrates the gyro above
-      if (plan_.speed > 0) {
-        std::this_thread::sleep_until(wallStart +
-                                      std::chrono::nanoseconds(static_cast<std::int64_t>(
-                                          static_cast<double>(e.t_ns - start_ns) / plan_.speed)));
-      }
-      std::string error;
-      auto bytes = r_.readFrame(i, &error);
-      if (!bytes) {
-        std::lock_guard lock(mutex_);
-        problems_.push_back(error + "; frame skipped");
-        ++skipped_;
-        continue;
-      }
-      if (!queue_.push(
-              net::FrameItem{static_cast<std::uint32_t>(i), e.t_ns, std::move(*bytes), e.file})) {
-        return;
-      }
+      if (!queue_.push(std::move(*item))) return;
     }
-    queue_.push(net::EndItem{"end of recording"});
   }
 
-  const Recording& r_;
-  ReplayPlan plan_;
+  RecordingItems& items_;
+  double speed_;
   net::HandoffQueue& queue_;
-  std::mutex mutex_;
-  std::vector<std::string> problems_;
-  std::atomic<int> skipped_{0};
   std::thread thread_;
 };
 
@@ -120,9 +84,8 @@ int runReplay(const std::vector<std::string>& args) {
   valueOptions.insert(kUiOptionNames.begin(), kUiOptionNames.end());
   const Options o("microsnap replay", {args.begin() + 1, args.end()}, valueOptions,
                   {"fast", "quiet", "progress", "no-progress", "ui", "no-ui"});
-  ReplayPlan plan;
-  plan.speed = o.flag("fast") ? 0.0 : o.real("speed", 1.0, 0.01, 1000);
-  plan.start_s = o.real("start", 0, 0, 1e7);
+  const double speed = o.flag("fast") ? 0.0 : o.real("speed", 1.0, 0.01, 1000);
+  const double start_s = o.real("start", 0, 0, 1e7);
   PipelineParams params;
   TargetChoice target;
   try {
@@ -134,11 +97,11 @@ int runReplay(const std::vector<std::string>& args) {
 
   if (o.flag("ui") && !o.flag("no-ui")) {
     UiSource source;
-    source.kind = UiSource::Kind::Replay;
     source.path = args[0];
     source.params = params;
     source.target = target;
-    source.speed = plan.speed;
+    source.speed = speed;
+    source.start_s = start_s;
     return runWithUi(source, windowOptionsFrom(o));
   }
   Recording recording = [&] {
@@ -154,8 +117,11 @@ int runReplay(const std::vector<std::string>& args) {
     std::cerr << "error: " << args[0] << ": no frame can be replayed\n";
     return 1;
   }
-  const auto& frames = recording.frames();
-  const double total_s = 1e-9 * static_cast<double>(frames.back().t_ns - frames.front().t_ns);
+  const std::size_t framesListed = recording.frames().size();
+  const std::size_t problemsListed = recording.problems().size();
+  RecordingItems items(std::move(recording), start_s);
+  const auto& frames = items.recording().frames();
+  const double total_s = items.secondsOf(frames.back().t_ns);
   const bool progress =
       !o.flag("no-progress") && (o.flag("progress") || isatty(STDERR_FILENO) != 0);
   const bool quiet = o.flag("quiet");
@@ -170,10 +136,8 @@ int runReplay(const std::vector<std::string>& args) {
         std::cerr << "warning: " << w << "\n";
       });
   const auto wallStart = Clock::now();
-  int skipped = 0;
-  std::vector<std::string> readProblems;
   {
-    Reader reader(recording, plan, queue);
+    Reader reader(items, speed, queue);
     auto lastDraw = Clock::now() - std::chrono::seconds(1);
     while (auto item = queue.pop(std::chrono::hours(1))) {
       const bool frame = std::holds_alternative<net::FrameItem>(*item);
@@ -181,27 +145,25 @@ int runReplay(const std::vector<std::string>& args) {
       if (!processor.consume(std::move(*item))) break;
       if (progress && frame && Clock::now() - lastDraw > std::chrono::milliseconds(100)) {
         const auto* p = processor.pipeline();
-        drawProgress(processor.counts().frames, frames.size(),
-                     1e-9 * static_cast<double>(t_ns - frames.front().t_ns), total_s,
+        drawProgress(processor.counts().frames, framesListed, items.secondsOf(t_ns), total_s,
                      p ? p->stage().graph().nodeCount() : 0);
         lastDraw = Clock::now();
       }
     }
-    readProblems = reader.problems();
-    skipped = reader.skipped();
+    reader.join();
   }
   if (progress) {
     const auto* p = processor.pipeline();
-    drawProgress(processor.counts().frames, frames.size(), total_s, total_s,
+    drawProgress(processor.counts().frames, framesListed, total_s, total_s,
                  p ? p->stage().graph().nodeCount() : 0);
     std::cerr << "\n";
   }
-  for (const std::string& p : readProblems) std::cerr << "warning: " << p << "\n";
+  for (const std::string& p : items.problems()) std::cerr << "warning: " << p << "\n";
   const double wall_s = std::chrono::duration<double>(Clock::now() - wallStart).count();
-  const std::size_t problems = recording.problems().size() + readProblems.size();
+  const std::size_t problems = problemsListed + items.problems().size();
   std::cout << "{\"summary\": true, \"mode\": \"replay\", \"recording\": "
-            << jsonString(recording.root()) << ", \"frames_listed\": " << frames.size()
-            << ", \"frames_unreadable\": " << skipped << ", \"problems\": " << problems << ", "
+            << jsonString(items.recording().root()) << ", \"frames_listed\": " << framesListed
+            << ", \"frames_unreadable\": " << items.skipped() << ", \"problems\": " << problems << ", "
             << processor.summaryMembers() << ", \"wall_s\": " << wall_s
             << ", \"fps\": " << (wall_s > 0 ? processor.counts().frames / wall_s : 0.0) << "}"
             << std::endl;

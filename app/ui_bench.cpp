@@ -106,7 +106,6 @@ int runUiBench(const std::vector<std::string>& args) {
   const double headless_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   UiSource source;
-  source.kind = UiSource::Kind::Script;
   source.path = scriptPath;
   source.params = pipelineParamsOf(script);
   source.speed = 0;

@@ -21,6 +21,7 @@ add_executable(microsnap_tests
   robustness_test.cpp
   route_test.cpp
   script_test.cpp
+  ui_session_test.cpp
   view_graph_test.cpp
   test_images.cpp)
 target_link_libraries(microsnap_tests PRIVATE microsnap_app microsnap_net GTest::gtest_main microsnap_warnings)
@@ -114,6 +115,13 @@ if(NOT MICROSNAP_SANITIZE)
             $<TARGET_FILE:png_check> ${PROJECT_SOURCE_DIR}/assets/scripts/pivot.msnap
             ${CMAKE_CURRENT_BINARY_DIR}/ui_screenshot)
   set_tests_properties(ui.click_routes_and_screenshot PROPERTIES TIMEOUT 300)
+  # The same over a live stream: microsnap-send -> UDP loopback -> microsnap live --ui.
+  add_test(NAME ui.live_click_routes_and_screenshot
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ui_live.sh $<TARGET_FILE:microsnap>
+            $<TARGET_FILE:microsnap-send> $<TARGET_FILE:png_check>
+            ${CMAKE_CURRENT_SOURCE_DIR}/scripts/live-pivot.msnap 57615
+            ${CMAKE_CURRENT_BINARY_DIR}/ui_live)
+  set_tests_properties(ui.live_click_routes_and_screenshot PROPERTIES TIMEOUT 300)
 endif()
 
 if(MICROSNAP_BUILD_BENCHMARKS)

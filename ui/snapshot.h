@@ -14,7 +14,10 @@
 namespace microsnap::ui {
 
 // A keypoint of the current frame by what the stage made of it.
-enum class FeatureState : std::uint8_t { Raw, Continued, Refound, New };
+// Raw: detected only; Persistent: seen in enough frames in a row but not
+// made a node or matched (over the per-frame cap, or refused); the others are
+// what the stage made of a considered feature.
+enum class FeatureState : std::uint8_t { Raw, Persistent, Continued, Refound, New };
 
 struct FeatureView {
   float x = 0, y = 0;  // pixels
@@ -53,6 +56,8 @@ struct ViewSnapshot {
   std::string source;                    // "replay DIR", "headless SCRIPT", "live :5600"
   std::vector<std::string> sourceLines;  // rates, losses, progress as text
   double progress = -1;                  // 0..1 for replay and headless; -1 live
+  std::size_t sourceFrames = 0;          // frames the source lists (0 live: no seek)
+  std::size_t sourcePosition = 0;        // frames of it passed so far (the current one's index + 1)
 
   // The current frame.
   std::int64_t frame = 0;

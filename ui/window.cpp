@@ -11,10 +11,12 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <vector>
 
 namespace microsnap::ui {
@@ -58,6 +60,8 @@ ImU32 colourOf(FeatureState s) {
   switch (s) {
     case FeatureState::Raw:
       return IM_COL32(150, 150, 150, 160);
+    case FeatureState::Persistent:
+      return IM_COL32(200, 120, 255, 230);
     case FeatureState::Continued:
       return IM_COL32(80, 200, 255, 255);
     case FeatureState::Refound:
@@ -85,17 +89,63 @@ struct GraphView {
   }
 };
 
+// The Source panel's browser: one folder's sub-folders (recordings marked)
+// and script files, read when the folder changes, not every frame.
+struct FolderListing {
+  struct Entry {
+    std::string name;
+    enum class Kind { Folder, Recording, Script } kind = Kind::Folder;
+  };
+  std::filesystem::path dir;
+  std::vector<Entry> entries;
+  std::string error;
+
+  void read(const std::filesystem::path& to) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    dir = fs::absolute(to, ec).lexically_normal();
+    if (!dir.has_filename() && dir.has_parent_path() && dir != dir.root_path()) {
+      dir = dir.parent_path();  // "/a/b/" -> "/a/b", so ".." goes up
+    }
+    entries.clear();
+    error.clear();
+    fs::directory_iterator it(dir, fs::directory_options::skip_permission_denied, ec);
+    if (ec) {
+      error = "cannot list " + dir.string() + ": " + ec.message();
+      return;
+    }
+    for (const fs::directory_entry& e : it) {
+      const std::string name = e.path().filename().string();
+      if (name.empty() || name[0] == '.') continue;
+      if (e.is_directory(ec)) {
+        const bool recording = fs::exists(e.path() / "cam0" / "data.csv", ec) ||
+                               fs::exists(e.path() / "mav0" / "cam0" / "data.csv", ec);
+        entries.push_back({name, recording ? Entry::Kind::Recording : Entry::Kind::Folder});
+      } else if (e.path().extension() == ".msnap") {
+        entries.push_back({name, Entry::Kind::Script});
+      }
+    }
+    std::sort(entries.begin(), entries.end(),
+              [](const Entry& a, const Entry& b) { return a.name < b.name; });
+  }
+};
+
 struct UiState {
   GraphView graph;
   int hoveredNode = -1;
   int clickedNode = -1;
   bool routeDrawn = false;
-  std::int64_t clickedAtFrame = -1;
+  std::int64_t clickedAtFrame = -1;  // in published snapshots
   bool clickDone = false;
   bool showHelp = false;
   std::size_t arcsDrawn = 0;         // in the last frame (the budget shows)
   bool screenshotRequested = false;  // the button or F12
   std::string lastScreenshot;        // what the last one was saved as, or why not
+  bool seeking = false;              // the frame slider is being dragged
+  int seekFrame = 0;
+  char openPath[1024] = "";
+  bool browsing = false;
+  FolderListing folder;
 };
 
 // microsnap-YYYYMMDD-HHMMSS.png in the working folder.
@@ -418,12 +468,78 @@ void statsPanel(const ViewSnapshot& s) {
   ImGui::End();
 }
 
+// Open a recording folder or a script: a path, or picked in the browser.
+void openControls(Controls& c, UiState& ui) {
+  ImGui::SetNextItemWidth(-60);
+  const bool enter = ImGui::InputTextWithHint("##open", "recording folder or .msnap script",
+                                              ui.openPath, sizeof ui.openPath,
+                                              ImGuiInputTextFlags_EnterReturnsTrue);
+  ImGui::SameLine();
+  if ((ImGui::Button("Open") || enter) && ui.openPath[0] != 0) c.postOpen(ui.openPath);
+  if (ImGui::Button(ui.browsing ? "Close browser" : "Browse ...")) {
+    ui.browsing = !ui.browsing;
+    if (ui.browsing) ui.folder.read(ui.folder.dir.empty() ? "." : ui.folder.dir);
+  }
+  if (!ui.browsing) return;
+  ImGui::TextWrapped("%s", ui.folder.dir.c_str());
+  ImGui::BeginChild("browser", ImVec2(0, 120), true);
+  std::optional<std::filesystem::path> go;
+  if (ImGui::Selectable("..")) go = ui.folder.dir.parent_path();
+  if (!ui.folder.error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s",
+                                                   ui.folder.error.c_str());
+  using Kind = FolderListing::Entry::Kind;
+  for (const FolderListing::Entry& e : ui.folder.entries) {
+    const std::string label = e.kind == Kind::Recording ? "[recording] " + e.name
+                              : e.kind == Kind::Script  ? "[script] " + e.name
+                                                        : e.name + "/";
+    if (!ImGui::Selectable(label.c_str())) continue;
+    const std::filesystem::path p = ui.folder.dir / e.name;
+    if (e.kind == Kind::Folder) {
+      go = p;
+    } else {
+      std::snprintf(ui.openPath, sizeof ui.openPath, "%s", p.c_str());
+      c.postOpen(p.string());
+    }
+  }
+  ImGui::EndChild();
+  if (go) ui.folder.read(*go);
+}
+
+void recordControls(Controls& c, const Controls::Status& st) {
+  ImGui::BeginDisabled(!st.canRecord && !st.recording);
+  if (ImGui::Button(st.recording ? "Stop recording (R)" : "Record (R)")) c.record = !st.recording;
+  ImGui::EndDisabled();
+  if (st.recording) {
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(1, 0.3f, 0.3f, 1), "REC %lld frames",
+                       static_cast<long long>(st.recordedFrames));
+    ImGui::TextWrapped("to %s", st.recordingDir.c_str());
+  }
+}
+
 void sourcePanel(const ViewSnapshot& s, Controls& c, UiState& ui) {
   ImGui::SetNextWindowPos(ImVec2(1330, 10), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(260, 360), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(260, 450), ImGuiCond_FirstUseEver);
   ImGui::Begin("Source");
   ImGui::TextWrapped("%s", s.source.c_str());
-  if (s.progress >= 0) ImGui::ProgressBar(static_cast<float>(s.progress), ImVec2(-1, 0));
+  const bool seekable = s.sourceFrames > 0;  // a live stream runs at the sender's pace
+  if (seekable) {
+    // Dragging seeks on release: the source replays from its start, as fast
+    // as it goes, up to the chosen frame.
+    int k = ui.seeking ? ui.seekFrame : std::max(0, static_cast<int>(s.sourcePosition) - 1);
+    ImGui::SetNextItemWidth(-1);
+    if (ImGui::SliderInt("##seek", &k, 0, static_cast<int>(s.sourceFrames) - 1, "frame %d")) {
+      ui.seeking = true;
+      ui.seekFrame = k;
+    }
+    if (ImGui::IsItemDeactivated() && ui.seeking) {
+      c.seekTo = static_cast<double>(ui.seekFrame) / static_cast<double>(s.sourceFrames);
+      ui.seeking = false;
+    }
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("drag to seek (the map is rebuilt up to there)");
+  } else if (s.progress >= 0) {
+    ImGui::ProgressBar(static_cast<float>(s.progress), ImVec2(-1, 0));
+  }
   bool paused = c.paused;
   if (ImGui::Button(paused ? "Play (space)" : "Pause (space)")) c.paused = !paused;
   ImGui::SameLine();
@@ -432,13 +548,23 @@ void sourcePanel(const ViewSnapshot& s, Controls& c, UiState& ui) {
     ++c.steps;
   }
   float speed = static_cast<float>(c.speed.load());
-  if (s.progress >= 0 &&  // a live stream runs at the sender's pace
+  if (seekable &&
       ImGui::SliderFloat("speed", &speed, 0.0f, 8.0f, speed == 0 ? "fastest" : "%.2fx")) {
     c.speed = speed;
   }
-  if (c.finished) ImGui::TextColored(ImVec4(0.6f, 1, 0.6f, 1), "end of source");
+  // Controls first, text after: the buttons stay where they are as lines come and go.
+  const Controls::Status st = c.status();
+  recordControls(c, st);
+  if (seekable) openControls(c, ui);
+  if (!st.message.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text,
+                          st.error ? ImVec4(1, 0.4f, 0.4f, 1) : ImVec4(0.6f, 1, 0.6f, 1));
+    ImGui::TextWrapped("%s", st.message.c_str());
+    ImGui::PopStyleColor();
+  }
   ImGui::Separator();
   for (const std::string& line : s.sourceLines) ImGui::TextWrapped("%s", line.c_str());
+  if (c.finished) ImGui::TextColored(ImVec4(0.6f, 1, 0.6f, 1), "end of source");
   ImGui::Separator();
   if (ImGui::Button("Help (F1)")) ui.showHelp = !ui.showHelp;
   ImGui::SameLine();
@@ -448,15 +574,15 @@ void sourcePanel(const ViewSnapshot& s, Controls& c, UiState& ui) {
 }
 
 void settingsPanel(const ViewSnapshot& s, Controls& c) {
-  ImGui::SetNextWindowPos(ImVec2(1330, 380), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(260, 500), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(1330, 470), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(260, 420), ImGuiCond_FirstUseEver);
   ImGui::Begin("Settings");
   ImGui::TextWrapped("The stage's parameters; a change applies from the next frame.");
   for (const Setting& p : s.settings) {
     bool changed = false;
     double v = p.value;
     ImGui::PushID(p.name.c_str());
-    ImGui::SetNextItemWidth(110);
+    ImGui::SetNextItemWidth(95);
     if (p.integer) {
       int i = static_cast<int>(std::lround(v));
       changed = ImGui::DragInt(p.name.c_str(), &i, 0.2f, static_cast<int>(p.min),
@@ -498,8 +624,12 @@ void helpOverlay(UiState& ui) {
   ImGui::Separator();
   ImGui::BulletText("Graph: drag to pan, mouse wheel to zoom, click a node to route to it");
   ImGui::BulletText(
-      "Space: play / pause    .: one frame    F1: this help    F12: screenshot    Esc: quit");
-  ImGui::BulletText("Camera: grey raw, green new, blue continued, yellow re-found features");
+      "Space: play / pause    .: one frame    R: record    F1: this help    F12: screenshot    "
+      "Esc: quit");
+  ImGui::BulletText("Source: drag the frame slider to seek; open a recording or a script");
+  ImGui::BulletText(
+      "Camera: grey raw, violet persistent but not used (over the cap, or refused), green new, "
+      "blue continued, yellow re-found features");
   ImGui::BulletText("Graph: white outline is the current view, orange the route, red the target");
   ImGui::End();
 }
@@ -595,7 +725,11 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
       if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape))) done = true;
       if (ImGui::IsKeyPressed(GLFW_KEY_F1)) ui.showHelp = !ui.showHelp;
       if (ImGui::IsKeyPressed(GLFW_KEY_F12)) ui.screenshotRequested = true;
-      if (ImGui::IsKeyPressed(GLFW_KEY_PERIOD)) {
+      if (ImGui::IsKeyPressed(GLFW_KEY_R) && !ImGui::GetIO().WantTextInput) {
+        const Controls::Status st = controls.status();
+        if (st.canRecord || st.recording) controls.record = !st.recording;
+      }
+      if (ImGui::IsKeyPressed(GLFW_KEY_PERIOD) && !ImGui::GetIO().WantTextInput) {
         controls.paused = true;
         ++controls.steps;
       }
@@ -605,13 +739,17 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
           tex.upload(s->image);
           shownSequence = s->sequence;
         }
-        if (options.clickBearing_deg && !ui.clickDone && s->frame >= options.clickAfterFrames) {
+        // Counted in published snapshots (frames processed), whatever the
+        // stream's own frame numbers are.
+        const auto published = static_cast<std::int64_t>(s->sequence);
+        if (options.clickBearing_deg && !ui.clickDone && published >= options.clickAfterFrames) {
           scripted = ImVec2(options.clickBearing_deg->first, options.clickBearing_deg->second);
           ui.clickDone = true;
-          ui.clickedAtFrame = s->frame;
+          ui.clickedAtFrame = published;
         }
         cameraPanel(*s, tex);
         graphPanel(*s, ui, controls, scripted);
+        if (scripted && ui.clickedNode < 0) ui.clickDone = false;  // no node yet: next frame
         routePanel(*s);
         statsPanel(*s);
         sourcePanel(*s, controls, ui);
@@ -637,10 +775,13 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
       // The scripted screenshot: after the click has had time to become a route.
       const bool clickSettled =
           !options.clickBearing_deg ||
-          (ui.clickDone && s && s->frame >= ui.clickedAtFrame + options.settleFrames);
+          (ui.clickDone && s &&
+           static_cast<std::int64_t>(s->sequence) >= ui.clickedAtFrame + options.settleFrames);
       const bool sourceDone = controls.finished.load();
       if (!options.screenshotPath.empty() && s &&
-          ((s->frame >= options.screenshotAfterFrames && clickSettled) || sourceDone)) {
+          ((static_cast<std::int64_t>(s->sequence) >= options.screenshotAfterFrames &&
+            clickSettled) ||
+           sourceDone)) {
         if (!writeScreenshot(options.screenshotPath, w, h)) {
           std::cerr << "error: cannot write screenshot '" << options.screenshotPath << "'\n";
           result = 1;
@@ -661,6 +802,7 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
       }
       if (s && options.benchmarkFrames > 0 && ++drawn >= options.benchmarkFrames) done = true;
       if (options.closeWhenFinished && controls.finished) done = true;
+      if (controls.quit) done = true;  // the processing side stopped (a signal, an error)
     }
   }
   controls.quit = true;

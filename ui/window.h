@@ -16,9 +16,11 @@ struct WindowOptions {
   int width = 1600, height = 900;
   std::string title = "microsnap";
   // For tests and documentation: after the processing has published this many
-  // frames, click the graph where this bearing is (as a user would), wait
-  // `settleFrames` more frames, save a screenshot (PNG) and the UI's state
-  // (JSON), and close.
+  // frames (snapshots, not the stream's frame numbers), click the graph where
+  // this bearing is (as a user would; again on later frames while no node is
+  // there), wait `settleFrames` more frames, save a screenshot (PNG) and the
+  // UI's state (JSON), and close.  The window also closes when controls.quit
+  // is set by the processing side.
   std::optional<std::pair<float, float>> clickBearing_deg;
   std::int64_t clickAfterFrames = 30;
   std::int64_t settleFrames = 10;

@@ -1,0 +1,178 @@
+#include "app/item_source.h"
+
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "app/experiment.h"
+
+namespace microsnap::app {
+
+RecordingItems::RecordingItems(Recording recording, double start_s) : r_(std::move(recording)) {
+  if (r_.frames().empty()) throw RecordingError(r_.root() + ": no frame can be replayed");
+  first_ns_ = r_.frames().front().t_ns;
+  start_ns_ = first_ns_ + static_cast<std::int64_t>(std::llround(start_s * 1e9));
+}
+
+std::optional<net::StreamItem> RecordingItems::next() {
+  if (!helloDone_) {
+    helloDone_ = true;
+    return net::HelloItem{helloOf(r_), r_.root()};
+  }
+  const auto& frames = r_.frames();
+  const auto& gyro = r_.gyro();
+  while (i_ < frames.size()) {
+    const FrameEntry& e = frames[i_];
+    if (!gyroDone_) {
+      gyroDone_ = true;
+      net::GyroItem batch;
+      for (; g_ < gyro.size() && gyro[g_].t_ns <= e.t_ns; ++g_) {
+        const Eigen::Vector3d& w = gyro[g_].rate_rad_s;
+        batch.readings.push_back({gyro[g_].t_ns, {w.x(), w.y(), w.z()}});
+      }
+      if (!batch.readings.empty()) return batch;
+    }
+    const std::size_t i = i_++;
+    gyroDone_ = false;
+    if (e.t_ns < start_ns_) continue;
+    std::string error;
+    auto bytes = r_.readFrame(i, &error);
+    if (!bytes) {
+      problems_.push_back(error + "; frame skipped");
+      ++skipped_;
+      continue;
+    }
+    return net::FrameItem{static_cast<std::uint32_t>(i), e.t_ns, std::move(*bytes), e.file};
+  }
+  if (endDone_) return std::nullopt;
+  endDone_ = true;
+  return net::EndItem{"end of recording"};
+}
+
+void RecordingItems::rewind() {
+  helloDone_ = endDone_ = gyroDone_ = false;
+  i_ = g_ = 0;
+  skipped_ = 0;
+  problems_.clear();
+}
+
+double RecordingItems::secondsOf(std::int64_t capture_ns) const {
+  return 1e-9 * static_cast<double>(capture_ns - first_ns_);
+}
+
+std::vector<std::string> RecordingItems::status() const {
+  return {std::to_string(r_.problems().size() + problems_.size()) + " problems in the recording, " +
+              std::to_string(skipped_) + " frames unreadable",
+          r_.hasGyro() ? "gyro " + std::to_string(static_cast<int>(std::lround(r_.gyroRate_hz()))) +
+                             " Hz, " + std::to_string(r_.gyro().size()) + " readings"
+                       : "no gyro: bearings are image-only"};
+}
+
+ScriptItems::ScriptItems(const std::string& path)
+    : script_(loadScript(path)), world_(std::make_unique<ScriptedCamera>(script_)) {}
+
+std::optional<net::StreamItem> ScriptItems::next() {
+  if (!helloDone_) {
+    helloDone_ = true;
+    const features::PinholeCamera& c = world_->camera();
+    net::Hello h;
+    h.width = static_cast<std::uint16_t>(c.width);
+    h.height = static_cast<std::uint16_t>(c.height);
+    h.fx = c.fx;
+    h.fy = c.fy;
+    h.cx = c.cx;
+    h.cy = c.cy;
+    h.frameRate_hz = script_.fps;
+    h.gyroRate_hz = script_.gyro.rate_hz;
+    h.origin_ns = kScriptEpoch_ns;  // frame 0, where the script's start orientation holds
+    const Eigen::Quaterniond q = graph::toQuaternion(world_->start());
+    h.start = {q.w(), q.x(), q.y(), q.z()};
+    h.name = "headless script";
+    return net::HelloItem{h, script_.path};
+  }
+  if (pending_) {
+    net::FrameItem f = std::move(*pending_);
+    pending_.reset();
+    return f;
+  }
+  net::GyroItem batch;
+  while (auto step = world_->next()) {
+    ++position_;
+    for (const graph::GyroSample& g : step->gyro) {
+      batch.readings.push_back(
+          {g.t_ns + kScriptEpoch_ns, {g.rate_rad_s.x(), g.rate_rad_s.y(), g.rate_rad_s.z()}});
+    }
+    if (step->dropped) {
+      ++dropped_;  // the script's own link loss: its gyro goes with the next frame
+      continue;
+    }
+    last_s_ = step->t_s;
+    const cv::Mat view = world_->render(step->t_s);
+    net::FrameItem f;
+    f.frameId = static_cast<std::uint32_t>(step->k);
+    f.capture_ns = kScriptEpoch_ns + std::llround(step->t_s * 1e9);
+    // A script without a JPEG round trip is handed on losslessly.
+    if (script_.jpegQuality > 0) {
+      cv::imencode(".jpg", view, f.bytes, {cv::IMWRITE_JPEG_QUALITY, script_.jpegQuality});
+    } else {
+      cv::imencode(".png", view, f.bytes);
+    }
+    if (batch.readings.empty()) return f;
+    pending_ = std::move(f);
+    return batch;
+  }
+  if (!batch.readings.empty()) return batch;
+  if (endDone_) return std::nullopt;
+  endDone_ = true;
+  return net::EndItem{"end of script"};
+}
+
+void ScriptItems::rewind() {
+  world_ = std::make_unique<ScriptedCamera>(script_);
+  helloDone_ = endDone_ = false;
+  position_ = 0;
+  dropped_ = 0;
+  last_s_ = 0;
+  pending_.reset();
+}
+
+std::size_t ScriptItems::frames() const {
+  return static_cast<std::size_t>(world_->frames());
+}
+
+std::vector<std::string> ScriptItems::status() const {
+  return {std::to_string(dropped_) + " frames lost by the script's link",
+          "true view yaw " +
+              std::to_string(static_cast<int>(std::lround(world_->motion().yawTurned_deg(last_s_)))) +
+              " deg turned"};
+}
+
+std::optional<PipelineParams> ScriptItems::params() const {
+  return pipelineParamsOf(script_);
+}
+
+std::optional<TargetChoice> ScriptItems::target() const {
+  TargetChoice t;
+  if (script_.targets.empty()) return t;
+  const TargetSelection& s = script_.targets.front();  // the window then takes clicks
+  if (s.kind == TargetSelection::Kind::Node) {
+    t.node = static_cast<int>(s.nodeId);
+  } else {
+    t.bearing =
+        features::Bearing{features::degToRad(s.azimuth_deg), features::degToRad(s.elevation_deg)};
+  }
+  return t;
+}
+
+std::unique_ptr<ItemSource> openItems(const std::string& path, double start_s) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    return std::make_unique<RecordingItems>(Recording::open(path), start_s);
+  }
+  if (!std::filesystem::exists(path, ec)) {
+    throw std::runtime_error("'" + path + "': no such file or folder");
+  }
+  return std::make_unique<ScriptItems>(path);
+}
+
+}  // namespace microsnap::app

@@ -1,0 +1,119 @@
+// Finite sources of stream items: a recording (EuRoC/ASL) or a headless
+// script's virtual camera, turned into exactly the items a live receiver hands
+// on (hello, gyro batches, frames, end).  `microsnap replay` and the window
+// both read through them, so every mode runs one StreamProcessor.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "app/pipeline.h"
+#include "app/recording.h"
+#include "app/script.h"
+#include "app/scripted_camera.h"
+#include "app/stream_processor.h"
+#include "net/stream.h"
+
+namespace microsnap::app {
+
+class ItemSource {
+ public:
+  virtual ~ItemSource() = default;
+  // The hello first; then, for every frame, the gyro readings up to its time
+  // (one batch) and the frame; one EndItem last; nullopt after that.  Frames
+  // that cannot be read are skipped and said in problems().
+  virtual std::optional<net::StreamItem> next() = 0;
+  // Back to before the hello, as if just opened (a seek replays from here).
+  virtual void rewind() = 0;
+
+  // What the source is, for the window's Source panel: "replay DIR".
+  [[nodiscard]] virtual std::string name() const = 0;
+  // Frames the source lists, and how many of them next() has passed so far.
+  [[nodiscard]] virtual std::size_t frames() const = 0;
+  [[nodiscard]] virtual std::size_t position() const = 0;
+  // A frame's time on the source's clock, in seconds after its first frame.
+  [[nodiscard]] virtual double secondsOf(std::int64_t capture_ns) const = 0;
+  // Lines for the Source panel beyond the position (problems, gyro, truth).
+  [[nodiscard]] virtual std::vector<std::string> status() const = 0;
+  // The pipeline parameters and target the source itself asks for (a
+  // script's); nullopt: the command line's.
+  [[nodiscard]] virtual std::optional<PipelineParams> params() const { return std::nullopt; }
+  [[nodiscard]] virtual std::optional<TargetChoice> target() const { return std::nullopt; }
+  // What was skipped while reading, "FILE: what; frame skipped".
+  [[nodiscard]] const std::vector<std::string>& problems() const { return problems_; }
+
+ protected:
+  std::vector<std::string> problems_;
+};
+
+// A recording's frames in data.csv order, each with the gyro rows up to its
+// timestamp.  Frames before first + start_s are not yielded; the gyro before
+// them is, so the orientation has integrated it.
+class RecordingItems : public ItemSource {
+ public:
+  explicit RecordingItems(Recording recording, double start_s = 0);
+
+  std::optional<net::StreamItem> next() override;
+  void rewind() override;
+  [[nodiscard]] std::string name() const override { return "replay " + r_.root(); }
+  [[nodiscard]] std::size_t frames() const override { return r_.frames().size(); }
+  [[nodiscard]] std::size_t position() const override { return i_; }
+  [[nodiscard]] double secondsOf(std::int64_t capture_ns) const override;
+  [[nodiscard]] std::vector<std::string> status() const override;
+
+  [[nodiscard]] const Recording& recording() const { return r_; }
+  // The time frames are yielded from: the first frame's plus start_s.
+  [[nodiscard]] std::int64_t start_ns() const { return start_ns_; }
+  [[nodiscard]] int skipped() const { return skipped_; }
+
+ private:
+  Recording r_;
+  std::int64_t first_ns_ = 0, start_ns_ = 0;
+  bool helloDone_ = false, endDone_ = false, gyroDone_ = false;
+  std::size_t i_ = 0, g_ = 0;
+  int skipped_ = 0;
+};
+
+// A headless script's virtual camera: the frames the script renders (JPEG at
+// its quality), the readings of its simulated gyro, and its link's drops, as
+// `microsnap-send --script` streams them.  Frame k is at k / fps seconds
+// after kScriptEpoch_ns on the stream's clock.
+// EuRoC timestamps (a recording of the stream) must be positive: a script's
+// t = 0 is this time on the stream's clock.
+constexpr std::int64_t kScriptEpoch_ns = 1'000'000'000;
+
+class ScriptItems : public ItemSource {
+ public:
+  // Throws ScriptError (FILE:LINE) or std::runtime_error naming the panorama.
+  explicit ScriptItems(const std::string& path);
+
+  std::optional<net::StreamItem> next() override;
+  void rewind() override;
+  [[nodiscard]] std::string name() const override { return "headless script " + script_.path; }
+  [[nodiscard]] std::size_t frames() const override;
+  [[nodiscard]] std::size_t position() const override { return position_; }
+  [[nodiscard]] double secondsOf(std::int64_t capture_ns) const override {
+    return 1e-9 * static_cast<double>(capture_ns - kScriptEpoch_ns);
+  }
+  [[nodiscard]] std::vector<std::string> status() const override;
+  [[nodiscard]] std::optional<PipelineParams> params() const override;
+  [[nodiscard]] std::optional<TargetChoice> target() const override;
+
+ private:
+  HeadlessScript script_;
+  std::unique_ptr<ScriptedCamera> world_;  // refers to script_
+  bool helloDone_ = false, endDone_ = false;
+  std::size_t position_ = 0;
+  int dropped_ = 0;
+  double last_s_ = 0;
+  std::optional<net::FrameItem> pending_;  // yielded after its gyro batch
+};
+
+// A folder opens as a recording (from start_s), a file as a script.  Throws
+// std::runtime_error (RecordingError, ScriptError) naming what is wrong.
+std::unique_ptr<ItemSource> openItems(const std::string& path, double start_s = 0);
+
+}  // namespace microsnap::app

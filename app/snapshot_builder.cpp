@@ -1,0 +1,213 @@
+#include "app/snapshot_builder.h"
+
+#include <chrono>
+#include <limits>
+
+namespace microsnap::app {
+
+namespace {
+
+constexpr std::size_t kHistory = 300;  // frames of the plots
+
+ui::FeatureState stateOf(graph::Association a) {
+  switch (a) {
+    case graph::Association::Continued:
+      return ui::FeatureState::Continued;
+    case graph::Association::Refound:
+      return ui::FeatureState::Refound;
+    case graph::Association::New:
+      return ui::FeatureState::New;
+  }
+  return ui::FeatureState::Raw;
+}
+
+// The stage's parameters the Settings panel offers, with bounds for its sliders.
+struct SettingSpec {
+  const char* name;
+  double min, max;
+  bool integer;
+  const char* help;
+};
+constexpr SettingSpec kSettings[] = {
+    {"persistenceFrames", 1, 10, true, "frames in a row a feature must be seen"},
+    {"persistenceGate_px", 1, 50, false, "frame-to-frame search radius, px"},
+    {"persistenceDistance", 0.05, 1, false, "descriptor distance, frame to frame"},
+    {"maxPerFrame", 1, 200, true, "hard cap of persistent features per frame"},
+    {"matchDistance", 0.05, 1, false, "descriptor distance for the same feature in the graph"},
+    {"matchRatio", 0.5, 1, false, "best match must beat the second by this ratio"},
+    {"connections", 1, 20, true, "arcs per new feature to features that left the view"},
+    {"guardThreshold", 0, 1, false, "context agreement a re-found feature needs"},
+    {"guardMinExpected", 0, 20, true, "fewer expected neighbours: not enough context"},
+    {"guardRadius_px", 0.5, 10, false, "a neighbour is seen this close to a detection, px"},
+    {"refindRadius_deg", 0, 10, false, "how far a re-found node may sit from its bearing"},
+    {"gyroDrift_deg_s", 0, 10, false, "plus this per second since it was seen"},
+    {"closureSlack_deg", 0, 60, false, "plus this when it closes a loop"},
+    {"localMargin_deg", 0, 60, false, "nodes this far beyond the view are matched every frame"},
+    {"wideEvery", 1, 100, true, "a pass over the whole graph every this many frames"},
+};
+
+double valueOf(const graph::MicrosnapshotParams& p, const std::string& name) {
+  if (name == "persistenceFrames") return p.persistenceFrames;
+  if (name == "persistenceGate_px") return p.persistenceGate_px;
+  if (name == "persistenceDistance") return p.persistenceDistance;
+  if (name == "maxPerFrame") return p.maxPerFrame;
+  if (name == "matchDistance") return p.matchDistance;
+  if (name == "matchRatio") return p.matchRatio;
+  if (name == "connections") return p.connections;
+  if (name == "guardThreshold") return p.guardThreshold;
+  if (name == "guardMinExpected") return p.guardMinExpected;
+  if (name == "guardRadius_px") return p.guardRadius_px;
+  if (name == "refindRadius_deg") return p.refindRadius_deg;
+  if (name == "gyroDrift_deg_s") return p.gyroDrift_deg_s;
+  if (name == "closureSlack_deg") return p.closureSlack_deg;
+  if (name == "localMargin_deg") return p.localMargin_deg;
+  if (name == "wideEvery") return p.wideEvery;
+  return 0;
+}
+
+std::vector<ui::Setting> settingsOf(const graph::MicrosnapshotParams& now) {
+  const graph::MicrosnapshotParams defaults;
+  std::vector<ui::Setting> out;
+  for (const SettingSpec& s : kSettings) {
+    out.push_back(
+        {s.name, s.help, valueOf(now, s.name), valueOf(defaults, s.name), s.min, s.max, s.integer});
+  }
+  return out;
+}
+
+
+void frameOf(const PipelineFrame& f, ui::ViewSnapshot& s) {
+  const graph::FrameReport& r = f.report;
+  s.raw = r.raw;
+  s.persistent = r.persistent;
+  s.considered = r.considered;
+  s.added = r.added;
+  s.continued = r.continued;
+  s.refound = r.refound;
+  s.gyroGap = f.gyroGap;
+  s.features.resize(f.keypoints.size());
+  for (std::size_t i = 0; i < f.keypoints.size(); ++i) {
+    s.features[i] = {f.keypoints[i].pt.x, f.keypoints[i].pt.y, f.keypoints[i].size * 0.5f,
+                     ui::FeatureState::Raw};
+  }
+  for (const int i : r.persistentKeypoints) {
+    if (i >= 0 && static_cast<std::size_t>(i) < s.features.size()) {
+      s.features[static_cast<std::size_t>(i)].state = ui::FeatureState::Persistent;
+    }
+  }
+  for (const graph::Observation& o : r.observations) {
+    if (o.keypoint >= 0 && static_cast<std::size_t>(o.keypoint) < s.features.size()) {
+      s.features[static_cast<std::size_t>(o.keypoint)].state = stateOf(o.kind);
+    }
+  }
+}
+
+void graphOf(const Pipeline& p, ui::ViewSnapshot& s) {
+  const graph::ViewGraph& g = p.stage().graph();
+  const graph::Digraph& d = g.digraph();
+  s.nodes.resize(static_cast<std::size_t>(g.nodeCount()));
+  for (int id = 0; id < g.nodeCount(); ++id) {
+    const graph::Node n = g.nodeFromId(id);
+    ui::NodeView& v = s.nodes[static_cast<std::size_t>(id)];
+    v.id = id;
+    v.azimuth_deg = static_cast<float>(features::radToDeg(g.bearing(n).azimuth_rad));
+    v.elevation_deg = static_cast<float>(features::radToDeg(g.bearing(n).elevation_rad));
+    v.observations = g.observations(n);
+  }
+  s.arcCount = static_cast<std::size_t>(g.arcCount());
+  s.arcs.reserve(s.arcCount / 2);
+  for (graph::Digraph::ArcIt a(d); a != lemon::INVALID; ++a) {
+    const int from = d.id(d.source(a)), to = d.id(d.target(a));
+    ++s.nodes[static_cast<std::size_t>(from)].degree;
+    if (from < to) s.arcs.emplace_back(from, to);
+  }
+}
+
+void viewOf(const features::PinholeCamera& c, const cv::Matx33d& R, ui::ViewSnapshot& s) {
+  auto bearing = [&](double x, double y) {
+    const features::Bearing b = features::bearingOf(R * c.ray({x, y}));
+    return std::pair<float, float>(static_cast<float>(features::radToDeg(b.azimuth_rad)),
+                                   static_cast<float>(features::radToDeg(b.elevation_rad)));
+  };
+  const auto axis = bearing(c.cx, c.cy);
+  s.viewAzimuth_deg = axis.first;
+  s.viewElevation_deg = axis.second;
+  constexpr int kPerEdge = 8;
+  const double w = c.width - 1, h = c.height - 1;
+  for (int i = 0; i < kPerEdge; ++i) s.footprint.push_back(bearing(w * i / kPerEdge, 0));
+  for (int i = 0; i < kPerEdge; ++i) s.footprint.push_back(bearing(w, h * i / kPerEdge));
+  for (int i = 0; i < kPerEdge; ++i) s.footprint.push_back(bearing(w - w * i / kPerEdge, h));
+  for (int i = 0; i < kPerEdge; ++i) s.footprint.push_back(bearing(0, h - h * i / kPerEdge));
+}
+
+void routeOf(const PipelineFrame& f, ui::ViewSnapshot& s) {
+  s.route.targetSet = f.target >= 0;
+  s.route.target = f.target;
+  s.route.reachable = f.route.reachable;
+  s.route.length_deg = f.route.length_deg;
+  s.route.dyaw_deg = f.route.net.dyaw_deg;
+  s.route.dpitch_deg = f.route.net.dpitch_deg;
+  s.route.path = f.route.path;
+}
+
+template <typename T>
+void push(std::deque<T>& d, T v) {
+  d.push_back(v);
+  if (d.size() > kHistory) d.pop_front();
+}
+
+}  // namespace
+
+void SnapshotBuilder::reset(std::string source) {
+  source_ = std::move(source);
+  closuresAccepted_ = closuresRejected_ = closuresImplausible_ = 0;
+  routeLength_.clear();
+  fps_.clear();
+  stageMs_.clear();
+  settingsError.clear();
+}
+
+std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::build(const Pipeline& p, const PipelineFrame& f,
+                                              const cv::Mat& image, double t_s, double progress,
+                                              std::vector<std::string> lines) {
+  auto s = std::make_shared<ui::ViewSnapshot>();
+  s->sequence = ++sequence_;
+  s->source = source_;
+  s->sourceLines = std::move(lines);
+  s->progress = progress;
+  s->frame = f.index;
+  s->t_s = t_s;
+  s->image = image.clone();
+  frameOf(f, *s);
+  graphOf(p, *s);
+  viewOf(p.camera(), f.cameraToWorld, *s);
+  routeOf(f, *s);
+  closuresAccepted_ += f.report.closuresAccepted;
+  closuresRejected_ += f.report.closuresRejected;
+  closuresImplausible_ += f.report.closuresImplausible;
+  s->closuresAccepted = closuresAccepted_;
+  s->closuresRejected = closuresRejected_;
+  s->closuresImplausible = closuresImplausible_;
+  historyOf(f, *s);
+  s->settings = settingsOf(p.stage().params());
+  s->settingsError = settingsError;
+  return s;
+}
+
+void SnapshotBuilder::historyOf(const PipelineFrame& f, ui::ViewSnapshot& s) {
+  const auto now = Clock::now();
+  const double dt = std::chrono::duration<double>(now - lastFrame_).count();
+  lastFrame_ = now;
+  push(routeLength_, f.route.reachable ? static_cast<float>(f.route.length_deg)
+                                       : std::numeric_limits<float>::quiet_NaN());
+  push(fps_, dt > 0 && dt < 10 ? static_cast<float>(1.0 / dt) : 0.0f);
+  push(stageMs_,
+       ui::StageMs{static_cast<float>(f.ms.decode_ms), static_cast<float>(f.ms.features_ms),
+                   static_cast<float>(f.ms.persistence_ms), static_cast<float>(f.ms.matching_ms),
+                   static_cast<float>(f.ms.insertion_ms), static_cast<float>(f.ms.route_ms)});
+  s.routeLength_deg.assign(routeLength_.begin(), routeLength_.end());
+  s.framesPerSecond.assign(fps_.begin(), fps_.end());
+  s.stageMs.assign(stageMs_.begin(), stageMs_.end());
+}
+
+}  // namespace microsnap::app

@@ -1,0 +1,47 @@
+// What the window shows of a processed frame: the pipeline's state copied
+// into an immutable ui::ViewSnapshot (the graph as plain arrays, the frame's
+// features by state, the route, the Settings panel's parameters) plus a
+// rolling history for the plots.  Built on the processing thread.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/pipeline.h"
+#include "ui/snapshot.h"
+
+namespace microsnap::app {
+
+class SnapshotBuilder {
+ public:
+  explicit SnapshotBuilder(std::string source) : source_(std::move(source)) {}
+
+  // A fresh map (another source, a seek): counts and history start again;
+  // the sequence goes on, so the window sees every snapshot as new.
+  void reset(std::string source);
+
+  // The snapshot of frame `f` (route computed) of pipeline `p`; `lines` for
+  // the Source panel, `progress` 0..1 or -1 (live).
+  std::shared_ptr<ui::ViewSnapshot> build(const Pipeline& p, const PipelineFrame& f,
+                                          const cv::Mat& image, double t_s, double progress,
+                                          std::vector<std::string> lines);
+
+  std::string settingsError;  // the last change the processing refused; shown until reset
+
+ private:
+  void historyOf(const PipelineFrame& f, ui::ViewSnapshot& s);
+
+  using Clock = std::chrono::steady_clock;
+  std::string source_;
+  std::uint64_t sequence_ = 0;
+  std::int64_t closuresAccepted_ = 0, closuresRejected_ = 0, closuresImplausible_ = 0;
+  Clock::time_point lastFrame_ = Clock::now();
+  std::deque<float> routeLength_, fps_;
+  std::deque<ui::StageMs> stageMs_;
+};
+
+}  // namespace microsnap::app

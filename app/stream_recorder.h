@@ -1,0 +1,52 @@
+// Records a stream's items (hello, gyro, frames) in the EuRoC/ASL layout of
+// RecordingWriter.  `microsnap live --record` records a whole stream; the
+// window's Record button records from the moment it is pressed, with the
+// recording's world frame fixed at the orientation the processing had then,
+// so its replay continues the map's frame rather than starting a new one.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+
+#include "app/recording.h"
+#include "net/stream.h"
+
+namespace microsnap::app {
+
+// sensor.yaml's content for a stream's hello (its own origin and start).
+CameraInfo cameraInfoOf(const net::Hello& h);
+
+class StreamRecorder {
+ public:
+  // The whole stream: its hello's camera, origin and start.
+  StreamRecorder(const std::string& dir, const net::Hello& hello);
+  // From a moment: gyro readings at or after origin_ns only, `start`
+  // (camera-to-world) holding at origin_ns.  Both throw RecordingError naming
+  // the folder.
+  StreamRecorder(const std::string& dir, const net::Hello& hello, std::int64_t origin_ns,
+                 const Eigen::Quaterniond& start);
+
+  // Frames (stored as sent: .png when PNG, else .jpg) and gyro readings; a
+  // hello or an end is ignored.  Throws RecordingError when writing fails and
+  // std::invalid_argument for a time that does not increase.
+  void take(const net::StreamItem& item);
+  void close() { writer_.close(); }
+
+  [[nodiscard]] const std::string& dir() const { return dir_; }
+  [[nodiscard]] int frames() const { return writer_.framesWritten(); }
+  [[nodiscard]] std::int64_t gyro() const { return writer_.gyroWritten(); }
+
+ private:
+  StreamRecorder(const std::string& dir, const CameraInfo& camera, double gyroRate_hz,
+                 std::int64_t gyroFrom_ns);
+
+  std::string dir_;
+  RecordingWriter writer_;
+  bool hasGyro_;
+  std::int64_t gyroFrom_ns_;
+};
+
+}  // namespace microsnap::app

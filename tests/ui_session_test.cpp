@@ -1,0 +1,342 @@
+// The window's processing side without a window: sources as stream items
+// (scripts and recordings), and the session's seek, record and open, driven
+// through ui::Controls as the window drives them.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+#include <unistd.h>
+
+#include "app/experiment.h"
+#include "app/item_source.h"
+#include "app/stream_processor.h"
+#include "app/ui_session.h"
+
+namespace microsnap::app {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+const std::string kScript = std::string(MICROSNAP_TEST_SCRIPTS) + "/short-turn.msnap";
+const std::string kEuroc = MICROSNAP_TEST_EUROC;
+
+// Every item of a source through a StreamProcessor (with the source's own
+// parameters, else `params`); returns the graph's digest.
+std::string digestOf(ItemSource& items, StreamProcessor::FrameHook hook = {},
+                     const PipelineParams& params = {}) {
+  StreamProcessor p(items.params().value_or(params), {}, {}, {});
+  if (hook) p.setFrameHook(std::move(hook));
+  while (auto item = items.next()) {
+    if (!p.consume(std::move(*item))) break;
+  }
+  return p.pipeline() ? graphDigest(p.pipeline()->stage().graph()) : "";
+}
+
+fs::path freshDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("microsnap-" + name + "-" +
+                                                    std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+double angleBetween_deg(const cv::Matx33d& a, const cv::Matx33d& b) {
+  const cv::Matx33d d = a.t() * b;
+  const double c = std::clamp((d(0, 0) + d(1, 1) + d(2, 2) - 1.0) / 2.0, -1.0, 1.0);
+  return std::acos(c) * 180.0 / M_PI;
+}
+
+TEST(ItemSource, AScriptsItemsBuildTheHeadlessGraph) {
+  const HeadlessScript script = loadScript(kScript);
+  const ExperimentSummary headless = runExperiment(script);
+  ScriptItems items(kScript);
+  int frames = 0;
+  EXPECT_EQ(digestOf(items, [&](const Pipeline&, const PipelineFrame&) { ++frames; }),
+            headless.graphDigest);
+  EXPECT_EQ(frames, headless.frames);
+  EXPECT_GT(headless.nodes, 0);
+  EXPECT_EQ(items.position(), items.frames());
+}
+
+TEST(ItemSource, ARecordingComesHelloFirstThenGyroBeforeEachFrameInTimeOrder) {
+  RecordingItems items(Recording::open(kEuroc));
+  auto sequence = [&] {
+    std::vector<std::string> out;
+    std::int64_t last = 0;
+    while (auto item = items.next()) {
+      if (std::holds_alternative<net::HelloItem>(*item)) {
+        EXPECT_TRUE(out.empty()) << "the hello comes first";
+        out.push_back("hello");
+      } else if (const auto* g = std::get_if<net::GyroItem>(&*item)) {
+        for (const net::GyroReading& r : g->readings) {
+          EXPECT_GT(r.t_ns, last);
+          last = r.t_ns;
+        }
+        out.push_back("gyro " + std::to_string(g->readings.size()));
+      } else if (const auto* f = std::get_if<net::FrameItem>(&*item)) {
+        EXPECT_GE(f->capture_ns, last);  // every reading up to the frame came before it
+        last = f->capture_ns;
+        EXPECT_FALSE(f->bytes.empty());
+        out.push_back("frame " + std::to_string(f->frameId));
+      } else {
+        out.push_back("end");
+      }
+    }
+    return out;
+  };
+  const std::vector<std::string> first = sequence();
+  ASSERT_EQ(first.size(), 1u + 6u * 2u + 1u) << "hello, 6 x (gyro, frame), end";
+  EXPECT_EQ(first.back(), "end");
+  EXPECT_EQ(items.position(), 6u);
+  EXPECT_FALSE(items.next().has_value());
+  items.rewind();
+  EXPECT_EQ(sequence(), first);
+}
+
+TEST(ItemSource, AnUnreadableFrameIsSkippedAndNamed) {
+  const fs::path dir = freshDir("unreadable");
+  fs::copy(kEuroc, dir, fs::copy_options::recursive);
+  RecordingItems items(Recording::open(dir.string()));
+  const std::string gone = items.recording().frames()[2].file;
+  fs::remove(gone);  // after the recording was opened: it cannot be read when its turn comes
+  int frames = 0;
+  while (auto item = items.next()) frames += std::holds_alternative<net::FrameItem>(*item);
+  EXPECT_EQ(frames, 5);
+  EXPECT_EQ(items.skipped(), 1);
+  ASSERT_EQ(items.problems().size(), 1u);
+  EXPECT_NE(items.problems()[0].find(gone), std::string::npos) << items.problems()[0];
+  fs::remove_all(dir);
+}
+
+TEST(ItemSource, AFolderOpensAsARecordingAFileAsAScriptNothingAsAnError) {
+  EXPECT_NE(openItems(kEuroc)->name().find("replay"), std::string::npos);
+  EXPECT_NE(openItems(kScript)->name().find("headless script"), std::string::npos);
+  try {
+    openItems("/no/such/recording");
+    FAIL() << "opened nothing";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/no/such/recording"), std::string::npos) << e.what();
+  }
+}
+
+// A session on its own thread, as the window runs it, and what it reports.
+class Session {
+ public:
+  explicit Session(const UiSource& source, bool paused = false) : source_(source) {
+    controls.speed = 0;  // as fast as it goes
+    controls.paused = paused;
+    thread_ = std::thread([this] {
+      try {
+        runSession(source_, slot, controls, [this](const Pipeline& p, const PipelineFrame& f) {
+          std::lock_guard lock(mutex_);
+          frames_.push_back({f.index, f.t_ns, f.cameraToWorld, graphDigest(p.stage().graph())});
+          if (onFrame) onFrame(f);
+        });
+      } catch (const std::exception& e) {
+        std::lock_guard lock(mutex_);
+        error_ = e.what();
+      }
+    });
+  }
+  ~Session() {
+    controls.quit = true;
+    thread_.join();
+  }
+
+  struct Frame {
+    graph::FrameIndex index;
+    std::int64_t t_ns;
+    cv::Matx33d cameraToWorld;
+    std::string digest;
+  };
+  std::vector<Frame> frames() {
+    std::lock_guard lock(mutex_);
+    return frames_;
+  }
+  void clearFrames() {
+    std::lock_guard lock(mutex_);
+    frames_.clear();
+  }
+  // Waits (at most a minute) for `done`; false on timeout.
+  template <typename F>
+  bool waitUntil(F done) {
+    const auto until = std::chrono::steady_clock::now() + 60s;
+    while (!done()) {
+      if (std::chrono::steady_clock::now() > until) return false;
+      std::this_thread::sleep_for(5ms);
+    }
+    return true;
+  }
+  bool waitFinished() {
+    return waitUntil([&] { return controls.finished.load(); });
+  }
+
+  ui::SnapshotSlot slot;
+  ui::Controls controls;
+  std::function<void(const PipelineFrame&)> onFrame;  // set before frames flow
+
+ private:
+  UiSource source_;
+  std::mutex mutex_;
+  std::vector<Frame> frames_;
+  std::string error_;
+  std::thread thread_;
+};
+
+UiSource scriptSource(const std::string& recordFolder = "") {
+  UiSource s;
+  s.path = kScript;
+  s.recordFolder = recordFolder;
+  return s;
+}
+
+TEST(UiSession, PlaysAScriptToTheHeadlessGraph) {
+  const ExperimentSummary headless = runExperiment(loadScript(kScript));
+  Session s(scriptSource());
+  ASSERT_TRUE(s.waitFinished());
+  const auto frames = s.frames();
+  ASSERT_EQ(static_cast<int>(frames.size()), headless.frames);
+  EXPECT_EQ(frames.back().digest, headless.graphDigest);
+  const auto snap = s.slot.latest();
+  ASSERT_TRUE(snap);
+  EXPECT_EQ(snap->sourcePosition, snap->sourceFrames);
+  EXPECT_EQ(static_cast<int>(snap->nodes.size()), headless.nodes);
+}
+
+TEST(UiSession, SeekingBackRebuildsTheMapPlayingThroughMade) {
+  Session s(scriptSource());
+  ASSERT_TRUE(s.waitFinished());
+  const auto straight = s.frames();
+  ASSERT_GT(straight.size(), 20u);
+  const std::size_t total = s.slot.latest()->sourceFrames;
+  // Paused, seek to frame index 20: the frames up to it are processed, no further.
+  s.controls.paused = true;
+  s.clearFrames();
+  s.controls.seekTo = 20.0 / static_cast<double>(total);
+  ASSERT_TRUE(s.waitUntil([&] {
+    const auto snap = s.slot.latest();
+    return snap && snap->sourcePosition == 21 && !s.frames().empty();
+  }));
+  std::this_thread::sleep_for(100ms);  // paused: nothing more may come
+  const auto upTo20 = s.frames();
+  EXPECT_EQ(s.slot.latest()->sourcePosition, 21u);
+  ASSERT_FALSE(upTo20.empty());
+  EXPECT_LE(upTo20.back().index, 20);
+  for (const auto& f : upTo20) {
+    const auto same = std::find_if(straight.begin(), straight.end(),
+                                   [&](const auto& g) { return g.index == f.index; });
+    ASSERT_NE(same, straight.end());
+    EXPECT_EQ(f.digest, same->digest) << "frame " << f.index;
+  }
+  // Playing on from there ends with the same map as playing straight through.
+  s.controls.paused = false;
+  ASSERT_TRUE(s.waitFinished());
+  EXPECT_EQ(s.frames().back().digest, straight.back().digest);
+  EXPECT_EQ(s.frames().size(), straight.size());
+}
+
+TEST(UiSession, SeekingForwardWhilePausedProcessesUpToThere) {
+  Session s(scriptSource(), /*paused=*/true);
+  std::this_thread::sleep_for(200ms);
+  EXPECT_TRUE(s.frames().empty()) << "paused from the start";
+  s.controls.seekTo = 0.5;
+  ASSERT_TRUE(s.waitUntil([&] {
+    const auto snap = s.slot.latest();
+    return snap && snap->sourcePosition * 2 >= snap->sourceFrames;
+  }));
+  std::this_thread::sleep_for(100ms);
+  const auto snap = s.slot.latest();
+  EXPECT_EQ(snap->sourcePosition,
+            static_cast<std::size_t>(std::llround(0.5 * snap->sourceFrames)) + 1);
+  EXPECT_FALSE(s.controls.finished);
+}
+
+TEST(UiSession, ARecordingFromTheStartReplaysToTheSameGraph) {
+  const fs::path folder = freshDir("record-all");
+  Session s(scriptSource(folder.string()));
+  s.controls.record = true;  // before the first frame: the whole stream
+  ASSERT_TRUE(s.waitFinished());
+  s.controls.record = false;
+  ASSERT_TRUE(s.waitUntil([&] { return !s.controls.status().recording; }));
+  const ui::Controls::Status st = s.controls.status();
+  EXPECT_FALSE(st.error) << st.message;
+  EXPECT_NE(st.message.find("recorded"), std::string::npos) << st.message;
+  const auto played = s.frames();
+  EXPECT_EQ(st.recordedFrames, static_cast<std::int64_t>(played.size()));
+  RecordingItems replay(Recording::open(st.recordingDir));
+  EXPECT_EQ(replay.recording().frames().size(), played.size());
+  // Replayed with the script's parameters (replay --params-from SCRIPT).
+  EXPECT_EQ(digestOf(replay, {}, pipelineParamsOf(loadScript(kScript))), played.back().digest);
+  fs::remove_all(folder);
+}
+
+TEST(UiSession, ARecordingStartedMidStreamKeepsTheMapsWorldFrame) {
+  const fs::path folder = freshDir("record-mid");
+  Session s(scriptSource(folder.string()), /*paused=*/true);
+  s.onFrame = [&](const PipelineFrame& f) {
+    if (f.index >= 15) s.controls.record = true;
+  };
+  s.controls.paused = false;
+  ASSERT_TRUE(s.waitFinished());
+  s.controls.record = false;
+  ASSERT_TRUE(s.waitUntil([&] { return !s.controls.status().recording; }));
+  const ui::Controls::Status st = s.controls.status();
+  ASSERT_FALSE(st.error) << st.message;
+  const auto played = s.frames();
+  RecordingItems replay(Recording::open(st.recordingDir));
+  ASSERT_GT(replay.recording().frames().size(), 5u);
+  EXPECT_LT(replay.recording().frames().size(), played.size());
+  // Every replayed frame sees the orientation the session had at that time.
+  int compared = 0;
+  double worst = 0;
+  digestOf(replay, [&](const Pipeline&, const PipelineFrame& f) {
+    const auto same = std::find_if(played.begin(), played.end(),
+                                   [&](const auto& g) { return g.t_ns == f.t_ns; });
+    ASSERT_NE(same, played.end());
+    EXPECT_GT(same->index, 15);
+    worst = std::max(worst, angleBetween_deg(same->cameraToWorld, f.cameraToWorld));
+    ++compared;
+  });
+  EXPECT_EQ(compared, static_cast<int>(replay.recording().frames().size()));
+  EXPECT_LT(worst, 0.01) << "degrees between the session's and the replay's orientation";
+  std::cout << "[ figure   ] mid-stream recording: " << compared
+            << " frames replayed, orientation within " << worst << " deg of the session's\n";
+  fs::remove_all(folder);
+}
+
+TEST(UiSession, AMissingSourceIsNamedAndTheCurrentOneKeepsPlaying) {
+  Session s(scriptSource(), /*paused=*/true);
+  s.controls.postOpen("/no/such/recording");
+  ASSERT_TRUE(s.waitUntil([&] { return !s.controls.status().message.empty(); }));
+  const ui::Controls::Status st = s.controls.status();
+  EXPECT_TRUE(st.error);
+  EXPECT_NE(st.message.find("/no/such/recording"), std::string::npos) << st.message;
+  s.controls.paused = false;
+  ASSERT_TRUE(s.waitFinished());
+  const auto snap = s.slot.latest();
+  EXPECT_NE(snap->source.find("short-turn.msnap"), std::string::npos) << snap->source;
+  EXPECT_EQ(snap->sourcePosition, snap->sourceFrames);
+}
+
+TEST(UiSession, OpensAnotherSourceWithAFreshMap) {
+  Session s(scriptSource());
+  ASSERT_TRUE(s.waitFinished());
+  s.clearFrames();
+  s.controls.postOpen(kEuroc);
+  ASSERT_TRUE(s.waitUntil([&] {
+    const auto snap = s.slot.latest();
+    return s.controls.finished && snap && snap->source.find("replay") != std::string::npos;
+  }));
+  const auto frames = s.frames();
+  ASSERT_EQ(frames.size(), 6u) << "the excerpt's frames, nothing of the script";
+  const auto snap = s.slot.latest();
+  EXPECT_EQ(snap->sourceFrames, 6u);
+  EXPECT_EQ(snap->image.cols, 752);
+  EXPECT_FALSE(s.controls.status().error) << s.controls.status().message;
+}
+
+}  // namespace
+}  // namespace microsnap::app
