@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 
 namespace microsnap::app {
 
@@ -165,6 +166,7 @@ void SnapshotBuilder::reset(std::string source) {
   fps_.clear();
   stageMs_.clear();
   settingsError.clear();
+  thumbnails_ = {};
 }
 
 std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::build(const Pipeline& p, const PipelineFrame& f,
@@ -189,6 +191,8 @@ std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::build(const Pipeline& p, cons
   s->closuresRejected = closuresRejected_;
   s->closuresImplausible = closuresImplausible_;
   historyOf(f, *s);
+  thumbnailsOf(f);
+  s->thumbnails = thumbnails_;
   s->settings = settingsOf(p.stage().params());
   s->settingsError = settingsError;
   return s;
@@ -208,6 +212,37 @@ void SnapshotBuilder::historyOf(const PipelineFrame& f, ui::ViewSnapshot& s) {
   s.routeLength_deg.assign(routeLength_.begin(), routeLength_.end());
   s.framesPerSecond.assign(fps_.begin(), fps_.end());
   s.stageMs.assign(stageMs_.begin(), stageMs_.end());
+}
+
+void SnapshotBuilder::thumbnailsOf(const PipelineFrame& f) {
+  using T = ui::Thumbnails;
+  std::shared_ptr<T::Chunk> growing;  // a private copy of the chunk being written
+  std::size_t growingIndex = 0;
+  for (const graph::Observation& o : f.report.observations) {
+    if (o.kind != graph::Association::New || o.node < 0 || o.keypoint < 0 ||
+        static_cast<std::size_t>(o.keypoint) >= f.keypoints.size() || f.image.empty()) {
+      continue;
+    }
+    const auto c = static_cast<std::size_t>(o.node / T::kPerChunk);
+    while (thumbnails_.chunks.size() <= c) {
+      thumbnails_.chunks.push_back(std::make_shared<const T::Chunk>());
+    }
+    if (!growing || growingIndex != c) {
+      if (growing) thumbnails_.chunks[growingIndex] = growing;
+      growing = std::make_shared<T::Chunk>(*thumbnails_.chunks[c]);
+      growingIndex = c;
+    }
+    // The feature's support (its U-SURF size, at least the patch's), scaled down.
+    const cv::KeyPoint& k = f.keypoints[static_cast<std::size_t>(o.keypoint)];
+    const int side = std::clamp(static_cast<int>(std::lround(k.size)), T::kSize, 96);
+    cv::Mat region, patch;
+    cv::getRectSubPix(f.image, cv::Size(side, side), k.pt, region);
+    cv::resize(region, patch, cv::Size(T::kSize, T::kSize), 0, 0, cv::INTER_AREA);
+    const auto i = static_cast<std::size_t>(o.node % T::kPerChunk);
+    std::copy(patch.datastart, patch.dataend, growing->pixels.begin() + i * T::kSize * T::kSize);
+    growing->stored[i] = 1;
+  }
+  if (growing) thumbnails_.chunks[growingIndex] = growing;
 }
 
 }  // namespace microsnap::app

@@ -34,6 +34,8 @@ class SnapshotBuilder {
 
  private:
   void historyOf(const PipelineFrame& f, ui::ViewSnapshot& s);
+  // Stores the patches of the nodes this frame added.
+  void thumbnailsOf(const PipelineFrame& f);
 
   using Clock = std::chrono::steady_clock;
   std::string source_;
@@ -42,6 +44,7 @@ class SnapshotBuilder {
   Clock::time_point lastFrame_ = Clock::now();
   std::deque<float> routeLength_, fps_;
   std::deque<ui::StageMs> stageMs_;
+  ui::Thumbnails thumbnails_;
 };
 
 }  // namespace microsnap::app

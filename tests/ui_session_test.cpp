@@ -3,6 +3,7 @@
 // through ui::Controls as the window drives them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <mutex>
@@ -206,6 +207,44 @@ TEST(UiSession, PlaysAScriptToTheHeadlessGraph) {
   EXPECT_EQ(static_cast<int>(snap->nodes.size()), headless.nodes);
 }
 
+TEST(UiSession, EveryNodeHasAThumbnailThatNeverChanges) {
+  using T = ui::Thumbnails;
+  Session s(scriptSource(), /*paused=*/true);
+  s.controls.seekTo = 0.6;
+  ASSERT_TRUE(s.waitUntil([&] {
+    const auto snap = s.slot.latest();
+    return snap && snap->sourcePosition * 2 > snap->sourceFrames;
+  }));
+  std::this_thread::sleep_for(100ms);  // paused at the seek's frame
+  const auto early = s.slot.latest();
+  std::vector<std::vector<std::uint8_t>> copies;  // the early patches, as they were
+  for (const auto& n : early->nodes) {
+    const std::uint8_t* p = early->thumbnails.patch(n.id);
+    ASSERT_NE(p, nullptr) << "node " << n.id;
+    copies.emplace_back(p, p + T::kSize * T::kSize);
+  }
+  ASSERT_GT(copies.size(), 0u);
+  s.controls.paused = false;
+  ASSERT_TRUE(s.waitFinished());
+  const auto late = s.slot.latest();
+  ASSERT_GT(late->nodes.size(), early->nodes.size());
+  int textured = 0;
+  for (const auto& n : late->nodes) {
+    const std::uint8_t* p = late->thumbnails.patch(n.id);
+    ASSERT_NE(p, nullptr) << "node " << n.id;
+    const auto [lo, hi] = std::minmax_element(p, p + T::kSize * T::kSize);
+    textured += *hi - *lo > 10;  // a feature's surroundings, not a blank
+  }
+  EXPECT_GT(textured, static_cast<int>(late->nodes.size()) * 9 / 10);
+  for (std::size_t id = 0; id < copies.size(); ++id) {
+    const int node = static_cast<int>(id);
+    // The early snapshot still holds what it was given, and so does the late one.
+    EXPECT_TRUE(std::equal(copies[id].begin(), copies[id].end(), early->thumbnails.patch(node)));
+    EXPECT_TRUE(std::equal(copies[id].begin(), copies[id].end(), late->thumbnails.patch(node)));
+  }
+  EXPECT_EQ(late->thumbnails.patch(static_cast<int>(late->nodes.size())), nullptr);
+}
+
 TEST(UiSession, SeekingBackRebuildsTheMapPlayingThroughMade) {
   Session s(scriptSource());
   ASSERT_TRUE(s.waitFinished());
@@ -216,15 +255,18 @@ TEST(UiSession, SeekingBackRebuildsTheMapPlayingThroughMade) {
   s.controls.paused = true;
   s.clearFrames();
   s.controls.seekTo = 20.0 / static_cast<double>(total);
+  // The last frame playing straight through delivered at or before index 20.
+  graph::FrameIndex last = -1;
+  for (const auto& f : straight) {
+    if (f.index <= 20) last = f.index;
+  }
   ASSERT_TRUE(s.waitUntil([&] {
-    const auto snap = s.slot.latest();
-    return snap && snap->sourcePosition == 21 && !s.frames().empty();
+    const auto frames = s.frames();
+    return !frames.empty() && frames.back().index == last;
   }));
   std::this_thread::sleep_for(100ms);  // paused: nothing more may come
   const auto upTo20 = s.frames();
-  EXPECT_EQ(s.slot.latest()->sourcePosition, 21u);
-  ASSERT_FALSE(upTo20.empty());
-  EXPECT_LE(upTo20.back().index, 20);
+  EXPECT_EQ(upTo20.back().index, last);
   for (const auto& f : upTo20) {
     const auto same = std::find_if(straight.begin(), straight.end(),
                                    [&](const auto& g) { return g.index == f.index; });
@@ -245,12 +287,15 @@ TEST(UiSession, SeekingForwardWhilePausedProcessesUpToThere) {
   s.controls.seekTo = 0.5;
   ASSERT_TRUE(s.waitUntil([&] {
     const auto snap = s.slot.latest();
-    return snap && snap->sourcePosition * 2 >= snap->sourceFrames;
+    return snap && snap->sourcePosition * 2 >= snap->sourceFrames - 4;  // near; drops skip some
   }));
-  std::this_thread::sleep_for(100ms);
+  std::this_thread::sleep_for(200ms);  // paused: it stops at the chosen frame
   const auto snap = s.slot.latest();
-  EXPECT_EQ(snap->sourcePosition,
-            static_cast<std::size_t>(std::llround(0.5 * snap->sourceFrames)) + 1);
+  const auto k = static_cast<graph::FrameIndex>(std::llround(0.5 * snap->sourceFrames));
+  const auto frames = s.frames();
+  EXPECT_LE(frames.back().index, k) << "nothing after the chosen frame";
+  EXPECT_GE(frames.back().index, k - 3) << "up to it, but for frames the script's link lost";
+  EXPECT_EQ(snap->frame, frames.back().index);
   EXPECT_FALSE(s.controls.finished);
 }
 

@@ -44,6 +44,29 @@ struct StageMs {
   float decode = 0, features = 0, persistence = 0, matching = 0, insertion = 0, route = 0;
 };
 
+// Each node's look where it was first seen: a small gray patch of the frame
+// around the feature, kSize x kSize.  Append-only, in chunks: a chunk, once
+// published, never changes, so every snapshot shares them instead of copying
+// (the processing copies only the last, growing chunk).
+struct Thumbnails {
+  static constexpr int kSize = 16;        // pixels square
+  static constexpr int kPerChunk = 256;   // nodes per chunk
+  struct Chunk {
+    std::vector<std::uint8_t> pixels = std::vector<std::uint8_t>(kPerChunk * kSize * kSize);
+    std::vector<std::uint8_t> stored = std::vector<std::uint8_t>(kPerChunk);  // 1: a patch
+  };
+  std::vector<std::shared_ptr<const Chunk>> chunks;  // node id / kPerChunk
+
+  // Node `id`'s patch (kSize rows of kSize bytes), or nullptr when none is stored.
+  [[nodiscard]] const std::uint8_t* patch(int id) const {
+    if (id < 0) return nullptr;
+    const auto c = static_cast<std::size_t>(id / kPerChunk);
+    const auto i = static_cast<std::size_t>(id % kPerChunk);
+    if (c >= chunks.size() || !chunks[c]->stored[i]) return nullptr;
+    return chunks[c]->pixels.data() + i * kSize * kSize;
+  }
+};
+
 // A parameter the Settings panel can change.
 struct Setting {
   std::string name, help;
@@ -73,6 +96,7 @@ struct ViewSnapshot {
   std::size_t arcCount = 0;               // directed arcs in the graph
   float viewAzimuth_deg = 0, viewElevation_deg = 0;
   std::vector<std::pair<float, float>> footprint;  // the view's outline (az, el), degrees
+  Thumbnails thumbnails;                           // shared, see Thumbnails
 
   RouteView route;
   std::int64_t closuresAccepted = 0, closuresRejected = 0, closuresImplausible = 0;

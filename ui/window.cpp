@@ -31,14 +31,15 @@ class FrameTexture {
   ~FrameTexture() {
     if (id_ != 0) glDeleteTextures(1, &id_);
   }
-  void upload(const cv::Mat& gray) {
+  // `nearest`: magnified pixels stay square (a thumbnail), else smooth.
+  void upload(const cv::Mat& gray, bool nearest = false) {
     if (gray.empty()) return;
     cv::Mat rgba;
     cv::cvtColor(gray, rgba, cv::COLOR_GRAY2RGBA);
     if (id_ == 0) glGenTextures(1, &id_);
     glBindTexture(GL_TEXTURE_2D, id_);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, nearest ? GL_NEAREST : GL_LINEAR);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, rgba.cols, rgba.rows, 0, GL_RGBA, GL_UNSIGNED_BYTE,
                  rgba.data);
@@ -144,6 +145,8 @@ struct UiState {
   bool seeking = false;              // the frame slider is being dragged
   int seekFrame = 0;
   char openPath[1024] = "";
+  FrameTexture thumbnail;  // the hovered node's patch
+  const std::uint8_t* thumbnailPatch = nullptr;  // what it shows
   bool browsing = false;
   FolderListing folder;
 };
@@ -377,6 +380,16 @@ void graphPanel(const ViewSnapshot& s, UiState& ui, Controls& controls,
     ImGui::Text("node %d", n.id);
     ImGui::Text("azimuth %.1f, elevation %.1f deg", n.azimuth_deg, n.elevation_deg);
     ImGui::Text("%d observations, %d arcs", n.observations, n.degree);
+    if (const std::uint8_t* patch = s.thumbnails.patch(n.id)) {
+      if (ui.thumbnailPatch != patch) {  // patches never change: one upload per node hovered
+        const cv::Mat m(Thumbnails::kSize, Thumbnails::kSize, CV_8UC1,
+                        const_cast<std::uint8_t*>(patch));
+        ui.thumbnail.upload(m, true);
+        ui.thumbnailPatch = patch;
+      }
+      ImGui::Image(ui.thumbnail.id(), ImVec2(96, 96));
+      ImGui::TextDisabled("where it was first seen");
+    }
     ImGui::EndTooltip();
   }
   // A click without a drag picks the nearest node as the target.
