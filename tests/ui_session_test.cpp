@@ -359,6 +359,12 @@ TEST(UiSession, AMissingSourceIsNamedAndTheCurrentOneKeepsPlaying) {
   const ui::Controls::Status st = s.controls.status();
   EXPECT_TRUE(st.error);
   EXPECT_NE(st.message.find("/no/such/recording"), std::string::npos) << st.message;
+  // A script with a mistake is named by file and line.
+  s.controls.postOpen(std::string(MICROSNAP_TEST_SCRIPTS) + "/bad_keyword.msnap");
+  ASSERT_TRUE(s.waitUntil(
+      [&] { return s.controls.status().message.find("bad_keyword") != std::string::npos; }));
+  EXPECT_NE(s.controls.status().message.find("bad_keyword.msnap:3"), std::string::npos)
+      << s.controls.status().message;
   s.controls.paused = false;
   ASSERT_TRUE(s.waitFinished());
   const auto snap = s.slot.latest();
