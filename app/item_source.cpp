@@ -74,14 +74,8 @@ ScriptItems::ScriptItems(const std::string& path)
 std::optional<net::StreamItem> ScriptItems::next() {
   if (!helloDone_) {
     helloDone_ = true;
-    const features::PinholeCamera& c = world_->camera();
     net::Hello h;
-    h.width = static_cast<std::uint16_t>(c.width);
-    h.height = static_cast<std::uint16_t>(c.height);
-    h.fx = c.fx;
-    h.fy = c.fy;
-    h.cx = c.cx;
-    h.cy = c.cy;
+    copyIntrinsics(world_->camera(), h);
     h.frameRate_hz = script_.fps;
     h.gyroRate_hz = script_.gyro.rate_hz;
     h.origin_ns = kScriptEpoch_ns;  // frame 0, where the script's start orientation holds

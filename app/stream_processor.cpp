@@ -16,12 +16,7 @@ constexpr int kMaxWarnings = 20;  // then one "and more" line; the counts keep c
 
 features::PinholeCamera cameraOf(const net::Hello& h) {
   features::PinholeCamera c;
-  c.width = h.width;
-  c.height = h.height;
-  c.fx = h.fx;
-  c.fy = h.fy;
-  c.cx = h.cx;
-  c.cy = h.cy;
+  copyIntrinsics(h, c);
   return c;
 }
 
@@ -37,12 +32,7 @@ StreamOrigin originOf(const net::Hello& h) {
 net::Hello helloOf(const Recording& r) {
   const CameraInfo& c = r.camera();
   net::Hello h;
-  h.width = static_cast<std::uint16_t>(c.width);
-  h.height = static_cast<std::uint16_t>(c.height);
-  h.fx = c.fx;
-  h.fy = c.fy;
-  h.cx = c.cx;
-  h.cy = c.cy;
+  copyIntrinsics(c, h);
   h.radtan = c.radtan;
   h.distortion = c.distortion;
   h.frameRate_hz = c.rate_hz;

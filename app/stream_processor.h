@@ -17,6 +17,18 @@ namespace microsnap::app {
 
 class Recording;
 
+// Copies size and pinhole intrinsics between the types that carry them
+// (net::Hello, CameraInfo, features::PinholeCamera).
+template <typename To, typename From>
+void copyIntrinsics(const From& from, To& to) {
+  to.width = static_cast<decltype(to.width)>(from.width);
+  to.height = static_cast<decltype(to.height)>(from.height);
+  to.fx = from.fx;
+  to.fy = from.fy;
+  to.cx = from.cx;
+  to.cy = from.cy;
+}
+
 // What a stream's hello means for the pipeline: its camera and its origin.
 features::PinholeCamera cameraOf(const net::Hello& h);
 StreamOrigin originOf(const net::Hello& h);

@@ -1,15 +1,12 @@
 #include "app/stream_recorder.h"
 
+#include "app/stream_processor.h"
+
 namespace microsnap::app {
 
 CameraInfo cameraInfoOf(const net::Hello& h) {
   CameraInfo c;
-  c.width = h.width;
-  c.height = h.height;
-  c.fx = h.fx;
-  c.fy = h.fy;
-  c.cx = h.cx;
-  c.cy = h.cy;
+  copyIntrinsics(h, c);
   c.radtan = h.radtan;
   c.distortion = h.distortion;
   c.rate_hz = h.frameRate_hz;

@@ -95,13 +95,6 @@ status=0
 [ "$live_status" -eq 0 ] || { echo "FAIL: microsnap live --ui exited with $live_status"; status=1; }
 [ "$send_status" -eq 0 ] || { echo "FAIL: microsnap-send exited with $send_status"; status=1; }
 [ -s "$work/state.json" ] || { echo "FAIL: the window wrote no state"; exit 1; }
-cat "$work/state.json"
-field() { grep -o "\"$1\": [^,}]*" "$work/state.json" | sed 's/.*: //'; }
-clicked=$(field clicked_node)
-[ "$clicked" -ge 0 ] || { echo "FAIL: the click picked no node"; status=1; }
-[ "$(field target)" = "$clicked" ] || { echo "FAIL: target is not the clicked node"; status=1; }
-[ "$(field route_reachable)" = true ] || { echo "FAIL: no route to the target"; status=1; }
-[ "$(field route_drawn)" = true ] || { echo "FAIL: the route was not drawn"; status=1; }
-[ "$(field route_hops)" -ge 1 ] || { echo "FAIL: a route of no hops"; status=1; }
-"$check" "$work/window.png" 1600 900 || { echo "FAIL: screenshot"; status=1; }
+. "$(dirname "$0")/ui_checks.sh"
+check_window "$work/state.json" "$work/window.png" "$check" || status=1
 exit $status
