@@ -12,6 +12,7 @@
 
 #include "app/experiment.h"
 #include "app/item_source.h"
+#include "app/scripted_camera.h"
 #include "app/stream_processor.h"
 #include "app/ui_session.h"
 
@@ -284,25 +285,42 @@ TEST(UiSession, SeekingForwardWhilePausedProcessesUpToThere) {
   Session s(scriptSource(), /*paused=*/true);
   std::this_thread::sleep_for(200ms);
   EXPECT_TRUE(s.frames().empty()) << "paused from the start";
+  // The frames the script's link delivers (its drops are seeded), and the
+  // last of them at or before the chosen one.
+  const HeadlessScript script = loadScript(kScript);
+  ScriptedCamera world(script);
+  std::vector<graph::FrameIndex> delivered;
+  while (auto step = world.next()) {
+    if (!step->dropped) delivered.push_back(step->k);
+  }
+  const auto k = static_cast<graph::FrameIndex>(std::llround(0.5 * world.frames()));
+  graph::FrameIndex last = -1;
+  for (const auto i : delivered) {
+    if (i <= k) last = i;
+  }
   s.controls.seekTo = 0.5;
   ASSERT_TRUE(s.waitUntil([&] {
-    const auto snap = s.slot.latest();
-    return snap && snap->sourcePosition * 2 >= snap->sourceFrames - 4;  // near; drops skip some
+    const auto frames = s.frames();
+    return !frames.empty() && frames.back().index == last;
   }));
-  std::this_thread::sleep_for(200ms);  // paused: it stops at the chosen frame
-  const auto snap = s.slot.latest();
-  const auto k = static_cast<graph::FrameIndex>(std::llround(0.5 * snap->sourceFrames));
+  std::this_thread::sleep_for(200ms);  // paused: nothing after the chosen frame may come
   const auto frames = s.frames();
-  EXPECT_LE(frames.back().index, k) << "nothing after the chosen frame";
-  EXPECT_GE(frames.back().index, k - 3) << "up to it, but for frames the script's link lost";
-  EXPECT_EQ(snap->frame, frames.back().index);
+  EXPECT_EQ(frames.back().index, last);
+  EXPECT_EQ(s.slot.latest()->frame, last);
+  // Every delivered frame up to it was processed, in order.
+  std::vector<graph::FrameIndex> processed;
+  for (const auto& f : frames) processed.push_back(f.index);
+  EXPECT_EQ(processed, std::vector<graph::FrameIndex>(
+                           delivered.begin(),
+                           std::find(delivered.begin(), delivered.end(), last) + 1));
   EXPECT_FALSE(s.controls.finished);
 }
 
 TEST(UiSession, ARecordingFromTheStartReplaysToTheSameGraph) {
   const fs::path folder = freshDir("record-all");
-  Session s(scriptSource(folder.string()));
+  Session s(scriptSource(folder.string()), /*paused=*/true);
   s.controls.record = true;  // before the first frame: the whole stream
+  s.controls.paused = false;
   ASSERT_TRUE(s.waitFinished());
   s.controls.record = false;
   ASSERT_TRUE(s.waitUntil([&] { return !s.controls.status().recording; }));
