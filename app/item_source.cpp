@@ -122,7 +122,7 @@ std::optional<net::StreamItem> ScriptItems::next() {
 }
 
 void ScriptItems::rewind() {
-  world_ = std::make_unique<ScriptedCamera>(script_);
+  world_->restart();
   helloDone_ = endDone_ = false;
   position_ = 0;
   dropped_ = 0;

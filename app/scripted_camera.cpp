@@ -12,9 +12,17 @@ ScriptedCamera::ScriptedCamera(const HeadlessScript& script)
       start_(features::Orientation::fromDegrees(script.startYaw_deg, script.startPitch_deg,
                                                 script.startRoll_deg)),
       motion_(start_, script.motion),
-      gyroRng_(script.seed * 2654435761u + 1),
-      dropRng_(script.seed + 99),
-      frames_(static_cast<int>(std::floor(motion_.duration_s() * script.fps + 1e-9)) + 1) {}
+      frames_(static_cast<int>(std::floor(motion_.duration_s() * script.fps + 1e-9)) + 1) {
+  restart();
+}
+
+void ScriptedCamera::restart() {
+  gyroRng_.seed(script_.seed * 2654435761u + 1);
+  dropRng_.seed(script_.seed + 99);
+  unit_.reset();
+  k_ = 0;
+  lastGyro_s_ = 0;
+}
 
 std::optional<ScriptedCamera::Step> ScriptedCamera::next() {
   if (k_ >= frames_) return std::nullopt;

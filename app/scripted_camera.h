@@ -28,6 +28,8 @@ class ScriptedCamera {
   };
   // The next frame time; nullopt after the last.
   std::optional<Step> next();
+  // Back to frame 0 with the seeds' first draws, as constructed (the panorama stays loaded).
+  void restart();
 
   [[nodiscard]] cv::Mat render(double t_s) const {
     return pano_.render(motion_.orientationAt(t_s));
