@@ -16,6 +16,7 @@ add_executable(microsnap_tests
   net_protocol_test.cpp
   orientation_tracker_test.cpp
   reassembler_test.cpp
+  redraw_pacer_test.cpp
   recording_test.cpp
   repeatability_test.cpp
   robustness_test.cpp

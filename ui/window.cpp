@@ -6,6 +6,8 @@
 #include <imgui_impl_glfw.h>
 #include <imgui_impl_opengl3.h>
 
+#include "ui/redraw_pacer.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -379,7 +381,8 @@ void graphPanel(const ViewSnapshot& s, UiState& ui, Controls& controls,
     ImGui::BeginTooltip();
     ImGui::Text("node %d", n.id);
     ImGui::Text("azimuth %.1f, elevation %.1f deg", n.azimuth_deg, n.elevation_deg);
-    ImGui::Text("%d observations, %d arcs", n.observations, n.degree);
+    ImGui::Text("%d observation%s, %d arc%s", n.observations, n.observations == 1 ? "" : "s",
+                n.degree, n.degree == 1 ? "" : "s");
     if (const std::uint8_t* patch = s.thumbnails.patch(n.id)) {
       if (ui.thumbnailPatch != patch) {  // patches never change: one upload per node hovered
         const cv::Mat m(Thumbnails::kSize, Thumbnails::kSize, CV_8UC1,
@@ -675,6 +678,27 @@ void writeState(const std::string& path, const ViewSnapshot& s, const UiState& u
   out << ", \"screenshot\": \"" << screenshot << "\"}\n";
 }
 
+// Input wakes the window's pacer.  Installed before ImGui's backend, whose
+// own callbacks call these after theirs.
+void wake(GLFWwindow* w) { static_cast<RedrawPacer*>(glfwGetWindowUserPointer(w))->input(); }
+
+void installWakeCallbacks(GLFWwindow* window, RedrawPacer& pacer) {
+  glfwSetWindowUserPointer(window, &pacer);
+  glfwSetCursorPosCallback(window, [](GLFWwindow* w, double, double) { wake(w); });
+  glfwSetMouseButtonCallback(window, [](GLFWwindow* w, int, int, int) { wake(w); });
+  glfwSetScrollCallback(window, [](GLFWwindow* w, double, double) { wake(w); });
+  glfwSetKeyCallback(window, [](GLFWwindow* w, int, int, int, int) { wake(w); });
+  glfwSetCharCallback(window, [](GLFWwindow* w, unsigned) { wake(w); });
+  glfwSetCursorEnterCallback(window, [](GLFWwindow* w, int) { wake(w); });
+  glfwSetWindowFocusCallback(window, [](GLFWwindow* w, int) { wake(w); });
+  glfwSetFramebufferSizeCallback(window, [](GLFWwindow* w, int, int) { wake(w); });
+  glfwSetWindowRefreshCallback(window, [](GLFWwindow* w) { wake(w); });
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
 }  // namespace
 
 bool displayAvailable() {
@@ -707,6 +731,9 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
   ImGui::GetIO().IniFilename =
       nullptr;  // the layout is ours; no imgui.ini next to the user's files
   ImGui::StyleColorsDark();
+  RedrawPacer pacer;
+  const auto epoch = std::chrono::steady_clock::now();
+  installWakeCallbacks(window, pacer);
   ImGui_ImplGlfw_InitForOpenGL(window, true);
   ImGui_ImplOpenGL3_Init("#version 130");
 
@@ -719,14 +746,20 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
     FrameTexture& tex = texture;
     int drawn = 0;
     while (!glfwWindowShouldClose(window) && !done) {
-      const auto frameStart = std::chrono::steady_clock::now();
       if (options.benchmarkFrames > 0) {
-        glfwPollEvents();
+        glfwPollEvents();  // a benchmark draws every frame
       } else {
-        // Sleep until input or 1/60 s: without vsync (Xvfb, some drivers) a
-        // busy loop would take a core from the processing thread.
-        glfwWaitEventsTimeout(1.0 / 60.0);
+        // Sleep until input, or until a frame is due (see RedrawPacer); a
+        // new snapshot does not wake the wait, so it is looked for at 60 Hz.
+        const std::shared_ptr<const ViewSnapshot> peek = slot.latest();
+        const bool fresh = peek && peek->sequence != shownSequence;
+        const double wait = pacer.wait_s(secondsSince(epoch), fresh);
+        if (wait > 0) glfwWaitEventsTimeout(std::min(wait, RedrawPacer::kMinInterval_s));
+        glfwPollEvents();
+        const bool stop = (options.closeWhenFinished && controls.finished) || controls.quit;
+        if (!stop && !pacer.due(secondsSince(epoch), fresh)) continue;
       }
+      const auto frameStart = std::chrono::steady_clock::now();
       const std::shared_ptr<const ViewSnapshot> s = slot.latest();
       ImGui_ImplOpenGL3_NewFrame();
       ImGui_ImplGlfw_NewFrame();
@@ -807,6 +840,9 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
         done = true;
       }
       glfwSwapBuffers(window);
+      if (options.framesDrawn) ++*options.framesDrawn;
+      pacer.drawn(std::chrono::duration<double>(frameStart - epoch).count(),
+                  secondsSince(frameStart));
       if (options.frameTimes_ms && s) {
         glFinish();
         options.frameTimes_ms->push_back(

@@ -32,6 +32,7 @@ struct WindowOptions {
   // drawing and presenting, glFinish'ed) appended to *frameTimes_ms, then close.
   int benchmarkFrames = 0;
   std::vector<double>* frameTimes_ms = nullptr;
+  std::int64_t* framesDrawn = nullptr;  // when set, counts the frames drawn
 };
 
 // True when a display can be opened (GLFW initialises and DISPLAY is usable).
