@@ -37,7 +37,7 @@ Commands:
   bench net [--seconds S] [--flood-rate N] [--quality Q]
                         the stream on loopback: 30 fps of ~110 kB JPEG + 200 Hz gyro,
                         loss and the receiver thread's CPU share, clean and under a flood
-  bench ui [--frames N] [--script FILE]
+  bench ui [--frames N] [--script FILE] [--repeat N]
                         the window's frame time with 4k and 100k nodes, and the
                         processing rate with the window open against headless
   help                  this text

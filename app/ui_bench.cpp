@@ -3,10 +3,13 @@
 // display (Xvfb is fine: then the figures are llvmpipe's, on the CPU).
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <iostream>
 #include <opencv2/core.hpp>
 #include <random>
 #include <sstream>
+#include <stdexcept>
+#include <thread>
 
 #include "app/commands.h"
 #include "app/experiment.h"
@@ -69,11 +72,61 @@ Spread spreadOf(std::vector<double> v) {
   return s;
 }
 
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// CPU time of the calling thread, in seconds.
+double threadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+struct Timed {
+  double wall_s = 0, cpu_s = 0;  // cpu_s: the processing thread's
+};
+
+// The window's processing of `source` (speed 0: unpaced) from opening it to
+// its last frame, with the window open when `window` is set (it closes when
+// the source ends).
+Timed timedSession(const UiSource& source, const ui::WindowOptions* window) {
+  ui::SnapshotSlot slot;
+  ui::Controls controls;
+  controls.speed = source.speed;
+  Timed timed;
+  std::string error;
+  std::thread processing([&] {
+    const auto t0 = std::chrono::steady_clock::now();
+    const double cpu0 = threadCpuSeconds();
+    std::thread watcher([&] {
+      while (!controls.finished && !controls.quit) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+      timed.wall_s = secondsSince(t0);
+      controls.quit = true;
+    });
+    try {
+      runSession(source, slot, controls);  // after the last frame it only waits for quit
+    } catch (const std::exception& e) {
+      error = e.what();
+      controls.quit = true;
+    }
+    timed.cpu_s = threadCpuSeconds() - cpu0;
+    watcher.join();
+  });
+  if (window) ui::runWindow(slot, controls, *window);
+  processing.join();
+  if (!error.empty()) throw std::runtime_error(error);
+  return timed;
+}
+
 }  // namespace
 
 int runUiBench(const std::vector<std::string>& args) {
-  const Options o("microsnap bench ui", args, {"frames", "script"}, {});
+  const Options o("microsnap bench ui", args, {"frames", "script", "repeat"}, {});
   const int frames = o.integer("frames", 200, 10, 100000);
+  const int repeat = o.integer("repeat", 3, 1, 100);
   const std::string scriptPath =
       o.text("script", std::string(MICROSNAP_ASSETS_DIR) + "/scripts/pivot.msnap");
   if (!ui::displayAvailable()) {
@@ -99,25 +152,61 @@ int runUiBench(const std::vector<std::string>& args) {
         << ", \"frame_ms_median\": " << s.median << ", \"frame_ms_p95\": " << s.p95
         << ", \"fps\": " << (s.mean > 0 ? 1000.0 / s.mean : 0) << "}";
   }
-  // Processing with the window open (as fast as it goes) against headless.
+  // Processing as fast as it goes: `microsnap headless`'s experiment, the
+  // window's session without a window, and the session with the window open,
+  // alternated `repeat` times (the medians are reported: one run on a shared
+  // VM varies by 10-20%).
   const HeadlessScript script = loadScript(scriptPath);
-  auto t0 = std::chrono::steady_clock::now();
-  const ExperimentSummary headless = runExperiment(script);
-  const double headless_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   UiSource source;
   source.path = scriptPath;
   source.params = pipelineParamsOf(script);
   source.speed = 0;
-  ui::WindowOptions w;
-  w.closeWhenFinished = true;
-  t0 = std::chrono::steady_clock::now();
-  runWithUi(source, w);
-  const double ui_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  out << "], \"script\": \"" << script.path << "\", \"script_frames\": " << headless.frames
-      << ", \"headless_fps\": " << headless.frames / headless_s
-      << ", \"with_window_fps\": " << headless.frames / ui_s
-      << ", \"slowdown\": " << (headless_s > 0 ? ui_s / headless_s - 1.0 : 0) << "}";
+  std::vector<Timed> headless, session, withWindow;
+  std::vector<double> drawn_hz;
+  std::size_t scriptFrames = 0;
+  for (int r = 0; r < repeat; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const double cpu0 = threadCpuSeconds();
+    scriptFrames = runExperiment(script).frames;
+    headless.push_back({secondsSince(t0), threadCpuSeconds() - cpu0});
+    session.push_back(timedSession(source, nullptr));
+    std::int64_t drawn = 0;
+    ui::WindowOptions w;
+    w.closeWhenFinished = true;
+    w.framesDrawn = &drawn;
+    withWindow.push_back(timedSession(source, &w));
+    drawn_hz.push_back(static_cast<double>(drawn) / withWindow.back().wall_s);
+  }
+  const double n = static_cast<double>(scriptFrames);
+  const auto median = [](const std::vector<Timed>& runs, double Timed::*field) {
+    std::vector<double> v;
+    for (const Timed& t : runs) v.push_back(t.*field);
+    return spreadOf(v).median;
+  };
+  const auto runFps = [&](const std::vector<Timed>& runs) {
+    std::ostringstream l;
+    l.precision(4);
+    l << '[';
+    for (std::size_t i = 0; i < runs.size(); ++i) l << (i ? ", " : "") << n / runs[i].wall_s;
+    l << ']';
+    return l.str();
+  };
+  const double headless_s = median(headless, &Timed::wall_s);
+  const double session_s = median(session, &Timed::wall_s);
+  const double window_s = median(withWindow, &Timed::wall_s);
+  out << "], \"script\": \"" << script.path << "\", \"script_frames\": " << scriptFrames
+      << ", \"repeat\": " << repeat << ", \"headless_fps\": " << n / headless_s
+      << ", \"session_fps\": " << n / session_s << ", \"with_window_fps\": " << n / window_s
+      << ", \"window_redraw_hz\": " << spreadOf(drawn_hz).median
+      << ", \"slowdown_vs_session\": " << window_s / session_s - 1.0
+      << ", \"slowdown_vs_headless\": " << window_s / headless_s - 1.0
+      << ", \"processing_cpu_ms_per_frame\": {\"headless\": "
+      << 1e3 * median(headless, &Timed::cpu_s) / n
+      << ", \"session\": " << 1e3 * median(session, &Timed::cpu_s) / n
+      << ", \"with_window\": " << 1e3 * median(withWindow, &Timed::cpu_s) / n
+      << "}, \"runs_fps\": {\"headless\": " << runFps(headless)
+      << ", \"session\": " << runFps(session) << ", \"with_window\": " << runFps(withWindow)
+      << "}}";
   std::cout << out.str() << std::endl;
   return 0;
 }
