@@ -153,29 +153,45 @@ int runUiBench(const std::vector<std::string>& args) {
         << ", \"fps\": " << (s.mean > 0 ? 1000.0 / s.mean : 0) << "}";
   }
   // Processing as fast as it goes: `microsnap headless`'s experiment, the
-  // window's session without a window, and the session with the window open,
-  // alternated `repeat` times (the medians are reported: one run on a shared
-  // VM varies by 10-20%).
+  // window's session without a window, and the session with the window open.
+  // On a shared VM one run of the same code varies by 30% (45 or 60 fps, in
+  // phases), so each repetition runs the three back to back, in an order
+  // rotated from one repetition to the next, and the slowdowns are the medians
+  // of each repetition's ratios.
   const HeadlessScript script = loadScript(scriptPath);
   UiSource source;
   source.path = scriptPath;
   source.params = pipelineParamsOf(script);
   source.speed = 0;
   std::vector<Timed> headless, session, withWindow;
-  std::vector<double> drawn_hz;
+  std::vector<double> drawn_hz, vsSession, vsHeadless, cpuShare;
   std::size_t scriptFrames = 0;
   for (int r = 0; r < repeat; ++r) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const double cpu0 = threadCpuSeconds();
-    scriptFrames = runExperiment(script).frames;
-    headless.push_back({secondsSince(t0), threadCpuSeconds() - cpu0});
-    session.push_back(timedSession(source, nullptr));
-    std::int64_t drawn = 0;
-    ui::WindowOptions w;
-    w.closeWhenFinished = true;
-    w.framesDrawn = &drawn;
-    withWindow.push_back(timedSession(source, &w));
-    drawn_hz.push_back(static_cast<double>(drawn) / withWindow.back().wall_s);
+    for (int k = 0; k < 3; ++k) {
+      switch ((r + k) % 3) {
+        case 0: {
+          const auto t0 = std::chrono::steady_clock::now();
+          const double cpu0 = threadCpuSeconds();
+          scriptFrames = runExperiment(script).frames;
+          headless.push_back({secondsSince(t0), threadCpuSeconds() - cpu0});
+          break;
+        }
+        case 1:
+          session.push_back(timedSession(source, nullptr));
+          break;
+        default: {
+          std::int64_t drawn = 0;
+          ui::WindowOptions w;
+          w.closeWhenFinished = true;
+          w.framesDrawn = &drawn;
+          withWindow.push_back(timedSession(source, &w));
+          drawn_hz.push_back(static_cast<double>(drawn) / withWindow.back().wall_s);
+        }
+      }
+    }
+    vsSession.push_back(withWindow.back().wall_s / session.back().wall_s - 1.0);
+    vsHeadless.push_back(withWindow.back().wall_s / headless.back().wall_s - 1.0);
+    cpuShare.push_back(withWindow.back().cpu_s / withWindow.back().wall_s);
   }
   const double n = static_cast<double>(scriptFrames);
   const auto median = [](const std::vector<Timed>& runs, double Timed::*field) {
@@ -183,30 +199,37 @@ int runUiBench(const std::vector<std::string>& args) {
     for (const Timed& t : runs) v.push_back(t.*field);
     return spreadOf(v).median;
   };
-  const auto runFps = [&](const std::vector<Timed>& runs) {
+  const auto list = [](const std::vector<double>& v) {
     std::ostringstream l;
     l.precision(4);
     l << '[';
-    for (std::size_t i = 0; i < runs.size(); ++i) l << (i ? ", " : "") << n / runs[i].wall_s;
+    for (std::size_t i = 0; i < v.size(); ++i) l << (i ? ", " : "") << v[i];
     l << ']';
     return l.str();
   };
-  const double headless_s = median(headless, &Timed::wall_s);
-  const double session_s = median(session, &Timed::wall_s);
-  const double window_s = median(withWindow, &Timed::wall_s);
+  const auto runFps = [&](const std::vector<Timed>& runs) {
+    std::vector<double> fps;
+    for (const Timed& t : runs) fps.push_back(n / t.wall_s);
+    return list(fps);
+  };
   out << "], \"script\": \"" << script.path << "\", \"script_frames\": " << scriptFrames
-      << ", \"repeat\": " << repeat << ", \"headless_fps\": " << n / headless_s
-      << ", \"session_fps\": " << n / session_s << ", \"with_window_fps\": " << n / window_s
+      << ", \"repeat\": " << repeat
+      << ", \"headless_fps\": " << n / median(headless, &Timed::wall_s)
+      << ", \"session_fps\": " << n / median(session, &Timed::wall_s)
+      << ", \"with_window_fps\": " << n / median(withWindow, &Timed::wall_s)
       << ", \"window_redraw_hz\": " << spreadOf(drawn_hz).median
-      << ", \"slowdown_vs_session\": " << window_s / session_s - 1.0
-      << ", \"slowdown_vs_headless\": " << window_s / headless_s - 1.0
+      << ", \"slowdown_vs_session\": " << spreadOf(vsSession).median
+      << ", \"slowdown_vs_headless\": " << spreadOf(vsHeadless).median
+      << ", \"processing_cpu_share_with_window\": " << spreadOf(cpuShare).median
       << ", \"processing_cpu_ms_per_frame\": {\"headless\": "
       << 1e3 * median(headless, &Timed::cpu_s) / n
       << ", \"session\": " << 1e3 * median(session, &Timed::cpu_s) / n
       << ", \"with_window\": " << 1e3 * median(withWindow, &Timed::cpu_s) / n
-      << "}, \"runs_fps\": {\"headless\": " << runFps(headless)
-      << ", \"session\": " << runFps(session) << ", \"with_window\": " << runFps(withWindow)
-      << "}}";
+      << "}, \"runs\": {\"headless_fps\": " << runFps(headless)
+      << ", \"session_fps\": " << runFps(session)
+      << ", \"with_window_fps\": " << runFps(withWindow)
+      << ", \"slowdown_vs_session\": " << list(vsSession)
+      << ", \"slowdown_vs_headless\": " << list(vsHeadless) << "}}";
   std::cout << out.str() << std::endl;
   return 0;
 }
