@@ -69,10 +69,13 @@ grep -o '{"summary": true, "script": .*' "$log" |  # errors, switch angle, closu
   sed 's/^/[ figure   ] /' || true
 
 echo "== AddressSanitizer + UBSan build"
-# -g1 (line tables: what a sanitizer's stack trace needs) instead of -g builds
-# about a quarter faster; the optimisation, and so the tests' speed, is unchanged.
+# -O1 -g1: the optimisation AddressSanitizer's documentation recommends, and
+# line tables (what a sanitizer's stack trace needs) instead of full debug
+# information (-g costs a quarter more). Against -O2 -g1 this builds in 4.4
+# instead of 5.5 minutes on 2 cores, and the sanitized tests run as fast
+# (132 s against 137 s).
 build "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMICROSNAP_WERROR=ON \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DMICROSNAP_SANITIZE=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF
 # The four long headless experiments and the multi-process live round trip run
 # the same code as the in-process live and stream tests (which do run here);
