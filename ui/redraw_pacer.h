@@ -5,7 +5,7 @@
 //   - after input (mouse, keys, scroll, resize) it draws at once, and a few
 //     frames more, at up to 60 Hz, so hovering and dragging feel immediate;
 //   - a new snapshot alone is drawn when the window has been idle long enough
-//     that drawing takes at most `drawShare` of its time (60 Hz with a GPU,
+//     that drawing takes at most `kDrawShare` of its time (60 Hz with a GPU,
 //     where a frame costs a millisecond or two; about 8 Hz on llvmpipe, where
 //     it costs 40 ms);
 //   - with nothing new it still draws twice a second (status messages).
@@ -21,8 +21,7 @@ class RedrawPacer {
   static constexpr double kMinInterval_s = 1.0 / 60.0;
   static constexpr double kIdleInterval_s = 0.5;
   static constexpr int kFramesAfterInput = 3;  // ImGui settles hover and clicks over frames
-
-  explicit RedrawPacer(double drawShare = 1.0 / 3.0) : share_(drawShare) {}
+  static constexpr double kDrawShare = 1.0 / 3.0;
 
   // Input arrived (a GLFW callback saw it).
   void input() { afterInput_ = kFramesAfterInput; }
@@ -52,11 +51,10 @@ class RedrawPacer {
 
   // The interval between frames drawn for new snapshots alone.
   double snapshotInterval_s() const {
-    return std::max(kMinInterval_s, std::max(cost_s_, 0.0) / share_);
+    return std::max(kMinInterval_s, std::max(cost_s_, 0.0) / kDrawShare);
   }
 
  private:
-  double share_;
   double lastDraw_s_ = -1e9;
   double cost_s_ = -1;  // smoothed; -1 before the first frame
   int afterInput_ = 0;

@@ -754,8 +754,11 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
         const std::shared_ptr<const ViewSnapshot> peek = slot.latest();
         const bool fresh = peek && peek->sequence != shownSequence;
         const double wait = pacer.wait_s(secondsSince(epoch), fresh);
-        if (wait > 0) glfwWaitEventsTimeout(std::min(wait, RedrawPacer::kMinInterval_s));
-        glfwPollEvents();
+        if (wait > 0) {
+          glfwWaitEventsTimeout(std::min(wait, RedrawPacer::kMinInterval_s));
+        } else {
+          glfwPollEvents();
+        }
         const bool stop = (options.closeWhenFinished && controls.finished) || controls.quit;
         if (!stop && !pacer.due(secondsSince(epoch), fresh)) continue;
       }
