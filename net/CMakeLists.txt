@@ -6,6 +6,7 @@ find_package(Threads REQUIRED)
 
 add_library(microsnap_net STATIC
   handoff_queue.cpp
+  limits.cpp
   protocol.cpp
   reassembler.cpp
   receiver.cpp

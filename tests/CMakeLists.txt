@@ -10,6 +10,7 @@ add_executable(microsnap_tests
   descriptor_test.cpp
   detector_test.cpp
   microsnapshot_test.cpp
+  limits_test.cpp
   live_pipeline_test.cpp
   motion_test.cpp
   net_loopback_test.cpp
