@@ -1,5 +1,7 @@
 #include "app/pipeline.h"
 
+#include "net/limits.h"
+
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -78,10 +80,33 @@ Pipeline::Pipeline(const features::PinholeCamera& camera, const PipelineParams& 
       tracker_(origin.start, origin.origin_ns),
       usurf_(usurfParamsOf(params)),
       stage_(camera, params.stage) {
+  // The stream's own numbers, bounded before anything is sized or divided by them.
+  if (const std::string why = net::cameraProblem(camera.width, camera.height, camera.fx, camera.fy,
+                                                 camera.cx, camera.cy);
+      !why.empty()) {
+    throw std::invalid_argument("camera: " + why);
+  }
+  if (origin.frameRate_hz != 0) {
+    if (const std::string why = net::rateProblem(origin.frameRate_hz, net::kMaxFrameRate_hz);
+        !why.empty()) {
+      throw std::invalid_argument("frame " + why);
+    }
+  }
+  if (origin.gyroRate_hz != 0) {
+    if (const std::string why = net::rateProblem(origin.gyroRate_hz, net::kMaxGyroRate_hz);
+        !why.empty()) {
+      throw std::invalid_argument("gyro " + why);
+    }
+  }
   stage_.addPriorNodes(params_.priorNodes, params_.stage.seed + 7);
 }
 
 void Pipeline::setLensDistortion(const std::array<double, 4>& k1k2p1p2) {
+  if (const std::string why = net::cameraProblem(camera_.width, camera_.height, camera_.fx,
+                                                 camera_.fy, camera_.cx, camera_.cy, &k1k2p1p2);
+      !why.empty()) {
+    throw std::invalid_argument("camera: " + why);
+  }
   // Undistorting onto the same K keeps the pinhole model the stage uses; the
   // maps are computed once, each frame costs one remap.
   const cv::Matx33d K = camera_.K();
@@ -91,18 +116,35 @@ void Pipeline::setLensDistortion(const std::array<double, 4>& k1k2p1p2) {
 }
 
 void Pipeline::addGyro(const graph::GyroSample& sample) {
+  const bool rateOk = (sample.rate_rad_s.array().abs() <= net::kMaxAngularRate_rad_s).all();
+  std::int64_t clock_ns = origin_.origin_ns;  // the stream's clock so far
+  if (lastGyro_) clock_ns = std::max(clock_ns, lastGyro_->t_ns);
+  if (lastFrame_ns_) clock_ns = std::max(clock_ns, *lastFrame_ns_);
+  // As a difference in double: int64 subtraction of hostile times may overflow.
+  const double ahead_s = 1e-9 * (static_cast<double>(sample.t_ns) - static_cast<double>(clock_ns));
+  if (!rateOk || ahead_s > kMaxTimeJump_s) {
+    ++gyroImplausible_;
+    return;
+  }
   if (lastGyro_ && origin_.gyroRate_hz > 0 && sample.t_ns > lastGyro_->t_ns) {
     const double period_ns = 1e9 / origin_.gyroRate_hz;
     const double gap_ns = static_cast<double>(sample.t_ns - lastGyro_->t_ns);
     if (gap_ns > 1.5 * period_ns) {
-      // Lost readings: the last rate holds over the gap, on the nominal grid.
       ++gyroGaps_;
       gapSinceFrame_ = true;
-      for (int k = 1; k * period_ns < gap_ns - 0.5 * period_ns; ++k) {
-        graph::GyroSample bridge = *lastGyro_;
-        bridge.t_ns = lastGyro_->t_ns + std::llround(k * period_ns);
-        tracker_.addGyro(bridge);
-        ++gyroBridged_;
+      if (gap_ns > kMaxBridge_s * 1e9) {
+        ++gyroUnbridged_;  // too long to guess at: the tracker interpolates, the frame is flagged
+      } else {
+        // Lost readings: the last rate holds up to the last grid point before
+        // this reading.  One held reading there integrates exactly as the
+        // missing ones would (rotations about one axis add); they are counted.
+        const auto missing = static_cast<std::int64_t>(std::ceil(gap_ns / period_ns - 0.5)) - 1;
+        if (missing > 0) {
+          graph::GyroSample bridge = *lastGyro_;
+          bridge.t_ns = lastGyro_->t_ns + std::llround(static_cast<double>(missing) * period_ns);
+          tracker_.addGyro(bridge);
+          gyroBridged_ += missing;
+        }
       }
     }
   }
@@ -142,6 +184,16 @@ PipelineFrame Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
                                 std::to_string(gray.rows) + ", the camera " +
                                 std::to_string(camera_.width) + "x" +
                                 std::to_string(camera_.height) + " 8-bit gray");
+  }
+  if (!lastFrame_ns_) {
+    const double fromOrigin_s =
+        1e-9 * (static_cast<double>(t_ns) - static_cast<double>(origin_.origin_ns));
+    if (!(std::abs(fromOrigin_s) <= kMaxOriginOffset_s)) {
+      throw std::invalid_argument("frame time " + std::to_string(t_ns) + " ns is " +
+                                  fmt(fromOrigin_s) + " s from the stream's origin " +
+                                  std::to_string(origin_.origin_ns) +
+                                  " ns (more than a day): the origin is not this stream's");
+    }
   }
   if (lastFrame_ns_ && t_ns <= *lastFrame_ns_) {
     throw std::invalid_argument("frame time " + std::to_string(t_ns) + " ns is not after " +

@@ -72,9 +72,20 @@ class Pipeline {
   void setLensDistortion(const std::array<double, 4>& k1k2p1p2);
 
   // A gyro reading on the stream's clock, in time order.  A gap longer than
-  // 1.5 nominal periods is bridged by the last rate (the thesis's rule),
-  // repeated on the nominal grid, and flagged on the next frame.
+  // 1.5 nominal periods is a gap, flagged on the next frame and counted; up to
+  // kMaxBridge_s it is bridged by the last rate (the thesis's rule) held to the
+  // last point of the nominal grid before the new reading.  Readings that
+  // cannot be a gyroscope's are refused and counted (gyroImplausible): a rate
+  // beyond net::kMaxAngularRate_rad_s on an axis, or a time more than
+  // kMaxTimeJump_s past the stream's clock (the later of the last reading, the
+  // last frame and the origin).  The work per reading is bounded whatever its
+  // time says.
   void addGyro(const graph::GyroSample& sample);
+  static constexpr double kMaxBridge_s = 1.0;
+  static constexpr double kMaxTimeJump_s = 60.0;
+  // A frame more than this from the stream's origin is refused: the origin (a
+  // hello's, a recording's) does not belong to these frames.
+  static constexpr double kMaxOriginOffset_s = 86400.0;
 
   // Decodes an image file (JPEG, PNG) to gray and processes it; nullopt when
   // the bytes are not an image (the caller counts it).
@@ -103,6 +114,9 @@ class Pipeline {
   [[nodiscard]] std::int64_t gyroBridged() const { return gyroBridged_; }
   [[nodiscard]] std::int64_t gyroGaps() const { return gyroGaps_; }
   [[nodiscard]] std::int64_t gyroRejected() const { return tracker_.outOfOrderSamples(); }
+  // Gaps longer than kMaxBridge_s (counted in gyroGaps too), and readings refused.
+  [[nodiscard]] std::int64_t gyroUnbridged() const { return gyroUnbridged_; }
+  [[nodiscard]] std::int64_t gyroImplausible() const { return gyroImplausible_; }
 
  private:
   graph::FrameIndex indexFor(std::int64_t t_ns);
@@ -117,7 +131,8 @@ class Pipeline {
   int target_ = -1;
   std::optional<graph::GyroSample> lastGyro_;
   bool gapSinceFrame_ = false;
-  std::int64_t gyroReadings_ = 0, gyroBridged_ = 0, gyroGaps_ = 0;
+  std::int64_t gyroReadings_ = 0, gyroBridged_ = 0, gyroGaps_ = 0, gyroUnbridged_ = 0,
+               gyroImplausible_ = 0;
   std::optional<std::int64_t> lastFrame_ns_;
   graph::FrameIndex lastIndex_ = -1;
   cv::Mat undistortX_, undistortY_;

@@ -82,9 +82,16 @@ void StreamProcessor::onHello(const net::HelloItem& item) {
     if (warning_) warning_("the sender's hello changed mid-stream; keeping the first camera");
     return;
   }
+  try {
+    auto pipeline = std::make_unique<Pipeline>(cameraOf(h), params_, originOf(h));
+    if (h.radtan) pipeline->setLensDistortion(h.distortion);
+    pipeline_ = std::move(pipeline);
+  } catch (const std::invalid_argument& e) {
+    ++counts_.badHellos;  // no camera yet: the frames that follow wait for a usable hello
+    if (warning_) warning_("hello from " + item.sender + " refused: " + e.what());
+    return;
+  }
   hello_ = h;
-  pipeline_ = std::make_unique<Pipeline>(cameraOf(h), params_, originOf(h));
-  if (h.radtan) pipeline_->setLensDistortion(h.distortion);
   if (target_.node >= 0) pipeline_->setTarget(target_.node);
   if (h.gyroRate_hz <= 0 && warning_) {
     warning_("sender '" + h.name + "' (" + item.sender +
@@ -184,6 +191,7 @@ std::string StreamProcessor::summaryMembers() const {
   const double n = counts_.frames > 0 ? static_cast<double>(counts_.frames) : 1.0;
   o << "\"frames\": " << counts_.frames << ", \"undecodable\": " << counts_.undecodable
     << ", \"rejected\": " << counts_.rejected << ", \"before_hello\": " << counts_.beforeHello
+    << ", \"bad_hellos\": " << counts_.badHellos
     << ", \"gyro_gap_frames\": " << counts_.gyroGapFrames;
   if (pipeline_) {
     const graph::ViewGraph& g = pipeline_->stage().graph();
@@ -194,6 +202,8 @@ std::string StreamProcessor::summaryMembers() const {
       << ", \"gyro_readings\": " << pipeline_->gyroReadings()
       << ", \"gyro_gaps\": " << pipeline_->gyroGaps()
       << ", \"gyro_bridged\": " << pipeline_->gyroBridged()
+      << ", \"gyro_unbridged\": " << pipeline_->gyroUnbridged()
+      << ", \"gyro_implausible\": " << pipeline_->gyroImplausible()
       << ", \"gyro_rejected\": " << pipeline_->gyroRejected() << ", \"nodes\": " << g.nodeCount()
       << ", \"arcs\": " << g.arcCount() << ", \"target\": " << pipeline_->target()
       << ", \"graph_digest\": \"" << graphDigest(g) << "\"";

@@ -49,6 +49,7 @@ struct StreamCounts {
   std::int64_t beforeHello = 0;    // frames and gyro before any hello (no camera yet)
   std::int64_t gyroGapFrames = 0;  // frames processed after a gyro gap
   std::int64_t hellos = 0;
+  std::int64_t badHellos = 0;      // a camera or rate no device has (the first usable one counts)
 };
 
 class StreamProcessor {

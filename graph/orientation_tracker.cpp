@@ -56,6 +56,10 @@ void OrientationTracker::addGyro(const GyroSample& sample) {
   haveSample_ = true;
   lastSample_ns_ = sample.t_ns;
   pending_.push_back(sample);
+  // Readings with no frame asking for them (a gyro-only stream, a replay
+  // skipping frames, a flood) must not pile up: the older half is integrated.
+  // A later query at or after those times gets the same rotation it would have.
+  if (pending_.size() > kMaxPending) orientationAt(pending_[pending_.size() / 2].t_ns);
 }
 
 Eigen::Quaterniond OrientationTracker::orientationAt(std::int64_t t_ns) {

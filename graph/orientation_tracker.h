@@ -37,6 +37,10 @@ class OrientationTracker {
   // tracker advances its state to t_ns.
   Eigen::Quaterniond orientationAt(std::int64_t t_ns);
 
+  // Samples kept waiting for a query; beyond, the older half is integrated at once.
+  static constexpr std::size_t kMaxPending = 1 << 16;
+  [[nodiscard]] std::size_t pendingSamples() const { return pending_.size(); }
+
   [[nodiscard]] std::int64_t outOfOrderSamples() const { return outOfOrder_; }
   // Longest time between two consecutive samples seen so far (0 before two).
   [[nodiscard]] std::int64_t longestGap_ns() const { return longestGap_; }

@@ -16,6 +16,7 @@ add_executable(microsnap_tests
   net_loopback_test.cpp
   net_protocol_test.cpp
   orientation_tracker_test.cpp
+  pipeline_bounds_test.cpp
   reassembler_test.cpp
   redraw_pacer_test.cpp
   recording_test.cpp
