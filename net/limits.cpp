@@ -72,8 +72,9 @@ std::string cameraProblem(double width, double height, double fx, double fy, dou
 }
 
 std::string rateProblem(double rate_hz, double max_hz) {
-  if (!(rate_hz > 0 && rate_hz <= max_hz)) {
-    return "rate " + number(rate_hz) + " Hz is not in (0, " + number(max_hz) + "]";
+  if (!(rate_hz >= kMinRate_hz && rate_hz <= max_hz)) {
+    return "rate " + number(rate_hz) + " Hz is not in " + number(kMinRate_hz) + ".." +
+           number(max_hz);
   }
   return {};
 }

@@ -17,9 +17,16 @@ inline constexpr int kMaxImageSide_px = 4096;
 // Nominal rates, Hz.  Above these no sensor streams; a higher one is a typo or an attack.
 inline constexpr double kMaxFrameRate_hz = 1000.0;
 inline constexpr double kMaxGyroRate_hz = 10000.0;
+// Below this a nominal rate is no stream (its period, 10 s, would be divided
+// by and bridged over); a denormal rate would make the period infinite.
+inline constexpr double kMinRate_hz = 0.1;
 // One axis of an angular rate, rad/s: 100 rad/s is 16 turns a second, far past
 // the 2000-4000 deg/s (35-70 rad/s) at which MEMS gyroscopes saturate.
 inline constexpr double kMaxAngularRate_rad_s = 100.0;
+// The time one gyro batch may span, first reading to last, ns.  41 readings
+// (a full batch) at any rate from 41 Hz up fit; readings further apart go in
+// separate batches.
+inline constexpr std::int64_t kMaxGyroBatchSpan_ns = 1'000'000'000;
 // The horizontal and vertical field of view a pinhole focal length may imply,
 // degrees, and the pixel aspect fx/fy.
 inline constexpr double kMinFieldOfView_deg = 1.0;
@@ -38,7 +45,8 @@ inline constexpr double kMaxTangential = 1.0;
 std::string cameraProblem(double width, double height, double fx, double fy, double cx, double cy,
                           const std::array<double, 4>* distortion = nullptr);
 
-// Why a nominal rate is not one (empty when it is): finite, > 0 and at most `max_hz`.
+// Why a nominal rate is not one (empty when it is): finite, at least
+// kMinRate_hz and at most `max_hz`.
 std::string rateProblem(double rate_hz, double max_hz);
 
 }  // namespace microsnap::net

@@ -6,10 +6,13 @@
 
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
+
+#include "net/limits.h"
 
 namespace microsnap::net {
 
@@ -154,7 +157,8 @@ void encodePayload(Writer& w, const Bye& b) {
   w.put(b.gyroSent);
 }
 
-std::optional<Hello> decodeHello(Reader& r) {
+// The payload parsers: a value, or nothing and `why` says what was wrong.
+std::optional<Hello> decodeHello(Reader& r, std::string& why) {
   Hello h;
   h.width = r.get<std::uint16_t>();
   h.height = r.get<std::uint16_t>();
@@ -170,24 +174,43 @@ std::optional<Hello> decodeHello(Reader& r) {
   for (double& v : h.start) v = r.getDouble();
   const auto nameBytes = r.get<std::uint8_t>();
   const auto name = r.getBytes(nameBytes);
-  if (!r.ok() || r.remaining() != 0 || radtan > 1 || nameBytes > kMaxNameBytes) return {};
+  if (!r.ok() || r.remaining() != 0 || nameBytes > kMaxNameBytes) {
+    why = "hello: its size does not add up (name of " + std::to_string(nameBytes) + " bytes)";
+    return {};
+  }
+  if (radtan > 1) {
+    why = "hello: radtan " + std::to_string(radtan) + " is neither 0 nor 1";
+    return {};
+  }
   h.radtan = radtan == 1;
   h.name.assign(name.begin(), name.end());
-  if (h.width == 0 || h.height == 0 ||
-      !finite({h.fx, h.fy, h.cx, h.cy, h.distortion[0], h.distortion[1], h.distortion[2],
-               h.distortion[3], h.frameRate_hz, h.gyroRate_hz, h.start[0], h.start[1], h.start[2],
-               h.start[3]}) ||
-      !(h.fx > 0) || !(h.fy > 0) || h.frameRate_hz < 0 || h.gyroRate_hz < 0 ||
-      h.gyroRate_hz > 100000) {
-    return {};
+  // A camera no device has would be allocated for (an undistortion map of
+  // 65535x65535 is 17 GB) or divided by downstream: refused here, by name.
+  why = cameraProblem(h.width, h.height, h.fx, h.fy, h.cx, h.cy,
+                      h.radtan ? &h.distortion : nullptr);
+  if (why.empty() && !finite({h.distortion[0], h.distortion[1], h.distortion[2], h.distortion[3]}))
+    why = "distortion is not finite";
+  // 0 is allowed for both: an unknown frame rate, a sender without a gyroscope.
+  if (why.empty() && h.frameRate_hz != 0) {
+    if (const auto p = rateProblem(h.frameRate_hz, kMaxFrameRate_hz); !p.empty())
+      why = "frame " + p;
+  }
+  if (why.empty() && h.gyroRate_hz != 0) {
+    if (const auto p = rateProblem(h.gyroRate_hz, kMaxGyroRate_hz); !p.empty())
+      why = "gyro " + p;
   }
   const double norm = std::sqrt(h.start[0] * h.start[0] + h.start[1] * h.start[1] +
                                 h.start[2] * h.start[2] + h.start[3] * h.start[3]);
-  if (std::abs(norm - 1.0) > 1e-6) return {};
+  if (why.empty() && !(std::abs(norm - 1.0) <= 1e-6))
+    why = "the start orientation is not a unit quaternion (norm " + std::to_string(norm) + ")";
+  if (!why.empty()) {
+    why = "hello: " + why;
+    return {};
+  }
   return h;
 }
 
-std::optional<Fragment> decodeFragment(Reader& r) {
+std::optional<Fragment> decodeFragment(Reader& r, std::string& why) {
   Fragment f;
   f.frameId = r.get<std::uint32_t>();
   f.index = r.get<std::uint16_t>();
@@ -201,37 +224,73 @@ std::optional<Fragment> decodeFragment(Reader& r) {
       f.totalBytes > kMaxFrameBytes || f.data.empty() ||
       static_cast<std::uint64_t>(f.offset) + f.data.size() > f.totalBytes ||
       static_cast<std::uint64_t>(f.count) * kMaxFragmentData < f.totalBytes) {
+    why = "fragment: index " + std::to_string(f.index) + " of " + std::to_string(f.count) +
+          ", offset " + std::to_string(f.offset) + " + " + std::to_string(f.data.size()) +
+          " bytes of a " + std::to_string(f.totalBytes) + "-byte frame do not add up";
     return {};
   }
   return f;
 }
 
-std::optional<GyroBatch> decodeGyro(Reader& r) {
+// Why one reading's rates are not a gyroscope's (empty when they are).
+std::string rateProblemOf(const GyroReading& reading) {
+  static constexpr const char* kAxes[] = {"x", "y", "z"};
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    const double v = reading.rate_rad_s[axis];
+    if (!(std::abs(v) <= kMaxAngularRate_rad_s)) {
+      char b[40];
+      std::snprintf(b, sizeof b, "%.6g", v);
+      return std::string("rate ") + kAxes[axis] + " " + b + " rad/s is not within +-" +
+             std::to_string(static_cast<int>(kMaxAngularRate_rad_s));
+    }
+  }
+  return {};
+}
+
+std::optional<GyroBatch> decodeGyro(Reader& r, std::string& why) {
   GyroBatch g;
   g.firstIndex = r.get<std::uint32_t>();
   const auto count = r.get<std::uint16_t>();
   const auto reserved = r.get<std::uint16_t>();
   if (!r.ok() || count == 0 || count > kMaxGyroPerBatch || reserved != 0 ||
       r.remaining() != count * kGyroSampleBytes) {
+    why = "gyro batch: " + std::to_string(count) + " readings in " +
+          std::to_string(r.remaining()) + " bytes (1.." + std::to_string(kMaxGyroPerBatch) +
+          " of 32 bytes each, reserved 0)";
     return {};
   }
   g.readings.resize(count);
-  for (GyroReading& reading : g.readings) {
+  for (std::size_t i = 0; i < g.readings.size(); ++i) {
+    GyroReading& reading = g.readings[i];
     reading.t_ns = r.get<std::int64_t>();
     for (double& v : reading.rate_rad_s) v = r.getDouble();
-    if (!finite({reading.rate_rad_s[0], reading.rate_rad_s[1], reading.rate_rad_s[2]})) return {};
+    why = rateProblemOf(reading);
+    if (i > 0 && why.empty() && reading.t_ns <= g.readings[i - 1].t_ns)
+      why = "reading " + std::to_string(i) + " is not after the one before it";
+    if (!why.empty()) {
+      why = "gyro batch: " + why;
+      return {};
+    }
   }
-  for (std::size_t i = 1; i < g.readings.size(); ++i) {
-    if (g.readings[i].t_ns <= g.readings[i - 1].t_ns) return {};  // a batch is in time order
+  // Unsigned: the difference of two i64 times never overflows.
+  const auto span_ns = static_cast<std::uint64_t>(g.readings.back().t_ns) -
+                       static_cast<std::uint64_t>(g.readings.front().t_ns);
+  if (span_ns > static_cast<std::uint64_t>(kMaxGyroBatchSpan_ns)) {
+    why = "gyro batch: spans " + std::to_string(span_ns) + " ns, more than " +
+          std::to_string(kMaxGyroBatchSpan_ns) + " ns";
+    return {};
   }
   return g;
 }
 
-std::optional<Bye> decodeBye(Reader& r) {
+std::optional<Bye> decodeBye(Reader& r, std::string& why) {
   Bye b;
   b.framesSent = r.get<std::uint32_t>();
   b.gyroSent = r.get<std::uint32_t>();
-  if (!r.ok() || r.remaining() != 0) return {};
+  if (!r.ok() || r.remaining() != 0) {
+    why = "bye: not 8 bytes";
+    return {};
+  }
   return b;
 }
 
@@ -371,6 +430,7 @@ Decoded decode(std::span<const std::uint8_t> datagram, const Key& key) {
   const auto reserved16 = r.get<std::uint16_t>();
   const auto crc = r.get<std::uint32_t>();
   if ((flags & ~kFlagAuthenticated) != 0 || reserved8 != 0 || reserved16 != 0) {
+    d.detail = "header: reserved bits set";
     return refuse(Reject::Malformed);
   }
   const bool tagged = (flags & kFlagAuthenticated) != 0;
@@ -392,16 +452,16 @@ Decoded decode(std::span<const std::uint8_t> datagram, const Key& key) {
   std::optional<Payload> payload;
   switch (h.type) {
     case MessageType::Hello:
-      if (auto p = decodeHello(body)) payload = std::move(*p);
+      if (auto p = decodeHello(body, d.detail)) payload = std::move(*p);
       break;
     case MessageType::Fragment:
-      if (auto p = decodeFragment(body)) payload = *p;
+      if (auto p = decodeFragment(body, d.detail)) payload = *p;
       break;
     case MessageType::Gyro:
-      if (auto p = decodeGyro(body)) payload = std::move(*p);
+      if (auto p = decodeGyro(body, d.detail)) payload = std::move(*p);
       break;
     case MessageType::Bye:
-      if (auto p = decodeBye(body)) payload = *p;
+      if (auto p = decodeBye(body, d.detail)) payload = *p;
       break;
   }
   if (!payload) return refuse(Reject::Malformed);

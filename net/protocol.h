@@ -138,6 +138,7 @@ struct Decoded {
   std::optional<Message> message;  // set when accepted
   Reject reject = Reject::Malformed;
   bool unverified = false;  // carried a tag, but no key was set to check it
+  std::string detail;       // Malformed: which field, and why ("hello: fx 1e+308 px is ...")
 };
 // Checks and parses a datagram.  A Fragment's data points into `datagram`.
 // Never throws and never reads outside `datagram`.

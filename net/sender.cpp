@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "net/limits.h"
+
 namespace microsnap::net {
 
 namespace asio = boost::asio;
@@ -101,17 +103,32 @@ std::uint32_t Sender::frame(std::span<const std::uint8_t> jpeg, std::int64_t cap
   return id;
 }
 
+namespace {
+
+// How many of `readings` (from the first) fit one batch: at most
+// kMaxGyroPerBatch, spanning at most kMaxGyroBatchSpan_ns.
+std::size_t batchLength(std::span<const GyroReading> readings) {
+  std::size_t n = 1;
+  while (n < std::min(kMaxGyroPerBatch, readings.size()) &&
+         readings[n].t_ns - readings[0].t_ns <= kMaxGyroBatchSpan_ns) {
+    ++n;
+  }
+  return n;
+}
+
+}  // namespace
+
 void Sender::gyro(std::span<const GyroReading> readings) {
   Impl& m = *impl_;
-  for (std::size_t i = 0; i < readings.size(); i += kMaxGyroPerBatch) {
+  while (!readings.empty()) {
+    const std::size_t n = batchLength(readings);
     GyroBatch batch;
     batch.firstIndex = m.nextGyro;
-    const std::size_t n = std::min(kMaxGyroPerBatch, readings.size() - i);
-    batch.readings.assign(readings.begin() + static_cast<std::ptrdiff_t>(i),
-                          readings.begin() + static_cast<std::ptrdiff_t>(i + n));
+    batch.readings.assign(readings.begin(), readings.begin() + static_cast<std::ptrdiff_t>(n));
     m.nextGyro += static_cast<std::uint32_t>(n);
     send(batch);
     m.stats.gyroReadings += n;
+    readings = readings.subspan(n);
   }
 }
 

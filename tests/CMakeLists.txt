@@ -15,6 +15,7 @@ add_executable(microsnap_tests
   motion_test.cpp
   net_loopback_test.cpp
   net_protocol_test.cpp
+  net_sender_test.cpp
   orientation_tracker_test.cpp
   pipeline_bounds_test.cpp
   reassembler_test.cpp

@@ -40,6 +40,8 @@ TEST(Limits, Rates) {
   EXPECT_EQ(rateProblem(200, kMaxGyroRate_hz), "");
   EXPECT_NE(rateProblem(1e300, kMaxGyroRate_hz), "");
   EXPECT_NE(rateProblem(0, kMaxGyroRate_hz), "");
+  EXPECT_NE(rateProblem(4.9e-324, kMaxGyroRate_hz), "") << "a denormal rate: an infinite period";
+  EXPECT_EQ(rateProblem(kMinRate_hz, kMaxFrameRate_hz), "");
   EXPECT_NE(rateProblem(-1, kMaxFrameRate_hz), "");
   EXPECT_NE(rateProblem(std::nan(""), kMaxFrameRate_hz), "");
 }

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "net/limits.h"
 #include "net/protocol.h"
 
 namespace microsnap::net {
@@ -488,6 +489,97 @@ TEST(NetProtocol, HelloOutOfRangeIsMalformed) {
   h = sampleHello();
   h.frameRate_hz = -30;
   EXPECT_EQ(refused(h), "malformed") << "negative frame rate";
+}
+
+// What a hostile hello can claim (issue 11, items 7 and 14): every value no
+// camera has is refused at the decoder, with the field named, before anything
+// downstream allocates an undistortion map for it or divides by it.
+TEST(NetProtocol, HelloOfACameraNoDeviceHasIsMalformedAndNamed) {
+  struct Case {
+    const char* what;
+    void (*edit)(Hello&);
+    const char* named;
+  };
+  const Case cases[] = {
+      {"65535x65535 with distortion", [](Hello& h) { h.width = h.height = 65535; }, "width"},
+      {"4097 wide", [](Hello& h) { h.width = 4097; }, "width"},
+      {"fx denormal", [](Hello& h) { h.fx = 4.9e-324; }, "fx"},
+      {"fx 1e308", [](Hello& h) { h.fx = 1e308; }, "fx"},
+      {"fy 0.5", [](Hello& h) { h.fy = 0.5; }, "fy"},
+      {"cx 1e300", [](Hello& h) { h.cx = 1e300; }, "cx"},
+      {"cy -1e300", [](Hello& h) { h.cy = -1e300; }, "cy"},
+      {"k1 1e300", [](Hello& h) { h.distortion[0] = 1e300; }, "k1"},
+      {"p2 -1e300", [](Hello& h) { h.distortion[3] = -1e300; }, "p2"},
+      {"frame rate 1e300", [](Hello& h) { h.frameRate_hz = 1e300; }, "frame rate"},
+      {"frame rate 1001", [](Hello& h) { h.frameRate_hz = 1001; }, "frame rate"},
+      {"gyro rate 1e300", [](Hello& h) { h.gyroRate_hz = 1e300; }, "gyro rate"},
+      {"gyro rate 10001", [](Hello& h) { h.gyroRate_hz = 10001; }, "gyro rate"},
+      {"gyro rate denormal", [](Hello& h) { h.gyroRate_hz = 4.9e-324; }, "gyro rate"},
+  };
+  for (const Case& c : cases) {
+    Hello h = sampleHello();
+    c.edit(h);
+    const Decoded d = decode(encode(sampleHeader(), h, kKey), kKey);
+    EXPECT_FALSE(d.message) << c.what << " accepted";
+    EXPECT_EQ(causes(d.reject), "malformed") << c.what;
+    EXPECT_NE(d.detail.find(c.named), std::string::npos) << c.what << ": " << d.detail;
+  }
+}
+
+TEST(NetProtocol, HelloAtTheBoundsAndWithUnknownRatesIsAccepted) {
+  Hello h = sampleHello();
+  h.frameRate_hz = 0;  // unknown
+  h.gyroRate_hz = 0;   // no gyroscope
+  EXPECT_TRUE(decode(encode(sampleHeader(), h, kKey), kKey).message);
+  h.frameRate_hz = 1000;
+  h.gyroRate_hz = 10000;
+  EXPECT_TRUE(decode(encode(sampleHeader(), h, kKey), kKey).message);
+  h = sampleHello();
+  h.width = h.height = 4096;
+  h.fx = h.fy = 2000;
+  h.cx = h.cy = 2047.5;
+  EXPECT_TRUE(decode(encode(sampleHeader(), h, kKey), kKey).message);
+  h.radtan = false;
+  h.distortion = {};
+  h.width = 1;
+  h.height = 1;
+  h.fx = h.fy = 1;
+  h.cx = h.cy = 0;
+  EXPECT_TRUE(decode(encode(sampleHeader(), h, kKey), kKey).message) << "a 1x1 camera";
+}
+
+TEST(NetProtocol, GyroRatesBeyondAnyGyroscopeAreMalformed) {
+  for (double bad : {1e300, -1e300, 100.001, -100.001, 1e9}) {
+    for (int axis = 0; axis < 3; ++axis) {
+      GyroBatch g = sampleGyro(4);
+      g.readings[2].rate_rad_s[axis] = bad;
+      const Decoded d = decode(encode(sampleHeader(), g, kKey), kKey);
+      EXPECT_EQ(causes(d.reject), "malformed") << bad << " axis " << axis;
+      EXPECT_NE(d.detail.find("rad/s"), std::string::npos) << d.detail;
+    }
+  }
+  GyroBatch g = sampleGyro(4);
+  g.readings[1].rate_rad_s = {100.0, -100.0, 0.0};  // 16 turns a second: still a reading
+  EXPECT_TRUE(decode(encode(sampleHeader(), g, kKey), kKey).message);
+}
+
+TEST(NetProtocol, GyroBatchSpanningMoreThanASecondIsMalformed) {
+  GyroBatch g = sampleGyro(2);
+  g.readings[0].t_ns = 1;
+  g.readings[1].t_ns = 9'000'000'000'000'000'000;
+  Decoded d = decode(encode(sampleHeader(), g, kKey), kKey);
+  EXPECT_EQ(causes(d.reject), "malformed") << "t = 1 and t = 9e18 ns";
+  EXPECT_NE(d.detail.find("spans"), std::string::npos) << d.detail;
+  g = sampleGyro(kMaxGyroPerBatch);  // 5 ms apart: 200 ms
+  g.readings.back().t_ns = g.readings.front().t_ns + kMaxGyroBatchSpan_ns + 1;
+  EXPECT_EQ(causes(decode(encode(sampleHeader(), g, kKey), kKey).reject), "malformed");
+  g.readings.back().t_ns = g.readings.front().t_ns + kMaxGyroBatchSpan_ns;
+  EXPECT_TRUE(decode(encode(sampleHeader(), g, kKey), kKey).message) << "exactly the span";
+  g = sampleGyro(2);
+  g.readings[0].t_ns = std::numeric_limits<std::int64_t>::min();
+  g.readings[1].t_ns = std::numeric_limits<std::int64_t>::max();
+  EXPECT_EQ(causes(decode(encode(sampleHeader(), g, kKey), kKey).reject), "malformed")
+      << "a span that overflows";
 }
 
 TEST(NetProtocol, HelloAndByeWithWrongSizesAreMalformed) {
