@@ -1,15 +1,17 @@
 #include "net/protocol.h"
 
+#include <fcntl.h>
 #include <openssl/crypto.h>
 #include <openssl/evp.h>
 #include <openssl/hmac.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <bit>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <stdexcept>
 
 #include "net/limits.h"
@@ -329,12 +331,50 @@ std::uint32_t crc32(std::span<const std::uint8_t> bytes, std::uint32_t crc) {
   return ~c;
 }
 
+namespace {
+
+// The bytes of a small regular file.  Opened without blocking (a FIFO with no
+// writer would otherwise wait for ever) and checked with fstat before a byte
+// is read: a directory, a device or a huge file is refused by what it is.
+std::vector<std::uint8_t> readSmallRegularFile(const std::string& path, std::size_t maxBytes) {
+  const auto fail = [&](const std::string& why) {
+    return std::runtime_error("key file '" + path + "' " + why);
+  };
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) {
+    throw std::runtime_error("cannot read key file '" + path + "': " + std::strerror(errno));
+  }
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw fail(std::string("cannot be examined: ") + std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) throw fail("is a directory, not a file holding a key");
+  if (!S_ISREG(st.st_mode)) throw fail("is not a regular file (a device, FIFO or socket)");
+  if (static_cast<std::uint64_t>(st.st_size) > maxBytes) {
+    throw fail("holds " + std::to_string(st.st_size) + " bytes; a key file holds at most " +
+               std::to_string(maxBytes));
+  }
+  std::vector<std::uint8_t> bytes(maxBytes + 1);  // one more: a file that grew is seen
+  std::size_t got = 0;
+  while (got < bytes.size()) {
+    const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw std::runtime_error("cannot read key file '" + path + "': " + std::strerror(errno));
+    if (n == 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  if (got > maxBytes) throw fail("grew past " + std::to_string(maxBytes) + " bytes while read");
+  bytes.resize(got);
+  return bytes;
+}
+
+}  // namespace
+
 Key loadKeyFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read key file '" + path + "'");
   Key key;
-  key.bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  if (in.bad()) throw std::runtime_error("cannot read key file '" + path + "'");
+  key.bytes = readSmallRegularFile(path, kMaxKeyFileBytes);
   if (!key.bytes.empty() && key.bytes.back() == '\n') key.bytes.pop_back();
   if (!key.bytes.empty() && key.bytes.back() == '\r') key.bytes.pop_back();
   if (key.bytes.size() < 16) {

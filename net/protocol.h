@@ -120,9 +120,11 @@ struct Key {
   std::vector<std::uint8_t> bytes;
   [[nodiscard]] bool empty() const { return bytes.empty(); }
 };
+inline constexpr std::size_t kMaxKeyFileBytes = 4096;
 // Reads a key file: its bytes, one trailing newline removed.  Throws
-// std::runtime_error naming the file when it cannot be read or holds fewer
-// than 16 bytes.
+// std::runtime_error naming the file when it cannot be read, is not a regular
+// file (a directory, device or FIFO: refused without reading or blocking),
+// holds more than kMaxKeyFileBytes or fewer than 16 bytes.
 Key loadKeyFile(const std::string& path);
 
 // Builds one datagram.  With a non-empty key the tag is appended and the

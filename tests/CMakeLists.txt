@@ -81,6 +81,15 @@ add_test(NAME live.bad_key_file_is_named
   COMMAND sh -c "$<TARGET_FILE:microsnap> live --key-file ${CMAKE_CURRENT_BINARY_DIR}/no-such.key; test $? -eq 2")
 set_tests_properties(live.bad_key_file_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "cannot read key file '.*no-such.key'")
+# A key file that is no small regular file is named at once, never read or waited on.
+add_test(NAME live.key_file_that_is_a_device_is_named
+  COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --key-file /dev/zero; test $? -eq 2")
+set_tests_properties(live.key_file_that_is_a_device_is_named PROPERTIES TIMEOUT 20
+  PASS_REGULAR_EXPRESSION "key file '/dev/zero' is not a regular file")
+add_test(NAME send.key_file_that_is_a_directory_is_named
+  COMMAND sh -c "$<TARGET_FILE:microsnap-send> --images . --key-file ${CMAKE_CURRENT_SOURCE_DIR}; test $? -eq 2")
+set_tests_properties(send.key_file_that_is_a_directory_is_named PROPERTIES TIMEOUT 20
+  PASS_REGULAR_EXPRESSION "key file '.*tests' is a directory")
 add_test(NAME live.refuses_to_overwrite_a_recording
   COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --record ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt/mav0; test $? -eq 2")
 set_tests_properties(live.refuses_to_overwrite_a_recording PROPERTIES

@@ -1,6 +1,7 @@
 // The datagram format: what encode() writes, decode() gives back unchanged,
 // and every way a datagram can be wrong is refused with its own cause.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <cmath>
@@ -655,6 +656,42 @@ TEST_F(KeyFile, OneTrailingNewlineIsNotPartOfTheKey) {
   binary[3] = '\n';
   binary[19] = '\xFF';
   EXPECT_EQ(loadKeyFile(write("binary.key", binary)).bytes, Bytes(binary.begin(), binary.end()));
+}
+
+// What a key file must be (issue 11, item 15): a small regular file.  Anything
+// else is refused at once with the file named, never read without end (a
+// device), blocked on (a FIFO without a writer) or slurped whole (100 MB).
+std::string keyFileMessage(const std::string& path) {
+  const std::string message = messageOf(path);
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  return message;
+}
+
+TEST_F(KeyFile, ADirectoryIsNamed) {
+  const std::string path = (dir_ / "keys").string();
+  std::filesystem::create_directories(path);
+  EXPECT_NE(keyFileMessage(path).find("directory"), std::string::npos);
+}
+
+TEST_F(KeyFile, ADeviceIsNotAKeyFile) {
+  EXPECT_NE(keyFileMessage("/dev/zero").find("not a regular file"), std::string::npos);
+  EXPECT_NE(keyFileMessage("/dev/null").find("not a regular file"), std::string::npos);
+}
+
+TEST_F(KeyFile, AFifoIsRefusedWithoutWaitingForAWriter) {
+  const std::string path = (dir_ / "key.fifo").string();
+  ASSERT_EQ(mkfifo(path.c_str(), 0600), 0);
+  EXPECT_NE(keyFileMessage(path).find("not a regular file"), std::string::npos);
+}
+
+TEST_F(KeyFile, AHundredMegabyteFileIsTooLarge) {
+  const std::string path = write("big.key", "");
+  std::filesystem::resize_file(path, 100'000'000);  // sparse: costs no disk
+  const std::string message = keyFileMessage(path);
+  EXPECT_NE(message.find("100000000 bytes"), std::string::npos) << message;
+  EXPECT_NE(message.find("4096"), std::string::npos) << message;
+  const std::string largest = write("largest.key", std::string(kMaxKeyFileBytes, 'k'));
+  EXPECT_EQ(loadKeyFile(largest).bytes.size(), kMaxKeyFileBytes);
 }
 
 // What an accepted message must satisfy whatever the bytes were.
