@@ -5,6 +5,8 @@
 
 #include "app/cli.h"
 #include "app/send.h"
+#include "net/address.h"
+#include "net/limits.h"
 
 namespace microsnap::app {
 
@@ -24,7 +26,8 @@ Sources (exactly one):
   --recording DIR       an EuRoC/ASL recording: its frames and gyro at their timestamps
 
 Options:
-  --to HOST:PORT        where microsnap live listens (127.0.0.1:5600)
+  --to HOST:PORT        where microsnap live listens (127.0.0.1:5600; IPv6 in brackets,
+                        [::1]:5600)
   --key-file FILE       sign every datagram with HMAC-SHA-256 and this pre-shared key
   --quality Q           JPEG quality 1..100 (90; --script: the script's own)
   --fps F               frame rate (default: the source's own; images 24)
@@ -35,21 +38,6 @@ Options:
   --max-frames N        stop after N frames
   --quiet               no progress line
 )";
-
-std::uint16_t portOf(const std::string& text, const std::string& what) {
-  int port = 0;
-  try {
-    std::size_t used = 0;
-    port = std::stoi(text, &used);
-    if (used != text.size()) port = 0;
-  } catch (const std::exception&) {
-    port = 0;
-  }
-  if (port < 1 || port > 65535) {
-    throw UsageError(what + ": '" + text + "' is not a port number 1..65535");
-  }
-  return static_cast<std::uint16_t>(port);
-}
 
 SendConfig configFrom(const Options& o) {
   SendConfig c;
@@ -73,12 +61,13 @@ SendConfig configFrom(const Options& o) {
         "--recording");
   }
   const std::string to = o.text("to", "127.0.0.1:5600");
-  const auto colon = to.rfind(':');
-  if (colon == std::string::npos || colon == 0) {
-    throw UsageError("microsnap-send: --to expects HOST:PORT, got '" + to + "'");
+  try {
+    const net::HostPort target = net::parseHostPort(to);
+    c.host = target.host;
+    c.port = target.port;
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("microsnap-send: --to: ") + e.what());
   }
-  c.host = to.substr(0, colon);
-  c.port = portOf(to.substr(colon + 1), "microsnap-send: --to");
   if (o.has("key-file")) c.key = net::loadKeyFile(o.text("key-file", ""));
   c.quality = o.integer("quality", 0, 1, 100);
   c.fps = o.real("fps", 0, 0.1, 1000);
@@ -86,9 +75,11 @@ SendConfig configFrom(const Options& o) {
   const std::string size = o.text("size", "640x480");
   int w = 0, h = 0;
   char x = 0, extra = 0;
+  // A receiver refuses a hello beyond kMaxImageSide_px: say so here, not there.
   if (std::sscanf(size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < 16 ||
-      h < 16 || w > 8192 || h > 8192) {
-    throw UsageError("microsnap-send: --size expects WxH (16..8192), got '" + size + "'");
+      h < 16 || w > net::kMaxImageSide_px || h > net::kMaxImageSide_px) {
+    throw UsageError("microsnap-send: --size expects WxH (16.." +
+                     std::to_string(net::kMaxImageSide_px) + "), got '" + size + "'");
   }
   c.width = w;
   c.height = h;

@@ -5,6 +5,7 @@ find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)
 
 add_library(microsnap_net STATIC
+  address.cpp
   handoff_queue.cpp
   limits.cpp
   protocol.cpp

@@ -32,13 +32,20 @@ Sender::Sender(const std::string& host, std::uint16_t port, Key key, std::uint32
   Impl& m = *impl_;
   m.key = std::move(key);
   boost::system::error_code ec;
-  udp::resolver resolver(m.io);
-  const auto results = resolver.resolve(udp::v4(), host, std::to_string(port), ec);
-  if (ec || results.empty()) {
-    throw std::runtime_error("cannot resolve " + host + ":" + std::to_string(port) +
-                             (ec ? ": " + ec.message() : ""));
+  // An address literal (IPv4 or IPv6) is used as it is; a name is resolved,
+  // to whichever family the resolver ranks first.
+  const auto literal = asio::ip::make_address(host, ec);
+  if (!ec) {
+    m.target = udp::endpoint(literal, port);
+  } else {
+    udp::resolver resolver(m.io);
+    const auto results = resolver.resolve(host, std::to_string(port), ec);
+    if (ec || results.empty()) {
+      throw std::runtime_error("cannot resolve " + host + ":" + std::to_string(port) +
+                               (ec ? ": " + ec.message() : ""));
+    }
+    m.target = *results.begin();
   }
-  m.target = *results.begin();
   m.socket.open(m.target.protocol(), ec);
   if (ec) throw std::runtime_error("cannot open a UDP socket: " + ec.message());
   boost::system::error_code ignored;

@@ -13,6 +13,7 @@ add_executable(microsnap_tests
   limits_test.cpp
   live_pipeline_test.cpp
   motion_test.cpp
+  net_address_test.cpp
   net_loopback_test.cpp
   net_protocol_test.cpp
   net_sender_test.cpp
@@ -98,6 +99,10 @@ add_test(NAME send.needs_one_source
   COMMAND sh -c "$<TARGET_FILE:microsnap-send> --to 127.0.0.1:5600; test $? -eq 2")
 set_tests_properties(send.needs_one_source PROPERTIES
   PASS_REGULAR_EXPRESSION "exactly one source")
+add_test(NAME send.ipv6_without_brackets_is_named
+  COMMAND sh -c "$<TARGET_FILE:microsnap-send> --images . --to ::1:5600; test $? -eq 2")
+set_tests_properties(send.ipv6_without_brackets_is_named PROPERTIES
+  PASS_REGULAR_EXPRESSION "an IPv6 address goes in brackets, as \\[::1\\]:5600")
 add_test(NAME send.bad_port_is_named
   COMMAND sh -c "$<TARGET_FILE:microsnap-send> --images . --to 127.0.0.1:99999; test $? -eq 2")
 set_tests_properties(send.bad_port_is_named PROPERTIES

@@ -1,6 +1,10 @@
 // The sending side: what Sender puts on the wire is always what decode()
 // accepts, whatever readings and frames it is given.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <vector>
 
@@ -43,6 +47,49 @@ TEST(NetSender, ReadingsFartherApartThanABatchMaySpanGoInSeparateBatches) {
   ASSERT_EQ(got.size(), readings.size());
   for (std::size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i].t_ns, readings[i].t_ns);
   EXPECT_EQ(t.datagrams.size(), 2u);
+}
+
+// A UDP socket bound to ::1 on a free port (fd -1 when the host has no ::1).
+struct Ipv6Listener {
+  Ipv6Listener() {
+    fd = socket(AF_INET6, SOCK_DGRAM, 0);
+    sockaddr_in6 a{};
+    a.sin6_family = AF_INET6;
+    a.sin6_addr = in6addr_loopback;
+    if (fd < 0 || bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+      if (fd >= 0) close(fd);
+      fd = -1;
+      return;
+    }
+    socklen_t length = sizeof a;
+    getsockname(fd, reinterpret_cast<sockaddr*>(&a), &length);
+    port = ntohs(a.sin6_port);
+    timeval timeout{0, 100'000};
+    setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  }
+  ~Ipv6Listener() {
+    if (fd >= 0) close(fd);
+  }
+  int fd = -1;
+  std::uint16_t port = 0;
+};
+
+TEST(NetSender, SendsToAnIpv6Literal) {
+  Ipv6Listener listener;
+  if (listener.fd < 0) GTEST_SKIP() << "this host has no IPv6 loopback (::1)";
+  Sender sender("::1", listener.port, {});
+  // Loopback may drop a datagram on a busy machine: a few tries, each a whole hello.
+  Bytes got(2048);
+  ssize_t n = -1;
+  for (int attempt = 0; attempt < 100 && n <= 0; ++attempt) {
+    sender.bye();
+    n = recv(listener.fd, got.data(), got.size(), 0);
+  }
+  ASSERT_GT(n, 0) << "nothing arrived on [::1]:" << listener.port;
+  got.resize(static_cast<std::size_t>(n));
+  const Decoded d = decode(got, {});
+  ASSERT_TRUE(d.message) << rejectName(d.reject);
+  EXPECT_EQ(d.message->header.session, sender.session());
 }
 
 }  // namespace
