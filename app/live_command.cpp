@@ -118,7 +118,7 @@ int runLive(const std::vector<std::string>& args) {
   const Options o("microsnap live", args, valueOptions, {"quiet", "ui", "no-ui"});
   const bool withUi = o.flag("ui") && !o.flag("no-ui");
   net::ReceiverConfig config;
-  config.bindAddress = o.text("bind", "0.0.0.0");
+  config.bindAddress = o.text("bind", "");  // every address, IPv6 and IPv4
   config.port = static_cast<std::uint16_t>(o.integer("port", 5600, 0, 65535));
   config.acceptFrom = o.text("accept-from", "");
   const double idle_s = o.real("idle", 0, 0, 1e6);
@@ -144,16 +144,19 @@ int runLive(const std::vector<std::string>& args) {
 
   net::HandoffQueue queue(static_cast<std::size_t>(queueFrames),
                           net::HandoffQueue::Policy::NewestWins);
+  // The recording keeps every frame the receiver hands on: a disk that falls
+  // 256 frames behind holds the receiver up (the socket then loses datagrams,
+  // counted), never a frame silently missing from the recording.
   std::unique_ptr<net::HandoffQueue> recordQueue;
   if (!recordDir.empty()) {
     recordQueue =
-        std::make_unique<net::HandoffQueue>(256, net::HandoffQueue::Policy::NewestWins, 1 << 16);
+        std::make_unique<net::HandoffQueue>(256, net::HandoffQueue::Policy::Block, 1 << 16);
   }
   net::Receiver receiver(config, queue, recordQueue.get());
   receiver.start();  // std::runtime_error naming address and port
   std::unique_ptr<Recorder> recorder;
   if (recordQueue) recorder = std::make_unique<Recorder>(recordDir, *recordQueue);
-  std::cerr << "listening on " << config.bindAddress << ":" << receiver.port()
+  std::cerr << "listening on " << receiver.boundEndpoint()
             << (config.key.empty() ? "" : " (authenticated)")
             << (recordDir.empty() ? "" : ", recording to " + recordDir) << std::endl;
 
@@ -167,7 +170,7 @@ int runLive(const std::vector<std::string>& args) {
             : [](const std::string& line) { std::cout << line << "\n"; },
       [](const std::string& w) { std::cerr << "warning: " << w << "\n"; });
   if (withUi) {
-    const std::string name = "live " + config.bindAddress + ":" + std::to_string(receiver.port());
+    const std::string name = "live " + receiver.boundEndpoint();
     runStreamWithUi(
         processor, queue, name, [&] { return receiverLines(receiver.stats()); },
         windowOptionsFrom(o), &gStop);

@@ -43,7 +43,8 @@ Commands:
   help                  this text
 
 Options of live:
-  --bind ADDR           listen on this address (0.0.0.0)
+  --bind ADDR           listen on this address (default: every address, IPv6 and IPv4,
+                        or IPv4 alone on a host without IPv6)
   --port P              UDP port (5600; 0 picks a free one and prints it)
   --accept-from IP      only datagrams from this sender address
   --key-file FILE       require HMAC-SHA-256 with this pre-shared key (docs/PROTOCOL.md)

@@ -11,6 +11,8 @@ add_library(microsnap_net STATIC
   protocol.cpp
   reassembler.cpp
   receiver.cpp
+  receiver_core.cpp
+  receiver_stats.cpp
   sender.cpp)
 target_include_directories(microsnap_net PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(microsnap_net

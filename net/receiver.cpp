@@ -3,13 +3,19 @@
 #include <sys/socket.h>
 #include <time.h>
 
+#include <algorithm>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/udp.hpp>
+#include <boost/asio/ip/v6_only.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/steady_timer.hpp>
+#include <cerrno>
 #include <chrono>
-#include <numeric>
-#include <sstream>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "net/receiver_core.h"
 
 namespace microsnap::net {
 
@@ -18,9 +24,18 @@ using asio::ip::udp;
 
 namespace {
 
+// Datagrams taken per wake-up before the timer gets its turn (a flood must not starve it).
+constexpr int kDatagramsPerWake = 256;
+
 std::int64_t steadyNow_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+std::int64_t wallNow_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
 
@@ -31,74 +46,30 @@ double threadCpu_s() {
 }
 
 std::string endpointText(const udp::endpoint& e) {
-  std::ostringstream o;
-  o << e.address().to_string() << ":" << e.port();
-  return o.str();
+  const std::string a = e.address().to_string();
+  return (e.address().is_v6() ? "[" + a + "]" : a) + ":" + std::to_string(e.port());
+}
+
+// Opens and binds `socket` to `address` (dual-stack when it is IPv6's "::").
+void bindTo(udp::socket& socket, const asio::ip::address& address, std::uint16_t port,
+            boost::system::error_code& ec) {
+  const udp::endpoint endpoint(address, port);
+  socket.open(endpoint.protocol(), ec);
+  if (!ec && address.is_v6() && address.is_unspecified()) {
+    socket.set_option(asio::ip::v6_only(false), ec);
+  }
+  if (!ec) socket.bind(endpoint, ec);
+  if (ec && socket.is_open()) {
+    boost::system::error_code ignored;
+    socket.close(ignored);
+  }
 }
 
 }  // namespace
 
-std::uint64_t ReceiverStats::rejectedTotal() const {
-  return std::accumulate(rejected.begin(), rejected.end(), std::uint64_t{0});
-}
-
-std::uint64_t ReceiverStats::framesDroppedTotal() const {
-  return std::accumulate(framesDropped.begin(), framesDropped.end(), std::uint64_t{0});
-}
-
-std::string ReceiverStats::json() const {
-  std::ostringstream o;
-  o.precision(6);
-  auto text = [](const std::string& s) {
-    std::string out = "\"";
-    for (char c : s) {
-      if (c == '"' || c == '\\') {
-        out += '\\';
-        out += c;
-      } else if (static_cast<unsigned char>(c) < 0x20) {
-        out += ' ';
-      } else {
-        out += c;
-      }
-    }
-    return out + "\"";
-  };
-  o << "{\"datagrams\": " << datagrams << ", \"bytes\": " << bytes << ", \"accepted\": " << accepted
-    << ", \"rejected\": {";
-  for (std::size_t i = 0; i < rejected.size(); ++i) {
-    o << (i ? ", " : "") << "\"" << rejectName(static_cast<Reject>(i)) << "\": " << rejected[i];
-  }
-  o << "}, \"unverified\": " << unverified << ", \"foreign_address\": " << foreignAddress
-    << ", \"other_session\": " << otherSession << ", \"before_hello\": " << beforeHello
-    << ", \"hellos\": " << hellos << ", \"bye\": " << (bye ? "true" : "false")
-    << ", \"frames_complete\": " << framesComplete << ", \"frames_dropped\": {";
-  for (std::size_t i = 0; i < framesDropped.size(); ++i) {
-    o << (i ? ", " : "") << "\"" << frameDropName(static_cast<FrameDrop>(i))
-      << "\": " << framesDropped[i];
-  }
-  o << "}, \"frames_unseen\": " << framesUnseen
-    << ", \"frames_queue_dropped\": " << framesQueueDropped
-    << ", \"duplicate_fragments\": " << duplicateFragments
-    << ", \"stale_fragments\": " << staleFragments << ", \"gyro_readings\": " << gyroReadings
-    << ", \"gyro_lost\": " << gyroLost << ", \"gyro_gaps\": " << gyroGaps
-    << ", \"gyro_stale\": " << gyroStale << ", \"has_gyro\": " << (hasGyro ? "true" : "false")
-    << ", \"session\": " << session << ", \"sender\": " << text(sender)
-    << ", \"sender_name\": " << text(senderName) << ", \"seconds\": " << seconds
-    << ", \"datagrams_per_s\": " << (seconds > 0 ? static_cast<double>(datagrams) / seconds : 0.0)
-    << ", \"frames_per_s\": " << (seconds > 0 ? static_cast<double>(framesComplete) / seconds : 0.0)
-    << ", \"thread_cpu_s\": " << threadCpu_s << ", \"socket_buffer_bytes\": " << socketBufferBytes
-    << "}";
-  return o.str();
-}
-
 struct Receiver::Impl {
   Impl(ReceiverConfig c, HandoffQueue& q, HandoffQueue* copyTo)
-      : config(std::move(c)),
-        queue(q),
-        copy(copyTo),
-        socket(io),
-        timer(io),
-        reassembler(config.reassembly) {}
+      : config(std::move(c)), queue(q), copy(copyTo), socket(io), timer(io) {}
 
   ReceiverConfig config;
   HandoffQueue& queue;
@@ -108,181 +79,122 @@ struct Receiver::Impl {
   asio::steady_timer timer;
   std::thread thread;
   std::array<std::uint8_t, 65536> buffer{};  // larger than any datagram: oversize is seen
-  udp::endpoint from;
-  std::optional<asio::ip::address> acceptFrom;
-
-  // Touched by the receiver thread only.
-  Reassembler reassembler;
-  bool locked = false;  // a session's hello has arrived
-  std::optional<Hello> hello;
-  udp::endpoint senderEndpoint;
-  std::uint32_t nextGyroIndex = 0;
-  bool haveGyro = false;
-  std::int64_t lastGyro_ns = 0;
-  std::int64_t firstDatagram_ns = 0, lastDatagram_ns = 0;
-  bool ended = false;
+  std::optional<ReceiverCore> core;          // touched by the receiver thread only
+  std::int64_t lastArrival_ns = 0;
   std::uint16_t boundPort = 0;
+  std::string bound;
 
   mutable std::mutex statsMutex;
   ReceiverStats stats;
+  std::optional<std::int64_t> lastAccepted_ns;
 
   void push(StreamItem item) {
     if (copy) copy->push(item);
     queue.push(std::move(item));
   }
 
+  // The kernel's receive time (real time), on the monotonic clock: never
+  // before the previous arrival, never after now (the wall clock may step).
+  Arrival arrivalOf(const timespec* kernel) {
+    const std::int64_t mono = steadyNow_ns(), wall = wallNow_ns();
+    if (!kernel) return {lastArrival_ns = mono, wall};
+    const std::int64_t k = std::int64_t{kernel->tv_sec} * 1'000'000'000 + kernel->tv_nsec;
+    lastArrival_ns = std::clamp(k - (wall - mono), lastArrival_ns, mono);
+    return {lastArrival_ns, k};
+  }
+
+  // Takes one datagram waiting in the socket; false when none is.
+  bool receiveOne() {
+    sockaddr_storage from{};
+    iovec iov{buffer.data(), buffer.size()};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+    msghdr msg{};
+    msg.msg_name = &from;
+    msg.msg_namelen = sizeof from;
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+    const ssize_t n = ::recvmsg(socket.native_handle(), &msg, MSG_DONTWAIT);
+    if (n < 0) return errno == EINTR;
+    const timespec* kernel = nullptr;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+        kernel = reinterpret_cast<const timespec*>(CMSG_DATA(c));
+      }
+    }
+    const auto peer = peerOf(reinterpret_cast<const sockaddr*>(&from));
+    if (peer) {
+      core->onDatagram(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)),
+                       *peer, arrivalOf(kernel));
+    }
+    return true;
+  }
+
   void receive() {
-    socket.async_receive_from(asio::buffer(buffer), from,
-                              [this](const boost::system::error_code& ec, std::size_t n) {
-                                if (ec == asio::error::operation_aborted) return;
-                                if (!ec) onDatagram(n);
-                                receive();
-                              });
+    socket.async_wait(udp::socket::wait_read, [this](const boost::system::error_code& ec) {
+      if (ec == asio::error::operation_aborted || !socket.is_open()) return;
+      for (int i = 0; i < kDatagramsPerWake && receiveOne(); ++i) {
+      }
+      publish();
+      receive();
+    });
   }
 
   void tick() {
     timer.expires_after(std::chrono::milliseconds(20));
     timer.async_wait([this](const boost::system::error_code& ec) {
       if (ec) return;
-      reassembler.expire(steadyNow_ns());
+      // Datagrams still waiting may complete frames in time: they go first
+      // (the next wake-up), and expiry waits for an empty socket.
+      boost::system::error_code ignored;
+      if (socket.available(ignored) == 0) core->expire(steadyNow_ns());
       publish();
       tick();
     });
   }
 
-  // Copies the reassembler's counters into the shared statistics.
+  // Copies the core's counts into the statistics other threads read.
   void publish() {
+    ReceiverStats s = core->stats();
+    s.framesQueueDropped = queue.droppedFrames();
+    s.threadCpu_s = threadCpu_s();
     std::lock_guard lock(statsMutex);
-    stats.framesComplete = reassembler.completed();
-    stats.duplicateFragments = reassembler.duplicateFragments();
-    stats.staleFragments = reassembler.staleFragments();
-    for (std::size_t i = 0; i < stats.framesDropped.size(); ++i) {
-      stats.framesDropped[i] = reassembler.dropped(static_cast<FrameDrop>(i));
-    }
-    const std::uint64_t accounted = reassembler.completed() + reassembler.droppedTotal();
-    const std::uint64_t expected =
-        stats.bye ? std::max<std::uint64_t>(stats.byeFramesSent, reassembler.framesSeen())
-                  : reassembler.framesSeen();
-    stats.framesUnseen = expected > accounted + reassembler.inFlight()
-                             ? expected - accounted - reassembler.inFlight()
-                             : 0;
-    stats.framesQueueDropped = queue.droppedFrames();
-    stats.seconds = static_cast<double>(lastDatagram_ns - firstDatagram_ns) * 1e-9;
-    stats.threadCpu_s = threadCpu_s();
+    s.socketBufferBytes = stats.socketBufferBytes;
+    stats = std::move(s);
+    lastAccepted_ns = core->lastAccepted_ns();
   }
 
-  void count(auto ReceiverStats::*field) {
-    std::lock_guard lock(statsMutex);
-    ++(stats.*field);
-  }
-
-  void onDatagram(std::size_t n) {
-    const std::int64_t now = steadyNow_ns();
-    if (firstDatagram_ns == 0) firstDatagram_ns = now;
-    lastDatagram_ns = now;
-    {
-      std::lock_guard lock(statsMutex);
-      ++stats.datagrams;
-      stats.bytes += n;
+  void bindSocket() {
+    boost::system::error_code ec;
+    if (config.bindAddress.empty()) {
+      bindTo(socket, asio::ip::address_v6::any(), config.port, ec);
+      if (ec) bindTo(socket, asio::ip::address_v4::any(), config.port, ec);  // no IPv6 here
+    } else {
+      const auto address = asio::ip::make_address(config.bindAddress, ec);
+      if (ec) throw std::runtime_error("--bind: '" + config.bindAddress + "' is not an IP address");
+      bindTo(socket, address, config.port, ec);
     }
-    if (acceptFrom && from.address() != *acceptFrom) return count(&ReceiverStats::foreignAddress);
-    const Decoded d = decode(std::span<const std::uint8_t>(buffer.data(), n), config.key);
-    if (!d.message) {
-      std::lock_guard lock(statsMutex);
-      ++stats.rejected[static_cast<std::size_t>(d.reject)];
-      return;
+    if (ec) {
+      throw std::runtime_error("cannot listen on " +
+                               (config.bindAddress.empty() ? "[::]" : config.bindAddress) + ":" +
+                               std::to_string(config.port) + ": " + ec.message());
     }
-    if (d.unverified) count(&ReceiverStats::unverified);
-    const Message& m = *d.message;
-    if (const auto* h = std::get_if<Hello>(&m.payload)) return onHello(m.header, *h);
-    if (!locked || m.header.session != stats.session) {
-      return count(locked ? &ReceiverStats::otherSession : &ReceiverStats::beforeHello);
+    const int on = 1;
+    setsockopt(socket.native_handle(), SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
+    // A frame arrives as a burst of ~80 datagrams: the socket buffer must hold
+    // a few frames while this thread is not scheduled.  The kernel caps
+    // SO_RCVBUF at net.core.rmem_max; SO_RCVBUFFORCE passes the cap when we are
+    // allowed to (root), else the capped size stands.  Neither is an error.
+    const int want = config.socketBufferBytes;
+    if (setsockopt(socket.native_handle(), SOL_SOCKET, SO_RCVBUFFORCE, &want, sizeof want) != 0) {
+      socket.set_option(asio::socket_base::receive_buffer_size(want), ec);
     }
-    count(&ReceiverStats::accepted);
-    std::visit(
-        [&](const auto& p) {
-          using T = std::decay_t<decltype(p)>;
-          if constexpr (std::is_same_v<T, Fragment>) {
-            if (auto frame = reassembler.add(p, now)) push(std::move(*frame));
-          } else if constexpr (std::is_same_v<T, GyroBatch>) {
-            onGyro(p);
-          } else if constexpr (std::is_same_v<T, Bye>) {
-            onBye(p);
-          }
-        },
-        m.payload);
-  }
-
-  void onHello(const Header& header, const Hello& h) {
-    if (locked && header.session != stats.session) return count(&ReceiverStats::otherSession);
-    count(&ReceiverStats::accepted);
-    count(&ReceiverStats::hellos);
-    const bool changed = !hello || !(*hello == h);
-    if (!locked) {
-      locked = true;
-      senderEndpoint = from;
-      reassembler = Reassembler(config.reassembly);
-      nextGyroIndex = 0;
-      haveGyro = false;
-      ended = false;
-      std::lock_guard lock(statsMutex);
-      stats.session = header.session;
-      stats.sender = endpointText(from);
-      stats.bye = false;
-    }
-    if (changed) {
-      hello = h;
-      {
-        std::lock_guard lock(statsMutex);
-        stats.senderName = h.name;
-        stats.hasGyro = h.gyroRate_hz > 0;
-      }
-      push(HelloItem{h, endpointText(from)});
-    }
-  }
-
-  void onGyro(const GyroBatch& g) {
-    GyroItem item;
-    std::uint64_t stale = 0, lost = 0;
-    for (std::size_t i = 0; i < g.readings.size(); ++i) {
-      const std::uint32_t index = g.firstIndex + static_cast<std::uint32_t>(i);
-      const GyroReading& r = g.readings[i];
-      if ((haveGyro && index < nextGyroIndex) || (haveGyro && r.t_ns <= lastGyro_ns)) {
-        ++stale;  // a duplicate, or older than what was handed on
-        continue;
-      }
-      if (index > nextGyroIndex && item.readings.empty()) {
-        lost = index - nextGyroIndex;
-        item.lostBefore = static_cast<std::uint32_t>(lost);
-      }
-      item.readings.push_back(r);
-      nextGyroIndex = index + 1;
-      lastGyro_ns = r.t_ns;
-      haveGyro = true;
-    }
-    {
-      std::lock_guard lock(statsMutex);
-      stats.gyroStale += stale;
-      stats.gyroLost += lost;
-      stats.gyroGaps += lost > 0 ? 1 : 0;
-      stats.gyroReadings += item.readings.size();
-    }
-    if (!item.readings.empty()) push(std::move(item));
-  }
-
-  void onBye(const Bye& b) {
-    {
-      std::lock_guard lock(statsMutex);
-      stats.bye = true;
-      stats.byeFramesSent = b.framesSent;
-      stats.byeGyroSent = b.gyroSent;
-    }
-    reassembler.flush();
-    publish();
-    locked = false;  // the next hello may start a new session
-    hello.reset();
-    ended = true;
-    push(EndItem{"bye"});
+    asio::socket_base::receive_buffer_size granted;
+    socket.get_option(granted, ec);
+    stats.socketBufferBytes = granted.value();
+    boundPort = socket.local_endpoint().port();
+    bound = endpointText(socket.local_endpoint());
   }
 };
 
@@ -295,35 +207,18 @@ Receiver::~Receiver() {
 
 void Receiver::start() {
   Impl& m = *impl_;
-  boost::system::error_code ec;
-  const auto address = asio::ip::make_address(m.config.bindAddress, ec);
-  if (ec) throw std::runtime_error("--bind: '" + m.config.bindAddress + "' is not an IP address");
+  ReceiverCoreConfig core;
   if (!m.config.acceptFrom.empty()) {
-    m.acceptFrom = asio::ip::make_address(m.config.acceptFrom, ec);
-    if (ec)
-      throw std::runtime_error("--accept-from: '" + m.config.acceptFrom + "' is not an IP address");
+    core.acceptFrom = parseIpAddress(m.config.acceptFrom);
+    if (!core.acceptFrom) {
+      throw std::runtime_error("--accept-from: '" + m.config.acceptFrom +
+                               "' is not an IP address");
+    }
   }
-  const udp::endpoint endpoint(address, m.config.port);
-  m.socket.open(endpoint.protocol(), ec);
-  if (!ec) m.socket.bind(endpoint, ec);
-  if (ec) {
-    throw std::runtime_error("cannot listen on " + m.config.bindAddress + ":" +
-                             std::to_string(m.config.port) + ": " + ec.message());
-  }
-  // A frame arrives as a burst of ~80 datagrams: the socket buffer must hold
-  // a few frames while this thread is not scheduled.  The kernel caps
-  // SO_RCVBUF at net.core.rmem_max; SO_RCVBUFFORCE passes the cap when we are
-  // allowed to (root), else the capped size stands.  Neither is an error.
-  const int want = m.config.socketBufferBytes;
-  if (setsockopt(m.socket.native_handle(), SOL_SOCKET, SO_RCVBUFFORCE, &want, sizeof want) != 0) {
-    boost::system::error_code ignored;
-    m.socket.set_option(asio::socket_base::receive_buffer_size(want), ignored);
-  }
-  asio::socket_base::receive_buffer_size granted;
-  boost::system::error_code ignored;
-  m.socket.get_option(granted, ignored);
-  m.stats.socketBufferBytes = granted.value();
-  m.boundPort = m.socket.local_endpoint().port();
+  core.key = m.config.key;
+  core.reassembly = m.config.reassembly;
+  m.bindSocket();
+  m.core.emplace(std::move(core), [&m](StreamItem item) { m.push(std::move(item)); });
   m.receive();
   m.tick();
   m.thread = std::thread([&m] { m.io.run(); });
@@ -336,14 +231,10 @@ void Receiver::stop() {
     boost::system::error_code ignored;
     m.socket.close(ignored);
     m.timer.cancel();
-    if (!m.ended) {
-      m.reassembler.flush();
-      m.ended = true;
-      m.push(EndItem{"stopped"});
-    }
+    m.core->stop();
     m.publish();
-    // A tick (or a datagram) that completed before the timer was cancelled
-    // (or the socket closed) still runs and re-arms itself, which would keep
+    // A tick (or a wake-up) that completed before the timer was cancelled (or
+    // the socket closed) still runs and re-arms itself, which would keep
     // run() going, and this join waiting, for ever.
     m.io.stop();
   });
@@ -354,9 +245,19 @@ std::uint16_t Receiver::port() const {
   return impl_->boundPort;
 }
 
+std::string Receiver::boundEndpoint() const {
+  return impl_->bound;
+}
+
 ReceiverStats Receiver::stats() const {
   std::lock_guard lock(impl_->statsMutex);
   return impl_->stats;
+}
+
+double Receiver::silence_s() const {
+  std::lock_guard lock(impl_->statsMutex);
+  if (!impl_->lastAccepted_ns) return -1;
+  return static_cast<double>(steadyNow_ns() - *impl_->lastAccepted_ns) * 1e-9;
 }
 
 }  // namespace microsnap::net

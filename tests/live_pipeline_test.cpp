@@ -1,6 +1,6 @@
-// The live mode's processing: a sender's stream over loopback UDP builds the
-// same graph, and the same route every frame, as the headless run of the same
-// script; and the stream processor copes with what a network hands it.
+// The live mode's processing: a sender's stream through the receiver builds
+// the same graph, and the same route every frame, as the headless run of the
+// same script; and the stream processor copes with what a network hands it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,7 +12,8 @@
 #include "app/send.h"
 #include "app/stream_processor.h"
 #include "net/handoff_queue.h"
-#include "net/receiver.h"
+#include "net/receiver_core.h"
+#include "net/sender.h"
 
 namespace microsnap::app {
 namespace {
@@ -38,19 +39,26 @@ std::vector<std::string> routesOf(const std::vector<std::string>& lines) {
   return out;
 }
 
-TEST(LivePipeline, LoopbackStreamBuildsTheHeadlessGraphAndRoutes) {
+// The live path without its socket: microsnap-send's datagrams go straight
+// into the receiver's core (on a virtual clock) and its items through a Block
+// queue to the processing, so nothing can be lost however slow the machine:
+// live must then build exactly the headless graph.  (Over a real socket loss
+// is possible; live_roundtrip.sh checks there what holds under loss.)
+TEST(LivePipeline, StreamBuildsTheHeadlessGraphAndRoutes) {
   const HeadlessScript script = loadScript(kScript);
   std::vector<std::string> headlessLines;
   const ExperimentSummary headless =
       runExperiment(script, [&](const FrameRecord& f) { headlessLines.push_back(frameJson(f)); });
 
-  // A queue that never drops: this test is about equality, not overload.
-  net::HandoffQueue queue(100000, net::HandoffQueue::Policy::NewestWins);
-  net::ReceiverConfig config;
-  config.bindAddress = "127.0.0.1";
-  config.port = 0;
-  net::Receiver receiver(config, queue);
-  receiver.start();
+  net::HandoffQueue queue(4, net::HandoffQueue::Policy::Block);
+  net::ReceiverCore core({}, [&](net::StreamItem item) { queue.push(std::move(item)); });
+  std::int64_t arrival_ns = 0;
+  const net::PeerAddress from = *net::parseIpAddress("127.0.0.1");
+  net::Sender tapped("127.0.0.1", 9, {});
+  tapped.setTap([&](std::vector<std::uint8_t> d) {
+    arrival_ns += 10'000;  // 100k datagrams a second, whatever the machine does
+    core.onDatagram(d, from, {arrival_ns, 0});
+  });
   TargetChoice target;
   target.node = 3;  // as the script's `target node 3`
   std::vector<std::string> liveLines, warnings;
@@ -61,16 +69,15 @@ TEST(LivePipeline, LoopbackStreamBuildsTheHeadlessGraphAndRoutes) {
   SendConfig send;
   send.source = SendConfig::Source::Script;
   send.location = kScript;
-  send.port = receiver.port();
-  send.speed = 4;
+  send.speed = 100;  // the queue paces it
   SendReport sent;
-  std::thread sender([&] { sent = runSend(send); });
+  std::thread sender([&] { sent = runSend(send, &tapped); });
   while (auto item = queue.pop(std::chrono::seconds(60))) {
     if (!processor.consume(std::move(*item))) break;
   }
   sender.join();
-  receiver.stop();
-  const net::ReceiverStats stats = receiver.stats();
+  core.stop();
+  const net::ReceiverStats stats = core.stats();
 
   ASSERT_EQ(stats.framesUnseen + stats.framesDroppedTotal(), 0u) << stats.json();
   EXPECT_EQ(processor.endReason(), "bye");

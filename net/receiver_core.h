@@ -1,0 +1,78 @@
+// The receiver's work on each datagram, without a socket: decode, the session
+// it belongs to, reassembly, the gyro sequence, and the counts of everything
+// refused.  net::Receiver feeds it from its UDP socket; tests and the stream
+// fuzz target feed it datagrams directly, loss-free and in an order they
+// choose.  Time is what the caller says a datagram arrived at, never when it is
+// processed: a receiver that falls behind does not time out frames whose
+// fragments arrived in time.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <span>
+
+#include "net/address.h"
+#include "net/protocol.h"
+#include "net/reassembler.h"
+#include "net/receiver_stats.h"
+#include "net/stream.h"
+
+namespace microsnap::net {
+
+// When a datagram arrived, on the receiver's clocks.
+struct Arrival {
+  std::int64_t mono_ns = 0;  // monotonic (steady_clock): reassembly and session timeouts
+  std::int64_t wall_ns = 0;  // real time (UTC, ns since 1970): keyed hellos' freshness
+};
+
+struct ReceiverCoreConfig {
+  std::optional<PeerAddress> acceptFrom;  // only datagrams from this address
+  Key key;                                // empty: no authentication required
+  ReassemblyParams reassembly;
+};
+
+class ReceiverCore {
+ public:
+  // Items go to `sink` in order; with a blocking sink (a Block HandoffQueue)
+  // nothing is ever dropped between here and processing.
+  using Sink = std::function<void(StreamItem)>;
+  ReceiverCore(ReceiverCoreConfig config, Sink sink);
+
+  void onDatagram(std::span<const std::uint8_t> datagram, const PeerAddress& from,
+                  const Arrival& at);
+  // Drops frames not complete within the timeout, by the receiver's clock.
+  // Call it only when no datagram is waiting to be processed: one waiting may
+  // complete a frame in time.
+  void expire(std::int64_t mono_ns);
+  // The stream stops here: what is in flight is dropped, and an EndItem
+  // ("stopped") goes out unless the stream already ended.  Idempotent.
+  void stop();
+
+  // The counts so far (frames_unseen and the reassembler's counts brought up to date).
+  [[nodiscard]] ReceiverStats stats() const;
+  // The arrival time of the current session's last accepted datagram.
+  [[nodiscard]] std::optional<std::int64_t> lastAccepted_ns() const;
+  [[nodiscard]] bool ended() const { return ended_; }
+
+ private:
+  void onHello(const Header& header, const Hello& h, const PeerAddress& from);
+  void onGyro(const GyroBatch& g);
+  void onBye(const Bye& b);
+  void onFragment(const Fragment& f, const Arrival& at);
+  void refuse(const Decoded& d, const PeerAddress& from);
+
+  ReceiverCoreConfig config_;
+  Sink sink_;
+  Reassembler reassembler_;
+  ReceiverStats stats_;
+  bool locked_ = false;  // a session's hello has arrived
+  std::optional<Hello> hello_;
+  std::uint32_t nextGyroIndex_ = 0;
+  bool haveGyro_ = false;
+  std::int64_t lastGyro_ns_ = 0;
+  std::optional<std::int64_t> firstDatagram_ns_, lastDatagram_ns_, lastAccepted_ns_;
+  bool ended_ = false;
+};
+
+}  // namespace microsnap::net

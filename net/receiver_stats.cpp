@@ -1,0 +1,67 @@
+#include "net/receiver_stats.h"
+
+#include <numeric>
+#include <sstream>
+
+namespace microsnap::net {
+
+namespace {
+
+std::string jsonText(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += ' ';
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+std::uint64_t ReceiverStats::rejectedTotal() const {
+  return std::accumulate(rejected.begin(), rejected.end(), std::uint64_t{0});
+}
+
+std::uint64_t ReceiverStats::framesDroppedTotal() const {
+  return std::accumulate(framesDropped.begin(), framesDropped.end(), std::uint64_t{0});
+}
+
+std::string ReceiverStats::json() const {
+  std::ostringstream o;
+  o.precision(6);
+  o << "{\"datagrams\": " << datagrams << ", \"bytes\": " << bytes << ", \"accepted\": " << accepted
+    << ", \"rejected\": {";
+  for (std::size_t i = 0; i < rejected.size(); ++i) {
+    o << (i ? ", " : "") << "\"" << rejectName(static_cast<Reject>(i)) << "\": " << rejected[i];
+  }
+  o << "}, \"last_malformed\": " << (lastMalformed.empty() ? "null" : jsonText(lastMalformed))
+    << ", \"unverified\": " << unverified << ", \"foreign_address\": " << foreignAddress
+    << ", \"other_session\": " << otherSession << ", \"before_hello\": " << beforeHello
+    << ", \"hellos\": " << hellos << ", \"bye\": " << (bye ? "true" : "false")
+    << ", \"frames_complete\": " << framesComplete << ", \"frames_dropped\": {";
+  for (std::size_t i = 0; i < framesDropped.size(); ++i) {
+    o << (i ? ", " : "") << "\"" << frameDropName(static_cast<FrameDrop>(i))
+      << "\": " << framesDropped[i];
+  }
+  o << "}, \"frames_unseen\": " << framesUnseen
+    << ", \"frames_queue_dropped\": " << framesQueueDropped
+    << ", \"duplicate_fragments\": " << duplicateFragments
+    << ", \"stale_fragments\": " << staleFragments << ", \"gyro_readings\": " << gyroReadings
+    << ", \"gyro_lost\": " << gyroLost << ", \"gyro_gaps\": " << gyroGaps
+    << ", \"gyro_stale\": " << gyroStale << ", \"has_gyro\": " << (hasGyro ? "true" : "false")
+    << ", \"session\": " << session << ", \"sender\": " << jsonText(sender)
+    << ", \"sender_name\": " << jsonText(senderName) << ", \"seconds\": " << seconds
+    << ", \"datagrams_per_s\": " << (seconds > 0 ? static_cast<double>(datagrams) / seconds : 0.0)
+    << ", \"frames_per_s\": " << (seconds > 0 ? static_cast<double>(framesComplete) / seconds : 0.0)
+    << ", \"thread_cpu_s\": " << threadCpu_s << ", \"socket_buffer_bytes\": " << socketBufferBytes
+    << "}";
+  return o.str();
+}
+
+}  // namespace microsnap::net

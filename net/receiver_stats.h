@@ -1,0 +1,43 @@
+// What the receiver counted: every datagram it took, refused or used, by cause.
+// `microsnap live` prints it as its summary's `receiver` object.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "net/protocol.h"
+#include "net/reassembler.h"
+
+namespace microsnap::net {
+
+struct ReceiverStats {
+  std::uint64_t datagrams = 0, bytes = 0, accepted = 0;
+  std::array<std::uint64_t, static_cast<std::size_t>(Reject::kCount)> rejected{};
+  std::string lastMalformed;         // the last malformed datagram: from where, which field
+  std::uint64_t unverified = 0;      // tagged, but no key to check with
+  std::uint64_t foreignAddress = 0;  // not from acceptFrom
+  std::uint64_t otherSession = 0;    // from a second sender while one is streaming
+  std::uint64_t beforeHello = 0;     // of a session whose hello has not arrived yet
+  std::uint64_t hellos = 0;
+  bool bye = false;
+  std::uint64_t framesComplete = 0, duplicateFragments = 0, staleFragments = 0;
+  std::array<std::uint64_t, static_cast<std::size_t>(FrameDrop::kCount)> framesDropped{};
+  std::uint64_t framesUnseen = 0;        // frame ids no fragment of arrived
+  std::uint64_t framesQueueDropped = 0;  // complete, but replaced in the queue by newer ones
+  std::uint64_t gyroReadings = 0, gyroLost = 0, gyroGaps = 0, gyroStale = 0;
+  std::uint32_t session = 0;
+  std::string sender;      // address:port of the current session
+  std::string senderName;  // from its hello
+  bool hasGyro = false;    // its hello announced a gyroscope
+  std::uint32_t byeFramesSent = 0, byeGyroSent = 0;
+  double seconds = 0;         // from the first datagram to the last
+  double threadCpu_s = 0;     // CPU time of the receiver thread
+  int socketBufferBytes = 0;  // what the kernel granted (Linux reports twice the request)
+  [[nodiscard]] std::uint64_t rejectedTotal() const;
+  [[nodiscard]] std::uint64_t framesDroppedTotal() const;
+  // One JSON object.
+  [[nodiscard]] std::string json() const;
+};
+
+}  // namespace microsnap::net
