@@ -34,6 +34,12 @@ std::uint64_t Reassembler::droppedTotal() const {
   return std::accumulate(dropped_.begin(), dropped_.end(), std::uint64_t{0});
 }
 
+std::size_t Reassembler::bytesInFlight() const {
+  std::size_t n = 0;
+  for (const auto& [id, p] : frames_) n += p.bytes;
+  return n;
+}
+
 bool Reassembler::finished(std::uint32_t frameId) const {
   if (lastHandedOn_ && frameId <= *lastHandedOn_ && !frames_.count(frameId)) return true;
   return std::find(finished_.begin(), finished_.end(), frameId) != finished_.end();
@@ -50,6 +56,35 @@ void Reassembler::drop(std::map<std::uint32_t, Partial>::iterator it, FrameDrop 
   frames_.erase(it);
 }
 
+// When the table is full, a frame that has shown only one fragment (as a
+// forged claim does) goes before one that has shown more (the session's frame
+// in progress), and among those the one farthest ahead of the stream (the
+// highest id, possibly the newcomer itself).  With none unproven, the oldest
+// goes: it has waited longest and most likely lost a fragment.
+bool Reassembler::makeRoom(std::uint32_t frameId) {
+  while (frames_.size() >= params_.maxInFlight) {
+    auto victim = frames_.end();
+    for (auto it = frames_.begin(); it != frames_.end(); ++it) {
+      if (it->second.pieces.size() == 1) victim = it;  // ascending ids: the highest wins
+    }
+    if (victim != frames_.end() && frameId > victim->first) {
+      ++dropped_[static_cast<std::size_t>(FrameDrop::Evicted)];
+      finish(frameId);
+      return false;
+    }
+    drop(victim != frames_.end() ? victim : frames_.begin(), FrameDrop::Evicted);
+  }
+  return true;
+}
+
+std::vector<std::uint8_t> Reassembler::assemble(Partial& p) {
+  std::vector<std::uint8_t> out(p.totalBytes, 0);
+  for (const Piece& piece : p.pieces) {  // decode() has checked offset + size <= totalBytes
+    std::memcpy(out.data() + piece.offset, piece.bytes.data(), piece.bytes.size());
+  }
+  return out;
+}
+
 std::optional<FrameItem> Reassembler::add(const Fragment& f, std::int64_t now_ns) {
   expire(now_ns);
   if (finished(f.frameId)) {
@@ -59,15 +94,13 @@ std::optional<FrameItem> Reassembler::add(const Fragment& f, std::int64_t now_ns
   highestSeen_ = std::max<std::uint64_t>(highestSeen_, std::uint64_t{f.frameId} + 1);
   auto it = frames_.find(f.frameId);
   if (it == frames_.end()) {
-    // Room for a new frame: the oldest incomplete one makes way.
-    while (frames_.size() >= params_.maxInFlight) drop(frames_.begin(), FrameDrop::Evicted);
+    if (!makeRoom(f.frameId)) return {};
     Partial p;
     p.count = f.count;
     p.totalBytes = f.totalBytes;
     p.crc = f.frameCrc;
     p.capture_ns = f.capture_ns;
     p.firstSeen_ns = now_ns;
-    p.bytes.assign(f.totalBytes, 0);
     p.have.assign(f.count, false);
     it = frames_.emplace(f.frameId, std::move(p)).first;
   }
@@ -81,18 +114,19 @@ std::optional<FrameItem> Reassembler::add(const Fragment& f, std::int64_t now_ns
     ++duplicates_;
     return {};
   }
-  // decode() has checked offset + size <= totalBytes.
-  std::memcpy(p.bytes.data() + f.offset, f.data.data(), f.data.size());
+  p.pieces.push_back({f.offset, std::vector<std::uint8_t>(f.data.begin(), f.data.end())});
+  p.bytes += f.data.size();
   p.have[f.index] = true;
-  if (++p.fragments < p.count) return {};
+  if (p.pieces.size() < p.count) return {};
 
   // Every fragment is in: the CRC decides.  Overlapping or short fragments
   // leave a hole the CRC sees.
-  if (crc32(p.bytes) != p.crc) {
+  std::vector<std::uint8_t> bytes = assemble(p);
+  if (crc32(bytes) != p.crc) {
     drop(it, FrameDrop::BadCrc);
     return {};
   }
-  FrameItem out{f.frameId, p.capture_ns, std::move(p.bytes), {}};
+  FrameItem out{f.frameId, p.capture_ns, std::move(bytes), {}};
   finish(f.frameId);
   frames_.erase(it);
   lastHandedOn_ = f.frameId;

@@ -36,6 +36,10 @@ class Reassembler {
 
   // Adds a fragment received at now_ns; returns the frame it completes, if any.
   std::optional<FrameItem> add(const Fragment& f, std::int64_t now_ns);
+  // The lowest frame id not yet handed on or given up in order (0 before any).
+  [[nodiscard]] std::uint64_t nextExpected() const {
+    return lastHandedOn_ ? std::uint64_t{*lastHandedOn_} + 1 : 0;
+  }
   // Drops incomplete frames older than the timeout.
   void expire(std::int64_t now_ns);
   // Forgets everything in flight (counted as Timeout): the stream ended.
@@ -50,18 +54,29 @@ class Reassembler {
   // Fragments of frames already handed on or dropped.
   [[nodiscard]] std::uint64_t staleFragments() const { return stale_; }
   [[nodiscard]] std::size_t inFlight() const { return frames_.size(); }
+  // Bytes held for the frames in flight.
+  [[nodiscard]] std::size_t bytesInFlight() const;
   // One more than the highest frame id seen (0 before any).
   [[nodiscard]] std::uint64_t framesSeen() const { return highestSeen_; }
 
  private:
+  // A frame in flight holds only the fragments that came (never what their
+  // header claims: a forged fragment of a "4 MiB frame" costs its own size).
+  struct Piece {
+    std::uint32_t offset = 0;
+    std::vector<std::uint8_t> bytes;
+  };
   struct Partial {
     std::uint16_t count = 0;
     std::uint32_t totalBytes = 0, crc = 0;
     std::int64_t capture_ns = 0, firstSeen_ns = 0;
-    std::vector<std::uint8_t> bytes;
+    std::vector<Piece> pieces;
     std::vector<bool> have;
-    std::size_t fragments = 0;
+    std::size_t bytes = 0;  // in pieces
   };
+  // Makes room for a new frame `frameId`; false when it is the one to go.
+  bool makeRoom(std::uint32_t frameId);
+  static std::vector<std::uint8_t> assemble(Partial& p);
   void drop(std::map<std::uint32_t, Partial>::iterator it, FrameDrop why);
   void finish(std::uint32_t frameId);  // remembered so its stragglers are stale
   [[nodiscard]] bool finished(std::uint32_t frameId) const;

@@ -1,8 +1,20 @@
 #include "net/receiver_core.h"
 
 #include <algorithm>
+#include <climits>
+#include <cstdint>
+
+#include "net/limits.h"
 
 namespace microsnap::net {
+
+namespace {
+// How far a bye's sequence number may be from the session's highest: behind by
+// reordering, ahead by the datagrams lost before it (a second of them at the
+// design point is 2700).
+constexpr std::int32_t kByeSequenceBehind = 1024;
+constexpr std::int32_t kByeSequenceAhead = 1 << 20;
+}  // namespace
 
 ReceiverCore::ReceiverCore(ReceiverCoreConfig config, Sink sink)
     : config_(std::move(config)), sink_(std::move(sink)), reassembler_(config_.reassembly) {}
@@ -50,31 +62,63 @@ void ReceiverCore::onDatagram(std::span<const std::uint8_t> datagram, const Peer
   if (!d.message) return refuse(d, from);
   if (d.unverified) ++stats_.unverified;
   const Message& m = *d.message;
-  if (const auto* h = std::get_if<Hello>(&m.payload)) {
-    onHello(m.header, *h, from);
-    if (locked_ && m.header.session == stats_.session) lastAccepted_ns_ = at.mono_ns;
-    return;
-  }
+  if (const auto* h = std::get_if<Hello>(&m.payload)) return onHello(m.header, *h, from, at);
   if (!locked_ || m.header.session != stats_.session) {
     ++(locked_ ? stats_.otherSession : stats_.beforeHello);
     return;
   }
   ++stats_.accepted;
   lastAccepted_ns_ = at.mono_ns;
+  // The highest sequence number follows plausible steps only: a forged one far
+  // ahead must not make the sender's own bye look out of place.
+  const auto ahead = static_cast<std::int32_t>(m.header.sequence - highestSequence_);
+  if (ahead > 0 && ahead <= kByeSequenceAhead && !std::holds_alternative<Bye>(m.payload)) {
+    highestSequence_ = m.header.sequence;
+  }
   if (const auto* f = std::get_if<Fragment>(&m.payload)) {
     onFragment(*f, at);
   } else if (const auto* g = std::get_if<GyroBatch>(&m.payload)) {
-    onGyro(*g);
+    onGyro(*g, at);
   } else if (const auto* b = std::get_if<Bye>(&m.payload)) {
-    onBye(*b);
+    onBye(m.header, *b, at);
   }
 }
 
 void ReceiverCore::onFragment(const Fragment& f, const Arrival& at) {
-  if (auto frame = reassembler_.add(f, at.mono_ns)) sink_(std::move(*frame));
+  switch (frameGate_.check(f.frameId, reassembler_.nextExpected())) {
+    case FrameGate::Verdict::Refuse:
+      ++stats_.fragmentsImplausible;
+      return;
+    case FrameGate::Verdict::Rebase:
+      ++stats_.frameRebases;
+      break;
+    case FrameGate::Verdict::Accept:
+      break;
+  }
+  if (auto frame = reassembler_.add(f, at.mono_ns)) {
+    frameProgress_ns_ = at.mono_ns;
+    sink_(std::move(*frame));
+  }
 }
 
-void ReceiverCore::onHello(const Header& header, const Hello& h, const PeerAddress& from) {
+void ReceiverCore::startSession(const Header& header, const PeerAddress& from,
+                                const Arrival& at) {
+  locked_ = true;
+  reassembler_ = Reassembler(config_.reassembly);
+  frameGate_.reset();
+  gyroGate_.reset();
+  nextGyroIndex_ = 0;
+  lastGyro_ns_.reset();
+  highestSequence_ = header.sequence;
+  frameProgress_ns_ = gyroProgress_ns_ = at.mono_ns;
+  ended_ = false;
+  stats_.session = header.session;
+  stats_.sender = from.endpointText();
+  stats_.bye = false;
+}
+
+void ReceiverCore::onHello(const Header& header, const Hello& h, const PeerAddress& from,
+                           const Arrival& at) {
   if (locked_ && header.session != stats_.session) {
     ++stats_.otherSession;
     return;
@@ -82,16 +126,8 @@ void ReceiverCore::onHello(const Header& header, const Hello& h, const PeerAddre
   ++stats_.accepted;
   ++stats_.hellos;
   const bool changed = !hello_ || !(*hello_ == h);
-  if (!locked_) {
-    locked_ = true;
-    reassembler_ = Reassembler(config_.reassembly);
-    nextGyroIndex_ = 0;
-    haveGyro_ = false;
-    ended_ = false;
-    stats_.session = header.session;
-    stats_.sender = from.endpointText();
-    stats_.bye = false;
-  }
+  if (!locked_) startSession(header, from, at);
+  lastAccepted_ns_ = at.mono_ns;
   if (changed) {
     hello_ = h;
     stats_.senderName = h.name;
@@ -100,24 +136,56 @@ void ReceiverCore::onHello(const Header& header, const Hello& h, const PeerAddre
   }
 }
 
-void ReceiverCore::onGyro(const GyroBatch& g) {
+void ReceiverCore::onGyro(const GyroBatch& g, const Arrival& at) {
+  const std::size_t n = g.readings.size();
+  if (!hello_ || hello_->gyroRate_hz <= 0) {  // the hello said: no gyroscope
+    stats_.gyroImplausible += n;
+    return;
+  }
+  // Readings already handed on (by index) are duplicates or late: stale.
+  std::uint64_t stale = 0;
+  std::size_t from = 0;
+  while (from < n && std::uint64_t{g.firstIndex} + from < nextGyroIndex_) ++from;
+  stale += from;
+  if (from < n) {
+    const std::uint64_t first = std::uint64_t{g.firstIndex} + from;
+    const std::uint64_t last = std::uint64_t{g.firstIndex} + n - 1;
+    switch (gyroGate_.check(first, g.readings[from].t_ns, last, g.readings.back().t_ns,
+                            nextGyroIndex_, lastGyro_ns_)) {
+      case GyroGate::Verdict::Refuse:
+        stats_.gyroImplausible += n - from;
+        stats_.gyroStale += stale;
+        return;
+      case GyroGate::Verdict::Rebase:
+        ++stats_.gyroRebases;
+        lastGyro_ns_.reset();  // the stream's readings from here on
+        break;
+      case GyroGate::Verdict::Accept:
+        break;
+    }
+    gyroProgress_ns_ = at.mono_ns;
+  }
+  acceptGyro(g, from, stale);
+}
+
+// Hands on the readings of `g` from `from` on (the gate has passed them).
+void ReceiverCore::acceptGyro(const GyroBatch& g, std::size_t from, std::uint64_t& stale) {
   GyroItem item;
-  std::uint64_t stale = 0, lost = 0;
-  for (std::size_t i = 0; i < g.readings.size(); ++i) {
-    const std::uint32_t index = g.firstIndex + static_cast<std::uint32_t>(i);
+  std::uint64_t lost = 0;
+  for (std::size_t i = from; i < g.readings.size(); ++i) {
+    const std::uint64_t index = std::uint64_t{g.firstIndex} + i;
     const GyroReading& r = g.readings[i];
-    if ((haveGyro_ && index < nextGyroIndex_) || (haveGyro_ && r.t_ns <= lastGyro_ns_)) {
-      ++stale;  // a duplicate, or older than what was handed on
+    if (lastGyro_ns_ && r.t_ns <= *lastGyro_ns_) {
+      ++stale;  // older than what was handed on
       continue;
     }
     if (index > nextGyroIndex_ && item.readings.empty()) {
       lost = index - nextGyroIndex_;
-      item.lostBefore = static_cast<std::uint32_t>(lost);
+      item.lostBefore = static_cast<std::uint32_t>(std::min<std::uint64_t>(lost, UINT32_MAX));
     }
     item.readings.push_back(r);
     nextGyroIndex_ = index + 1;
     lastGyro_ns_ = r.t_ns;
-    haveGyro_ = true;
   }
   stats_.gyroStale += stale;
   stats_.gyroLost += lost;
@@ -126,7 +194,28 @@ void ReceiverCore::onGyro(const GyroBatch& g) {
   if (!item.readings.empty()) sink_(std::move(item));
 }
 
-void ReceiverCore::onBye(const Bye& b) {
+// A bye ends the session, so a forged one must not pass for the sender's: it
+// cannot have sent fewer frames or readings than arrived, nor more than could
+// have gone missing since the last that arrived, and its sequence number must
+// be near the session's.
+bool ReceiverCore::plausibleBye(const Header& header, const Bye& b, const Arrival& at) const {
+  const std::uint64_t frames = std::max(reassembler_.nextExpected(), frameGate_.base());
+  const double frameSilence_s = static_cast<double>(at.mono_ns - frameProgress_ns_) * 1e-9;
+  const double gyroSilence_s = static_cast<double>(at.mono_ns - gyroProgress_ns_) * 1e-9;
+  const double framesMissing = static_cast<double>(b.framesSent) - static_cast<double>(frames);
+  const double gyroMissing =
+      static_cast<double>(b.gyroSent) - static_cast<double>(nextGyroIndex_);
+  const auto sequenceAhead = static_cast<std::int32_t>(header.sequence - highestSequence_);
+  return framesMissing >= 0 && framesMissing <= kFrameWindow + kMaxFrameRate_hz * frameSilence_s &&
+         gyroMissing >= 0 && gyroMissing <= kGyroWindow + kMaxGyroRate_hz * gyroSilence_s &&
+         sequenceAhead >= -kByeSequenceBehind && sequenceAhead <= kByeSequenceAhead;
+}
+
+void ReceiverCore::onBye(const Header& header, const Bye& b, const Arrival& at) {
+  if (!plausibleBye(header, b, at)) {
+    ++stats_.byeRefused;
+    return;
+  }
   stats_.bye = true;
   stats_.byeFramesSent = b.framesSent;
   stats_.byeGyroSent = b.gyroSent;

@@ -16,6 +16,7 @@
 #include "net/protocol.h"
 #include "net/reassembler.h"
 #include "net/receiver_stats.h"
+#include "net/sequence_gate.h"
 #include "net/stream.h"
 
 namespace microsnap::net {
@@ -54,12 +55,17 @@ class ReceiverCore {
   // The arrival time of the current session's last accepted datagram.
   [[nodiscard]] std::optional<std::int64_t> lastAccepted_ns() const;
   [[nodiscard]] bool ended() const { return ended_; }
+  // Bytes held for frames in flight (bounded, whatever the fragments claim).
+  [[nodiscard]] std::size_t bytesInFlight() const { return reassembler_.bytesInFlight(); }
 
  private:
-  void onHello(const Header& header, const Hello& h, const PeerAddress& from);
-  void onGyro(const GyroBatch& g);
-  void onBye(const Bye& b);
+  void onHello(const Header& header, const Hello& h, const PeerAddress& from, const Arrival& at);
+  void onGyro(const GyroBatch& g, const Arrival& at);
+  void acceptGyro(const GyroBatch& g, std::size_t from, std::uint64_t& stale);
+  void onBye(const Header& header, const Bye& b, const Arrival& at);
+  [[nodiscard]] bool plausibleBye(const Header& header, const Bye& b, const Arrival& at) const;
   void onFragment(const Fragment& f, const Arrival& at);
+  void startSession(const Header& header, const PeerAddress& from, const Arrival& at);
   void refuse(const Decoded& d, const PeerAddress& from);
 
   ReceiverCoreConfig config_;
@@ -68,9 +74,14 @@ class ReceiverCore {
   ReceiverStats stats_;
   bool locked_ = false;  // a session's hello has arrived
   std::optional<Hello> hello_;
-  std::uint32_t nextGyroIndex_ = 0;
-  bool haveGyro_ = false;
-  std::int64_t lastGyro_ns_ = 0;
+  FrameGate frameGate_;
+  GyroGate gyroGate_;
+  std::uint64_t nextGyroIndex_ = 0;         // the next gyro index expected
+  std::optional<std::int64_t> lastGyro_ns_;  // the last reading handed on
+  std::uint32_t highestSequence_ = 0;       // of the session's accepted datagrams
+  // Arrival of the session's start or last frame handed on, and last reading:
+  // how far a bye's counts may plausibly be ahead of what arrived.
+  std::int64_t frameProgress_ns_ = 0, gyroProgress_ns_ = 0;
   std::optional<std::int64_t> firstDatagram_ns_, lastDatagram_ns_, lastAccepted_ns_;
   bool ended_ = false;
 };

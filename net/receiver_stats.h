@@ -24,6 +24,13 @@ struct ReceiverStats {
   std::uint64_t framesComplete = 0, duplicateFragments = 0, staleFragments = 0;
   std::array<std::uint64_t, static_cast<std::size_t>(FrameDrop::kCount)> framesDropped{};
   std::uint64_t framesUnseen = 0;        // frame ids no fragment of arrived
+  // Implausible jumps, refused (keyless streams can be forged): fragments whose
+  // frame id is far ahead of the session's, gyro readings whose index or time
+  // is; and the times a jump was taken as the stream's after a few consistent
+  // items (a real stream after a pause, or a receiver that joined late).
+  std::uint64_t fragmentsImplausible = 0, frameRebases = 0;
+  std::uint64_t gyroImplausible = 0, gyroRebases = 0;
+  std::uint64_t byeRefused = 0;  // a bye whose counts or sequence cannot be the sender's
   std::uint64_t framesQueueDropped = 0;  // complete, but replaced in the queue by newer ones
   std::uint64_t gyroReadings = 0, gyroLost = 0, gyroGaps = 0, gyroStale = 0;
   std::uint32_t session = 0;

@@ -14,6 +14,7 @@ add_executable(microsnap_tests
   live_pipeline_test.cpp
   motion_test.cpp
   net_address_test.cpp
+  net_hostile_test.cpp
   net_loopback_test.cpp
   net_protocol_test.cpp
   net_sender_test.cpp

@@ -123,19 +123,22 @@ TEST(Reassembler, AddingLaterExpiresOldFrames) {
   EXPECT_EQ(r.dropped(FrameDrop::Timeout), 1u);
 }
 
-TEST(Reassembler, TooManyInFlightEvictsTheOldest) {
+TEST(Reassembler, TooManyInFlightEvictsTheOldestOfFramesShownMoreThanOnce) {
   std::mt19937 rng(5);
   ReassemblyParams params;
   params.maxInFlight = 3;
   Reassembler r(params);
   std::vector<std::unique_ptr<TestFrame>> frames;
   for (std::uint32_t id = 0; id < 5; ++id) frames.push_back(makeFrame(5000, id, rng));
-  for (const auto& f : frames) r.add(f->parts[0], 0);  // all begun, none complete
+  for (const auto& f : frames) {  // all begun with two fragments, none complete
+    r.add(f->parts[0], 0);
+    r.add(f->parts[1], 0);
+  }
   EXPECT_EQ(r.inFlight(), params.maxInFlight);
   EXPECT_EQ(r.dropped(FrameDrop::Evicted), frames.size() - params.maxInFlight);
   // The evicted (oldest) frames cannot complete; the newest still can.
   for (std::size_t id = 0; id < frames.size(); ++id) {
-    const std::vector<Fragment> rest(frames[id]->parts.begin() + 1, frames[id]->parts.end());
+    const std::vector<Fragment> rest(frames[id]->parts.begin() + 2, frames[id]->parts.end());
     const auto out = addAll(r, rest);
     const bool evicted = id < frames.size() - params.maxInFlight;
     ASSERT_EQ(out.size(), evicted ? 0u : 1u) << "frame " << id;
@@ -144,6 +147,33 @@ TEST(Reassembler, TooManyInFlightEvictsTheOldest) {
     }
   }
   EXPECT_EQ(r.completed(), params.maxInFlight);
+}
+
+// A frame of which one fragment came (what a forged claim looks like) makes
+// way before one that has shown more, the one farthest ahead first, even when
+// it is the newcomer; and it holds only what came, not what it claims.
+TEST(Reassembler, ClaimsOfOneFragmentMakeWayForTheFrameInProgress) {
+  std::mt19937 rng(15);
+  ReassemblyParams params;
+  params.maxInFlight = 3;
+  Reassembler r(params);
+  const auto inProgress = makeFrame(6 * kMaxFragmentData, 0, rng);
+  r.add(inProgress->parts[0], 0);
+  r.add(inProgress->parts[1], 0);
+  std::vector<std::unique_ptr<TestFrame>> claims;
+  for (std::uint32_t id : {5u, 6u, 7u}) claims.push_back(makeFrame(kMaxFrameBytes, id, rng));
+  for (const auto& c : claims) r.add(c->parts[100], 0);
+  EXPECT_EQ(r.inFlight(), 3u);
+  EXPECT_EQ(r.dropped(FrameDrop::Evicted), 1u) << "claim 7, the farthest ahead, refused";
+  EXPECT_LE(r.bytesInFlight(), 4 * kMaxFragmentData);
+  const auto real = makeFrame(3000, 3, rng);  // a frame of the stream, behind the claims
+  r.add(real->parts[0], 0);                   // claim 6 makes way
+  EXPECT_EQ(r.dropped(FrameDrop::Evicted), 2u);
+  const std::vector<Fragment> rest(inProgress->parts.begin() + 2, inProgress->parts.end());
+  const auto out = addAll(r, rest);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].bytes, inProgress->bytes);
+  EXPECT_EQ(addAll(r, {real->parts.begin() + 1, real->parts.end()}).size(), 1u);
 }
 
 TEST(Reassembler, NewerCompleteFrameEvictsOlderIncompleteOnes) {
