@@ -8,8 +8,10 @@
 
 #include <atomic>
 #include <csignal>
+#include <deque>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include "app/commands.h"
@@ -69,14 +71,38 @@ class Recorder {
     if (writer_) writer_->close();
   }
 
+  // As the processing maps: the recording's camera is the hello in force at
+  // the first frame (a hello with no frame after it, as a forged one, leaves
+  // no trace); a later session with another camera is not recorded into it;
+  // gyro before the first frame waits for it (at most kEarlyGyro items).
   void write(const net::StreamItem& item) {
     if (const auto* h = std::get_if<net::HelloItem>(&item)) {
-      if (!writer_) writer_ = std::make_unique<StreamRecorder>(dir_, h->hello);
-    } else if (writer_) {
-      writer_->take(item);
+      if (!writer_) {
+        if (hello_ && !net::sameCamera(*hello_, h->hello)) early_.clear();
+        hello_ = h->hello;
+      } else if (h->replacesSession) {
+        otherCamera_ = !net::sameCamera(*hello_, h->hello);
+      }
+      return;
     }
+    if (otherCamera_ || !hello_) return;
+    if (!writer_) {
+      if (!std::holds_alternative<net::FrameItem>(item)) {
+        early_.push_back(item);
+        if (early_.size() > kEarlyGyro) early_.pop_front();
+        return;
+      }
+      writer_ = std::make_unique<StreamRecorder>(dir_, *hello_);
+      for (const net::StreamItem& g : early_) writer_->take(g);
+      early_.clear();
+    }
+    writer_->take(item);
   }
 
+  static constexpr std::size_t kEarlyGyro = 4096;  // gyro items kept before the first frame
+  std::optional<net::Hello> hello_;
+  std::deque<net::StreamItem> early_;
+  bool otherCamera_ = false;
   std::string dir_;
   net::HandoffQueue& queue_;
   std::unique_ptr<StreamRecorder> writer_;

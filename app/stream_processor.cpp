@@ -62,6 +62,10 @@ bool StreamProcessor::consume(net::StreamItem&& item) {
       ++counts_.beforeHello;
       return true;
     }
+    if (otherCamera_) {
+      ++counts_.otherCamera;
+      return true;
+    }
     for (const net::GyroReading& r : g->readings) {
       pipeline_->addGyro(
           {r.t_ns, Eigen::Vector3d(r.rate_rad_s[0], r.rate_rad_s[1], r.rate_rad_s[2])});
@@ -76,7 +80,9 @@ bool StreamProcessor::consume(net::StreamItem&& item) {
 void StreamProcessor::onHello(const net::HelloItem& item) {
   ++counts_.hellos;
   const net::Hello& h = item.hello;
-  if (pipeline_) {
+  if (pipeline_ && item.replacesSession) {
+    if (continueWith(item)) return;
+  } else if (pipeline_) {
     // The graph is in the first hello's camera and world frame; a sender that
     // changes camera mid-stream gets its frames checked against the first.
     if (warning_) warning_("the sender's hello changed mid-stream; keeping the first camera");
@@ -99,9 +105,42 @@ void StreamProcessor::onHello(const net::HelloItem& item) {
   }
 }
 
+// A new sender's session, after the previous one fell silent (its times
+// continue the stream's clock).  With the same camera the map goes on.  With
+// another one, a map that holds nothing yet is made anew for it (a forged
+// hello before the real sender costs nothing); a map that holds frames keeps
+// them, and the new session's frames and gyro stay out of it (counted), since
+// bearings from another camera would be wrong in it.  False: make the map anew.
+bool StreamProcessor::continueWith(const net::HelloItem& item) {
+  ++counts_.sessions;
+  otherCamera_ = !net::sameCamera(*hello_, item.hello);
+  if (otherCamera_ && counts_.frames == 0) {
+    pipeline_.reset();
+    hello_.reset();
+    otherCamera_ = false;
+    return false;
+  }
+  if (warning_) {
+    const net::Hello& h = item.hello;
+    warning_(otherCamera_ ? "session " + std::to_string(item.session) + " of '" + h.name + "' (" +
+                                item.sender + ") has another camera (" + std::to_string(h.width) +
+                                "x" + std::to_string(h.height) +
+                                "): its frames and gyro are not mapped; the map keeps " +
+                                std::to_string(hello_->width) + "x" +
+                                std::to_string(hello_->height)
+                          : "sender '" + h.name + "' (" + item.sender + ") started session " +
+                                std::to_string(item.session) + ": the map continues");
+  }
+  return true;
+}
+
 void StreamProcessor::onFrame(const net::FrameItem& item) {
   if (!pipeline_) {
     ++counts_.beforeHello;
+    return;
+  }
+  if (otherCamera_) {
+    ++counts_.otherCamera;
     return;
   }
   auto warn = [&](const std::string& what) {
@@ -191,7 +230,8 @@ std::string StreamProcessor::summaryMembers() const {
   const double n = counts_.frames > 0 ? static_cast<double>(counts_.frames) : 1.0;
   o << "\"frames\": " << counts_.frames << ", \"undecodable\": " << counts_.undecodable
     << ", \"rejected\": " << counts_.rejected << ", \"before_hello\": " << counts_.beforeHello
-    << ", \"bad_hellos\": " << counts_.badHellos
+    << ", \"bad_hellos\": " << counts_.badHellos << ", \"sessions_followed\": " << counts_.sessions
+    << ", \"other_camera\": " << counts_.otherCamera
     << ", \"gyro_gap_frames\": " << counts_.gyroGapFrames;
   if (pipeline_) {
     const graph::ViewGraph& g = pipeline_->stage().graph();

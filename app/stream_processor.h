@@ -50,6 +50,8 @@ struct StreamCounts {
   std::int64_t gyroGapFrames = 0;  // frames processed after a gyro gap
   std::int64_t hellos = 0;
   std::int64_t badHellos = 0;      // a camera or rate no device has (the first usable one counts)
+  std::int64_t sessions = 0;       // new senders' sessions followed after the first
+  std::int64_t otherCamera = 0;    // frames and gyro items of a session with another camera
 };
 
 class StreamProcessor {
@@ -79,6 +81,7 @@ class StreamProcessor {
 
  private:
   void onHello(const net::HelloItem& h);
+  bool continueWith(const net::HelloItem& h);
   void onFrame(const net::FrameItem& f);
   std::string frameJson(const PipelineFrame& f) const;
 
@@ -92,6 +95,7 @@ class StreamProcessor {
   std::string endReason_;
   StageTimes timeSums_;
   int warnings_ = 0;
+  bool otherCamera_ = false;  // the current session's camera is not the map's
 };
 
 }  // namespace microsnap::app

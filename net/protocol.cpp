@@ -298,6 +298,12 @@ std::optional<Bye> decodeBye(Reader& r, std::string& why) {
 
 }  // namespace
 
+bool sameCamera(const Hello& a, const Hello& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
+         a.cx == b.cx && a.cy == b.cy && a.radtan == b.radtan &&
+         (!a.radtan || a.distortion == b.distortion);
+}
+
 const char* rejectName(Reject r) {
   switch (r) {
     case Reject::Truncated:

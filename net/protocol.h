@@ -59,6 +59,10 @@ struct Hello {
   bool operator==(const Hello&) const = default;
 };
 
+// Whether two hellos describe the same camera (size, intrinsics, distortion):
+// frames of the one can go into a map built from the other.
+bool sameCamera(const Hello& a, const Hello& b);
+
 // One piece of one JPEG.  Fragments of a frame all carry the same frame id,
 // count, total size, CRC and capture time; index i holds bytes
 // [offset, offset + data.size()).

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <climits>
 #include <cstdint>
+#include <limits>
 
 #include "net/limits.h"
 
@@ -21,18 +22,18 @@ ReceiverCore::ReceiverCore(ReceiverCoreConfig config, Sink sink)
 
 ReceiverStats ReceiverCore::stats() const {
   ReceiverStats s = stats_;
-  s.framesComplete = reassembler_.completed();
-  s.duplicateFragments = reassembler_.duplicateFragments();
-  s.staleFragments = reassembler_.staleFragments();
+  s.framesComplete = carried_.framesComplete + reassembler_.completed();
+  s.duplicateFragments = carried_.duplicateFragments + reassembler_.duplicateFragments();
+  s.staleFragments = carried_.staleFragments + reassembler_.staleFragments();
   for (std::size_t i = 0; i < s.framesDropped.size(); ++i) {
-    s.framesDropped[i] = reassembler_.dropped(static_cast<FrameDrop>(i));
+    s.framesDropped[i] = carried_.framesDropped[i] + reassembler_.dropped(static_cast<FrameDrop>(i));
   }
   const std::uint64_t accounted =
       reassembler_.completed() + reassembler_.droppedTotal() + reassembler_.inFlight();
   const std::uint64_t expected =
       s.bye ? std::max<std::uint64_t>(s.byeFramesSent, reassembler_.framesSeen())
             : reassembler_.framesSeen();
-  s.framesUnseen = expected > accounted ? expected - accounted : 0;
+  s.framesUnseen = carried_.framesUnseen + (expected > accounted ? expected - accounted : 0);
   if (firstDatagram_ns_) {
     s.seconds = static_cast<double>(*lastDatagram_ns_ - *firstDatagram_ns_) * 1e-9;
   }
@@ -97,12 +98,24 @@ void ReceiverCore::onFragment(const Fragment& f, const Arrival& at) {
   }
   if (auto frame = reassembler_.add(f, at.mono_ns)) {
     frameProgress_ns_ = at.mono_ns;
-    sink_(std::move(*frame));
+    hand(std::move(*frame));
   }
+}
+
+// The counts of the session that ends here stay in the receiver's totals.
+void ReceiverCore::carryCounts() {
+  const ReceiverStats now = stats();
+  carried_.framesComplete = now.framesComplete;
+  carried_.duplicateFragments = now.duplicateFragments;
+  carried_.staleFragments = now.staleFragments;
+  carried_.framesDropped = now.framesDropped;
+  carried_.framesUnseen = now.framesUnseen;
 }
 
 void ReceiverCore::startSession(const Header& header, const PeerAddress& from,
                                 const Arrival& at) {
+  reassembler_.flush();
+  carryCounts();
   locked_ = true;
   reassembler_ = Reassembler(config_.reassembly);
   frameGate_.reset();
@@ -112,28 +125,80 @@ void ReceiverCore::startSession(const Header& header, const PeerAddress& from,
   highestSequence_ = header.sequence;
   frameProgress_ns_ = gyroProgress_ns_ = at.mono_ns;
   ended_ = false;
+  offsetPending_ = lastOut_ns_.has_value();
+  hello_.reset();
   stats_.session = header.session;
   stats_.sender = from.endpointText();
   stats_.bye = false;
 }
 
+bool ReceiverCore::silent(const Arrival& at) const {
+  return !lastAccepted_ns_ || at.mono_ns - *lastAccepted_ns_ >= config_.sessionTimeout_ns;
+}
+
 void ReceiverCore::onHello(const Header& header, const Hello& h, const PeerAddress& from,
                            const Arrival& at) {
-  if (locked_ && header.session != stats_.session) {
+  const bool other = locked_ && header.session != stats_.session;
+  if (other && !silent(at)) {
     ++stats_.otherSession;
     return;
   }
   ++stats_.accepted;
   ++stats_.hellos;
-  const bool changed = !hello_ || !(*hello_ == h);
-  if (!locked_) startSession(header, from, at);
+  const bool starts = !locked_ || other;
+  if (other) ++stats_.sessionsFollowed;
+  if (starts) startSession(header, from, at);
   lastAccepted_ns_ = at.mono_ns;
-  if (changed) {
+  if (starts || !(*hello_ == h)) {
     hello_ = h;
     stats_.senderName = h.name;
     stats_.hasGyro = h.gyroRate_hz > 0;
-    sink_(HelloItem{h, from.endpointText()});
+    spliceGap_ns_ = h.gyroRate_hz > 0    ? static_cast<std::int64_t>(1e9 / h.gyroRate_hz)
+                    : h.frameRate_hz > 0 ? static_cast<std::int64_t>(1e9 / h.frameRate_hz)
+                                         : 1'000'000;
+    const bool replaces = starts && hadSession_;
+    hadSession_ = true;
+    sink_(HelloItem{h, from.endpointText(), header.session, replaces});
   }
+}
+
+namespace {
+
+// a + b and a - b, held within the range of i64 (times on the wire may be anything).
+std::int64_t saturatingAdd(std::int64_t a, std::int64_t b) {
+  std::int64_t r = 0;
+  if (!__builtin_add_overflow(a, b, &r)) return r;
+  return b > 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
+}
+std::int64_t saturatingSub(std::int64_t a, std::int64_t b) {
+  std::int64_t r = 0;
+  if (!__builtin_sub_overflow(a, b, &r)) return r;
+  return b < 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
+}
+
+}  // namespace
+
+// A time of the current session on the stream's clock.
+void ReceiverCore::splice(std::int64_t& t_ns) {
+  if (offsetPending_) {
+    offsetPending_ = false;
+    // Only a clock that would go back is moved: a sender whose clock runs on
+    // across its restart keeps its times (and the gap they show).
+    offset_ns_ = t_ns <= *lastOut_ns_
+                     ? saturatingAdd(saturatingSub(*lastOut_ns_, t_ns), spliceGap_ns_)
+                     : 0;
+  }
+  t_ns = saturatingAdd(t_ns, offset_ns_);
+  lastOut_ns_ = std::max(lastOut_ns_.value_or(t_ns), t_ns);
+}
+
+// Hands an item on, its times on the stream's clock.
+void ReceiverCore::hand(StreamItem item) {
+  if (auto* f = std::get_if<FrameItem>(&item)) splice(f->capture_ns);
+  if (auto* g = std::get_if<GyroItem>(&item)) {
+    for (GyroReading& r : g->readings) splice(r.t_ns);
+  }
+  sink_(std::move(item));
 }
 
 void ReceiverCore::onGyro(const GyroBatch& g, const Arrival& at) {
@@ -191,7 +256,7 @@ void ReceiverCore::acceptGyro(const GyroBatch& g, std::size_t from, std::uint64_
   stats_.gyroLost += lost;
   stats_.gyroGaps += lost > 0 ? 1 : 0;
   stats_.gyroReadings += item.readings.size();
-  if (!item.readings.empty()) sink_(std::move(item));
+  if (!item.readings.empty()) hand(std::move(item));
 }
 
 // A bye ends the session, so a forged one must not pass for the sender's: it

@@ -27,10 +27,16 @@ struct Arrival {
   std::int64_t wall_ns = 0;  // real time (UTC, ns since 1970): keyed hellos' freshness
 };
 
+// A session with no accepted datagram for this long gives way to the next
+// session's hello (a sender that restarted without a bye, or a forged hello's
+// session that went quiet).
+inline constexpr std::int64_t kSessionTimeout_ns = 2'000'000'000;
+
 struct ReceiverCoreConfig {
   std::optional<PeerAddress> acceptFrom;  // only datagrams from this address
   Key key;                                // empty: no authentication required
   ReassemblyParams reassembly;
+  std::int64_t sessionTimeout_ns = kSessionTimeout_ns;
 };
 
 class ReceiverCore {
@@ -66,6 +72,10 @@ class ReceiverCore {
   [[nodiscard]] bool plausibleBye(const Header& header, const Bye& b, const Arrival& at) const;
   void onFragment(const Fragment& f, const Arrival& at);
   void startSession(const Header& header, const PeerAddress& from, const Arrival& at);
+  [[nodiscard]] bool silent(const Arrival& at) const;
+  void carryCounts();
+  void hand(StreamItem item);
+  void splice(std::int64_t& t_ns);
   void refuse(const Decoded& d, const PeerAddress& from);
 
   ReceiverCoreConfig config_;
@@ -84,6 +94,16 @@ class ReceiverCore {
   std::int64_t frameProgress_ns_ = 0, gyroProgress_ns_ = 0;
   std::optional<std::int64_t> firstDatagram_ns_, lastDatagram_ns_, lastAccepted_ns_;
   bool ended_ = false;
+  bool hadSession_ = false;
+  // What the sessions before the current one counted (their reassemblers are gone).
+  ReceiverStats carried_;
+  // The stream's clock across sessions: a followed session's times move by
+  // offset_ns_, fixed at its first timed item so that it starts just after
+  // the last time handed on (a restarted sender's clock may begin anywhere).
+  std::optional<std::int64_t> lastOut_ns_;
+  std::int64_t offset_ns_ = 0;
+  bool offsetPending_ = false;
+  std::int64_t spliceGap_ns_ = 1'000'000;
 };
 
 }  // namespace microsnap::net

@@ -20,6 +20,10 @@ struct ReceiverStats {
   std::uint64_t otherSession = 0;    // from a second sender while one is streaming
   std::uint64_t beforeHello = 0;     // of a session whose hello has not arrived yet
   std::uint64_t hellos = 0;
+  // Sessions taken over from one gone silent (no accepted datagram for the
+  // session timeout): a sender that restarted, or a forged hello's session
+  // giving way to the real sender.
+  std::uint64_t sessionsFollowed = 0;
   bool bye = false;
   std::uint64_t framesComplete = 0, duplicateFragments = 0, staleFragments = 0;
   std::array<std::uint64_t, static_cast<std::size_t>(FrameDrop::kCount)> framesDropped{};

@@ -14,7 +14,13 @@ namespace microsnap::net {
 
 struct HelloItem {
   Hello hello;
-  std::string sender;  // "address:port"
+  std::string sender;         // "address:port"
+  std::uint32_t session = 0;  // the sender's session id (0: not from a network)
+  // The first hello of a session the receiver followed after another one (a
+  // sender that restarted, or took over a session gone silent).  Its items
+  // continue on the stream's clock (the receiver moves them there), so a map
+  // can continue across; whether it may depends on the camera (sameCamera).
+  bool replacesSession = false;
 };
 
 struct FrameItem {

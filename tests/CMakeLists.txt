@@ -18,6 +18,7 @@ add_executable(microsnap_tests
   net_loopback_test.cpp
   net_protocol_test.cpp
   net_sender_test.cpp
+  net_session_test.cpp
   net_stream_test.cpp
   orientation_tracker_test.cpp
   pipeline_bounds_test.cpp

@@ -177,6 +177,66 @@ TEST(StreamProcessor, AGyroGapIsBridgedByTheLastRateAndFlagged) {
   EXPECT_EQ(p.pipeline()->gyroBridged(), 9);
 }
 
+net::HelloItem newSession(net::Hello h, std::uint32_t session) {
+  return net::HelloItem{std::move(h), "10.0.0.9:5000", session, true};
+}
+
+TEST(StreamProcessor, ANewSessionWithTheSameCameraContinuesTheMap) {
+  std::vector<std::string> warnings;
+  StreamProcessor p(PipelineParams{}, TargetChoice{}, {},
+                    [&](const std::string& w) { warnings.push_back(w); });
+  const std::int64_t ms = 1'000'000;
+  p.consume(net::HelloItem{helloFor(160, 120, 200), "10.0.0.9:4000", 1, false});
+  p.consume(gyro(1000 * ms, 1050 * ms, 5 * ms));
+  p.consume(frameItem(0, 1050 * ms, noiseJpeg(160, 120, 1)));
+  // The sender restarted: the receiver has moved its times onto the stream's clock.
+  p.consume(newSession(helloFor(160, 120, 200), 2));
+  p.consume(gyro(1055 * ms, 1100 * ms, 5 * ms));
+  p.consume(frameItem(0, 1100 * ms, noiseJpeg(160, 120, 2)));
+  EXPECT_EQ(p.counts().frames, 2);
+  EXPECT_EQ(p.counts().sessions, 1);
+  EXPECT_EQ(p.counts().otherCamera, 0);
+  ASSERT_FALSE(warnings.empty());
+  EXPECT_NE(warnings.back().find("the map continues"), std::string::npos) << warnings.back();
+}
+
+TEST(StreamProcessor, ANewSessionWithAnotherCameraStaysOutOfAMapThatHoldsFrames) {
+  std::vector<std::string> warnings;
+  StreamProcessor p(PipelineParams{}, TargetChoice{}, {},
+                    [&](const std::string& w) { warnings.push_back(w); });
+  const std::int64_t ms = 1'000'000;
+  p.consume(net::HelloItem{helloFor(160, 120, 200), "a", 1, false});
+  p.consume(frameItem(0, 1050 * ms, noiseJpeg(160, 120, 1)));
+  p.consume(newSession(helloFor(200, 120, 200), 2));  // same size would pass; this camera not
+  p.consume(gyro(1055 * ms, 1100 * ms, 5 * ms));
+  p.consume(frameItem(0, 1100 * ms, noiseJpeg(200, 120, 2)));
+  EXPECT_EQ(p.counts().frames, 1);
+  EXPECT_EQ(p.counts().otherCamera, 2);
+  EXPECT_EQ(p.counts().rejected, 0) << "kept out, not tried";
+  ASSERT_FALSE(warnings.empty());
+  EXPECT_NE(warnings.back().find("another camera (200x120)"), std::string::npos)
+      << warnings.back();
+  // The map's camera comes back: its frames go in again.
+  p.consume(newSession(helloFor(160, 120, 200), 3));
+  p.consume(frameItem(0, 1150 * ms, noiseJpeg(160, 120, 3)));
+  EXPECT_EQ(p.counts().frames, 2);
+  EXPECT_EQ(p.hello()->width, 160);
+}
+
+TEST(StreamProcessor, AForgedHelloBeforeTheSenderCostsTheMapNothing) {
+  StreamProcessor p(PipelineParams{}, TargetChoice{}, {}, {});
+  const std::int64_t ms = 1'000'000;
+  p.consume(net::HelloItem{helloFor(320, 240, 0), "forger", 7, false});  // no frame follows
+  p.consume(newSession(helloFor(160, 120, 200), 8));
+  p.consume(frameItem(0, 1050 * ms, noiseJpeg(160, 120, 1)));
+  p.consume(frameItem(1, 1100 * ms, noiseJpeg(160, 120, 2)));
+  EXPECT_EQ(p.counts().frames, 2);
+  EXPECT_EQ(p.counts().otherCamera, 0);
+  ASSERT_TRUE(p.hello());
+  EXPECT_EQ(p.hello()->width, 160);
+  EXPECT_EQ(p.hello()->gyroRate_hz, 200);
+}
+
 TEST(StreamProcessor, SaysWhenTheSenderHasNoGyroscope) {
   std::vector<std::string> warnings;
   StreamProcessor p(PipelineParams{}, TargetChoice{}, {},
