@@ -10,6 +10,7 @@ add_library(microsnap_net STATIC
   limits.cpp
   protocol.cpp
   reassembler.cpp
+  replay_window.cpp
   sequence_gate.cpp
   receiver.cpp
   receiver_core.cpp

@@ -125,6 +125,9 @@ void encodePayload(Writer& w, const Hello& h) {
   w.putDouble(h.gyroRate_hz);
   w.put(h.origin_ns);
   for (double v : h.start) w.putDouble(v);
+  w.put(h.wall_ns);
+  w.put(h.sessionStartWall_ns);
+  w.put(std::uint64_t{0});  // receiver nonce: reserved for the answer channel
   w.put(static_cast<std::uint8_t>(h.name.size()));
   w.putBytes({reinterpret_cast<const std::uint8_t*>(h.name.data()), h.name.size()});
 }
@@ -174,6 +177,9 @@ std::optional<Hello> decodeHello(Reader& r, std::string& why) {
   h.gyroRate_hz = r.getDouble();
   h.origin_ns = r.get<std::int64_t>();
   for (double& v : h.start) v = r.getDouble();
+  h.wall_ns = r.get<std::int64_t>();
+  h.sessionStartWall_ns = r.get<std::int64_t>();
+  const auto receiverNonce = r.get<std::uint64_t>();
   const auto nameBytes = r.get<std::uint8_t>();
   const auto name = r.getBytes(nameBytes);
   if (!r.ok() || r.remaining() != 0 || nameBytes > kMaxNameBytes) {
@@ -182,6 +188,14 @@ std::optional<Hello> decodeHello(Reader& r, std::string& why) {
   }
   if (radtan > 1) {
     why = "hello: radtan " + std::to_string(radtan) + " is neither 0 nor 1";
+    return {};
+  }
+  if (receiverNonce != 0) {
+    why = "hello: receiver_nonce is reserved (0) in version 2";
+    return {};
+  }
+  if (h.sessionStartWall_ns > h.wall_ns) {
+    why = "hello: its session starts after the hello was sent (session_start_wall_ns > wall_ns)";
     return {};
   }
   h.radtan = radtan == 1;
@@ -297,6 +311,13 @@ std::optional<Bye> decodeBye(Reader& r, std::string& why) {
 }
 
 }  // namespace
+
+bool sameStream(const Hello& a, const Hello& b) {
+  Hello x = a;
+  x.wall_ns = b.wall_ns;
+  x.sessionStartWall_ns = b.sessionStartWall_ns;
+  return x == b;
+}
 
 bool sameCamera(const Hello& a, const Hello& b) {
   return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
@@ -461,7 +482,11 @@ Decoded decode(std::span<const std::uint8_t> datagram, const Key& key) {
   if (datagram.size() < kHeaderBytes) return refuse(Reject::Truncated);
   Reader r(datagram);
   if (r.get<std::uint32_t>() != kMagic) return refuse(Reject::BadMagic);
-  if (r.get<std::uint8_t>() != kVersion) return refuse(Reject::BadVersion);
+  if (const auto version = r.get<std::uint8_t>(); version != kVersion) {
+    d.detail = "protocol version " + std::to_string(version) + "; this receiver speaks version " +
+               std::to_string(kVersion) + " (update the sender)";
+    return refuse(Reject::BadVersion);
+  }
   const auto type = r.get<std::uint8_t>();
   if (type < 1 || type > 4) return refuse(Reject::BadType);
   const auto flags = r.get<std::uint8_t>();

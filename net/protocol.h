@@ -1,4 +1,4 @@
-// The microsnap stream protocol, version 1: what a handheld sender puts in
+// The microsnap stream protocol, version 2: what a handheld sender puts in
 // each UDP datagram.  The byte layout is specified in docs/PROTOCOL.md; this
 // header is its C++ side: the messages, an encoder per message type and one
 // decoder that either returns a checked message or says why it refused.
@@ -20,7 +20,9 @@
 namespace microsnap::net {
 
 inline constexpr std::uint32_t kMagic = 0x504E534D;  // "MSNP" on the wire
-inline constexpr std::uint8_t kVersion = 1;
+// Version 2: the hello carries the sender's real-time clock (replay defence
+// for keyed streams) and a reserved receiver nonce.  Version 1 is refused.
+inline constexpr std::uint8_t kVersion = 2;
 inline constexpr std::size_t kHeaderBytes = 32;
 inline constexpr std::size_t kTagBytes = 32;            // HMAC-SHA-256
 inline constexpr std::size_t kMaxDatagramBytes = 1400;  // header + payload + tag
@@ -56,8 +58,16 @@ struct Hello {
   std::int64_t origin_ns = 0;               // sender time at which `start` holds
   std::array<double, 4> start{1, 0, 0, 0};  // camera-to-world quaternion w x y z at origin_ns
   std::string name;                         // UTF-8, at most kMaxNameBytes
+  // Stamped by the sender (Sender::hello), checked by a keyed receiver; not
+  // part of what the stream is (sameStream ignores them): the sender's real-time
+  // clock (UTC, ns since 1970) when this hello left, and when its session began.
+  std::int64_t wall_ns = 0;
+  std::int64_t sessionStartWall_ns = 0;
   bool operator==(const Hello&) const = default;
 };
+// Whether two hellos describe the same stream (all but the clock stamps): a
+// repeated one is a heartbeat.
+bool sameStream(const Hello& a, const Hello& b);
 
 // Whether two hellos describe the same camera (size, intrinsics, distortion):
 // frames of the one can go into a map built from the other.

@@ -15,6 +15,8 @@ namespace {
 // design point is 2700).
 constexpr std::int32_t kByeSequenceBehind = 1024;
 constexpr std::int32_t kByeSequenceAhead = 1 << 20;
+// Keyed: sessions whose anti-replay windows are kept (the current and the last ones).
+constexpr std::size_t kRememberedSessions = 16;
 }  // namespace
 
 ReceiverCore::ReceiverCore(ReceiverCoreConfig config, Sink sink)
@@ -68,6 +70,7 @@ void ReceiverCore::onDatagram(std::span<const std::uint8_t> datagram, const Peer
     ++(locked_ ? stats_.otherSession : stats_.beforeHello);
     return;
   }
+  if (!notReplayed(m.header)) return;
   ++stats_.accepted;
   lastAccepted_ns_ = at.mono_ns;
   // The highest sequence number follows plausible steps only: a forged one far
@@ -136,20 +139,58 @@ bool ReceiverCore::silent(const Arrival& at) const {
   return !lastAccepted_ns_ || at.mono_ns - *lastAccepted_ns_ >= config_.sessionTimeout_ns;
 }
 
+// Whether another session's hello takes the receiver over: when the current
+// session has gone silent; with a key, also at once when the new session
+// started later than the current one (its sender restarted: only a holder of
+// the key can say so, and a replay of an older session never can).
+bool ReceiverCore::takesOver(const Hello& h, const Arrival& at) const {
+  if (silent(at)) return true;
+  return !config_.key.empty() && hello_ && h.sessionStartWall_ns > hello_->sessionStartWall_ns;
+}
+
+// A keyed hello must have been sent within kHelloWindow_ns of now.
+bool ReceiverCore::freshHello(const Hello& h, const Arrival& at) {
+  if (config_.key.empty()) return true;
+  const auto skew = static_cast<std::uint64_t>(h.wall_ns) - static_cast<std::uint64_t>(at.wall_ns);
+  const auto window = static_cast<std::uint64_t>(kHelloWindow_ns);
+  if (skew <= window || skew >= -window) return true;  // |h.wall - at.wall| <= window, mod 2^64
+  ++stats_.staleHellos;
+  return false;
+}
+
+// A keyed datagram passes its session's anti-replay window once.
+bool ReceiverCore::notReplayed(const Header& header) {
+  if (config_.key.empty()) return true;
+  auto it = windows_.find(header.session);
+  if (it == windows_.end()) {
+    if (windowOrder_.size() >= kRememberedSessions) {
+      windows_.erase(windowOrder_.front());
+      windowOrder_.pop_front();
+    }
+    it = windows_.emplace(header.session, ReplayWindow()).first;
+    windowOrder_.push_back(header.session);
+  }
+  if (it->second.accept(header.sequence)) return true;
+  ++stats_.replayed;
+  return false;
+}
+
 void ReceiverCore::onHello(const Header& header, const Hello& h, const PeerAddress& from,
                            const Arrival& at) {
+  if (!freshHello(h, at)) return;
   const bool other = locked_ && header.session != stats_.session;
-  if (other && !silent(at)) {
+  if (other && !takesOver(h, at)) {
     ++stats_.otherSession;
     return;
   }
+  if (!notReplayed(header)) return;
   ++stats_.accepted;
   ++stats_.hellos;
   const bool starts = !locked_ || other;
   if (other) ++stats_.sessionsFollowed;
   if (starts) startSession(header, from, at);
   lastAccepted_ns_ = at.mono_ns;
-  if (starts || !(*hello_ == h)) {
+  if (starts || !sameStream(*hello_, h)) {
     hello_ = h;
     stats_.senderName = h.name;
     stats_.hasGyro = h.gyroRate_hz > 0;
@@ -159,6 +200,8 @@ void ReceiverCore::onHello(const Header& header, const Hello& h, const PeerAddre
     const bool replaces = starts && hadSession_;
     hadSession_ = true;
     sink_(HelloItem{h, from.endpointText(), header.session, replaces});
+  } else {
+    hello_ = h;  // the latest stamps
   }
 }
 

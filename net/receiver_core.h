@@ -8,7 +8,9 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <functional>
+#include <map>
 #include <optional>
 #include <span>
 
@@ -16,6 +18,7 @@
 #include "net/protocol.h"
 #include "net/reassembler.h"
 #include "net/receiver_stats.h"
+#include "net/replay_window.h"
 #include "net/sequence_gate.h"
 #include "net/stream.h"
 
@@ -31,6 +34,10 @@ struct Arrival {
 // session's hello (a sender that restarted without a bye, or a forged hello's
 // session that went quiet).
 inline constexpr std::int64_t kSessionTimeout_ns = 2'000'000'000;
+// A keyed hello is fresh when its wall clock stamp is within this of the
+// receiver's real-time clock: clocks of a phone and a desktop agree to seconds
+// (NTP), a replay of a hello captured longer ago than this is refused.
+inline constexpr std::int64_t kHelloWindow_ns = 60'000'000'000;
 
 struct ReceiverCoreConfig {
   std::optional<PeerAddress> acceptFrom;  // only datagrams from this address
@@ -73,6 +80,9 @@ class ReceiverCore {
   void onFragment(const Fragment& f, const Arrival& at);
   void startSession(const Header& header, const PeerAddress& from, const Arrival& at);
   [[nodiscard]] bool silent(const Arrival& at) const;
+  [[nodiscard]] bool takesOver(const Hello& h, const Arrival& at) const;
+  [[nodiscard]] bool freshHello(const Hello& h, const Arrival& at);
+  bool notReplayed(const Header& header);
   void carryCounts();
   void hand(StreamItem item);
   void splice(std::int64_t& t_ns);
@@ -95,6 +105,10 @@ class ReceiverCore {
   std::optional<std::int64_t> firstDatagram_ns_, lastDatagram_ns_, lastAccepted_ns_;
   bool ended_ = false;
   bool hadSession_ = false;
+  // Keyed: the anti-replay windows of the current and recent sessions (so a
+  // session that ended cannot be replayed to this receiver either).
+  std::map<std::uint32_t, ReplayWindow> windows_;
+  std::deque<std::uint32_t> windowOrder_;
   // What the sessions before the current one counted (their reassemblers are gone).
   ReceiverStats carried_;
   // The stream's clock across sessions: a followed session's times move by

@@ -43,18 +43,23 @@ std::string ReceiverStats::json() const {
   o << "}, \"last_malformed\": " << (lastMalformed.empty() ? "null" : jsonText(lastMalformed))
     << ", \"unverified\": " << unverified << ", \"foreign_address\": " << foreignAddress
     << ", \"other_session\": " << otherSession << ", \"before_hello\": " << beforeHello
-    << ", \"hellos\": " << hellos << ", \"bye\": " << (bye ? "true" : "false")
+    << ", \"hellos\": " << hellos << ", \"sessions_followed\": " << sessionsFollowed
+    << ", \"stale_hellos\": " << staleHellos << ", \"replayed\": " << replayed
+    << ", \"bye\": " << (bye ? "true" : "false") << ", \"bye_refused\": " << byeRefused
     << ", \"frames_complete\": " << framesComplete << ", \"frames_dropped\": {";
   for (std::size_t i = 0; i < framesDropped.size(); ++i) {
     o << (i ? ", " : "") << "\"" << frameDropName(static_cast<FrameDrop>(i))
       << "\": " << framesDropped[i];
   }
   o << "}, \"frames_unseen\": " << framesUnseen
+    << ", \"fragments_implausible\": " << fragmentsImplausible
+    << ", \"frame_rebases\": " << frameRebases
     << ", \"frames_queue_dropped\": " << framesQueueDropped
     << ", \"duplicate_fragments\": " << duplicateFragments
     << ", \"stale_fragments\": " << staleFragments << ", \"gyro_readings\": " << gyroReadings
     << ", \"gyro_lost\": " << gyroLost << ", \"gyro_gaps\": " << gyroGaps
-    << ", \"gyro_stale\": " << gyroStale << ", \"has_gyro\": " << (hasGyro ? "true" : "false")
+    << ", \"gyro_stale\": " << gyroStale << ", \"gyro_implausible\": " << gyroImplausible
+    << ", \"gyro_rebases\": " << gyroRebases << ", \"has_gyro\": " << (hasGyro ? "true" : "false")
     << ", \"session\": " << session << ", \"sender\": " << jsonText(sender)
     << ", \"sender_name\": " << jsonText(senderName) << ", \"seconds\": " << seconds
     << ", \"datagrams_per_s\": " << (seconds > 0 ? static_cast<double>(datagrams) / seconds : 0.0)

@@ -34,7 +34,11 @@ struct ReceiverStats {
   // items (a real stream after a pause, or a receiver that joined late).
   std::uint64_t fragmentsImplausible = 0, frameRebases = 0;
   std::uint64_t gyroImplausible = 0, gyroRebases = 0;
-  std::uint64_t byeRefused = 0;  // a bye whose counts or sequence cannot be the sender's
+  std::uint64_t byeRefused = 0;
+  // Keyed streams: hellos stamped outside the receiver's clock window (or not
+  // newer than their session's last), and datagrams whose sequence number the
+  // session's anti-replay window has seen or left behind.
+  std::uint64_t staleHellos = 0, replayed = 0;  // a bye whose counts or sequence cannot be the sender's
   std::uint64_t framesQueueDropped = 0;  // complete, but replaced in the queue by newer ones
   std::uint64_t gyroReadings = 0, gyroLost = 0, gyroGaps = 0, gyroStale = 0;
   std::uint32_t session = 0;

@@ -25,12 +25,22 @@ struct Sender::Impl {
   std::uint32_t nextGyro = 0;
   SenderStats stats;
   std::function<void(std::vector<std::uint8_t>)> tap;
+  std::int64_t started_ns = 0;  // real-time clock when the session began
 };
+
+namespace {
+std::int64_t wallNow_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+}  // namespace
 
 Sender::Sender(const std::string& host, std::uint16_t port, Key key, std::uint32_t session)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.key = std::move(key);
+  m.started_ns = wallNow_ns();
   boost::system::error_code ec;
   // An address literal (IPv4 or IPv6) is used as it is; a name is resolved,
   // to whichever family the resolver ranks first.
@@ -90,7 +100,11 @@ void Sender::send(const Payload& payload) {
 }
 
 void Sender::hello(const Hello& h) {
-  send(h);
+  // Stamped here, so a keyed receiver can tell a fresh hello from a captured one.
+  Hello stamped = h;
+  stamped.wall_ns = wallNow_ns();
+  stamped.sessionStartWall_ns = std::min(impl_->started_ns, stamped.wall_ns);
+  send(stamped);
   ++impl_->stats.hellos;
 }
 

@@ -28,6 +28,7 @@ class Sender {
   Sender(const Sender&) = delete;
   Sender& operator=(const Sender&) = delete;
 
+  // Sends `h` stamped with the real-time clock now and at the session's start.
   void hello(const Hello& h);
   // Sends a frame's fragments; returns its frame id (0, 1, 2, ... per session).
   // With a spread, the fragments are paced evenly over that time instead of

@@ -17,6 +17,7 @@ add_executable(microsnap_tests
   net_hostile_test.cpp
   net_loopback_test.cpp
   net_protocol_test.cpp
+  net_replay_test.cpp
   net_sender_test.cpp
   net_session_test.cpp
   net_stream_test.cpp

@@ -58,6 +58,8 @@ Hello sampleHello() {
   const double half = 0.3;  // a rotation of 0.6 rad about (1, 2, 2) / 3
   h.start = {std::cos(half), std::sin(half) / 3, 2 * std::sin(half) / 3, 2 * std::sin(half) / 3};
   h.name = "handheld \xC3\xA9";
+  h.wall_ns = 1'765'000'000'123'456'789;
+  h.sessionStartWall_ns = h.wall_ns - 42'000'000'000;
   return h;
 }
 
@@ -317,11 +319,15 @@ TEST(NetProtocol, WrongMagicVersionOrTypeIsNamed) {
     bad[i] ^= 0x20;
     EXPECT_EQ(causes(rejectOf(resealed(bad), kNoKey)), "bad_magic") << i;
   }
-  for (std::uint8_t version : {0, 2, 255}) {
+  for (std::uint8_t version : {0, 1, 3, 255}) {
     Bytes bad = d;
     bad[4] = version;
     EXPECT_EQ(causes(rejectOf(resealed(bad), kNoKey)), "bad_version") << int(version);
   }
+  Bytes v1 = d;
+  v1[4] = 1;  // a sender of protocol version 1: refused, and said so
+  EXPECT_NE(decode(resealed(v1), kNoKey).detail.find("protocol version 1; this receiver speaks version 2"),
+            std::string::npos);
   for (std::uint8_t type : {0, 5, 255}) {
     Bytes bad = d;
     bad[5] = type;
@@ -581,6 +587,34 @@ TEST(NetProtocol, GyroBatchSpanningMoreThanASecondIsMalformed) {
   g.readings[1].t_ns = std::numeric_limits<std::int64_t>::max();
   EXPECT_EQ(causes(decode(encode(sampleHeader(), g, kKey), kKey).reject), "malformed")
       << "a span that overflows";
+}
+
+// Version 2's hello: the sender's clock stamps travel (under the tag when
+// keyed); the receiver nonce is reserved for the answer channel and must be 0.
+TEST(NetProtocol, HelloClockStampsAndTheReservedNonce) {
+  const Hello h = sampleHello();
+  const Bytes d = encode(sampleHeader(), h, kKey);
+  const Decoded back = decode(d, kKey);
+  ASSERT_TRUE(back.message);
+  EXPECT_EQ(std::get<Hello>(back.message->payload).wall_ns, h.wall_ns);
+  EXPECT_EQ(std::get<Hello>(back.message->payload).sessionStartWall_ns, h.sessionStartWall_ns);
+  const Bytes plain = encode(sampleHeader(), h, kNoKey);
+  Bytes payload(plain.begin() + kHeaderBytes, plain.end());
+  const std::size_t nonceAt = payload.size() - h.name.size() - 1 - 8;
+  Bytes nonce = payload;
+  nonce[nonceAt + 3] = 1;
+  Decoded refused = decode(withPayload(plain, nonce), kNoKey);
+  EXPECT_EQ(causes(refused.reject), "malformed");
+  EXPECT_NE(refused.detail.find("receiver_nonce"), std::string::npos) << refused.detail;
+  Hello late = h;
+  late.sessionStartWall_ns = late.wall_ns + 1;
+  refused = decode(encode(sampleHeader(), late, kNoKey), kNoKey);
+  EXPECT_EQ(causes(refused.reject), "malformed") << "a session that starts after its hello";
+  Hello stampsOnly = h;
+  stampsOnly.wall_ns += 1000;
+  EXPECT_TRUE(sameStream(h, stampsOnly)) << "a later heartbeat is the same stream";
+  stampsOnly.fx += 1;
+  EXPECT_FALSE(sameStream(h, stampsOnly));
 }
 
 TEST(NetProtocol, HelloAndByeWithWrongSizesAreMalformed) {

@@ -34,7 +34,6 @@ using Bytes = std::vector<std::uint8_t>;
 constexpr std::size_t kGyroPerFrame = 7;  // 200 Hz beside 30 frames/s
 // Virtual time between two datagrams at the receiver: 10k datagrams/s.
 constexpr std::int64_t kDatagramInterval_ns = 100'000;
-constexpr std::int64_t kWallEpoch_ns = 1'800'000'000'000'000'000;  // 2027, for keyed hellos
 
 std::size_t rejected(const ReceiverStats& s, Reject r) {
   return s.rejected[static_cast<std::size_t>(r)];
@@ -94,9 +93,11 @@ PeerAddress peer(const std::string& address, std::uint16_t port = 40000) {
 struct Link {
   explicit Link(ReceiverCoreConfig config = {})
       : core(std::move(config), [this](StreamItem item) { items.push_back(std::move(item)); }) {}
+  // The real-time clock is the machine's: the senders stamp their hellos with it.
   void deliver(const Bytes& d, const PeerAddress& from = peer("127.0.0.1")) {
     now_ns += kDatagramInterval_ns;
-    core.onDatagram(d, from, {now_ns, kWallEpoch_ns + now_ns});
+    const auto wall = std::chrono::system_clock::now().time_since_epoch();
+    core.onDatagram(d, from, {now_ns, std::chrono::duration_cast<std::chrono::nanoseconds>(wall).count()});
   }
   ReceiverCore core;
   std::vector<StreamItem> items;
@@ -168,7 +169,8 @@ TEST(NetStream, CleanStreamArrivesWholeInOrderAndIsCounted) {
   const Received got = stopAndDrain(link);
   expectWholeStream(stream, got);
   ASSERT_EQ(got.hellos.size(), 1u);
-  EXPECT_EQ(got.hellos[0], testHello("clean"));
+  EXPECT_TRUE(sameStream(got.hellos[0], testHello("clean")));
+  EXPECT_GT(got.hellos[0].wall_ns, 0) << "stamped by the sender";
   EXPECT_EQ(got.ends, std::vector<std::string>{"bye"});
 
   const ReceiverStats s = link.core.stats();
