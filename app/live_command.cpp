@@ -10,6 +10,7 @@
 #include <csignal>
 #include <deque>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <optional>
 #include <thread>
@@ -134,6 +135,65 @@ std::vector<std::string> receiverLines(const net::ReceiverStats& s) {
   return out;
 }
 
+// --record: the folder exists (made if need be), is a folder, can be written
+// and holds no recording yet; else a UsageError naming it, before streaming.
+void prepareRecordingFolder(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir)) {
+    throw UsageError("--record: '" + dir + "' is not a folder and cannot be made one" +
+                     (ec ? ": " + ec.message() : ""));
+  }
+  if (fs::exists(fs::path(dir) / "cam0" / "data.csv")) {
+    throw UsageError("--record: '" + dir +
+                     "' already holds a recording (cam0/data.csv); choose a new folder");
+  }
+  const fs::path probe = fs::path(dir) / ".microsnap-write-test";
+  const bool writable = std::ofstream(probe).good();
+  fs::remove(probe, ec);
+  if (!writable) throw UsageError("--record: cannot write in '" + dir + "'");
+}
+
+// Seconds since the receiver last accepted a datagram of its session, or since
+// `started` while no session has begun.
+double secondsWithoutAcceptedDatagram(const net::Receiver& receiver,
+                                      std::chrono::steady_clock::time_point started) {
+  const double silence = receiver.silence_s();
+  return silence >= 0 ? silence
+                      : std::chrono::duration<double>(std::chrono::steady_clock::now() - started)
+                            .count();
+}
+
+// Why a run mapped no frame, from the counts: every cause that occurred.
+std::string whyNoFrame(const net::ReceiverStats& s, const StreamCounts& c) {
+  std::vector<std::string> causes;
+  auto add = [&](std::uint64_t n, const std::string& what) {
+    if (n > 0) causes.push_back(std::to_string(n) + " " + what);
+  };
+  const auto rejected = [&](net::Reject r) { return s.rejected[static_cast<std::size_t>(r)]; };
+  if (s.datagrams == 0) return "no datagram arrived (is the sender sending to this port?)";
+  add(s.foreignAddress, "datagrams from an address other than --accept-from");
+  add(rejected(net::Reject::BadVersion),
+      "datagrams of another protocol version (both ends need the same microsnap)");
+  add(rejected(net::Reject::Unauthenticated), "datagrams without a tag (the sender has no key)");
+  add(rejected(net::Reject::BadTag), "datagrams with a wrong tag (the key files differ)");
+  add(s.staleHellos, "hellos stamped outside 60 s of this clock (set both clocks) or replayed");
+  add(s.replayed, "replayed datagrams");
+  add(rejected(net::Reject::Malformed),
+      "malformed datagrams (last: " + s.lastMalformed + ")");
+  add(s.otherSession, "datagrams of other sessions while session " + std::to_string(s.session) +
+                          " held the receiver");
+  add(s.beforeHello, "datagrams before any hello");
+  add(s.framesDroppedTotal(), "frames dropped in reassembly");
+  add(static_cast<std::uint64_t>(c.undecodable + c.rejected), "frames received but not usable");
+  add(static_cast<std::uint64_t>(c.otherCamera), "frames and gyro items of another camera");
+  if (causes.empty()) return s.hellos > 0 ? "the sender sent no frame" : "no hello arrived";
+  std::string out;
+  for (const std::string& cause : causes) out += (out.empty() ? "" : "; ") + cause;
+  return out;
+}
+
 }  // namespace
 
 int runLive(const std::vector<std::string>& args) {
@@ -163,10 +223,7 @@ int runLive(const std::vector<std::string>& args) {
     throw UsageError(e.what());
   }
   const std::string recordDir = o.text("record", "");
-  if (!recordDir.empty() && std::filesystem::exists(recordDir + "/cam0/data.csv")) {
-    throw UsageError("--record: '" + recordDir +
-                     "' already holds a recording (cam0/data.csv); choose a new folder");
-  }
+  if (!recordDir.empty()) prepareRecordingFolder(recordDir);  // before a datagram is taken
 
   net::HandoffQueue queue(static_cast<std::size_t>(queueFrames),
                           net::HandoffQueue::Policy::NewestWins);
@@ -201,19 +258,17 @@ int runLive(const std::vector<std::string>& args) {
         processor, queue, name, [&] { return receiverLines(receiver.stats()); },
         windowOptionsFrom(o), &gStop);
   } else {
-    auto lastItem = std::chrono::steady_clock::now();
+    const auto started = std::chrono::steady_clock::now();
     bool announced = false;
     while (!gStop) {
       auto item = queue.pop(std::chrono::milliseconds(100));
-      if (!item) {
-        if (idle_s > 0 && processor.hello() &&
-            std::chrono::steady_clock::now() - lastItem > std::chrono::duration<double>(idle_s)) {
-          std::cerr << "no data for " << idle_s << " s: stopping\n";
+      if (!item) {  // the queue is empty: everything that arrived is processed
+        if (idle_s > 0 && secondsWithoutAcceptedDatagram(receiver, started) >= idle_s) {
+          std::cerr << "no datagram accepted for " << idle_s << " s: stopping\n";
           break;
         }
         continue;
       }
-      lastItem = std::chrono::steady_clock::now();
       if (!announced && std::holds_alternative<net::HelloItem>(*item)) {
         announce(std::get<net::HelloItem>(*item));
         announced = true;
@@ -236,6 +291,10 @@ int runLive(const std::vector<std::string>& args) {
                                                          : "idle")
             << ", " << processor.summaryMembers() << ", \"receiver\": " << stats.json()
             << ", \"recording\": " << (recorder ? recorder->json() : "null") << "}" << std::endl;
+  if (processor.counts().frames == 0) {
+    std::cerr << "error: no frame was mapped: " << whyNoFrame(stats, processor.counts()) << "\n";
+    return 1;
+  }
   return 0;
 }
 

@@ -48,11 +48,16 @@ Options of live:
   --port P              UDP port (5600; 0 picks a free one and prints it)
   --accept-from IP      only datagrams from this sender address
   --key-file FILE       require HMAC-SHA-256 with this pre-shared key (docs/PROTOCOL.md)
-  --record DIR          write everything received to DIR in the EuRoC/ASL layout
-  --idle S              stop after S seconds without data (default: at the sender's bye
-                        or Ctrl-C)
+  --record DIR          write everything received to DIR in the EuRoC/ASL layout (made
+                        before streaming; one that cannot be written is an error)
+  --idle S              stop when no datagram has been accepted for S seconds: none of
+                        the session's since its last, or none at all since the start
+                        (default: stop at the sender's bye or Ctrl-C)
   --queue N             frames the processing queue holds; beyond, the oldest is dropped (4)
   --quiet               the summary only
+  Exit status: 0 when at least one frame was mapped; 1 when none was, with the reason
+  (nothing arrived, another protocol version or key, another session holding the
+  receiver, ...); 2 for a bad option, key file or --record folder.
 Options of replay:
   --fast                as fast as possible (default: real time by the timestamps)
   --speed X             X times real time

@@ -99,6 +99,21 @@ add_test(NAME live.refuses_to_overwrite_a_recording
   COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --record ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt/mav0; test $? -eq 2")
 set_tests_properties(live.refuses_to_overwrite_a_recording PROPERTIES
   PASS_REGULAR_EXPRESSION "already holds a recording")
+# --record that cannot be written fails before streaming (exit 2, the path named).
+add_test(NAME live.record_on_a_file_fails_before_streaming
+  COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --record ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt; test $? -eq 2")
+set_tests_properties(live.record_on_a_file_fails_before_streaming PROPERTIES TIMEOUT 20
+  PASS_REGULAR_EXPRESSION "--record: '.*CMakeLists.txt' is not a folder")
+add_test(NAME live.record_where_nothing_can_be_written_fails_before_streaming
+  COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --record /proc/microsnap-recording; test $? -eq 2")
+set_tests_properties(live.record_where_nothing_can_be_written_fails_before_streaming PROPERTIES
+  TIMEOUT 20 PASS_REGULAR_EXPRESSION "--record: '/proc/microsnap-recording'")
+# A run that maps no frame exits 1 and says why: here every datagram lacks the key.
+add_test(NAME live.no_frame_mapped_exits_1_with_the_reason
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/live_locked_out.sh $<TARGET_FILE:microsnap>
+          $<TARGET_FILE:microsnap-send> ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt/mav0/cam0/data
+          57617 ${CMAKE_CURRENT_BINARY_DIR}/live_locked_out)
+set_tests_properties(live.no_frame_mapped_exits_1_with_the_reason PROPERTIES TIMEOUT 60)
 add_test(NAME send.needs_one_source
   COMMAND sh -c "$<TARGET_FILE:microsnap-send> --to 127.0.0.1:5600; test $? -eq 2")
 set_tests_properties(send.needs_one_source PROPERTIES

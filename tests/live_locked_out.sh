@@ -1,0 +1,27 @@
+#!/bin/sh
+# microsnap live locked out (a key on the receiver, none on the sender): it
+# maps no frame, stops after --idle seconds without an accepted datagram, and
+# exits 1 naming the reason.  Whatever loopback loses, no frame can be mapped.
+#   live_locked_out.sh MICROSNAP MICROSNAP_SEND IMAGE_DIR PORT WORKDIR
+set -eu
+microsnap=$1 send=$2 images=$3 port=$4 work=$5
+rm -rf "$work"
+mkdir -p "$work"
+head -c 32 /dev/urandom >"$work/stream.key"
+"$microsnap" live --port "$port" --key-file "$work/stream.key" --idle 2 --quiet \
+  >"$work/live.json" 2>"$work/live.err" &
+live=$!
+i=0
+until grep -q '^listening' "$work/live.err" 2>/dev/null; do
+  i=$((i + 1))
+  [ $i -lt 100 ] || { echo "microsnap live did not start"; cat "$work/live.err"; exit 1; }
+  sleep 0.1
+done
+"$send" --images "$images" --to "127.0.0.1:$port" --fps 20 --quiet
+status=0
+wait $live || status=$?
+cat "$work/live.err"
+[ "$status" -eq 1 ] || { echo "FAIL: exit $status, expected 1"; exit 1; }
+grep -q "error: no frame was mapped: .*datagrams without a tag" "$work/live.err" ||
+  { echo "FAIL: the reason is not named"; exit 1; }
+grep -q '"frames": 0,' "$work/live.json" || { echo "FAIL: no summary"; exit 1; }
