@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "net/limits.h"
 #include "net/protocol.h"
 #include "net/reassembler.h"
 
@@ -48,12 +49,22 @@ void checkAccepted(const net::Message& m, std::span<const std::uint8_t> datagram
     check(m.header.type == net::MessageType::Gyro);
     check(!g->readings.empty() && g->readings.size() <= net::kMaxGyroPerBatch);
     for (std::size_t i = 0; i < g->readings.size(); ++i) {
-      for (double v : g->readings[i].rate_rad_s) check(std::isfinite(v));
+      for (double v : g->readings[i].rate_rad_s) check(std::abs(v) <= net::kMaxAngularRate_rad_s);
       if (i > 0) check(g->readings[i].t_ns > g->readings[i - 1].t_ns);
     }
+    check(static_cast<std::uint64_t>(g->readings.back().t_ns) -
+              static_cast<std::uint64_t>(g->readings.front().t_ns) <=
+          static_cast<std::uint64_t>(net::kMaxGyroBatchSpan_ns));
   } else if (const auto* h = std::get_if<net::Hello>(&m.payload)) {
     check(m.header.type == net::MessageType::Hello);
     check(h->width > 0 && h->height > 0 && h->name.size() <= net::kMaxNameBytes);
+    // A camera and rates some device could have: nothing downstream sizes or divides by more.
+    check(net::cameraProblem(h->width, h->height, h->fx, h->fy, h->cx, h->cy,
+                             h->radtan ? &h->distortion : nullptr)
+              .empty());
+    check(h->frameRate_hz == 0 || net::rateProblem(h->frameRate_hz, net::kMaxFrameRate_hz).empty());
+    check(h->gyroRate_hz == 0 || net::rateProblem(h->gyroRate_hz, net::kMaxGyroRate_hz).empty());
+    check(h->sessionStartWall_ns <= h->wall_ns);
   } else {
     check(m.header.type == net::MessageType::Bye);
   }
@@ -125,6 +136,8 @@ void writeSeeds(const std::string& dir) {
   hello.frameRate_hz = 30;
   hello.gyroRate_hz = 200;
   hello.name = "seed";
+  hello.wall_ns = 1'800'000'000'000'000'000;
+  hello.sessionStartWall_ns = hello.wall_ns - 5'000'000'000;
   net::GyroBatch gyro{7, {{1000, {0.1, 0.2, 0.3}}, {6000, {0.0, -0.1, 0.5}}}};
   std::vector<std::uint8_t> jpeg(3000);
   for (std::size_t i = 0; i < jpeg.size(); ++i) jpeg[i] = static_cast<std::uint8_t>(i * 31 + 7);
