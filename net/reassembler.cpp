@@ -114,6 +114,12 @@ std::optional<FrameItem> Reassembler::add(const Fragment& f, std::int64_t now_ns
     ++duplicates_;
     return {};
   }
+  // A frame's fragments partition it: more bytes than it has are overlaps no
+  // sender makes (and would let one frame hold count x 1308 bytes).
+  if (p.bytes + f.data.size() > p.totalBytes) {
+    drop(it, FrameDrop::Inconsistent);
+    return {};
+  }
   p.pieces.push_back({f.offset, std::vector<std::uint8_t>(f.data.begin(), f.data.end())});
   p.bytes += f.data.size();
   p.have[f.index] = true;

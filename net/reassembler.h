@@ -54,7 +54,7 @@ class Reassembler {
   // Fragments of frames already handed on or dropped.
   [[nodiscard]] std::uint64_t staleFragments() const { return stale_; }
   [[nodiscard]] std::size_t inFlight() const { return frames_.size(); }
-  // Bytes held for the frames in flight.
+  // Bytes held for the frames in flight: at most maxInFlight x kMaxFrameBytes.
   [[nodiscard]] std::size_t bytesInFlight() const;
   // One more than the highest frame id seen (0 before any).
   [[nodiscard]] std::uint64_t framesSeen() const { return highestSeen_; }

@@ -70,6 +70,7 @@ class ReceiverCore {
   [[nodiscard]] bool ended() const { return ended_; }
   // Bytes held for frames in flight (bounded, whatever the fragments claim).
   [[nodiscard]] std::size_t bytesInFlight() const { return reassembler_.bytesInFlight(); }
+  [[nodiscard]] std::size_t framesInFlight() const { return reassembler_.inFlight(); }
 
  private:
   void onHello(const Header& header, const Hello& h, const PeerAddress& from, const Arrival& at);

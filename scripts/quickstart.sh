@@ -88,8 +88,8 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 echo "== libFuzzer: 10 s per target from the seed corpus (tests/fuzz/)"
 CXX=clang++ cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DMICROSNAP_BUILD_FUZZERS=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF
-cmake --build "$root/build-fuzz" -j "$jobs" --target fuzz_datagram fuzz_recording_csv
-for target in fuzz_datagram:datagram fuzz_recording_csv:recording_csv; do
+cmake --build "$root/build-fuzz" -j "$jobs" --target fuzz_datagram fuzz_stream fuzz_recording_csv
+for target in fuzz_datagram:datagram fuzz_stream:stream fuzz_recording_csv:recording_csv; do
   name=${target%%:*} corpus=${target##*:}
   work=$(mktemp -d)  # new inputs go here; the seed corpus stays as committed
   status=0

@@ -36,3 +36,4 @@ endfunction()
 
 microsnap_add_fuzzer(fuzz_recording_csv fuzz_recording_csv.cpp microsnap_recording)
 microsnap_add_fuzzer(fuzz_datagram fuzz_datagram.cpp microsnap_net)
+microsnap_add_fuzzer(fuzz_stream fuzz_stream.cpp microsnap_net)
