@@ -233,6 +233,28 @@ TEST(Reassembler, FragmentsThatDisagreeAreInconsistent) {
   }
 }
 
+// Fragments partition their frame: ones that overlap so as to hold more bytes
+// than the frame has are no sender's, and cannot make a frame hold count x 1308.
+TEST(Reassembler, FragmentsHoldingMoreThanTheFrameAreInconsistent) {
+  const Bytes data(kMaxFragmentData, 0x33);
+  Fragment f;
+  f.frameId = 0;
+  f.count = 3;
+  f.totalBytes = static_cast<std::uint32_t>(kMaxFragmentData);
+  f.frameCrc = crc32(data);
+  f.offset = 0;
+  f.data = data;
+  Reassembler r;
+  EXPECT_FALSE(r.add(f, 0));
+  f.index = 1;  // the same bytes again, under another index
+  EXPECT_FALSE(r.add(f, 0));
+  EXPECT_EQ(r.dropped(FrameDrop::Inconsistent), 1u);
+  EXPECT_EQ(r.bytesInFlight(), 0u);
+  f.index = 2;
+  EXPECT_FALSE(r.add(f, 0)) << "a frame of one fragment's bytes in three";
+  EXPECT_EQ(r.completed(), 0u);
+}
+
 TEST(Reassembler, FragmentsOfFramesAlreadyHandedOnAreStale) {
   std::mt19937 rng(9);
   Reassembler r;
