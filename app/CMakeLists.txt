@@ -14,6 +14,7 @@ add_library(microsnap_app STATIC
   feature_demo.cpp
   feature_quality.cpp
   experiment.cpp
+  image_decode.cpp
   pipeline.cpp
   stream_processor.cpp
   stream_options.cpp
@@ -39,9 +40,11 @@ add_library(microsnap_app STATIC
 target_include_directories(microsnap_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(microsnap_app PRIVATE
   MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 target_link_libraries(microsnap_app
   PUBLIC microsnap_recording microsnap_net microsnap_ui microsnap_features microsnap_graph opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d opencv_videoio
-  PRIVATE microsnap_warnings)
+  PRIVATE PkgConfig::TURBOJPEG microsnap_warnings)
 
 add_executable(microsnap main.cpp)
 target_link_libraries(microsnap PRIVATE microsnap_app microsnap_warnings)

@@ -147,7 +147,10 @@ class Experiment {
     if (script_.jpegQuality > 0) {  // the real decode path, as a sender's frames take
       std::vector<std::uint8_t> jpeg;
       cv::imencode(".jpg", view, jpeg, {cv::IMWRITE_JPEG_QUALITY, script_.jpegQuality});
-      f.pipeline = *pipeline_.processEncoded(jpeg, t_ns);
+      std::string why;
+      std::optional<PipelineFrame> decoded = pipeline_.processEncoded(jpeg, t_ns, &why);
+      if (!decoded) throw std::runtime_error("frame " + std::to_string(k) + ": " + why);
+      f.pipeline = std::move(*decoded);
     } else {
       f.pipeline = pipeline_.process(view, t_ns);
     }

@@ -1,5 +1,6 @@
 #include "app/pipeline.h"
 
+#include "app/image_decode.h"
 #include "net/limits.h"
 
 #include <bit>
@@ -165,14 +166,16 @@ graph::FrameIndex Pipeline::indexFor(std::int64_t t_ns) {
 }
 
 std::optional<PipelineFrame> Pipeline::processEncoded(std::span<const std::uint8_t> bytes,
-                                                      std::int64_t t_ns) {
+                                                      std::int64_t t_ns, std::string* why) {
   const auto t0 = Clock::now();
-  cv::Mat encoded(1, static_cast<int>(bytes.size()), CV_8U,
-                  const_cast<std::uint8_t*>(bytes.data()));
-  cv::Mat gray = bytes.empty() ? cv::Mat() : cv::imdecode(encoded, cv::IMREAD_GRAYSCALE);
-  if (gray.empty()) return std::nullopt;
+  DecodedImage d = decodeGray(bytes, cv::Size(camera_.width, camera_.height));
+  if (d.refusal == DecodedImage::Refusal::WrongSize) throw std::invalid_argument(d.why);
+  if (d.gray.empty()) {
+    if (why) *why = d.why;
+    return std::nullopt;
+  }
   const double decode_ms = msSince(t0);
-  PipelineFrame f = process(gray, t_ns);
+  PipelineFrame f = process(d.gray, t_ns);
   f.ms.decode_ms = decode_ms;
   return f;
 }

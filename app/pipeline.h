@@ -87,10 +87,12 @@ class Pipeline {
   // hello's, a recording's) does not belong to these frames.
   static constexpr double kMaxOriginOffset_s = 86400.0;
 
-  // Decodes an image file (JPEG, PNG) to gray and processes it; nullopt when
-  // the bytes are not an image (the caller counts it).
+  // Decodes an image file (JPEG, PNG) to gray and processes it; nullopt, and
+  // the reason in *why, when the bytes are not an image or a corrupt one (the
+  // caller counts it).  An image of another size than the camera's is refused
+  // from its header, before decoding, with std::invalid_argument (as process()).
   std::optional<PipelineFrame> processEncoded(std::span<const std::uint8_t> bytes,
-                                              std::int64_t t_ns);
+                                              std::int64_t t_ns, std::string* why = nullptr);
   // Processes a gray 8-bit image of the camera's size taken at t_ns (after
   // every earlier frame).  Its index follows from the nominal frame rate;
   // `index` overrides it.

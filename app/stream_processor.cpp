@@ -115,8 +115,9 @@ void StreamProcessor::onFrame(const net::FrameItem& item) {
     }
   };
   std::optional<PipelineFrame> f;
+  std::string why;
   try {
-    f = pipeline_->processEncoded(item.bytes, item.capture_ns);
+    f = pipeline_->processEncoded(item.bytes, item.capture_ns, &why);
   } catch (const std::invalid_argument& e) {
     ++counts_.rejected;
     warn(std::string(e.what()) + "; skipped");
@@ -124,7 +125,7 @@ void StreamProcessor::onFrame(const net::FrameItem& item) {
   }
   if (!f) {
     ++counts_.undecodable;
-    warn("not a decodable image; skipped");
+    warn("not a decodable image (" + why + "); skipped");
     return;
   }
   ++counts_.frames;

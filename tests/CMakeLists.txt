@@ -9,6 +9,7 @@ add_executable(microsnap_tests
   cli_test.cpp
   descriptor_test.cpp
   detector_test.cpp
+  image_decode_test.cpp
   microsnapshot_test.cpp
   limits_test.cpp
   live_pipeline_test.cpp
