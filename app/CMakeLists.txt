@@ -6,7 +6,7 @@ add_library(microsnap_recording STATIC recording.cpp)
 target_include_directories(microsnap_recording PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(microsnap_recording
   PUBLIC opencv_core Eigen3::Eigen
-  PRIVATE microsnap_warnings)
+  PRIVATE microsnap_limits microsnap_warnings)
 
 add_library(microsnap_app STATIC
   cli.cpp

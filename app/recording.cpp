@@ -1,7 +1,10 @@
 // EuRoC/ASL recordings: the text parsers, the reader and the crash-safe writer.
 #include "app/recording.h"
 
+#include "net/limits.h"
+
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -33,8 +36,7 @@ std::string_view trim(std::string_view s) {
 }
 
 // A bad token for a message: short and printable, whatever bytes the file held.
-std::string excerpt(std::string_view s) {
-  constexpr std::size_t kMax = 40;
+std::string excerpt(std::string_view s, std::size_t kMax = 40) {
   std::string out = "'";
   for (std::size_t i = 0; i < s.size() && i < kMax; ++i) {
     const unsigned char c = static_cast<unsigned char>(s[i]);
@@ -120,15 +122,85 @@ void forEachRow(std::string_view text, const std::string& path, const char* head
   }
 }
 
-// Keeps a timestamp only if it is after the last kept one; says why not otherwise.
-bool increasing(std::int64_t t_ns, std::int64_t& last_ns, std::string& why) {
-  if (t_ns <= last_ns) {
-    why = "timestamp " + std::to_string(t_ns) + " is not after " + std::to_string(last_ns);
-    return false;
-  }
-  last_ns = t_ns;
-  return true;
+// Timestamps more than this apart cannot belong to one recording: a row that far
+// from its neighbours is a broken row (9e18 ns is 285 years), not a pause.
+constexpr std::int64_t kMaxTimeGap_ns = 86'400'000'000'000;  // one day
+
+std::string seconds(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", s);
+  return b;
 }
+
+double gapSeconds(std::int64_t a, std::int64_t b) {  // b - a, without int64 overflow
+  return 1e-9 * (static_cast<double>(b) - static_cast<double>(a));
+}
+
+bool near(std::int64_t a, std::int64_t b) {
+  return std::abs(gapSeconds(a, b)) <= 1e-9 * static_cast<double>(kMaxTimeGap_ns);
+}
+
+// The rows as one timeline, in three passes, each refusal naming its line:
+// a row far (more than a day) from the rows around it while they agree with
+// each other is an outlier; a row not after the last kept one is out of
+// order; and where the timeline still breaks by more than a day, only its
+// longest stretch is kept (one problem per stretch dropped).  So one bad
+// timestamp costs its own row, never the rows after it.
+template <typename Entry>
+std::vector<Entry> timeline(std::vector<Entry> rows, const std::string& path,
+                            std::vector<std::string>& problems) {
+  std::vector<Entry> ordered;
+  ordered.reserve(rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const std::int64_t t = rows[i].t_ns;
+    const Entry* prev = ordered.empty() ? nullptr : &ordered.back();
+    const bool nextAgrees =
+        i + 1 < rows.size() &&
+        (prev ? near(prev->t_ns, rows[i + 1].t_ns)
+              : i + 2 < rows.size() && near(rows[i + 1].t_ns, rows[i + 2].t_ns));
+    const std::int64_t ref = prev ? prev->t_ns : (i + 1 < rows.size() ? rows[i + 1].t_ns : t);
+    if (!near(ref, t) && nextAgrees) {
+      problems.push_back(at(path, rows[i].line) + ": timestamp " + std::to_string(t) + " is " +
+                         seconds(gapSeconds(ref, t)) +
+                         " s from the rows around it (more than a day); line skipped");
+      continue;
+    }
+    if (prev && t <= prev->t_ns) {
+      problems.push_back(at(path, rows[i].line) + ": timestamp " + std::to_string(t) +
+                         " is not after " + std::to_string(prev->t_ns) + "; line skipped");
+      continue;
+    }
+    ordered.push_back(std::move(rows[i]));
+  }
+  // Stretches without a break of more than a day; the longest is the recording.
+  std::size_t bestFrom = 0, bestTo = 0;  // [from, to)
+  for (std::size_t from = 0; from < ordered.size();) {
+    std::size_t to = from + 1;
+    while (to < ordered.size() && near(ordered[to - 1].t_ns, ordered[to].t_ns)) ++to;
+    if (to - from > bestTo - bestFrom) {
+      bestFrom = from;
+      bestTo = to;
+    }
+    from = to;
+  }
+  for (std::size_t from = 0; from < ordered.size();) {
+    std::size_t to = from + 1;
+    while (to < ordered.size() && near(ordered[to - 1].t_ns, ordered[to].t_ns)) ++to;
+    if (from != bestFrom) {
+      problems.push_back(at(path, ordered[from].line) + ".." + std::to_string(ordered[to - 1].line) +
+                         ": " + std::to_string(to - from) + " row(s) more than a day from the " +
+                         std::to_string(bestTo - bestFrom) + " rows of lines " +
+                         std::to_string(ordered[bestFrom].line) + ".." +
+                         std::to_string(ordered[bestTo - 1].line) + "; lines skipped");
+    }
+    from = to;
+  }
+  if (bestFrom == 0 && bestTo == ordered.size()) return ordered;
+  return std::vector<Entry>(std::make_move_iterator(ordered.begin() + static_cast<long>(bestFrom)),
+                            std::make_move_iterator(ordered.begin() + static_cast<long>(bestTo)));
+}
+
+constexpr std::size_t kMaxFileName = 255;  // NAME_MAX of Linux file systems
 
 bool plainFileName(std::string_view name) {
   return !name.empty() && name != "." && name != ".." &&
@@ -136,8 +208,7 @@ bool plainFileName(std::string_view name) {
 }
 
 std::optional<FrameEntry> cameraRow(const std::vector<std::string_view>& fields,
-                                    const fs::path& dataDir, std::int64_t& last_ns,
-                                    std::string& why) {
+                                    const fs::path& dataDir, std::string& why) {
   if (fields.size() != 2) {
     why = "expected 'timestamp,filename', got " + std::to_string(fields.size()) + " field(s)";
     return std::nullopt;
@@ -148,12 +219,15 @@ std::optional<FrameEntry> cameraRow(const std::vector<std::string_view>& fields,
     why = "filename " + excerpt(fields[1]) + " is not a plain file name";
     return std::nullopt;
   }
-  if (!increasing(*t_ns, last_ns, why)) return std::nullopt;
+  if (fields[1].size() > kMaxFileName) {
+    why = "filename " + excerpt(fields[1]) + " is longer than " + std::to_string(kMaxFileName) +
+          " bytes";
+    return std::nullopt;
+  }
   return FrameEntry{*t_ns, (dataDir / fields[1]).string(), 0};
 }
 
-std::optional<GyroEntry> imuRow(const std::vector<std::string_view>& fields, std::int64_t& last_ns,
-                                std::string& why) {
+std::optional<GyroEntry> imuRow(const std::vector<std::string_view>& fields, std::string& why) {
   static const char* const kNames[] = {"w_RS_S_x", "w_RS_S_y", "w_RS_S_z",
                                        "a_RS_S_x", "a_RS_S_y", "a_RS_S_z"};
   if (fields.size() != 7 && fields.size() != 4) {
@@ -171,9 +245,14 @@ std::optional<GyroEntry> imuRow(const std::vector<std::string_view>& fields, std
       why = std::string(kNames[i - 1]) + " " + excerpt(fields[i]) + " is not a finite number";
       return std::nullopt;
     }
-    if (!accel) entry.rate_rad_s[static_cast<int>(i - 1)] = *v;
+    if (accel) continue;
+    if (std::abs(*v) > net::kMaxAngularRate_rad_s) {
+      why = std::string(kNames[i - 1]) + " " + excerpt(fields[i]) + " is not a rate within +-" +
+            seconds(net::kMaxAngularRate_rad_s) + " rad/s";
+      return std::nullopt;
+    }
+    entry.rate_rad_s[static_cast<int>(i - 1)] = *v;
   }
-  if (!increasing(*t_ns, last_ns, why)) return std::nullopt;
   return entry;
 }
 
@@ -391,15 +470,18 @@ void readStreamOrigin(const YamlFile& yaml, CameraInfo& camera) {
     return;
   }
   camera.origin_ns = *t;
+  camera.originLine = origin->line;
   camera.start = {(*q)[0], (*q)[1], (*q)[2], (*q)[3]};
 }
 
-double rateHz(const YamlFile& yaml) {
+// rate_hz, bounded by what such a sensor can stream (1e300 Hz once made replay spin).
+double rateHz(const YamlFile& yaml, double max_hz) {
   const YamlValue* v = yaml.find("rate_hz");
   if (!v) return 0;
   const std::optional<double> rate = parseDouble(v->text);
-  if (!rate || *rate <= 0) {
-    yaml.problem(*v, "rate_hz", excerpt(v->text) + " is not a positive number; ignored");
+  if (!rate || *rate <= 0 || *rate > max_hz) {
+    yaml.problem(*v, "rate_hz",
+                 excerpt(v->text) + " is not a rate in (0, " + seconds(max_hz) + "] Hz; ignored");
     return 0;
   }
   return *rate;
@@ -418,7 +500,7 @@ std::vector<double> requiredList(const YamlFile& yaml, const std::string& key, s
 
 void readResolution(const YamlFile& yaml, CameraInfo& camera) {
   const std::vector<double> wh = requiredList(yaml, "resolution", 2, "[width, height]");
-  constexpr double kMaxSide_px = 1 << 16;
+  constexpr double kMaxSide_px = net::kMaxImageSide_px;
   for (const double side : wh) {
     if (side < 1 || side > kMaxSide_px || side != std::floor(side)) {
       const YamlValue& v = *yaml.find("resolution");
@@ -437,9 +519,10 @@ void readIntrinsics(const YamlFile& yaml, CameraInfo& camera) {
                          " is not supported (pinhole only)");
   }
   const std::vector<double> k = requiredList(yaml, "intrinsics", 4, "[fu, fv, cu, cv]");
-  if (k[0] <= 0 || k[1] <= 0) {
-    throw RecordingError(at(yaml.path, yaml.find("intrinsics")->line) +
-                         ": intrinsics: focal lengths must be positive");
+  if (const std::string why =
+          net::cameraProblem(camera.width, camera.height, k[0], k[1], k[2], k[3]);
+      !why.empty()) {
+    throw RecordingError(at(yaml.path, yaml.find("intrinsics")->line) + ": intrinsics: " + why);
   }
   camera.fx = k[0];
   camera.fy = k[1];
@@ -463,28 +546,66 @@ void readDistortion(const YamlFile& yaml, CameraInfo& camera) {
                  why + "; distortion ignored");
     return;
   }
+  std::array<double, 4> k{};
+  std::copy(d->begin(), d->end(), k.begin());
+  if (const std::string bad = net::cameraProblem(camera.width, camera.height, camera.fx, camera.fy,
+                                                 camera.cx, camera.cy, &k);
+      !bad.empty()) {
+    // No lens has such coefficients; undistorting by them would make a different picture.
+    throw RecordingError(at(yaml.path, coefficients->line) + ": distortion_coefficients: " + bad);
+  }
   camera.radtan = true;
-  std::copy(d->begin(), d->end(), camera.distortion.begin());
+  camera.distortion = k;
 }
 
 // ---------------------------------------------------------------- files
 
-std::optional<std::string> readFile(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return std::nullopt;
-  std::string bytes;
-  char buffer[1 << 16];
-  std::size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof buffer, f)) > 0) bytes.append(buffer, n);
-  const bool failed = std::ferror(f) != 0;
-  std::fclose(f);
-  if (failed) return std::nullopt;
-  return bytes;
-}
+// What a recording's files may weigh: text far larger than any sequence's, an
+// image far larger than a 4096x4096 PNG.
+constexpr std::size_t kMaxCsvBytes = std::size_t{1} << 30;
+constexpr std::size_t kMaxYamlBytes = std::size_t{1} << 20;
+constexpr std::size_t kMaxImageBytes = std::size_t{64} << 20;
 
-const char* missingOrUnreadable(const std::string& path) {
-  std::error_code ec;
-  return fs::exists(path, ec) ? "cannot read" : "missing";
+// A regular file's bytes, at most maxBytes; nullopt and why not otherwise.  Opened
+// without blocking, so a FIFO or a device in place of a file is refused, not waited on.
+std::optional<std::string> readFile(const std::string& path, std::size_t maxBytes,
+                                    std::string& why) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    why = errno == ENOENT ? "missing" : std::string("cannot read: ") + std::strerror(errno);
+    return std::nullopt;
+  }
+  struct stat st {};
+  std::optional<std::string> bytes;
+  if (::fstat(fd, &st) != 0) {
+    why = std::string("cannot read: ") + std::strerror(errno);
+  } else if (!S_ISREG(st.st_mode)) {
+    why = "is not a regular file";
+  } else if (static_cast<std::uintmax_t>(st.st_size) > maxBytes) {
+    why = "is " + std::to_string(st.st_size) + " bytes, more than the " +
+          std::to_string(maxBytes) + " such a file may have";
+  } else {
+    bytes.emplace();
+    char buffer[1 << 16];
+    for (;;) {
+      const ssize_t n = ::read(fd, buffer, sizeof buffer);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) {
+        why = std::string("cannot read: ") + std::strerror(errno);
+        bytes.reset();
+        break;
+      }
+      if (n == 0) break;
+      bytes->append(buffer, static_cast<std::size_t>(n));
+      if (bytes->size() > maxBytes) {  // it grew since fstat
+        why = "is more than the " + std::to_string(maxBytes) + " bytes such a file may have";
+        bytes.reset();
+        break;
+      }
+    }
+  }
+  ::close(fd);
+  return bytes;
 }
 
 std::string systemError(const std::string& path, const char* what) {
@@ -598,32 +719,31 @@ std::vector<FrameEntry> parseCameraCsv(std::string_view text, const std::string&
                                        std::vector<std::string>& problems) {
   const fs::path dataDir = fs::path(path).parent_path() / "data";
   std::vector<FrameEntry> frames;
-  std::int64_t last_ns = 0;
   forEachRow(text, path, kCameraHeader, {2}, problems, [&](const auto& fields, int line) {
     std::string why;
-    if (std::optional<FrameEntry> f = cameraRow(fields, dataDir, last_ns, why)) {
+    if (std::optional<FrameEntry> f = cameraRow(fields, dataDir, why)) {
       f->line = line;
       frames.push_back(std::move(*f));
     } else {
       problems.push_back(at(path, line) + ": " + why + "; line skipped");
     }
   });
-  return frames;
+  return timeline(std::move(frames), path, problems);
 }
 
 std::vector<GyroEntry> parseImuCsv(std::string_view text, const std::string& path,
                                    std::vector<std::string>& problems) {
   std::vector<GyroEntry> gyro;
-  std::int64_t last_ns = 0;
   forEachRow(text, path, kImuHeader, {4, 7}, problems, [&](const auto& fields, int line) {
     std::string why;
-    if (const std::optional<GyroEntry> g = imuRow(fields, last_ns, why)) {
+    if (std::optional<GyroEntry> g = imuRow(fields, why)) {
+      g->line = line;
       gyro.push_back(*g);
     } else {
       problems.push_back(at(path, line) + ": " + why + "; line skipped");
     }
   });
-  return gyro;
+  return timeline(std::move(gyro), path, problems);
 }
 
 CameraInfo parseCameraYaml(std::string_view text, const std::string& path,
@@ -634,7 +754,7 @@ CameraInfo parseCameraYaml(std::string_view text, const std::string& path,
   readResolution(yaml, camera);
   readIntrinsics(yaml, camera);
   readDistortion(yaml, camera);
-  camera.rate_hz = rateHz(yaml);
+  camera.rate_hz = rateHz(yaml, net::kMaxFrameRate_hz);
   camera.R_BS = rotationBS(yaml);
   readStreamOrigin(yaml, camera);
   return camera;
@@ -644,7 +764,7 @@ ImuInfo parseImuYaml(std::string_view text, const std::string& path,
                      std::vector<std::string>& problems) {
   const YamlMap map = YamlReader(path, problems).read(text);
   const YamlFile yaml{map, path, problems};
-  return ImuInfo{rateHz(yaml), rotationBS(yaml)};
+  return ImuInfo{rateHz(yaml, net::kMaxGyroRate_hz), rotationBS(yaml)};
 }
 
 cv::Matx33d imuToCamera(const cv::Matx33d& R_BS_cam, const cv::Matx33d& R_BS_imu) {
@@ -671,23 +791,33 @@ Recording Recording::open(const std::string& dir) {
 void Recording::readCamera(const std::string& cam0) {
   const std::string yamlPath = cam0 + "/sensor.yaml";
   const std::string csvPath = cam0 + "/data.csv";
-  const std::optional<std::string> csv = readFile(csvPath);
-  if (!csv) throw RecordingError(csvPath + ": " + missingOrUnreadable(csvPath));
-  const std::optional<std::string> yaml = readFile(yamlPath);
-  if (!yaml) {
-    throw RecordingError(yamlPath + ": " + missingOrUnreadable(yamlPath) +
-                         " (it holds the camera's intrinsics)");
-  }
+  std::string why;
+  const std::optional<std::string> csv = readFile(csvPath, kMaxCsvBytes, why);
+  if (!csv) throw RecordingError(csvPath + ": " + why);
+  const std::optional<std::string> yaml = readFile(yamlPath, kMaxYamlBytes, why);
+  if (!yaml) throw RecordingError(yamlPath + ": " + why + " (it holds the camera's intrinsics)");
   camera_ = parseCameraYaml(*yaml, yamlPath, problems_);
   for (FrameEntry& f : parseCameraCsv(*csv, csvPath, problems_)) {
     std::error_code ec;
     if (fs::is_regular_file(f.file, ec)) {
       frames_.push_back(std::move(f));
     } else {
-      problems_.push_back(at(csvPath, f.line) + ": image " + f.file + " is missing; line skipped");
+      problems_.push_back(at(csvPath, f.line) + ": image " + excerpt(f.file, 300) +
+                          " is missing or not a file; line skipped");
     }
   }
   if (frames_.empty()) problems_.push_back(csvPath + ": no frames to replay");
+  if (camera_.origin_ns && !frames_.empty() &&
+      !(near(*camera_.origin_ns, frames_.front().t_ns) &&
+        near(*camera_.origin_ns, frames_.back().t_ns))) {
+    // INT64_MAX once left every gyro reading "before the origin": a still camera, silently.
+    problems_.push_back(at(yamlPath, camera_.originLine) + ": microsnap_origin_ns " +
+                        std::to_string(*camera_.origin_ns) +
+                        " is more than a day from the recording's frames; ignored (the replay "
+                        "starts at the identity with the first frame)");
+    camera_.origin_ns.reset();
+    camera_.start = {1, 0, 0, 0};
+  }
 }
 
 void Recording::readImu(const std::string& imu0) {
@@ -698,17 +828,19 @@ void Recording::readImu(const std::string& imu0) {
     notes_.push_back(csvPath + ": absent; the recording has no gyro");
     return;
   }
-  const std::optional<std::string> csv = readFile(csvPath);
+  std::string why;
+  const std::optional<std::string> csv = readFile(csvPath, kMaxCsvBytes, why);
   if (!csv) {
-    problems_.push_back(csvPath + ": cannot read; no gyro");
+    problems_.push_back(csvPath + ": " + why + "; no gyro");
     return;
   }
   ImuInfo imu;
-  if (const std::optional<std::string> yaml = readFile(yamlPath)) {
+  if (const std::optional<std::string> yaml = readFile(yamlPath, kMaxYamlBytes, why)) {
     imu = parseImuYaml(*yaml, yamlPath, problems_);
+  } else if (why == "missing") {
+    notes_.push_back(yamlPath + ": missing; IMU assumed aligned with the body (identity T_BS)");
   } else {
-    notes_.push_back(yamlPath + ": " + missingOrUnreadable(yamlPath) +
-                     "; IMU assumed aligned with the body (identity T_BS)");
+    problems_.push_back(yamlPath + ": " + why + "; IMU assumed aligned with the body (identity T_BS)");
   }
   try {
     gyro_ = parseImuCsv(*csv, csvPath, problems_);
@@ -726,8 +858,15 @@ void Recording::readImu(const std::string& imu0) {
   }
   gyroRate_hz_ = imu.rate_hz;
   if (gyroRate_hz_ == 0 && gyro_.size() > 1) {
-    gyroRate_hz_ = 1e9 * static_cast<double>(gyro_.size() - 1) /
-                   static_cast<double>(gyro_.back().t_ns - gyro_.front().t_ns);
+    const double mean_hz = 1e9 * static_cast<double>(gyro_.size() - 1) /
+                           static_cast<double>(gyro_.back().t_ns - gyro_.front().t_ns);
+    if (net::rateProblem(mean_hz, net::kMaxGyroRate_hz).empty()) {
+      gyroRate_hz_ = mean_hz;
+    } else {
+      problems_.push_back(csvPath + ": readings come at " + seconds(mean_hz) +
+                          " Hz on average, which no gyroscope streams; no gyro");
+      gyro_.clear();
+    }
   }
 }
 
@@ -740,9 +879,10 @@ std::optional<std::vector<std::uint8_t>> Recording::readFrame(std::size_t i,
     }
     return std::nullopt;
   }
-  const std::optional<std::string> bytes = readFile(frames_[i].file);
+  std::string why;
+  const std::optional<std::string> bytes = readFile(frames_[i].file, kMaxImageBytes, why);
   if (!bytes) {
-    if (error) *error = frames_[i].file + ": cannot read";
+    if (error) *error = frames_[i].file + ": " + why;
     return std::nullopt;
   }
   return std::vector<std::uint8_t>(bytes->begin(), bytes->end());

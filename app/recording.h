@@ -45,6 +45,7 @@ struct CameraInfo {
   // microsnap's own keys, which other EuRoC readers ignore: the stream's world
   // frame, so a replay starts from the orientation the live run started from.
   std::optional<std::int64_t> origin_ns;    // microsnap_origin_ns: a time on the data's clock...
+  int originLine = 0;                       // (its line in sensor.yaml, for messages)
   std::array<double, 4> start{1, 0, 0, 0};  // microsnap_start_wxyz: ...and the camera-to-world
                                             // quaternion (w x y z) then
 };
@@ -64,14 +65,18 @@ struct FrameEntry {
 struct GyroEntry {
   std::int64_t t_ns = 0;
   Eigen::Vector3d rate_rad_s = Eigen::Vector3d::Zero();  // frame: see the function returning it
+  int line = 0;  // in imu0/data.csv, for messages
 };
 
 // In-memory parsers, used by Recording::open and by the fuzz target. A bad line is skipped with a
 // problem "PATH:LINE: what; line skipped" and the rest is kept; a final line without '\n' is the
 // trace of a killed writer and is skipped too. Timestamps must be positive, in int64, and strictly
-// increasing (a line whose timestamp is not after the last kept one is skipped). They throw
-// RecordingError only when the whole text is unusable: a header naming the wrong columns (another
-// kind of file), or, for the yaml, no usable resolution or intrinsics.
+// increasing (a line whose timestamp is not after the last kept one is skipped); a row more than a
+// day from the rows around it is skipped as an outlier, and where the rows still break by more than
+// a day only the longest stretch is kept. Values are bounded by net/limits.h (image size,
+// intrinsics, distortion, rates, angular rates). They throw RecordingError only when the whole
+// text is unusable: a header naming the wrong columns (another kind of file), or, for the yaml, no
+// usable resolution, intrinsics or distortion.
 std::vector<FrameEntry> parseCameraCsv(std::string_view text, const std::string& path,
                                        std::vector<std::string>& problems);
 // Rates as in the file, in the IMU frame. Accelerometer fields may be empty or absent.

@@ -4,14 +4,19 @@ find_package(Boost 1.74 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)
 
+# The bounds every parser checks (limits.h), alone so the recording reader and
+# its fuzz target need nothing else of net/.
+add_library(microsnap_limits STATIC limits.cpp)
+target_include_directories(microsnap_limits PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(microsnap_limits PRIVATE microsnap_warnings)
+
 add_library(microsnap_net STATIC
   handoff_queue.cpp
-  limits.cpp
   protocol.cpp
   reassembler.cpp
   receiver.cpp
   sender.cpp)
 target_include_directories(microsnap_net PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(microsnap_net
-  PUBLIC Boost::headers Threads::Threads
+  PUBLIC microsnap_limits Boost::headers Threads::Threads
   PRIVATE OpenSSL::Crypto microsnap_warnings)

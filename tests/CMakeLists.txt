@@ -20,6 +20,7 @@ add_executable(microsnap_tests
   pipeline_bounds_test.cpp
   reassembler_test.cpp
   redraw_pacer_test.cpp
+  recording_bounds_test.cpp
   recording_test.cpp
   repeatability_test.cpp
   robustness_test.cpp

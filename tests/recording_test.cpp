@@ -432,7 +432,7 @@ TEST(RecordingProblems, EachBadCameraLineIsNamedAndTheRestKept) {
       {7, "expected 'timestamp,filename'"},
       {8, "timestamp 200 is not after 300; line skipped"},
       {9, "timestamp 300 is not after 300"},
-      {10, "500.png is missing"},
+      {10, "500.png' is missing"},
       {11, "not a plain file name"},
   };
   EXPECT_EQ(r.problems().size(), expected.size()) << joined(r.problems());
@@ -540,7 +540,7 @@ TEST(RecordingProblems, ImageDeletedAfterOpenIsNamedByReadFrame) {
   std::string error;
   EXPECT_TRUE(r.readFrame(0, &error));
   EXPECT_FALSE(r.readFrame(1, &error));
-  EXPECT_EQ(error, r.frames()[1].file + ": cannot read");
+  EXPECT_EQ(error, r.frames()[1].file + ": missing");
 }
 
 TEST(RecordingYaml, BadValuesAreNamedAndSafeDefaultsUsed) {
