@@ -1,6 +1,7 @@
 // EuRoC/ASL recordings: the text parsers, the reader and the crash-safe writer.
 #include "app/recording.h"
 
+#include "app/file_read.h"
 #include "net/limits.h"
 
 #include <fcntl.h>
@@ -566,48 +567,6 @@ constexpr std::size_t kMaxCsvBytes = std::size_t{1} << 30;
 constexpr std::size_t kMaxYamlBytes = std::size_t{1} << 20;
 constexpr std::size_t kMaxImageBytes = std::size_t{64} << 20;
 
-// A regular file's bytes, at most maxBytes; nullopt and why not otherwise.  Opened
-// without blocking, so a FIFO or a device in place of a file is refused, not waited on.
-std::optional<std::string> readFile(const std::string& path, std::size_t maxBytes,
-                                    std::string& why) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) {
-    why = errno == ENOENT ? "missing" : std::string("cannot read: ") + std::strerror(errno);
-    return std::nullopt;
-  }
-  struct stat st {};
-  std::optional<std::string> bytes;
-  if (::fstat(fd, &st) != 0) {
-    why = std::string("cannot read: ") + std::strerror(errno);
-  } else if (!S_ISREG(st.st_mode)) {
-    why = "is not a regular file";
-  } else if (static_cast<std::uintmax_t>(st.st_size) > maxBytes) {
-    why = "is " + std::to_string(st.st_size) + " bytes, more than the " +
-          std::to_string(maxBytes) + " such a file may have";
-  } else {
-    bytes.emplace();
-    char buffer[1 << 16];
-    for (;;) {
-      const ssize_t n = ::read(fd, buffer, sizeof buffer);
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0) {
-        why = std::string("cannot read: ") + std::strerror(errno);
-        bytes.reset();
-        break;
-      }
-      if (n == 0) break;
-      bytes->append(buffer, static_cast<std::size_t>(n));
-      if (bytes->size() > maxBytes) {  // it grew since fstat
-        why = "is more than the " + std::to_string(maxBytes) + " bytes such a file may have";
-        bytes.reset();
-        break;
-      }
-    }
-  }
-  ::close(fd);
-  return bytes;
-}
-
 std::string systemError(const std::string& path, const char* what) {
   return path + ": " + what + ": " + std::strerror(errno);
 }
@@ -792,9 +751,9 @@ void Recording::readCamera(const std::string& cam0) {
   const std::string yamlPath = cam0 + "/sensor.yaml";
   const std::string csvPath = cam0 + "/data.csv";
   std::string why;
-  const std::optional<std::string> csv = readFile(csvPath, kMaxCsvBytes, why);
+  const std::optional<std::string> csv = readRegularFile(csvPath, kMaxCsvBytes, why);
   if (!csv) throw RecordingError(csvPath + ": " + why);
-  const std::optional<std::string> yaml = readFile(yamlPath, kMaxYamlBytes, why);
+  const std::optional<std::string> yaml = readRegularFile(yamlPath, kMaxYamlBytes, why);
   if (!yaml) throw RecordingError(yamlPath + ": " + why + " (it holds the camera's intrinsics)");
   camera_ = parseCameraYaml(*yaml, yamlPath, problems_);
   for (FrameEntry& f : parseCameraCsv(*csv, csvPath, problems_)) {
@@ -829,13 +788,13 @@ void Recording::readImu(const std::string& imu0) {
     return;
   }
   std::string why;
-  const std::optional<std::string> csv = readFile(csvPath, kMaxCsvBytes, why);
+  const std::optional<std::string> csv = readRegularFile(csvPath, kMaxCsvBytes, why);
   if (!csv) {
     problems_.push_back(csvPath + ": " + why + "; no gyro");
     return;
   }
   ImuInfo imu;
-  if (const std::optional<std::string> yaml = readFile(yamlPath, kMaxYamlBytes, why)) {
+  if (const std::optional<std::string> yaml = readRegularFile(yamlPath, kMaxYamlBytes, why)) {
     imu = parseImuYaml(*yaml, yamlPath, problems_);
   } else if (why == "missing") {
     notes_.push_back(yamlPath + ": missing; IMU assumed aligned with the body (identity T_BS)");
@@ -880,7 +839,7 @@ std::optional<std::vector<std::uint8_t>> Recording::readFrame(std::size_t i,
     return std::nullopt;
   }
   std::string why;
-  const std::optional<std::string> bytes = readFile(frames_[i].file, kMaxImageBytes, why);
+  const std::optional<std::string> bytes = readRegularFile(frames_[i].file, kMaxImageBytes, why);
   if (!bytes) {
     if (error) *error = frames_[i].file + ": " + why;
     return std::nullopt;

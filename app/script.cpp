@@ -3,6 +3,8 @@
 // different experiment than the one written down.
 #include "app/script.h"
 
+#include "app/file_read.h"
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -60,6 +62,14 @@ std::string outOfRange(const std::string& token, const Range& r) {
 const Range kAnyFinite{};
 const Range kPositive{0.0, kInf, true, false};
 const Range kNonNegative{0.0, kInf, false, false};
+// A script is an experiment of minutes: an hour of motion at 240 fps is 864000
+// frames already.  Longer durations are typos (or 1e300), not experiments.
+constexpr double kMaxMotion_s = 3600.0;
+const Range kDuration{0.0, kMaxMotion_s, true, false};
+const Range kTime{0.0, kMaxMotion_s, false, false};
+const Range kAngle{-3600.0, 3600.0};           // ten turns either way
+const Range kGyroError_deg_s{-100.0, 100.0};   // far past any MEMS bias
+
 const Range kProbability{0.0, 1.0, false, true};
 
 // One script line split into tokens, and everything needed to blame it.
@@ -235,7 +245,7 @@ class Parser {
     line.expectArgs(3, "3 numbers (width, height, horizontal field of view)");
     script_.width = line.integer<int>(0, "width", 16, 4096);
     script_.height = line.integer<int>(1, "height", 16, 4096);
-    script_.hfov_deg = line.real(2, "field of view", {0.0, 180.0, true, true});
+    script_.hfov_deg = line.real(2, "field of view", {1.0, 179.0});  // as net/limits.h
   }
 
   void fps(Line& line) {
@@ -274,13 +284,13 @@ class Parser {
         line.fail(option + " expects " + std::to_string(n) + (n == 1 ? " number" : " numbers") +
                   ", got " + std::to_string(line.args() - i - 1));
       }
-      if (option == "noise") g.noise_deg_s = line.real(i + 1, "noise", kNonNegative);
+      if (option == "noise") g.noise_deg_s = line.real(i + 1, "noise", {0.0, 100.0});
       if (option == "scale") g.scale = line.real(i + 1, "scale", {0.0, 10.0, true, false});
       if (option == "drop") g.dropProbability = line.real(i + 1, "drop", kProbability);
       if (option == "bias") {
         for (int axis = 0; axis < 3; ++axis) {
           g.bias_deg_s[axis] =
-              line.real(i + 1 + axis, std::string("bias ") + "xyz"[axis], kAnyFinite);
+              line.real(i + 1 + axis, std::string("bias ") + "xyz"[axis], kGyroError_deg_s);
         }
       }
       i += n + 1;
@@ -291,9 +301,9 @@ class Parser {
     if (line.args() != 2 && line.args() != 3) {
       line.fail("expected 2 or 3 numbers (yaw, pitch[, roll]), got " + std::to_string(line.args()));
     }
-    script_.startYaw_deg = line.real(0, "yaw", kAnyFinite);
+    script_.startYaw_deg = line.real(0, "yaw", {-360.0, 360.0});
     script_.startPitch_deg = line.real(1, "pitch", {-89.0, 89.0});
-    if (line.args() == 3) script_.startRoll_deg = line.real(2, "roll", kAnyFinite);
+    if (line.args() == 3) script_.startRoll_deg = line.real(2, "roll", {-180.0, 180.0});
   }
 
   void rotate(Line& line) {
@@ -301,14 +311,14 @@ class Parser {
     MotionSegment m{.kind = MotionSegment::Kind::Rotate, .line = line.number()};
     m.yawRate_deg_s = line.real(0, "yaw rate", {-720.0, 720.0});
     m.pitchRate_deg_s = line.real(1, "pitch rate", {-720.0, 720.0});
-    m.duration_s = line.real(2, "duration", kPositive);
+    m.duration_s = line.real(2, "duration", kDuration);
     script_.motion.push_back(m);
   }
 
   void hold(Line& line) {
     line.expectArgs(1, "1 number (duration)");
     MotionSegment m{.kind = MotionSegment::Kind::Hold, .line = line.number()};
-    m.duration_s = line.real(0, "duration", kPositive);
+    m.duration_s = line.real(0, "duration", kDuration);
     script_.motion.push_back(m);
   }
 
@@ -317,8 +327,8 @@ class Parser {
     MotionSegment m{.kind = MotionSegment::Kind::Sway, .line = line.number()};
     m.yawAmplitude_deg = line.real(0, "yaw amplitude", {0.0, 90.0});
     m.pitchAmplitude_deg = line.real(1, "pitch amplitude", {0.0, 90.0});
-    m.period_s = line.real(2, "period", kPositive);
-    m.duration_s = line.real(3, "duration", kPositive);
+    m.period_s = line.real(2, "period", kDuration);
+    m.duration_s = line.real(3, "duration", kDuration);
     script_.motion.push_back(m);
   }
 
@@ -352,7 +362,7 @@ class Parser {
     if (line.arg(i) != "at")
       line.fail("expected 'at T' or the end of the line, got '" + line.arg(i) + "'");
     line.expectArgs(1, "1 number after 'at' (time)", i + 1);
-    return line.real(i + 1, "time", kNonNegative);
+    return line.real(i + 1, "time", kTime);
   }
 
   void expect(Line& line) {
@@ -364,13 +374,13 @@ class Parser {
       requireShape(line, line.args() == 6 && line.arg(2) == "within" && line.arg(4) == "at",
                    "DEG within TOL at T");
       e.kind = Expectation::Kind::RouteRotation;
-      e.value_deg = line.real(1, "rotation", kAnyFinite);
-      e.tolerance_deg = line.real(3, "tolerance", kPositive);
-      e.at_s = line.real(5, "time", kNonNegative);
+      e.value_deg = line.real(1, "rotation", kAngle);
+      e.tolerance_deg = line.real(3, "tolerance", {0.0, 360.0, true, false});
+      e.at_s = line.real(5, "time", kTime);
     } else if (kind == "loop_closed") {
       requireShape(line, line.args() == 3 && line.arg(1) == "by", "by ANGLE");
       e.kind = Expectation::Kind::LoopClosedBy;
-      e.value_deg = line.real(2, "angle", kPositive);
+      e.value_deg = line.real(2, "angle", {0.0, 3600.0, true, false});
     } else if (kind == "no_false_closures") {
       requireShape(line, line.args() == 1, "(nothing more)");
       e.kind = Expectation::Kind::NoFalseClosures;
@@ -401,6 +411,15 @@ class Parser {
     }
     if (script_.motion.empty()) {
       throw ScriptError(script_.path, lastLine, "the script has no motion (rotate, hold or sway)");
+    }
+    double total = 0;
+    for (const MotionSegment& m : script_.motion) {
+      total += m.duration_s;
+      if (total > kMaxMotion_s) {
+        throw ScriptError(script_.path, m.line,
+                          "the motion lasts more than " + number(kMaxMotion_s) +
+                              " s by here; a script is an experiment of minutes");
+      }
     }
     checkTimes();
   }
@@ -435,16 +454,17 @@ HeadlessScript parseScript(const std::string& text, const std::string& path) {
 }
 
 HeadlessScript loadScript(const std::string& path) {
+  constexpr std::size_t kMaxScriptBytes = 1 << 20;  // a script is a page of text
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw ScriptError(path, 0, "no such script file");
   if (std::filesystem::is_directory(path, ec)) {
     throw ScriptError(path, 0, "is a directory, not a script file");
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScriptError(path, 0, "cannot read the script file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parseScript(text.str(), path);
+  std::string why;
+  const std::optional<std::string> text = readRegularFile(path, kMaxScriptBytes, why);
+  if (!text) {
+    throw ScriptError(path, 0, why == "missing" ? "no such script file" : why);
+  }
+  return parseScript(*text, path);
 }
 
 }  // namespace microsnap::app

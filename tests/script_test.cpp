@@ -3,6 +3,7 @@
 #include "app/script.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -334,13 +335,13 @@ TEST(ScriptErrors, NumberOutOfRange) {
   EXPECT_EQ(errorOfLine("camera 640 4097 60"),
             at3("camera: height: '4097' is out of range 16..4096"));
   EXPECT_EQ(errorOfLine("camera 640 480 180"),
-            at3("camera: field of view: '180' is out of range (0, 180)"));
+            at3("camera: field of view: '180' is out of range [1, 179]"));
   EXPECT_EQ(errorOfLine("jpeg 101"), at3("jpeg: '101' is out of range 0..100"));
   EXPECT_EQ(errorOfLine("seed 18446744073709551616"),
             at3("seed: '18446744073709551616' is out of range 0..18446744073709551615"));
   EXPECT_EQ(errorOfLine("frame_drop 1"), at3("frame_drop: '1' is out of range [0, 1)"));
   EXPECT_EQ(errorOfLine("gyro 0"), at3("gyro: rate: '0' is out of range (0, 10000]"));
-  EXPECT_EQ(errorOfLine("gyro 200 noise -0.1"), at3("gyro: noise: '-0.1' must be >= 0"));
+  EXPECT_EQ(errorOfLine("gyro 200 noise -0.1"), at3("gyro: noise: '-0.1' is out of range [0, 100]"));
   EXPECT_EQ(errorOfLine("gyro 200 scale 0"), at3("gyro: scale: '0' is out of range (0, 10]"));
   EXPECT_EQ(errorOfLine("gyro 200 drop 1"), at3("gyro: drop: '1' is out of range [0, 1)"));
   EXPECT_EQ(errorOfLine("start 0 90"), at3("start: pitch: '90' is out of range [-89, 89]"));
@@ -348,22 +349,22 @@ TEST(ScriptErrors, NumberOutOfRange) {
             at3("rotate: yaw rate: '721' is out of range [-720, 720]"));
   EXPECT_EQ(errorOfLine("rotate 10 -721 1"),
             at3("rotate: pitch rate: '-721' is out of range [-720, 720]"));
-  EXPECT_EQ(errorOfLine("rotate 10 0 0"), at3("rotate: duration: '0' must be > 0"));
-  EXPECT_EQ(errorOfLine("hold -1"), at3("hold: duration: '-1' must be > 0"));
+  EXPECT_EQ(errorOfLine("rotate 10 0 0"), at3("rotate: duration: '0' is out of range (0, 3600]"));
+  EXPECT_EQ(errorOfLine("hold -1"), at3("hold: duration: '-1' is out of range (0, 3600]"));
   EXPECT_EQ(errorOfLine("sway 91 0 1 1"), at3("sway: yaw amplitude: '91' is out of range [0, 90]"));
   EXPECT_EQ(errorOfLine("sway 0 -1 1 1"),
             at3("sway: pitch amplitude: '-1' is out of range [0, 90]"));
-  EXPECT_EQ(errorOfLine("sway 1 1 0 1"), at3("sway: period: '0' must be > 0"));
+  EXPECT_EQ(errorOfLine("sway 1 1 0 1"), at3("sway: period: '0' is out of range (0, 3600]"));
   EXPECT_EQ(errorOfLine("target bearing 361 0"),
             at3("target bearing: azimuth: '361' is out of range [-360, 360]"));
   EXPECT_EQ(errorOfLine("target bearing 0 -91"),
             at3("target bearing: elevation: '-91' is out of range [-90, 90]"));
   EXPECT_EQ(errorOfLine("target node -1"), at3("target node: id: '-1' must be >= 0"));
-  EXPECT_EQ(errorOfLine("target node 1 at -1"), at3("target node: time: '-1' must be >= 0"));
+  EXPECT_EQ(errorOfLine("target node 1 at -1"), at3("target node: time: '-1' is out of range [0, 3600]"));
   EXPECT_EQ(errorOfLine("expect route_rotation 90 within 0 at 1"),
-            at3("expect route_rotation: tolerance: '0' must be > 0"));
+            at3("expect route_rotation: tolerance: '0' is out of range (0, 360]"));
   EXPECT_EQ(errorOfLine("expect loop_closed by 0"),
-            at3("expect loop_closed: angle: '0' must be > 0"));
+            at3("expect loop_closed: angle: '0' is out of range (0, 3600]"));
 }
 
 TEST(ScriptErrors, UnknownGyroOption) {
@@ -511,6 +512,54 @@ TEST_F(ScriptLoad, MistakesInTheFileNameItsPathAndLine) {
   const ScriptError e = loadError(path);
   EXPECT_EQ(e.line, 3);
   EXPECT_EQ(std::string(e.what()), path + ":3: fps: '0' is out of range (0, 240]");
+}
+
+}  // namespace
+}  // namespace microsnap::app
+
+namespace microsnap::app {
+namespace {
+
+// Values no experiment means were once accepted and gave empty or wrong
+// results with exit 0 (`hold 1e300`, `start 1e308 -5`): each is refused by line.
+TEST(ScriptBounds, AbsurdValuesAreRefusedByLine) {
+  const std::string at3 = std::string(kPath) + ":3: ";
+  EXPECT_EQ(errorOfLine("hold 1e300"), at3 + "hold: duration: '1e300' is out of range (0, 3600]");
+  EXPECT_EQ(errorOfLine("start 1e308 -5"), at3 + "start: yaw: '1e308' is out of range [-360, 360]");
+  EXPECT_EQ(errorOfLine("start 0 -5 400"), at3 + "start: roll: '400' is out of range [-180, 180]");
+  EXPECT_EQ(errorOfLine("rotate 30 0 1e300"),
+            at3 + "rotate: duration: '1e300' is out of range (0, 3600]");
+  EXPECT_EQ(errorOfLine("sway 5 5 1e300 2"), at3 + "sway: period: '1e300' is out of range (0, 3600]");
+  EXPECT_EQ(errorOfLine("gyro 200 bias 1e300 0 0"),
+            at3 + "gyro: bias x: '1e300' is out of range [-100, 100]");
+  EXPECT_EQ(errorOfLine("gyro 200 noise 1e300"),
+            at3 + "gyro: noise: '1e300' is out of range [0, 100]");
+  EXPECT_EQ(errorOfLine("camera 640 480 179.9"),
+            at3 + "camera: field of view: '179.9' is out of range [1, 179]");
+  EXPECT_EQ(errorOfLine("expect route_rotation 1e300 within 5 at 1"),
+            at3 + "expect route_rotation: rotation: '1e300' is out of range [-3600, 3600]");
+  EXPECT_EQ(errorOfLine("target node 1 at 1e300"),
+            at3 + "target node: time: '1e300' is out of range [0, 3600]");
+  // Each segment may be long; together they may not be longer than an hour.
+  EXPECT_EQ(errorOf("panorama p.jpg\nhold 3000\nrotate 10 0 601\n"),
+            std::string(kPath) + ":3: the motion lasts more than 3600 s by here; a script is an "
+                                 "experiment of minutes");
+  EXPECT_EQ(errorOf("panorama p.jpg\nhold 3000\nrotate 10 0 600\n"), "");
+}
+
+TEST(ScriptBounds, AScriptThatIsNotAFileIsNamed) {
+  const std::string fifo = std::filesystem::temp_directory_path() /
+                           ("microsnap_script_fifo_" + std::to_string(::getpid()));
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::string message;
+  try {
+    (void)loadScript(fifo);  // once waited for a writer, for ever
+  } catch (const ScriptError& e) {
+    message = e.what();
+  }
+  std::filesystem::remove(fifo);
+  EXPECT_EQ(message, fifo + ":0: is not a regular file");
 }
 
 }  // namespace
