@@ -116,11 +116,17 @@ class CaptureSource : public FrameSource {
     }
     const double fileFps = capture_.get(cv::CAP_PROP_FPS);
     fps_ = config.fps > 0 ? config.fps : (fileFps > 0 && fileFps < 1000 ? fileFps : 24.0);
+    // The first frame tells the source's size (the properties may not, before a read).
+    if (!read(first_)) {
+      throw std::runtime_error(std::string(camera ? "camera '" : "video '") + location +
+                               "' gives no frame");
+    }
+    size_ = first_.size();
   }
 
   [[nodiscard]] SourceInfo info() const override {
     SourceInfo i;
-    i.camera = cameraFromFov(config_.width, config_.height, config_.hfov_deg);
+    i.camera = cameraFromFov(size_.width, size_.height, config_.hfov_deg);
     i.frameRate_hz = fps_;
     i.paced = !live_;
     return i;
@@ -128,12 +134,11 @@ class CaptureSource : public FrameSource {
 
   std::optional<SourceFrame> next(SendReport& report) override {
     SourceFrame f;
-    for (int tries = 0; tries < 3; ++tries) {
-      if (capture_.read(f.image) && !f.image.empty()) break;
-      if (!live_) return std::nullopt;  // end of the file
-    }
-    if (f.image.empty()) {
-      report.problems.push_back("the camera stopped delivering frames");
+    if (!first_.empty()) {
+      f.image = std::move(first_);
+      first_.release();
+    } else if (!read(f.image)) {
+      if (live_) report.problems.push_back("the camera stopped delivering frames");
       return std::nullopt;
     }
     f.t_ns =
@@ -146,11 +151,21 @@ class CaptureSource : public FrameSource {
   }
 
  private:
+  bool read(cv::Mat& image) {
+    for (int tries = 0; tries < 3; ++tries) {
+      if (capture_.read(image) && !image.empty()) return true;
+      if (!live_) return false;  // end of the file
+    }
+    return false;
+  }
+
   cv::VideoCapture capture_;
   bool live_;
   const SendConfig& config_;
   double fps_ = 24;
   std::int64_t k_ = 0;
+  cv::Mat first_;  // read at construction, sent first
+  cv::Size size_;  // the source's
 };
 
 // Image files of a folder, in name order.
@@ -173,11 +188,21 @@ class ImageFolderSource : public FrameSource {
     std::sort(files_.begin(), files_.end());
     if (files_.empty()) throw std::runtime_error("image folder '" + dir + "' has no images");
     fps_ = config.fps > 0 ? config.fps : 24.0;
+    // The folder's camera is the first readable image's (later ones of
+    // another size are resized to it, said once).
+    for (const std::string& f : files_) {
+      const cv::Mat m = cv::imread(f, cv::IMREAD_UNCHANGED);
+      if (!m.empty()) {
+        size_ = m.size();
+        break;
+      }
+    }
+    if (size_.empty()) throw std::runtime_error("image folder '" + dir + "' has no readable image");
   }
 
   [[nodiscard]] SourceInfo info() const override {
     SourceInfo i;
-    i.camera = cameraFromFov(config_.width, config_.height, config_.hfov_deg);
+    i.camera = cameraFromFov(size_.width, size_.height, config_.hfov_deg);
     i.frameRate_hz = fps_;
     return i;
   }
@@ -192,6 +217,14 @@ class ImageFolderSource : public FrameSource {
         ++report.skipped;
         continue;
       }
+      if (f.image.size() != size_ && !saidResized_) {
+        saidResized_ = true;
+        report.problems.push_back(files_[i] + ": " + std::to_string(f.image.cols) + "x" +
+                                  std::to_string(f.image.rows) + ", not the folder's " +
+                                  std::to_string(size_.width) + "x" +
+                                  std::to_string(size_.height) +
+                                  " (its first image's): such images are resized to it");
+      }
       f.t_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(i) * 1e9 / fps_));
       return f;
     }
@@ -203,6 +236,8 @@ class ImageFolderSource : public FrameSource {
   std::vector<std::string> files_;
   std::size_t i_ = 0;
   double fps_ = 24;
+  cv::Size size_;
+  bool saidResized_ = false;
 };
 
 bool isStreamJpeg(const std::vector<std::uint8_t>& bytes, int width, int height) {
@@ -241,6 +276,8 @@ class RecordingSource : public FrameSource {
   }
 
   [[nodiscard]] const Recording& recording() const { return recording_; }
+  // The stream's size: frames already of it, gray JPEG, pass through unchanged.
+  void setStreamSize(const cv::Size& out) { out_ = out; }
 
   std::optional<SourceFrame> next(SendReport& report) override {
     while (i_ < recording_.frames().size()) {
@@ -263,7 +300,7 @@ class RecordingSource : public FrameSource {
       }
       f.gyro.insert(f.gyro.begin(), pendingGyro_.begin(), pendingGyro_.end());
       pendingGyro_.clear();
-      if (isStreamJpeg(*bytes, config_.width, config_.height)) {
+      if (isStreamJpeg(*bytes, out_.width, out_.height)) {
         f.bytes = std::move(*bytes);  // our own recording: the bytes as they came
       } else {
         f.image = cv::imdecode(*bytes, cv::IMREAD_UNCHANGED);
@@ -281,6 +318,7 @@ class RecordingSource : public FrameSource {
  private:
   Recording recording_;
   const SendConfig& config_;
+  cv::Size out_;
   std::size_t i_ = 0, g_ = 0;
   std::vector<net::GyroReading> pendingGyro_;
 };
@@ -341,6 +379,14 @@ net::Hello helloFor(const SourceInfo& s, const cv::Size& out, const SendConfig& 
 
 }  // namespace
 
+cv::Size streamSize(const cv::Size& source, const SendConfig& config) {
+  if (config.width > 0 && config.height > 0) return {config.width, config.height};
+  const double scale = std::min({1.0, static_cast<double>(SendConfig::kFitWidth) / source.width,
+                                 static_cast<double>(SendConfig::kFitHeight) / source.height});
+  return {std::max(16, static_cast<int>(std::lround(source.width * scale))),
+          std::max(16, static_cast<int>(std::lround(source.height * scale)))};
+}
+
 SendReport runSend(const SendConfig& config, net::Sender* sender,
                    const std::function<void(const SendReport&)>& progress) {
   std::unique_ptr<FrameSource> source = openSource(config);
@@ -350,11 +396,20 @@ SendReport runSend(const SendConfig& config, net::Sender* sender,
     sender = own.get();
   }
   const SourceInfo info = source->info();
-  const cv::Size out = info.keepSize ? cv::Size(info.camera.width, info.camera.height)
-                                     : cv::Size(config.width, config.height);
+  const cv::Size native(info.camera.width, info.camera.height);
+  const cv::Size out = info.keepSize ? native : streamSize(native, config);
+  if (auto* r = dynamic_cast<RecordingSource*>(source.get())) r->setStreamSize(out);
   const int quality = config.quality > 0 ? config.quality : info.quality;
   SendReport report;
   report.hasGyro = info.gyroRate_hz > 0;
+  const double aspectIn = static_cast<double>(native.width) / native.height;
+  const double aspectOut = static_cast<double>(out.width) / out.height;
+  if (std::abs(aspectOut / aspectIn - 1.0) > 0.01) {
+    report.problems.push_back("--size " + std::to_string(out.width) + "x" +
+                              std::to_string(out.height) + " stretches the source's " +
+                              std::to_string(native.width) + "x" + std::to_string(native.height) +
+                              " (fx and fy are scaled apart to match)");
+  }
 
   // Fragments leave spread over a quarter of the frame interval, not in one
   // burst: gentler on socket buffers and access points, 10 ms of latency at 24 fps.

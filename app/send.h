@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <opencv2/core/types.hpp>
 #include <string>
 #include <vector>
 
@@ -24,7 +25,10 @@ struct SendConfig {
   int quality = 0;     // JPEG quality 1..100; 0: the source's default (script: its own, else 90)
   double fps = 0;      // 0: the source's own rate (images: 24)
   double speed = 1.0;  // 1: real time; 2: twice as fast (not for a camera)
-  int width = 640, height = 480;  // stream size (a script's own size is kept)
+  // Stream size.  0x0: the source's own size, scaled down (never up) to fit
+  // within kFitWidth x kFitHeight with its aspect kept; a script keeps its own camera.
+  int width = 0, height = 0;
+  static constexpr int kFitWidth = 640, kFitHeight = 480;
   double hfov_deg = 60;           // for sources without intrinsics
   std::string name = "microsnap-send";
   int maxFrames = 0;  // 0: all
@@ -40,6 +44,10 @@ struct SendReport {
   double seconds = 0;
   std::vector<std::string> problems;  // what was skipped and why
 };
+
+// The stream size for a source of `source` pixels: `config`'s when set, else
+// the source's own scaled to fit kFitWidth x kFitHeight, aspect kept.
+cv::Size streamSize(const cv::Size& source, const SendConfig& config);
 
 // Streams the source to config.host:port.  Throws std::runtime_error naming
 // the source when it cannot be opened at all.  `sender` (tests) replaces the

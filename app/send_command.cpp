@@ -5,6 +5,7 @@
 
 #include "app/cli.h"
 #include "app/send.h"
+#include "net/limits.h"
 
 namespace microsnap::app {
 
@@ -29,7 +30,8 @@ Options:
   --quality Q           JPEG quality 1..100 (90; --script: the script's own)
   --fps F               frame rate (default: the source's own; images 24)
   --speed X             X times real time, 0.1..100 (1; a camera runs at its own pace)
-  --size WxH            stream size (640x480; a script keeps its own camera)
+  --size WxH            stream size (default: the source's, scaled down to fit 640x480
+                        with its aspect kept; a script keeps its own camera)
   --hfov DEG            horizontal field of view of a camera, video or image folder (60)
   --name NAME           the sender's name in its hello (microsnap-send)
   --max-frames N        stop after N frames
@@ -83,15 +85,18 @@ SendConfig configFrom(const Options& o) {
   c.quality = o.integer("quality", 0, 1, 100);
   c.fps = o.real("fps", 0, 0.1, 1000);
   c.speed = o.real("speed", 1.0, 0.1, 100);
-  const std::string size = o.text("size", "640x480");
-  int w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < 16 ||
-      h < 16 || w > 8192 || h > 8192) {
-    throw UsageError("microsnap-send: --size expects WxH (16..8192), got '" + size + "'");
+  if (o.has("size")) {
+    const std::string size = o.text("size", "");
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < 16 ||
+        h < 16 || w > net::kMaxImageSide_px || h > net::kMaxImageSide_px) {
+      throw UsageError("microsnap-send: --size expects WxH (16.." +
+                       std::to_string(net::kMaxImageSide_px) + "), got '" + size + "'");
+    }
+    c.width = w;
+    c.height = h;
   }
-  c.width = w;
-  c.height = h;
   c.hfov_deg = o.real("hfov", 60, 1, 179);
   c.name = o.text("name", c.name);
   if (c.name.size() > net::kMaxNameBytes) {

@@ -1,6 +1,7 @@
 #!/bin/sh
 # microsnap-send's image-folder source (no gyroscope) into microsnap live: the
-# frames arrive resized to 640x480, and the receiver says the sender has no gyro.
+# frames arrive scaled to fit 640x480 with their aspect kept (752x480 EuRoC
+# frames: 640x409), and the receiver says the sender has no gyro.
 # (A deep queue: this is about the source, not about overload, which newest-wins
 # handles by dropping; slow sanitizer builds would otherwise drop a frame.)
 #   live_images.sh MICROSNAP MICROSNAP_SEND IMAGE_DIR PORT WORKDIR
@@ -21,7 +22,7 @@ wait $live
 cat "$work/live.err" "$work/live.json"
 status=0
 grep -q '"frames": 6,' "$work/live.json" || { echo "FAIL: expected 6 frames"; status=1; }
-grep -q '"width": 640, "height": 480' "$work/live.json" || { echo "FAIL: not 640x480"; status=1; }
+grep -q '"width": 640, "height": 409' "$work/live.json" || { echo "FAIL: not 640x409 (752x480 scaled, aspect kept)"; status=1; }
 grep -q "has no gyroscope" "$work/live.err" || { echo "FAIL: no-gyro warning missing"; status=1; }
 grep -q '"sender_name": "folder-test"' "$work/live.json" || { echo "FAIL: sender name"; status=1; }
 exit $status
