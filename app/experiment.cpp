@@ -368,7 +368,8 @@ std::string frameJson(const FrameRecord& f) {
   if (!f.route.targetSet) {
     o << "null";
   } else if (!f.route.route.reachable) {
-    o << "{\"target\": " << f.route.target << ", \"reachable\": false}";
+    o << "{\"target\": " << f.route.target
+      << ", \"reachable\": false, \"why\": " << jsonString(f.pipeline.routeWhy) << "}";
   } else {
     const graph::Route& rt = f.route.route;
     o << "{\"target\": " << f.route.target

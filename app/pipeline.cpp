@@ -240,13 +240,38 @@ PipelineFrame Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
 void Pipeline::route(PipelineFrame& f) {
   f.target = -1;
   f.route = {};
+  f.routeWhy.clear();
+  f.routeAcrossGap = false;
   f.ms.route_ms = 0;
   if (target_ < 0 || !stage_.graph().valid(target_)) return;
   const auto t0 = Clock::now();
   f.target = target_;
   f.route = planner_.find(stage_.graph(), stage_.routeSources(), stage_.graph().nodeFromId(target_),
                           params_.routeAlgorithm);
+  f.routeAcrossGap = stage_.sourcesAcrossGap();
+  f.routeWhy = whyUnreachable(f.route);
   f.ms.route_ms = msSince(t0);
+}
+
+std::string Pipeline::whyUnreachable(const graph::Route& r) const {
+  using Why = graph::Route::Unreachable;
+  switch (r.reachable ? Why::No : r.why) {
+    case Why::No:
+      return {};
+    case Why::NoTarget:
+      return "the target is not a node of the graph";
+    case Why::NothingInView: {
+      const int frames = stage_.framesWithoutNodes();
+      if (stage_.graph().nodeCount() == 0 || frames == 0) return "no node has been seen yet";
+      return "no node in view for " + std::to_string(frames) +
+             " frame(s) (a featureless view), longer than the gyro bridges (gapBridge_s " +
+             fmt(stage_.params().gapBridge_s) + " s)";
+    }
+    case Why::NotJoined:
+      return "no arcs join the view's part of the graph (" + std::to_string(r.settled) +
+             " nodes) to the target's";
+  }
+  return {};
 }
 
 void Pipeline::setStageParam(const std::string& name, const std::string& value) {

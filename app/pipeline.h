@@ -59,6 +59,8 @@ struct PipelineFrame {
   int nodes = 0, arcs = 0;
   int target = -1;  // node id, -1 none (set by Pipeline::route)
   graph::Route route;
+  std::string routeWhy;        // when a target is set and unreachable: why, in words
+  bool routeAcrossGap = false;  // the route starts from the last nodes seen (featureless view)
   StageTimes ms;
 };
 
@@ -99,8 +101,10 @@ class Pipeline {
   PipelineFrame process(const cv::Mat& gray, std::int64_t t_ns,
                         std::optional<graph::FrameIndex> index = {});
 
-  // The route from this frame's view to the target (none without a target).
+  // The route from this frame's view to the target (none without a target),
+  // and why not when there is none.
   void route(PipelineFrame& f);
+  [[nodiscard]] std::string whyUnreachable(const graph::Route& r) const;
 
   // The target by node id (-1 clears it).
   void setTarget(int nodeId) { target_ = nodeId; }

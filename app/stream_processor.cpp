@@ -168,14 +168,17 @@ std::string StreamProcessor::frameJson(const PipelineFrame& f) const {
     << ", \"continued\": " << r.continued << ", \"refound\": " << r.refound
     << ", \"closures_accepted\": " << r.closuresAccepted
     << ", \"closures_rejected\": " << r.closuresRejected
-    << ", \"closures_implausible\": " << r.closuresImplausible << ", \"route\": ";
+    << ", \"closures_implausible\": " << r.closuresImplausible
+    << ", \"arcs_across_gap\": " << r.arcsAcrossGap << ", \"route\": ";
   if (f.target < 0) {
     o << "null";
   } else if (!f.route.reachable) {
-    o << "{\"target\": " << f.target << ", \"reachable\": false}";
+    o << "{\"target\": " << f.target << ", \"reachable\": false, \"why\": " << jsonString(f.routeWhy)
+      << "}";
   } else {
     o << "{\"target\": " << f.target
-      << ", \"reachable\": true, \"length_deg\": " << f.route.length_deg
+      << ", \"reachable\": true, \"across_gap\": " << (f.routeAcrossGap ? "true" : "false")
+      << ", \"length_deg\": " << f.route.length_deg
       << ", \"net_yaw_deg\": " << f.route.net.dyaw_deg
       << ", \"net_pitch_deg\": " << f.route.net.dpitch_deg
       << ", \"hops\": " << f.route.path.size() - 1 << ", \"settled\": " << f.route.settled << "}";

@@ -57,6 +57,7 @@ void MicrosnapshotParams::set(const std::string& name, const std::string& value)
   if (name == "refindRadius_deg") return parseInto(name, value, refindRadius_deg, 0, 360);
   if (name == "closureSlack_deg") return parseInto(name, value, closureSlack_deg, 0, 360);
   if (name == "gyroDrift_deg_s") return parseInto(name, value, gyroDrift_deg_s, 0, 360);
+  if (name == "gapBridge_s") return parseInto(name, value, gapBridge_s, 0, 60);
   if (name == "seed") return parseInto(name, value, seed, 0, 1.8e19);
   throw std::invalid_argument("unknown stage parameter '" + name + "'");
 }
@@ -71,7 +72,7 @@ std::string MicrosnapshotParams::toString() const {
     << " localMargin_deg=" << localMargin_deg << " wideSlice=" << wideSlice
     << " wideEvery=" << wideEvery << " refindRadius_deg=" << refindRadius_deg
     << " closureSlack_deg=" << closureSlack_deg << " gyroDrift_deg_s=" << gyroDrift_deg_s
-    << " seed=" << seed;
+    << " gapBridge_s=" << gapBridge_s << " seed=" << seed;
   return s.str();
 }
 
@@ -319,12 +320,25 @@ int MicrosnapshotStage::matchGraph(const Frame& f, const Detection& d, const fea
   return bestId;
 }
 
+bool MicrosnapshotStage::bridgeable(std::int64_t t_ns) const {
+  return lastSeen_.index >= 0 &&
+         1e-9 * (static_cast<double>(t_ns) - static_cast<double>(lastSeen_.t_ns)) <=
+             params_.gapBridge_s;
+}
+
 void MicrosnapshotStage::connectToPrevious(const Frame& f, FrameReport& report) {
-  if (previous_.index < 0) return;
+  // After a featureless stretch the last frame that saw nodes stands for the
+  // previous one: its nodes are joined to this frame's by the rotation between
+  // their bearings, which across the gap is the gyro's alone.  Without this
+  // the map splits into islands a route cannot cross.
+  const bool acrossGap = previous_.observations.empty() && bridgeable(f.t_ns);
+  if (previous_.index < 0 && !acrossGap) return;
+  const std::vector<Observation>& before =
+      acrossGap ? lastSeen_.observations : previous_.observations;
   std::vector<char> visibleNow(static_cast<std::size_t>(graph_.nodeCount()), 0);
   for (const Observation& o : f.observations) visibleNow[o.node] = 1;
   std::vector<const Observation*> gone;
-  for (const Observation& o : previous_.observations) {
+  for (const Observation& o : before) {
     if (!visibleNow[o.node]) gone.push_back(&o);
   }
   if (gone.empty()) return;
@@ -334,10 +348,12 @@ void MicrosnapshotStage::connectToPrevious(const Frame& f, FrameReport& report) 
     for (int j = 0; j < k; ++j) {
       std::uniform_int_distribution<int> pick(j, static_cast<int>(gone.size()) - 1);
       std::swap(gone[j], gone[pick(rng_)]);
-      const Observation& before = *gone[j];
-      const bool fresh = graph_.connect(graph_.nodeFromId(before.node), graph_.nodeFromId(now.node),
-                                        rotationBetween(before.bearing, now.bearing));
+      const Observation& departed = *gone[j];
+      const bool fresh = graph_.connect(graph_.nodeFromId(departed.node),
+                                        graph_.nodeFromId(now.node),
+                                        rotationBetween(departed.bearing, now.bearing));
       (fresh ? report.arcsAdded : report.arcsUpdated) += 2;
+      if (acrossGap) report.arcsAcrossGap += 2;
     }
   }
 }
@@ -417,12 +433,32 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
   report.insertion_ms = elapsed_ms(t2);
   report.observations = current_.observations;
   previous_ = std::move(current_);
+  if (previous_.observations.empty()) {
+    ++framesWithoutNodes_;
+  } else {
+    framesWithoutNodes_ = 0;
+    lastSeen_.index = previous_.index;
+    lastSeen_.t_ns = previous_.t_ns;
+    lastSeen_.observations = previous_.observations;
+  }
   ++framesProcessed_;
   return report;
 }
 
+bool MicrosnapshotStage::sourcesAcrossGap() const {
+  return previous_.index >= 0 && previous_.observations.empty() && bridgeable(previous_.t_ns);
+}
+
 std::vector<RouteSource> MicrosnapshotStage::routeSources() const {
   std::vector<RouteSource> s;
+  if (sourcesAcrossGap()) {
+    // Where the last nodes seen are now: from this view's axis (the gyro's
+    // orientation) to the bearings they were seen at.
+    for (const Observation& o : lastSeen_.observations) {
+      s.push_back({graph_.nodeFromId(o.node), offsetOf(previous_, o.bearing)});
+    }
+    return s;
+  }
   for (const Observation& o : previous_.observations) {
     s.push_back({graph_.nodeFromId(o.node), o.offset});
   }

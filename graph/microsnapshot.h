@@ -35,6 +35,8 @@ struct MicrosnapshotParams {
   double refindRadius_deg = 1.0;      // a re-found node may sit this far from its new bearing,
   double gyroDrift_deg_s = 0.5;       // plus this much per second since it was last seen,
   double closureSlack_deg = 10.0;     // plus this much when it closes a loop
+  double gapBridge_s = 5.0;           // featureless views up to this long are crossed by the
+                                      // gyro: the last nodes seen stand for the view
   std::uint64_t seed = 1;             // for the random choice of connections
 
   // Sets a parameter by name from text; throws std::invalid_argument naming it.
@@ -72,6 +74,7 @@ struct FrameReport {
   int closuresRejected = 0;     // matches the context guard refused
   int closuresImplausible = 0;  // matches too far from the bearing the gyro allows
   int arcsAdded = 0, arcsUpdated = 0;
+  int arcsAcrossGap = 0;  // of those, joining nodes across a featureless stretch (gyro only)
   std::vector<Observation> observations;
   // Every persistent keypoint, considered or over the cap (ascending indices
   // into FrameInput::keypoints); those without an observation were not used.
@@ -91,8 +94,15 @@ class MicrosnapshotStage {
   // New parameters from the next frame on (the window's Settings).  The seed
   // stays: the random choices already made keep their sequence.
   void setParams(const MicrosnapshotParams& params);
-  // The nodes visible in the last frame with their offsets from its optical axis.
+  // The nodes visible in the last frame with their offsets from its optical
+  // axis.  When the last frame saw none (a featureless view: a ceiling, a
+  // blur), the nodes of the last frame that saw some, within gapBridge_s,
+  // with their offsets through the gyro's rotation since.
   [[nodiscard]] std::vector<RouteSource> routeSources() const;
+  // Frames in a row, up to the last, that saw no node (0 when the last saw some).
+  [[nodiscard]] int framesWithoutNodes() const { return framesWithoutNodes_; }
+  // Whether routeSources() comes from an earlier frame than the last (a gap bridged).
+  [[nodiscard]] bool sourcesAcrossGap() const;
   // For benchmarks of scale: adds `count` nodes at random bearings (elevation
   // within +-60 degrees) with random descriptors, as if seen long ago, without
   // arcs.  They cost what real nodes cost to match against but never match.
@@ -128,6 +138,7 @@ class MicrosnapshotStage {
   bool staysWithItsNode(const features::Bearing& b, int node, std::int64_t t_ns) const;
   bool contextAgrees(const Frame& f, const features::Bearing& b, Node candidate) const;
   void connectToPrevious(const Frame& f, FrameReport& report);
+  [[nodiscard]] bool bridgeable(std::int64_t t_ns) const;
   features::Bearing bearingOf(const Frame& f, const cv::Point2f& p) const;
   Rotation2 offsetOf(const Frame& f, const features::Bearing& b) const;
   template <typename Visit>
@@ -141,6 +152,13 @@ class MicrosnapshotStage {
   std::mt19937_64 rng_;
   Frame previous_;
   Frame current_;
+  // The last frame that saw nodes: what a featureless stretch is bridged from.
+  struct Seen {
+    FrameIndex index = -1;
+    std::int64_t t_ns = 0;
+    std::vector<Observation> observations;
+  } lastSeen_;
+  int framesWithoutNodes_ = 0;
   int wideCursor_ = 0;
   bool lastMatchClosed_ = false;  // set by matchGraph
   std::int64_t framesProcessed_ = 0;

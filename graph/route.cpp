@@ -27,6 +27,7 @@ void tracePath(const ViewGraph& graph, Node target, PredArc predArc,
   std::reverse(r.path.begin(), r.path.end());
   r.net = offsets.at(graph.id(v)) + arcs;
   r.reachable = true;
+  r.why = Route::Unreachable::No;
 }
 
 std::unordered_map<int, Rotation2> offsetsById(const ViewGraph& graph,
@@ -43,9 +44,15 @@ std::unordered_map<int, Rotation2> offsetsById(const ViewGraph& graph,
 
 Route RoutePlanner::find(const ViewGraph& graph, const std::vector<RouteSource>& sources,
                          Node target, RouteAlgorithm algorithm) {
-  if (sources.empty() || target == lemon::INVALID) return {};
-  return algorithm == RouteAlgorithm::Dijkstra ? dijkstra(graph, sources, target)
-                                               : aStar(graph, sources, target);
+  Route r;
+  if (target == lemon::INVALID) {
+    r.why = Route::Unreachable::NoTarget;
+  } else if (!sources.empty()) {
+    r = algorithm == RouteAlgorithm::Dijkstra ? dijkstra(graph, sources, target)
+                                              : aStar(graph, sources, target);
+    if (!r.reachable) r.why = Route::Unreachable::NotJoined;
+  }
+  return r;
 }
 
 Route RoutePlanner::dijkstra(const ViewGraph& graph, const std::vector<RouteSource>& sources,
@@ -168,7 +175,9 @@ RouteSnapshot::RouteSnapshot(const ViewGraph& graph) : heuristicScale_(graph.heu
 Route RoutePlanner::find(const RouteSnapshot& s, const std::vector<RouteSource>& sources,
                          int targetId, const ViewGraph& graph) {
   Route r;
+  if (targetId < 0 || targetId >= s.nodeCount()) r.why = Route::Unreachable::NoTarget;
   if (sources.empty() || targetId < 0 || targetId >= s.nodeCount()) return r;
+  r.why = Route::Unreachable::NotJoined;  // until the target is settled
   beginQuery(static_cast<std::size_t>(s.nodeCount()));
   const double c = s.heuristicScale_;
   const RouteSnapshot::Place goal = s.place_[targetId];
@@ -229,6 +238,7 @@ Route RoutePlanner::find(const RouteSnapshot& s, const std::vector<RouteSource>&
   std::reverse(r.path.begin(), r.path.end());
   r.net = offsets.at(v) + arcs;
   r.reachable = true;
+  r.why = Route::Unreachable::No;
   return r;
 }
 

@@ -25,7 +25,11 @@ struct RouteSource {
 };
 
 struct Route {
+  // Why a route is not there: nothing in view to start from, or no arcs join
+  // the view's part of the graph to the target's (then `settled` counts that part).
+  enum class Unreachable { No, NothingInView, NoTarget, NotJoined };
   bool reachable = false;
+  Unreachable why = Unreachable::NothingInView;
   std::vector<int> path;  // node ids, from a visible node to the target
   double length_deg = 0.0;
   Rotation2 net;    // offset of the first node + the arcs' rotations, summed as vectors

@@ -183,3 +183,87 @@ TEST(Microsnapshot, BadFramesAreNamed) {
 
 }  // namespace
 }  // namespace microsnap::graph
+
+namespace microsnap::graph {
+namespace {
+
+// A featureless stretch (a ceiling passed at speed: no feature for a few
+// frames) once split the graph into islands, and the target stayed
+// unreachable for seconds although the gyro knew the orientation throughout.
+class FeaturelessGap : public ::testing::Test {
+ protected:
+  // Frames 0-4 see set A at yaw 0; 5-9 see nothing while the camera turns on;
+  // from 10 on set B at yaw 60 (nodes from frame 12, after three frames).
+  static features::Orientation at(FrameIndex k) {
+    return {features::degToRad(std::min<double>(60.0, std::max<FrameIndex>(0, k - 4) * 10.0)),
+            0.0, 0.0};
+  }
+  FrameReport step(MicrosnapshotStage& stage, FrameIndex k) {
+    const std::vector<Synthetic> none;
+    return stage.process(frame(k, k < 5 ? a_ : k < 10 ? none : b_, at(k)));
+  }
+  Route routeTo(const MicrosnapshotStage& stage, int target) {
+    return planner_.find(stage.graph(), stage.routeSources(), stage.graph().nodeFromId(target),
+                         RouteAlgorithm::Dijkstra);
+  }
+  // The true rotation from frame k's optical axis to node `id`'s bearing.
+  static Rotation2 truth(const MicrosnapshotStage& stage, FrameIndex k, int id) {
+    const features::Bearing axis =
+        features::bearingOf(features::cameraToWorld(at(k)) * cv::Vec3d(0, 0, 1));
+    return rotationBetween(axis, stage.graph().bearing(stage.graph().nodeFromId(id)));
+  }
+  std::vector<Synthetic> a_ = makeFeatures(12, 41), b_ = makeFeatures(12, 42);
+  RoutePlanner planner_;
+};
+
+TEST_F(FeaturelessGap, TheGyroCarriesTheRouteAcrossAndJoinsTheNodes) {
+  MicrosnapshotStage stage(kCamera, {});
+  for (FrameIndex k = 0; k < 5; ++k) step(stage, k);
+  const int target = 0;  // a node of set A
+  ASSERT_EQ(stage.graph().nodeCount(), 12);
+  for (FrameIndex k = 5; k < 10; ++k) {
+    step(stage, k);
+    EXPECT_TRUE(stage.sourcesAcrossGap());
+    EXPECT_EQ(stage.framesWithoutNodes(), k - 4);
+    const Route r = routeTo(stage, target);
+    ASSERT_TRUE(r.reachable) << "frame " << k;
+    const Rotation2 want = truth(stage, k, target);
+    EXPECT_NEAR(r.net.dyaw_deg, want.dyaw_deg, 1e-6) << "frame " << k;
+    EXPECT_NEAR(r.net.dpitch_deg, want.dpitch_deg, 1e-6) << "frame " << k;
+  }
+  int across = 0;
+  for (FrameIndex k = 10; k < 14; ++k) across += step(stage, k).arcsAcrossGap;
+  EXPECT_EQ(stage.graph().nodeCount(), 24);
+  EXPECT_EQ(across, 2 * 12 * 7);  // every new node to `connections` (7) of A, both ways
+  EXPECT_FALSE(stage.sourcesAcrossGap());
+  const Route r = routeTo(stage, target);
+  ASSERT_TRUE(r.reachable);
+  EXPECT_EQ(r.why, Route::Unreachable::No);
+  EXPECT_GE(r.path.size(), 2u);  // through an arc across the gap
+  const Rotation2 want = truth(stage, 13, target);
+  EXPECT_NEAR(r.net.dyaw_deg, want.dyaw_deg, 1e-6);
+  EXPECT_LT(want.dyaw_deg, -30.0);  // a turn back to the left
+}
+
+TEST_F(FeaturelessGap, WithoutTheBridgeTheTargetIsUnreachableAndItIsSaidWhy) {
+  MicrosnapshotParams p;
+  p.gapBridge_s = 0;
+  MicrosnapshotStage stage(kCamera, p);
+  for (FrameIndex k = 0; k < 5; ++k) step(stage, k);
+  step(stage, 5);
+  Route r = routeTo(stage, 0);
+  EXPECT_FALSE(r.reachable);
+  EXPECT_EQ(r.why, Route::Unreachable::NothingInView);
+  for (FrameIndex k = 6; k < 14; ++k) step(stage, k);
+  r = routeTo(stage, 0);
+  EXPECT_FALSE(r.reachable);
+  EXPECT_EQ(r.why, Route::Unreachable::NotJoined);
+  EXPECT_EQ(r.settled, 12);  // the view's island: set B
+  EXPECT_EQ(planner_.find(stage.graph(), stage.routeSources(), lemon::INVALID,
+                          RouteAlgorithm::AStar)
+                .why,
+            Route::Unreachable::NoTarget);
+}
+
+}  // namespace
+}  // namespace microsnap::graph
