@@ -297,6 +297,9 @@ class Experiment {
                                      [&](const auto& p) { return p.first == e.at_s; });
         if (it == atTimes_.end() || !it->second.route.route.reachable) {
           r.detail = "no route at t=" + fmt(e.at_s) + " s";
+          if (it != atTimes_.end() && !it->second.pipeline.routeWhy.empty()) {
+            r.detail += ": " + it->second.pipeline.routeWhy;
+          }
         } else {
           const double net = it->second.route.route.net.dyaw_deg;
           r.passed = std::abs(net - e.value_deg) <= e.tolerance_deg;

@@ -22,6 +22,11 @@ namespace microsnap::app {
 ScriptError::ScriptError(const std::string& file, int line, const std::string& what)
     : std::runtime_error(file + ":" + std::to_string(line) + ": " + what), file(file), line(line) {}
 
+bool HeadlessScript::isFeatureless(double t_s) const {
+  return std::any_of(featureless.begin(), featureless.end(),
+                     [&](const Featureless& f) { return t_s >= f.from_s && t_s < f.to_s; });
+}
+
 double HeadlessScript::duration_s() const {
   double total = 0.0;
   for (const MotionSegment& m : motion) total += m.duration_s;
@@ -205,6 +210,7 @@ class Parser {
         {"rotate", {&Parser::rotate, false}},    {"hold", {&Parser::hold, false}},
         {"sway", {&Parser::sway, false}},        {"target", {&Parser::target, false}},
         {"expect", {&Parser::expect, false}},    {"param", {&Parser::param, false}},
+        {"featureless", {&Parser::featureless, false}},
     };
     return kKeywords;
   }
@@ -332,6 +338,15 @@ class Parser {
     script_.motion.push_back(m);
   }
 
+  void featureless(Line& line) {
+    line.expectArgs(2, "2 numbers (from, to: seconds)");
+    HeadlessScript::Featureless f{.from_s = line.real(0, "from", kTime),
+                                  .to_s = line.real(1, "to", kTime),
+                                  .line = line.number()};
+    if (!(f.to_s > f.from_s)) line.fail("'to' must be after 'from'");
+    script_.featureless.push_back(f);
+  }
+
   void target(Line& line) {
     if (line.args() == 0) line.fail("expected 'bearing AZ EL' or 'node ID'");
     TargetSelection t{.line = line.number()};
@@ -435,6 +450,9 @@ class Parser {
     }
     for (const Expectation& e : script_.expectations) {
       if (e.at_s > duration + slack) late.emplace(e.line, std::pair{"expect", e.at_s});
+    }
+    for (const HeadlessScript::Featureless& f : script_.featureless) {
+      if (f.from_s > duration + slack) late.emplace(f.line, std::pair{"featureless", f.from_s});
     }
     if (late.empty()) return;
     const auto& [line, what] = *late.begin();

@@ -80,6 +80,14 @@ struct HeadlessScript {
   GyroModel gyro;
   double startYaw_deg = 0.0, startPitch_deg = 0.0, startRoll_deg = 0.0;
   std::vector<MotionSegment> motion;
+  // Times [from, to) in which the view shows nothing to track (a ceiling, a
+  // covered lens): frames render flat grey while the motion and the gyro go on.
+  struct Featureless {
+    double from_s = 0, to_s = 0;
+    int line = 0;
+  };
+  std::vector<Featureless> featureless;
+  [[nodiscard]] bool isFeatureless(double t_s) const;
   std::vector<TargetSelection> targets;
   std::vector<Expectation> expectations;
   std::vector<ScriptParam> params;

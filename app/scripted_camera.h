@@ -31,7 +31,10 @@ class ScriptedCamera {
   // Back to frame 0 with the seeds' first draws, as constructed (the panorama stays loaded).
   void restart();
 
+  // The view at t_s: the panorama, or flat grey while the script says the
+  // view is featureless.
   [[nodiscard]] cv::Mat render(double t_s) const {
+    if (script_.isFeatureless(t_s)) return cv::Mat(camera_.height, camera_.width, CV_8UC1, 128);
     return pano_.render(motion_.orientationAt(t_s));
   }
   [[nodiscard]] const features::PinholeCamera& camera() const { return camera_; }

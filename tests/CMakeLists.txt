@@ -58,6 +58,9 @@ foreach(script pivot handheld aliased aliased-guard-only)
   add_test(NAME headless.${script}
     COMMAND microsnap headless ${PROJECT_SOURCE_DIR}/assets/scripts/${script}.msnap --quiet)
 endforeach()
+# A featureless half second at 90 deg/s: the route carries on through the gap (gyro only).
+add_test(NAME headless.featureless_gap
+  COMMAND microsnap headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/featureless.msnap --quiet)
 # Exit codes: 2 for a bad script (naming file and line), 1 for a failed expectation.
 add_test(NAME headless.bad_script_exits_2
   COMMAND sh -c "$<TARGET_FILE:microsnap> headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bad_keyword.msnap; test $? -eq 2")
