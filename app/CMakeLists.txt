@@ -8,15 +8,23 @@ target_link_libraries(microsnap_recording
   PUBLIC opencv_core Eigen3::Eigen
   PRIVATE microsnap_limits microsnap_warnings)
 
+# What every mode runs on a stream's items: decode, the pipeline, the stream
+# processor.  Alone so a fuzz target can link it without the window or the commands.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+add_library(microsnap_stream STATIC image_decode.cpp pipeline.cpp stream_processor.cpp)
+target_include_directories(microsnap_stream PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(microsnap_stream
+  PUBLIC microsnap_recording microsnap_graph microsnap_features microsnap_limits opencv_imgproc
+         opencv_imgcodecs opencv_calib3d
+  PRIVATE PkgConfig::TURBOJPEG microsnap_warnings)
+
 add_library(microsnap_app STATIC
   cli.cpp
   feature_bench.cpp
   feature_demo.cpp
   feature_quality.cpp
   experiment.cpp
-  image_decode.cpp
-  pipeline.cpp
-  stream_processor.cpp
   stream_options.cpp
   live_command.cpp
   replay_command.cpp
@@ -40,11 +48,9 @@ add_library(microsnap_app STATIC
 target_include_directories(microsnap_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(microsnap_app PRIVATE
   MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 target_link_libraries(microsnap_app
-  PUBLIC microsnap_recording microsnap_net microsnap_ui microsnap_features microsnap_graph opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d opencv_videoio
-  PRIVATE PkgConfig::TURBOJPEG microsnap_warnings)
+  PUBLIC microsnap_stream microsnap_recording microsnap_net microsnap_ui microsnap_features microsnap_graph opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d opencv_videoio
+  PRIVATE microsnap_warnings)
 
 add_executable(microsnap main.cpp)
 target_link_libraries(microsnap PRIVATE microsnap_app microsnap_warnings)

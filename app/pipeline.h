@@ -122,6 +122,8 @@ class Pipeline {
   [[nodiscard]] std::int64_t gyroRejected() const { return tracker_.outOfOrderSamples(); }
   // Gaps longer than kMaxBridge_s (counted in gyroGaps too), and readings refused.
   [[nodiscard]] std::int64_t gyroUnbridged() const { return gyroUnbridged_; }
+  // Readings integrated into no frame yet (bounded: see OrientationTracker::kMaxPending).
+  [[nodiscard]] std::size_t gyroPending() const { return tracker_.pendingSamples(); }
   [[nodiscard]] std::int64_t gyroImplausible() const { return gyroImplausible_; }
 
  private:

@@ -39,7 +39,7 @@ net::Hello helloOf(const Recording& r) {
   h.gyroRate_hz = r.hasGyro() ? r.gyroRate_hz() : 0.0;
   // Our recordings keep the live run's world frame; others start at the
   // identity with the first frame.
-  h.origin_ns = c.origin_ns.value_or(r.frames().front().t_ns);
+  h.origin_ns = c.origin_ns.value_or(r.frames().empty() ? 0 : r.frames().front().t_ns);
   h.start = c.start;
   h.name = "replay";
   return h;

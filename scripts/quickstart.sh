@@ -88,12 +88,14 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 echo "== libFuzzer: 10 s per target from the seed corpus (tests/fuzz/)"
 CXX=clang++ cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DMICROSNAP_BUILD_FUZZERS=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF
-cmake --build "$root/build-fuzz" -j "$jobs" --target fuzz_datagram fuzz_recording_csv
-for target in fuzz_datagram:datagram fuzz_recording_csv:recording_csv; do
+cmake --build "$root/build-fuzz" -j "$jobs" --target fuzz_datagram fuzz_recording_csv \
+  fuzz_stream_items fuzz_replay
+for target in fuzz_datagram:datagram fuzz_recording_csv:recording_csv \
+  fuzz_stream_items:stream_items fuzz_replay:replay; do
   name=${target%%:*} corpus=${target##*:}
   work=$(mktemp -d)  # new inputs go here; the seed corpus stays as committed
   status=0
-  "$root/build-fuzz/tests/fuzz/$name" -max_total_time=10 -print_final_stats=1 "$work" \
+  "$root/build-fuzz/tests/fuzz/$name" -max_total_time=10 -timeout=10 -print_final_stats=1 "$work" \
     "$root/tests/fuzz/corpus/$corpus" >"$work.log" 2>&1 || status=$?
   grep -E '^stat::(number_of_executed_units|new_units_added)' "$work.log" |
     sed "s/^/[ figure   ] $name: /" || true
