@@ -53,6 +53,10 @@ add_test(NAME cli.missing_panorama_is_named
 set_tests_properties(cli.missing_panorama_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "cannot read panorama image '.*no-such-file.jpg'")
 
+# The docs say what the bundled data holds.
+add_test(NAME docs.say_what_the_data_holds
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh ${PROJECT_SOURCE_DIR})
+
 # The thesis's experiments as scripts: exit 0 when every expectation holds.
 foreach(script pivot handheld aliased aliased-guard-only)
   add_test(NAME headless.${script}
