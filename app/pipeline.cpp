@@ -122,14 +122,15 @@ void Pipeline::addGyro(const graph::GyroSample& sample) {
   if (lastGyro_) clock_ns = std::max(clock_ns, lastGyro_->t_ns);
   if (lastFrame_ns_) clock_ns = std::max(clock_ns, *lastFrame_ns_);
   // As a difference in double: int64 subtraction of hostile times may overflow.
-  const double ahead_s = 1e-9 * (static_cast<double>(sample.t_ns) - static_cast<double>(clock_ns));
-  if (!rateOk || ahead_s > kMaxTimeJump_s) {
+  const double ahead_s = graph::secondsBetween(clock_ns, sample.t_ns);
+  if (!rateOk || ahead_s > kMaxTimeJump_s ||
+      !(std::abs(graph::secondsBetween(origin_.origin_ns, sample.t_ns)) <= kMaxOriginOffset_s)) {
     ++gyroImplausible_;
     return;
   }
   if (lastGyro_ && origin_.gyroRate_hz > 0 && sample.t_ns > lastGyro_->t_ns) {
     const double period_ns = 1e9 / origin_.gyroRate_hz;
-    const double gap_ns = static_cast<double>(sample.t_ns - lastGyro_->t_ns);
+    const double gap_ns = 1e9 * graph::secondsBetween(lastGyro_->t_ns, sample.t_ns);
     if (gap_ns > 1.5 * period_ns) {
       ++gyroGaps_;
       gapSinceFrame_ = true;
@@ -157,8 +158,7 @@ void Pipeline::addGyro(const graph::GyroSample& sample) {
 graph::FrameIndex Pipeline::indexFor(std::int64_t t_ns) {
   if (origin_.frameRate_hz <= 0) return lastIndex_ + 1;
   const double periods =
-      static_cast<double>(t_ns - (lastFrame_ns_ ? *lastFrame_ns_ : origin_.origin_ns)) *
-      origin_.frameRate_hz * 1e-9;
+      graph::secondsBetween(lastFrame_ns_ ? *lastFrame_ns_ : origin_.origin_ns, t_ns) * origin_.frameRate_hz;
   const auto steps = static_cast<graph::FrameIndex>(std::llround(periods));
   // A jittery clock may put two frames within one period: they still count as two.
   return lastFrame_ns_ ? lastIndex_ + std::max<graph::FrameIndex>(1, steps)
@@ -188,15 +188,14 @@ PipelineFrame Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
                                 std::to_string(camera_.width) + "x" +
                                 std::to_string(camera_.height) + " 8-bit gray");
   }
-  if (!lastFrame_ns_) {
-    const double fromOrigin_s =
-        1e-9 * (static_cast<double>(t_ns) - static_cast<double>(origin_.origin_ns));
-    if (!(std::abs(fromOrigin_s) <= kMaxOriginOffset_s)) {
-      throw std::invalid_argument("frame time " + std::to_string(t_ns) + " ns is " +
-                                  fmt(fromOrigin_s) + " s from the stream's origin " +
-                                  std::to_string(origin_.origin_ns) +
-                                  " ns (more than a day): the origin is not this stream's");
-    }
+  // Every time of a stream lies within a day of its origin: so no difference
+  // of two of them overflows, whatever a sender claims.
+  if (const double fromOrigin_s = graph::secondsBetween(origin_.origin_ns, t_ns);
+      !(std::abs(fromOrigin_s) <= kMaxOriginOffset_s)) {
+    throw std::invalid_argument("frame time " + std::to_string(t_ns) + " ns is " +
+                                fmt(fromOrigin_s) + " s from the stream's origin " +
+                                std::to_string(origin_.origin_ns) +
+                                " ns (more than a day): not a time of this stream");
   }
   if (lastFrame_ns_ && t_ns <= *lastFrame_ns_) {
     throw std::invalid_argument("frame time " + std::to_string(t_ns) + " ns is not after " +

@@ -85,8 +85,9 @@ class Pipeline {
   void addGyro(const graph::GyroSample& sample);
   static constexpr double kMaxBridge_s = 1.0;
   static constexpr double kMaxTimeJump_s = 60.0;
-  // A frame more than this from the stream's origin is refused: the origin (a
-  // hello's, a recording's) does not belong to these frames.
+  // A frame or reading more than this from the stream's origin is refused: a
+  // stream lasts less than a day, and an origin (a hello's, a recording's)
+  // that far from its frames is not theirs.
   static constexpr double kMaxOriginOffset_s = 86400.0;
 
   // Decodes an image file (JPEG, PNG) to gray and processes it; nullopt, and

@@ -159,7 +159,7 @@ std::string StreamProcessor::frameJson(const PipelineFrame& f) const {
   const graph::FrameReport& r = f.report;
   const features::Bearing axis = features::bearingOf(f.cameraToWorld * cv::Vec3d(0, 0, 1));
   o << "{\"frame\": " << f.index
-    << ", \"t\": " << 1e-9 * static_cast<double>(f.t_ns - hello_->origin_ns)
+    << ", \"t\": " << 1e-9 * (static_cast<double>(f.t_ns) - static_cast<double>(hello_->origin_ns))
     << ", \"view_azimuth_deg\": " << features::radToDeg(axis.azimuth_rad)
     << ", \"view_elevation_deg\": " << features::radToDeg(axis.elevation_rad)
     << ", \"gyro_gap\": " << (f.gyroGap ? "true" : "false") << ", \"raw\": " << r.raw

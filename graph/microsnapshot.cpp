@@ -1,5 +1,7 @@
 #include "graph/microsnapshot.h"
 
+#include "graph/orientation_tracker.h"
+
 #include <algorithm>
 #include <charconv>
 #include <chrono>
@@ -253,7 +255,7 @@ bool MicrosnapshotStage::contextAgrees(const Frame& f, const features::Bearing& 
 bool MicrosnapshotStage::staysWithItsNode(const features::Bearing& b, int node,
                                           std::int64_t t_ns) const {
   const Node n = graph_.nodeFromId(node);
-  const double since_s = 1e-9 * static_cast<double>(t_ns - graph_.lastSeen_ns(n));
+  const double since_s = secondsBetween(graph_.lastSeen_ns(n), t_ns);
   return bearingDistance_deg(b, graph_.bearing(n)) <=
          params_.refindRadius_deg + params_.gyroDrift_deg_s * std::max(0.0, since_s);
 }
@@ -302,7 +304,7 @@ int MicrosnapshotStage::matchGraph(const Frame& f, const Detection& d, const fea
   // the drift since); no loop to close, so no guard.  Otherwise a loop closure:
   // the gyro's estimate may have drifted further, and the guard must agree.
   const bool recent = graph_.lastFrame(n) >= previous_.index - params_.persistenceFrames;
-  const double since_s = 1e-9 * static_cast<double>(f.t_ns - graph_.lastSeen_ns(n));
+  const double since_s = secondsBetween(graph_.lastSeen_ns(n), f.t_ns);
   const double allowed = params_.refindRadius_deg +
                          params_.gyroDrift_deg_s * std::max(0.0, since_s) +
                          (recent ? 0.0 : params_.closureSlack_deg);
@@ -321,9 +323,7 @@ int MicrosnapshotStage::matchGraph(const Frame& f, const Detection& d, const fea
 }
 
 bool MicrosnapshotStage::bridgeable(std::int64_t t_ns) const {
-  return lastSeen_.index >= 0 &&
-         1e-9 * (static_cast<double>(t_ns) - static_cast<double>(lastSeen_.t_ns)) <=
-             params_.gapBridge_s;
+  return lastSeen_.index >= 0 && secondsBetween(lastSeen_.t_ns, t_ns) <= params_.gapBridge_s;
 }
 
 void MicrosnapshotStage::connectToPrevious(const Frame& f, FrameReport& report) {

@@ -1,14 +1,14 @@
 #include "graph/orientation_tracker.h"
 
 #include <algorithm>
+#include <limits>
 
 namespace microsnap::graph {
 namespace {
 
 // q <- q * exp([w]x dt): the body rate turns the camera about its own axes, so
 // the step multiplies on the right of the camera-to-world rotation.
-void rotateBy(Eigen::Quaterniond& q, const Eigen::Vector3d& rate_rad_s, std::int64_t dt_ns) {
-  const double dt_s = static_cast<double>(dt_ns) * 1e-9;
+void rotateBy(Eigen::Quaterniond& q, const Eigen::Vector3d& rate_rad_s, double dt_s) {
   const double speed_rad_s = rate_rad_s.norm();
   const double angle_rad = speed_rad_s * dt_s;
   // A zero rate has no axis, and the step would be the identity anyway.
@@ -52,7 +52,11 @@ void OrientationTracker::addGyro(const GyroSample& sample) {
     ++outOfOrder_;
     return;
   }
-  if (haveSample_) longestGap_ = std::max(longestGap_, sample.t_ns - lastSample_ns_);
+  if (haveSample_) {
+    const double gap_ns = 1e9 * secondsBetween(lastSample_ns_, sample.t_ns);
+    longestGap_ = std::max(longestGap_, gap_ns < 9e18 ? static_cast<std::int64_t>(gap_ns)
+                                                      : std::numeric_limits<std::int64_t>::max());
+  }
   haveSample_ = true;
   lastSample_ns_ = sample.t_ns;
   pending_.push_back(sample);
@@ -68,7 +72,7 @@ Eigen::Quaterniond OrientationTracker::orientationAt(std::int64_t t_ns) {
   while (now_ < target_ns || (!pending_.empty() && pending_.front().t_ns <= now_)) {
     if (pending_.empty()) {
       // Past the last sample its rate holds (zero if there never was one).
-      if (rateKnown_) rotateBy(q_, lastRate_, target_ns - now_);
+      if (rateKnown_) rotateBy(q_, lastRate_, secondsBetween(now_, target_ns));
       now_ = target_ns;
       break;
     }
@@ -77,7 +81,7 @@ Eigen::Quaterniond OrientationTracker::orientationAt(std::int64_t t_ns) {
     // over all of it, so a split at t_ns gives the same rotation as none.
     if (rateKnown_) {
       const std::int64_t end_ns = std::min(next.t_ns, target_ns);
-      rotateBy(q_, 0.5 * (lastRate_ + next.rate_rad_s), end_ns - now_);
+      rotateBy(q_, 0.5 * (lastRate_ + next.rate_rad_s), secondsBetween(now_, end_ns));
       now_ = end_ns;
     } else {
       now_ = std::min(next.t_ns, target_ns);  // no rate yet: the camera stays put

@@ -19,6 +19,14 @@ struct GyroSample {
   Eigen::Vector3d rate_rad_s = Eigen::Vector3d::Zero();
 };
 
+// b - a in seconds: exact while the int64 difference fits, in double when
+// far-apart (hostile) times would make it overflow.
+inline double secondsBetween(std::int64_t a_ns, std::int64_t b_ns) {
+  std::int64_t d = 0;
+  if (!__builtin_sub_overflow(b_ns, a_ns, &d)) return 1e-9 * static_cast<double>(d);
+  return 1e-9 * (static_cast<double>(b_ns) - static_cast<double>(a_ns));
+}
+
 // Camera-to-world rotation as a quaternion, and back to the matrix and the
 // yaw/pitch/roll of features::cameraToWorld.
 Eigen::Quaterniond toQuaternion(const features::Orientation& o);

@@ -178,3 +178,33 @@ TEST(OrientationTrackerBounds, ReadingsWithoutQueriesStayBounded) {
 
 }  // namespace
 }  // namespace microsnap::app
+
+namespace microsnap::app {
+namespace {
+
+// Found by fuzz_stream_items: an origin near INT64_MAX, a reading near
+// INT64_MIN, then one near the origin: their int64 difference overflowed
+// (undefined behaviour).  Times that far from the origin are refused now, and
+// every difference of times is taken without overflow.
+TEST(PipelineBounds, TimesFarApartNeverOverflow) {
+  Stream r;
+  net::Hello h = hello(160, 120, 200);
+  h.origin_ns = 7'785'511'842'954'386'975;
+  r.processor.consume(net::HelloItem{h, "fuzz"});
+  r.processor.consume(readings({-4'376'580'456'703'638'717}));
+  r.processor.consume(readings({7'785'511'842'954'386'975}));
+  r.processor.consume(net::FrameItem{0, 7'785'511'842'954'386'975 + 50 * kMs,
+                                     noiseJpeg(160, 120, 1), "fuzz"});
+  r.processor.consume(net::FrameItem{1, std::numeric_limits<std::int64_t>::max(),
+                                     noiseJpeg(160, 120, 2), "fuzz"});
+  const Pipeline& p = *r.processor.pipeline();
+  EXPECT_EQ(p.gyroImplausible(), 1);  // the one ~12e18 ns before the origin
+  EXPECT_EQ(r.processor.counts().frames, 1);
+  EXPECT_EQ(r.processor.counts().rejected, 1);  // INT64_MAX: 16 years after the origin
+  EXPECT_EQ(graph::secondsBetween(std::numeric_limits<std::int64_t>::min(),
+                                  std::numeric_limits<std::int64_t>::max()),
+            1e-9 * 2.0 * 9223372036854775807.0);
+}
+
+}  // namespace
+}  // namespace microsnap::app
