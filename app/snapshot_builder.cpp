@@ -1,5 +1,6 @@
 #include "app/snapshot_builder.h"
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <opencv2/imgproc.hpp>
@@ -141,6 +142,13 @@ void viewOf(const features::PinholeCamera& c, const cv::Matx33d& R, ui::ViewSnap
   for (int i = 0; i < kPerEdge; ++i) s.footprint.push_back(bearing(0, h - h * i / kPerEdge));
 }
 
+// The nodes the frame observed, each once: the route's sources.
+void inViewOf(const PipelineFrame& f, ui::ViewSnapshot& s) {
+  for (const graph::Observation& o : f.report.observations) s.inView.push_back(o.node);
+  std::sort(s.inView.begin(), s.inView.end());
+  s.inView.erase(std::unique(s.inView.begin(), s.inView.end()), s.inView.end());
+}
+
 void routeOf(const PipelineFrame& f, ui::ViewSnapshot& s) {
   s.route.targetSet = f.target >= 0;
   s.route.target = f.target;
@@ -167,6 +175,7 @@ void SnapshotBuilder::reset(std::string source) {
   stageMs_.clear();
   settingsError.clear();
   thumbnails_ = {};
+  last_.reset();
 }
 
 std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::build(const Pipeline& p, const PipelineFrame& f,
@@ -174,6 +183,7 @@ std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::build(const Pipeline& p, cons
                                               std::vector<std::string> lines) {
   auto s = std::make_shared<ui::ViewSnapshot>();
   s->sequence = ++sequence_;
+  s->processed = ++processed_;
   s->source = source_;
   s->sourceLines = std::move(lines);
   s->progress = progress;
@@ -183,6 +193,7 @@ std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::build(const Pipeline& p, cons
   frameOf(f, *s);
   graphOf(p, *s);
   viewOf(p.camera(), f.cameraToWorld, *s);
+  inViewOf(f, *s);
   routeOf(f, *s);
   closuresAccepted_ += f.report.closuresAccepted;
   closuresRejected_ += f.report.closuresRejected;
@@ -195,6 +206,20 @@ std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::build(const Pipeline& p, cons
   s->thumbnails = thumbnails_;
   s->settings = settingsOf(p.stage().params());
   s->settingsError = settingsError;
+  last_ = s;
+  return s;
+}
+
+std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::rerouted(const PipelineFrame& f) {
+  if (!last_) return nullptr;
+  auto s = std::make_shared<ui::ViewSnapshot>(*last_);
+  s->sequence = ++sequence_;
+  routeOf(f, *s);
+  const float length = f.route.reachable ? static_cast<float>(f.route.length_deg)
+                                         : std::numeric_limits<float>::quiet_NaN();
+  if (!routeLength_.empty()) routeLength_.back() = length;
+  if (!s->routeLength_deg.empty()) s->routeLength_deg.back() = length;
+  last_ = s;
   return s;
 }
 

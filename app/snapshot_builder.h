@@ -25,10 +25,18 @@ class SnapshotBuilder {
   void reset(std::string source);
 
   // The snapshot of frame `f` (route computed) of pipeline `p`; `lines` for
-  // the Source panel, `progress` 0..1 or -1 (live).
+  // the Source panel, `progress` 0..1 or -1 (live).  The caller may complete
+  // it (the source's position) before publishing; rerouted() starts from it
+  // as completed.
   std::shared_ptr<ui::ViewSnapshot> build(const Pipeline& p, const PipelineFrame& f,
                                           const cv::Mat& image, double t_s, double progress,
                                           std::vector<std::string> lines);
+
+  // The last snapshot again with the route of `f` (the same frame, routed
+  // anew to another target): a new sequence number, nothing else counted or
+  // pushed (closures, history); the route-length plot's last value becomes
+  // this route's.  nullptr before the first build().
+  std::shared_ptr<ui::ViewSnapshot> rerouted(const PipelineFrame& f);
 
   std::string settingsError;  // the last change the processing refused; shown until reset
 
@@ -39,7 +47,8 @@ class SnapshotBuilder {
 
   using Clock = std::chrono::steady_clock;
   std::string source_;
-  std::uint64_t sequence_ = 0;
+  std::uint64_t sequence_ = 0, processed_ = 0;
+  std::shared_ptr<ui::ViewSnapshot> last_;  // what rerouted() copies
   std::int64_t closuresAccepted_ = 0, closuresRejected_ = 0, closuresImplausible_ = 0;
   Clock::time_point lastFrame_ = Clock::now();
   std::deque<float> routeLength_, fps_;

@@ -132,6 +132,13 @@ void StreamProcessor::onFrame(const net::FrameItem& item) {
   timeSums_.route_ms += f->ms.route_ms;
   if (frameLine_) frameLine_(frameJson(*f));
   if (frameHook_) frameHook_(*pipeline_, *f);
+  last_ = std::move(*f);
+}
+
+const PipelineFrame* StreamProcessor::reroute() {
+  if (!pipeline_ || !last_) return nullptr;
+  pipeline_->route(*last_);
+  return &*last_;
 }
 
 void StreamProcessor::setStageParam(const std::string& name, const std::string& value) {

@@ -66,6 +66,11 @@ class StreamProcessor {
   void setFrameHook(FrameHook hook) { frameHook_ = std::move(hook); }
   // A target chosen while the stream runs (a click); -1 clears it.
   void requestTarget(int node);
+  // The last processed frame with its route recomputed for the current target
+  // (a click while paused, or after the stream ended, routes at once);
+  // nullptr before the first frame.  No frame has come since, so the stage's
+  // route sources are still that frame's.  The frame hook is not called.
+  const PipelineFrame* reroute();
   // A stage parameter changed while the stream runs (std::invalid_argument if bad).
   void setStageParam(const std::string& name, const std::string& value);
 
@@ -86,6 +91,7 @@ class StreamProcessor {
   LineSink frameLine_, warning_;
   FrameHook frameHook_;
   std::unique_ptr<Pipeline> pipeline_;
+  std::optional<PipelineFrame> last_;  // the last processed frame (moved in), for reroute()
   std::optional<net::Hello> hello_;
   StreamCounts counts_;
   std::string endReason_;

@@ -99,6 +99,7 @@ class Session {
         seek(to, pending);
         ended = false;
       }
+      retarget();
       if (ended) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
         continue;
@@ -113,12 +114,12 @@ class Session {
         const bool catchingUp = items_->position() <= catchUpTo_;
         if (catchingUp) player_->resync();
         if (!catchingUp && !player_->waitFor(items_->secondsOf(f->capture_ns), [&] {
-              return c_.sourceRequest() || recording_.changeWanted();
+              return c_.sourceRequest() || recording_.changeWanted() || c_.targetRequested();
             })) {
           continue;  // quit, or a request to take first; the frame waits
         }
       }
-      applyRequests();
+      applySettings();
       recording_.take(*processor_, *pending);
       processor_->consume(std::move(*pending));
       pending.reset();
@@ -177,13 +178,20 @@ class Session {
     catchUpTo_ = k + 1;
   }
 
-  void applyRequests() {
+  // A target the user picked: set at once, and the last frame's route to it
+  // published at once, whether the source plays, is paused or has ended.
+  void retarget() {
     int node = -1;
-    if (c_.takeTarget(node)) {
-      processor_->requestTarget(node);
-      target_ = TargetChoice{};  // a seek's rebuild keeps the user's target
-      target_.node = node;
+    if (!c_.takeTarget(node)) return;
+    processor_->requestTarget(node);
+    target_ = TargetChoice{};  // a seek's rebuild keeps the user's target
+    target_.node = node;
+    if (const PipelineFrame* f = processor_->reroute()) {
+      if (auto s = builder_.rerouted(*f)) slot_.publish(std::move(s));
     }
+  }
+
+  void applySettings() {
     for (const auto& [name, value] : c_.takeSettings()) {
       try {
         processor_->setStageParam(name, value);
@@ -235,12 +243,11 @@ ui::WindowOptions windowOptionsFrom(const Options& o) {
   return w;
 }
 
-int runStreamWithUi(StreamProcessor& processor, net::HandoffQueue& queue,
-                    const std::string& sourceName,
-                    const std::function<std::vector<std::string>()>& sourceLines,
-                    const ui::WindowOptions& window, const std::atomic<bool>* stop) {
-  ui::SnapshotSlot slot;
-  ui::Controls controls;
+void runStreamSession(StreamProcessor& processor, net::HandoffQueue& queue,
+                      ui::SnapshotSlot& slot, ui::Controls& controls,
+                      const std::string& sourceName,
+                      const std::function<std::vector<std::string>()>& sourceLines,
+                      const std::atomic<bool>* stop) {
   SnapshotBuilder builder(sourceName);
   bool frameDone = false;
   std::optional<WindowRecording> recording;
@@ -252,42 +259,57 @@ int runStreamWithUi(StreamProcessor& processor, net::HandoffQueue& queue,
     slot.publish(builder.build(p, f, f.image, t_s, -1, sourceLines()));
     frameDone = true;
   });
-  std::thread processing([&] {
-    while (!controls.quit) {
-      if (stop && *stop) break;  // Ctrl-C: the window closes too
-      int node = -1;
-      if (controls.takeTarget(node)) processor.requestTarget(node);
-      for (const auto& [name, value] : controls.takeSettings()) {
-        try {
-          processor.setStageParam(name, value);
-        } catch (const std::invalid_argument& e) {
-          builder.settingsError = e.what();
-        }
+  bool ended = false;  // the sender's bye: the map stays, and clicks still route in it
+  while (!controls.quit && !(stop && *stop)) {
+    if (int node = -1; controls.takeTarget(node)) {
+      processor.requestTarget(node);
+      if (const PipelineFrame* f = processor.reroute()) {
+        if (auto s = builder.rerouted(*f)) slot.publish(std::move(s));
       }
-      if (controls.paused && controls.steps <= 0) {
-        recording->poll(processor);
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-        continue;
-      }
-      auto item = queue.pop(std::chrono::milliseconds(100));
-      if (!item) {
-        recording->poll(processor);
-        continue;
-      }
-      frameDone = false;
-      recording->take(processor, *item);
-      if (!processor.consume(std::move(*item))) break;
-      recording->canRecord(processor.hello().has_value());
-      if (frameDone && controls.paused && controls.steps > 0) --controls.steps;
     }
-    recording.reset();  // closes a recording still running
-    controls.finished = true;
-    if (stop && *stop) controls.quit = true;
-  });
+    for (const auto& [name, value] : controls.takeSettings()) {
+      try {
+        processor.setStageParam(name, value);
+      } catch (const std::invalid_argument& e) {
+        builder.settingsError = e.what();
+      }
+    }
+    if (recording) recording->poll(processor);
+    if (ended || (controls.paused && controls.steps <= 0)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      continue;
+    }
+    // A short wait: a click while no frame comes is taken within it.
+    auto item = queue.pop(std::chrono::milliseconds(20));
+    if (!item) continue;
+    frameDone = false;
+    recording->take(processor, *item);
+    if (!processor.consume(std::move(*item))) {
+      ended = true;
+      recording.reset();  // closes a recording still running
+      controls.finished = true;
+      continue;
+    }
+    recording->canRecord(processor.hello().has_value());
+    if (frameDone && controls.paused && controls.steps > 0) --controls.steps;
+  }
+  recording.reset();
+  controls.finished = true;
+  if (stop && *stop) controls.quit = true;  // Ctrl-C: the window closes too
+  processor.setFrameHook({});
+}
+
+int runStreamWithUi(StreamProcessor& processor, net::HandoffQueue& queue,
+                    const std::string& sourceName,
+                    const std::function<std::vector<std::string>()>& sourceLines,
+                    const ui::WindowOptions& window, const std::atomic<bool>* stop) {
+  ui::SnapshotSlot slot;
+  ui::Controls controls;
+  std::thread processing(
+      [&] { runStreamSession(processor, queue, slot, controls, sourceName, sourceLines, stop); });
   const int code = ui::runWindow(slot, controls, window);
   controls.quit = true;
   processing.join();
-  processor.setFrameHook({});
   return code;
 }
 

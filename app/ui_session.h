@@ -44,6 +44,15 @@ void runSession(const UiSource& source, ui::SnapshotSlot& slot, ui::Controls& co
 // drops, and counts, what arrives) and publishes a snapshot per frame, with
 // `sourceLines()` (the receiver's counts) in the Source panel.  `stop` (a
 // signal's flag; may be null) closes the window when set.
+// runStreamWithUi's processing side without a window (the tests drive it):
+// runs until controls.quit (or `stop`), publishing a snapshot per frame and,
+// for a target request, at once one with the last frame's route to it, also
+// after the stream has ended (controls.finished).
+void runStreamSession(StreamProcessor& processor, net::HandoffQueue& queue,
+                      ui::SnapshotSlot& slot, ui::Controls& controls,
+                      const std::string& sourceName,
+                      const std::function<std::vector<std::string>()>& sourceLines,
+                      const std::atomic<bool>* stop = nullptr);
 int runStreamWithUi(StreamProcessor& processor, net::HandoffQueue& queue,
                     const std::string& sourceName,
                     const std::function<std::vector<std::string>()>& sourceLines,

@@ -7,16 +7,16 @@
 # must be the window's size and not blank.
 #   ui_live.sh MICROSNAP MICROSNAP_SEND PNG_CHECK SCRIPT PORT WORKDIR
 #
-# --after-frames counts stream frames (the frame index of the snapshot on
-# show, from the sender's timestamps), not the window's own frames: until the
-# first frame arrives there is no snapshot and nothing is counted.  So the
-# window clicks at stream frame 60 and shoots at 120 (and 30 after the click)
-# however late the sender starts.  On tests/scripts/live-pivot.msnap (start at
-# azimuth 20, turning towards higher azimuths at 60 deg/s, 164 frames at
-# 24 fps) the view is at ~150 at the click and ~-60 at the screenshot, and the
-# loop closes at ~frame 130.  The bearing 90,-10 is mapped by frame ~35 and
-# stays out of view from the click to frame ~155, so the route to it has
-# hops even when a busy machine shoots some frames late.
+# --after-frames counts frames processed (not the window's own frames, nor
+# the snapshots a click re-routes): until the first frame arrives there is no
+# snapshot and nothing is counted.  So the window clicks at frame 60 and
+# shoots at 120 (and 30 after the click) however late the sender starts.
+# On tests/scripts/live-pivot.msnap (start at azimuth 20, turning towards
+# higher azimuths at 60 deg/s, 164 frames at 24 fps) the view is at ~150 at
+# the click and ~-60 at the screenshot, and the loop closes at ~frame 130.
+# The bearing 90,-10 is mapped by frame ~35 and stays out of view from the
+# click to frame ~155, so the route to it has hops even when a busy machine
+# shoots some frames late.
 set -eu
 microsnap=$1 send=$2 check=$3 script=$4 port=$5 work=$6
 limit=120  # seconds for the whole run; it takes ~10

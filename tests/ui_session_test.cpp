@@ -15,6 +15,7 @@
 #include "app/scripted_camera.h"
 #include "app/stream_processor.h"
 #include "app/ui_session.h"
+#include "net/handoff_queue.h"
 
 namespace microsnap::app {
 namespace {
@@ -405,6 +406,135 @@ TEST(UiSession, OpensAnotherSourceWithAFreshMap) {
   EXPECT_EQ(snap->sourceFrames, 6u);
   EXPECT_EQ(snap->image.cols, 752);
   EXPECT_FALSE(s.controls.status().error) << s.controls.status().message;
+}
+
+// The frame index a paused session stops at after seeking to `fraction`:
+// the last the script's link delivers (its drops are seeded) at or before it.
+graph::FrameIndex lastDeliveredUpTo(double fraction) {
+  const HeadlessScript script = loadScript(kScript);
+  ScriptedCamera world(script);
+  const auto k = static_cast<graph::FrameIndex>(std::llround(fraction * world.frames()));
+  graph::FrameIndex last = -1;
+  while (auto step = world.next()) {
+    if (!step->dropped && step->k <= k) last = step->k;
+  }
+  return last;
+}
+
+// Waits for a snapshot newer than `than` and returns it (nullptr on timeout).
+std::shared_ptr<const ui::ViewSnapshot> nextSnapshot(Session& s, const ui::ViewSnapshot& than) {
+  std::shared_ptr<const ui::ViewSnapshot> next;
+  const bool came = s.waitUntil([&] {
+    next = s.slot.latest();
+    return next && next->sequence != than.sequence;
+  });
+  return came ? next : nullptr;
+}
+
+// `after` is `before` with another route: the same frame, nothing counted
+// again, no history entry more, and a route from a node in view to `target`.
+void expectOnlyTheRouteChanged(const ui::ViewSnapshot& before, const ui::ViewSnapshot& after,
+                               int target) {
+  EXPECT_EQ(after.sequence, before.sequence + 1);
+  EXPECT_EQ(after.frame, before.frame) << "no frame was processed for the route";
+  EXPECT_EQ(after.processed, before.processed);
+  EXPECT_EQ(after.closuresAccepted, before.closuresAccepted);
+  EXPECT_EQ(after.closuresRejected, before.closuresRejected);
+  EXPECT_EQ(after.closuresImplausible, before.closuresImplausible);
+  EXPECT_EQ(after.routeLength_deg.size(), before.routeLength_deg.size());
+  EXPECT_EQ(after.framesPerSecond.size(), before.framesPerSecond.size());
+  EXPECT_EQ(after.nodes.size(), before.nodes.size());
+  EXPECT_EQ(after.arcs.size(), before.arcs.size());
+  EXPECT_EQ(after.features.size(), before.features.size());
+  EXPECT_EQ(after.inView, before.inView);
+  EXPECT_TRUE(after.route.targetSet);
+  EXPECT_EQ(after.route.target, target);
+  ASSERT_TRUE(after.route.reachable) << "node " << target;
+  ASSERT_FALSE(after.route.path.empty());
+  EXPECT_EQ(after.route.path.back(), target);
+  EXPECT_TRUE(std::binary_search(after.inView.begin(), after.inView.end(),
+                                 after.route.path.front()))
+      << "the route starts from a node the frame observed";
+  ASSERT_FALSE(after.routeLength_deg.empty());
+  EXPECT_FLOAT_EQ(after.routeLength_deg.back(), static_cast<float>(after.route.length_deg))
+      << "the plot's last value is this route's";
+}
+
+TEST(UiSession, AClickWhilePausedRoutesAtOnceWithoutAnotherFrame) {
+  Session s(scriptSource(), /*paused=*/true);
+  const graph::FrameIndex last = lastDeliveredUpTo(0.5);
+  s.controls.seekTo = 0.5;
+  ASSERT_TRUE(s.waitUntil([&] {  // published, and seen by the frame hook (after publishing)
+    const auto snap = s.slot.latest();
+    const auto frames = s.frames();
+    return snap && snap->frame == last && !frames.empty() && frames.back().index == last;
+  }));
+  const auto before = s.slot.latest();
+  ASSERT_FALSE(before->route.targetSet) << "the script sets no target";
+  const std::size_t framesBefore = s.frames().size();
+  const int target = 0;  // seen at the start, out of view by now
+  s.controls.requestedTarget = target;
+  const auto after = nextSnapshot(s, *before);
+  ASSERT_TRUE(after) << "no snapshot with the route while paused";
+  expectOnlyTheRouteChanged(*before, *after, target);
+  EXPECT_GE(after->route.path.size(), 2u) << "node 0 is out of view: the route has hops";
+  EXPECT_EQ(s.frames().size(), framesBefore) << "paused: no frame was processed";
+  EXPECT_FALSE(s.controls.finished);
+}
+
+TEST(UiSession, AfterTheEndEveryClickStillRoutes) {
+  Session s(scriptSource());
+  ASSERT_TRUE(s.waitFinished());
+  const std::size_t frames = s.frames().size();
+  auto before = s.slot.latest();
+  for (const int target : {0, 5}) {
+    s.controls.requestedTarget = target;
+    const auto after = nextSnapshot(s, *before);
+    ASSERT_TRUE(after) << "no snapshot with the route to " << target << " after the end";
+    expectOnlyTheRouteChanged(*before, *after, target);
+    before = after;
+  }
+  EXPECT_EQ(s.frames().size(), frames);
+}
+
+TEST(UiSession, AfterALiveStreamEndsAClickStillRoutes) {
+  ScriptItems items(kScript);
+  net::HandoffQueue queue(4, net::HandoffQueue::Policy::Block);
+  std::thread feeder([&] {
+    while (auto item = items.next()) queue.push(std::move(*item));
+  });
+  StreamProcessor processor(*items.params(), {}, {}, {});
+  ui::SnapshotSlot slot;
+  ui::Controls controls;
+  std::thread processing([&] {
+    runStreamSession(processor, queue, slot, controls, "live test", [] {
+      return std::vector<std::string>{};
+    });
+  });
+  const auto until = std::chrono::steady_clock::now() + 60s;
+  auto waitFor = [&](auto done) {
+    while (!done()) {
+      if (std::chrono::steady_clock::now() > until) return false;
+      std::this_thread::sleep_for(5ms);
+    }
+    return true;
+  };
+  const bool ended = waitFor([&] { return controls.finished.load(); });
+  feeder.join();
+  std::shared_ptr<const ui::ViewSnapshot> before = slot.latest(), after;
+  if (ended && before) {
+    controls.requestedTarget = 0;
+    waitFor([&] {
+      after = slot.latest();
+      return after->sequence != before->sequence;
+    });
+  }
+  controls.quit = true;
+  processing.join();
+  ASSERT_TRUE(ended) << "the stream did not end";
+  ASSERT_TRUE(before);
+  ASSERT_TRUE(after && after->sequence != before->sequence) << "no route after the stream ended";
+  expectOnlyTheRouteChanged(*before, *after, 0);
 }
 
 }  // namespace

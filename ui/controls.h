@@ -72,6 +72,8 @@ struct Controls {
     return std::exchange(settings_, {});
   }
 
+  // Whether a target request waits (a paused source must wake up for it).
+  [[nodiscard]] bool targetRequested() const { return requestedTarget.load() != kNoRequest; }
   // The processing thread takes a pending target request, if any.
   bool takeTarget(int& node) {
     const int t = requestedTarget.exchange(kNoRequest);

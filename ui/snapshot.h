@@ -76,6 +76,9 @@ struct Setting {
 
 struct ViewSnapshot {
   std::uint64_t sequence = 0;            // +1 per published snapshot
+  // Frames processed when it was made: a click re-routes the last frame and
+  // publishes again (a new sequence) without processing one.
+  std::uint64_t processed = 0;
   std::string source;                    // "replay DIR", "headless SCRIPT", "live :5600"
   std::vector<std::string> sourceLines;  // rates, losses, progress as text
   double progress = -1;                  // 0..1 for replay and headless; -1 live
@@ -96,6 +99,7 @@ struct ViewSnapshot {
   std::size_t arcCount = 0;               // directed arcs in the graph
   float viewAzimuth_deg = 0, viewElevation_deg = 0;
   std::vector<std::pair<float, float>> footprint;  // the view's outline (az, el), degrees
+  std::vector<int> inView;  // node ids observed in this frame: the route starts from them
   Thumbnails thumbnails;                           // shared, see Thumbnails
 
   RouteView route;

@@ -138,7 +138,7 @@ struct UiState {
   int hoveredNode = -1;
   int clickedNode = -1;
   bool routeDrawn = false;
-  std::int64_t clickedAtFrame = -1;  // in published snapshots
+  std::int64_t clickedAtFrame = -1;  // frames processed when it was clicked
   bool clickDone = false;
   bool showHelp = false;
   std::size_t arcsDrawn = 0;         // in the last frame (the budget shows)
@@ -788,13 +788,13 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
           tex.upload(s->image);
           shownSequence = s->sequence;
         }
-        // Counted in published snapshots (frames processed), whatever the
-        // stream's own frame numbers are.
-        const auto published = static_cast<std::int64_t>(s->sequence);
-        if (options.clickBearing_deg && !ui.clickDone && published >= options.clickAfterFrames) {
+        // Counted in frames processed, whatever the stream's own frame
+        // numbers are (a re-routed snapshot is not a frame).
+        const auto processed = static_cast<std::int64_t>(s->processed);
+        if (options.clickBearing_deg && !ui.clickDone && processed >= options.clickAfterFrames) {
           scripted = ImVec2(options.clickBearing_deg->first, options.clickBearing_deg->second);
           ui.clickDone = true;
-          ui.clickedAtFrame = published;
+          ui.clickedAtFrame = processed;
         }
         cameraPanel(*s, tex);
         graphPanel(*s, ui, controls, scripted);
@@ -825,10 +825,10 @@ int runWindow(SnapshotSlot& slot, Controls& controls, const WindowOptions& optio
       const bool clickSettled =
           !options.clickBearing_deg ||
           (ui.clickDone && s &&
-           static_cast<std::int64_t>(s->sequence) >= ui.clickedAtFrame + options.settleFrames);
+           static_cast<std::int64_t>(s->processed) >= ui.clickedAtFrame + options.settleFrames);
       const bool sourceDone = controls.finished.load();
       if (!options.screenshotPath.empty() && s &&
-          ((static_cast<std::int64_t>(s->sequence) >= options.screenshotAfterFrames &&
+          ((static_cast<std::int64_t>(s->processed) >= options.screenshotAfterFrames &&
             clickSettled) ||
            sourceDone)) {
         if (!writeScreenshot(options.screenshotPath, w, h)) {
