@@ -5,7 +5,14 @@ pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
 find_package(OpenGL REQUIRED)
 
-add_library(microsnap_ui STATIC window.cpp)
+add_library(microsnap_ui STATIC
+  camera_panel.cpp
+  graph_panel.cpp
+  route_panel.cpp
+  source_panel.cpp
+  stats_panel.cpp
+  window.cpp
+  window_state.cpp)
 target_include_directories(microsnap_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(microsnap_ui SYSTEM PRIVATE /usr/include/imgui/backends)
 target_link_libraries(microsnap_ui

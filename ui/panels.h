@@ -1,0 +1,115 @@
+// Inside ui/: the window's panels, each in its own file, and the state they
+// share across frames (UiState).  Every panel draws from one ViewSnapshot and
+// asks the processing for things only through Controls.  What a panel drew
+// that a test must check is kept in UiState and exported by writeState.
+#pragma once
+
+#define GL_SILENCE_DEPRECATION
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ui/controls.h"
+#include "ui/snapshot.h"
+#include "ui/window.h"
+
+namespace microsnap::ui {
+
+// The gray frame as an RGBA texture, re-uploaded when the snapshot changes.
+class FrameTexture {
+ public:
+  FrameTexture() = default;
+  FrameTexture(const FrameTexture&) = delete;
+  FrameTexture& operator=(const FrameTexture&) = delete;
+  ~FrameTexture();
+  // `nearest`: magnified pixels stay square (a thumbnail), else smooth.
+  void upload(const cv::Mat& gray, bool nearest = false);
+  [[nodiscard]] ImTextureID id() const {
+    return reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(id_));
+  }
+  [[nodiscard]] int width() const { return width_; }
+  [[nodiscard]] int height() const { return height_; }
+
+ private:
+  GLuint id_ = 0;
+  int width_ = 0, height_ = 0;
+};
+
+// The colour a feature is drawn in, by state.
+ImU32 colourOf(FeatureState s);
+
+// The graph canvas: azimuth to the right, elevation up, wrapping at +-180.
+struct GraphView {
+  float centreAz_deg = 0, centreEl_deg = 0;
+  float pxPerDeg = 4.0f;
+  bool fitted = false;
+
+  [[nodiscard]] ImVec2 toScreen(const ImVec2& origin, const ImVec2& size, float az,
+                                float el) const {
+    return {origin.x + size.x * 0.5f + (az - centreAz_deg) * pxPerDeg,
+            origin.y + size.y * 0.5f - (el - centreEl_deg) * pxPerDeg};
+  }
+  // The copy of azimuth `az` (az + 360 k) nearest the view's centre.
+  [[nodiscard]] float nearestCopy(float az) const {
+    return az + 360.0f * std::round((centreAz_deg - az) / 360.0f);
+  }
+};
+
+// The Source panel's browser: one folder's sub-folders (recordings marked)
+// and script files, read when the folder changes, not every frame.
+struct FolderListing {
+  struct Entry {
+    std::string name;
+    enum class Kind { Folder, Recording, Script } kind = Kind::Folder;
+  };
+  std::filesystem::path dir;
+  std::vector<Entry> entries;
+  std::string error;
+
+  void read(const std::filesystem::path& to);
+};
+
+struct UiState {
+  GraphView graph;
+  int hoveredNode = -1;
+  int clickedNode = -1;
+  bool routeDrawn = false;
+  std::int64_t clickedAtFrame = -1;  // frames processed when it was clicked
+  bool clickDone = false;
+  bool showHelp = false;
+  std::size_t arcsDrawn = 0;         // in the last frame (the budget shows)
+  bool screenshotRequested = false;  // the button or F12
+  std::string lastScreenshot;        // what the last one was saved as, or why not
+  bool seeking = false;              // the frame slider is being dragged
+  int seekFrame = 0;
+  char openPath[1024] = "";
+  FrameTexture thumbnail;  // the hovered node's patch
+  const std::uint8_t* thumbnailPatch = nullptr;  // what it shows
+  bool browsing = false;
+  FolderListing folder;
+};
+
+void cameraPanel(const ViewSnapshot& s, FrameTexture& tex);
+// `scriptedClick_deg`: a click at this bearing (tests and documents).
+void graphPanel(const ViewSnapshot& s, UiState& ui, Controls& controls,
+                const std::optional<ImVec2>& scriptedClick_deg);
+void routePanel(const ViewSnapshot& s);
+void statsPanel(const ViewSnapshot& s);
+void sourcePanel(const ViewSnapshot& s, Controls& c, UiState& ui);
+void settingsPanel(const ViewSnapshot& s, Controls& c);
+
+// A plot as wide as the panel leaves room for its label.
+ImVec2 plotSize(float height);
+
+// The state JSON (`--state FILE`): what the window shows, beside the numbers
+// it shows them for.
+void writeState(const std::string& path, const ViewSnapshot& s, const UiState& ui,
+                const WindowOptions& o, const std::string& screenshot);
+
+}  // namespace microsnap::ui
