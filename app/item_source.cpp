@@ -158,6 +158,11 @@ std::optional<TargetChoice> ScriptItems::target() const {
   return t;
 }
 
+std::optional<FrameTruth> ScriptItems::truthAt(std::int64_t capture_ns) const {
+  const double t_s = secondsOf(capture_ns);
+  return FrameTruth{world_->motion().orientationAt(t_s), world_->motion().yawTurned_deg(t_s)};
+}
+
 std::unique_ptr<ItemSource> openItems(const std::string& path, double start_s) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {

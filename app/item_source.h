@@ -19,6 +19,13 @@
 
 namespace microsnap::app {
 
+// A headless script's ground truth at a frame: where the virtual camera
+// really looked (the tests hold the window's words to it).
+struct FrameTruth {
+  features::Orientation camera;  // camera-to-world, as the script's motion has it
+  double yawTurned_deg = 0;      // yaw the motion has turned since its start
+};
+
 class ItemSource {
  public:
   virtual ~ItemSource() = default;
@@ -42,6 +49,12 @@ class ItemSource {
   // script's); nullopt: the command line's.
   [[nodiscard]] virtual std::optional<PipelineParams> params() const { return std::nullopt; }
   [[nodiscard]] virtual std::optional<TargetChoice> target() const { return std::nullopt; }
+  // The truth at the frame captured at `capture_ns`: a script's; nullopt for
+  // a recording (its true motion is not known).
+  [[nodiscard]] virtual std::optional<FrameTruth> truthAt(std::int64_t capture_ns) const {
+    (void)capture_ns;
+    return std::nullopt;
+  }
   // What was skipped while reading, "FILE: what; frame skipped".
   [[nodiscard]] const std::vector<std::string>& problems() const { return problems_; }
 
@@ -101,6 +114,7 @@ class ScriptItems : public ItemSource {
   [[nodiscard]] std::vector<std::string> status() const override;
   [[nodiscard]] std::optional<PipelineParams> params() const override;
   [[nodiscard]] std::optional<TargetChoice> target() const override;
+  [[nodiscard]] std::optional<FrameTruth> truthAt(std::int64_t capture_ns) const override;
 
  private:
   HeadlessScript script_;

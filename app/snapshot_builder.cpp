@@ -176,11 +176,13 @@ void SnapshotBuilder::reset(std::string source) {
   settingsError.clear();
   thumbnails_ = {};
   last_.reset();
+  trueBearing_.clear();
 }
 
 std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::build(const Pipeline& p, const PipelineFrame& f,
                                               const cv::Mat& image, double t_s, double progress,
-                                              std::vector<std::string> lines) {
+                                              std::vector<std::string> lines,
+                                              const std::optional<FrameTruth>& truth) {
   auto s = std::make_shared<ui::ViewSnapshot>();
   s->sequence = ++sequence_;
   s->processed = ++processed_;
@@ -195,6 +197,7 @@ std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::build(const Pipeline& p, cons
   viewOf(p.camera(), f.cameraToWorld, *s);
   inViewOf(f, *s);
   routeOf(f, *s);
+  truthOf(p, f, truth, *s);
   closuresAccepted_ += f.report.closuresAccepted;
   closuresRejected_ += f.report.closuresRejected;
   closuresImplausible_ += f.report.closuresImplausible;
@@ -215,12 +218,48 @@ std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::rerouted(const PipelineFrame&
   auto s = std::make_shared<ui::ViewSnapshot>(*last_);
   s->sequence = ++sequence_;
   routeOf(f, *s);
+  targetTruthOf(*s);
   const float length = f.route.reachable ? static_cast<float>(f.route.length_deg)
                                          : std::numeric_limits<float>::quiet_NaN();
   if (!routeLength_.empty()) routeLength_.back() = length;
   if (!s->routeLength_deg.empty()) s->routeLength_deg.back() = length;
   last_ = s;
   return s;
+}
+
+void SnapshotBuilder::truthOf(const Pipeline& p, const PipelineFrame& f,
+                              const std::optional<FrameTruth>& truth, ui::ViewSnapshot& s) {
+  if (!truth) return;
+  for (const graph::Observation& o : f.report.observations) {
+    if (o.kind != graph::Association::New || o.node < 0 || o.keypoint < 0 ||
+        static_cast<std::size_t>(o.keypoint) >= f.keypoints.size()) {
+      continue;
+    }
+    const auto id = static_cast<std::size_t>(o.node);
+    if (trueBearing_.size() <= id) trueBearing_.resize(id + 1);
+    const cv::Point2d pixel(f.keypoints[static_cast<std::size_t>(o.keypoint)].pt);
+    trueBearing_[id] = p.camera().bearingAt(pixel, truth->camera);
+  }
+  const features::Bearing axis =
+      features::bearingOf(features::cameraToWorld(truth->camera) * cv::Vec3d(0, 0, 1));
+  ui::ViewTruth t;
+  t.viewAzimuth_deg = features::radToDeg(axis.azimuth_rad);
+  t.viewElevation_deg = features::radToDeg(axis.elevation_rad);
+  t.yawTurned_deg = truth->yawTurned_deg;
+  s.truth = t;
+  targetTruthOf(s);
+}
+
+void SnapshotBuilder::targetTruthOf(ui::ViewSnapshot& s) const {
+  if (!s.truth) return;
+  const int target = s.route.target;
+  const bool known = target >= 0 && static_cast<std::size_t>(target) < trueBearing_.size() &&
+                     trueBearing_[static_cast<std::size_t>(target)].has_value();
+  s.truth->targetKnown = known;
+  if (!known) return;
+  const features::Bearing& b = *trueBearing_[static_cast<std::size_t>(target)];
+  s.truth->targetAzimuth_deg = features::radToDeg(b.azimuth_rad);
+  s.truth->targetElevation_deg = features::radToDeg(b.elevation_rad);
 }
 
 void SnapshotBuilder::historyOf(const PipelineFrame& f, ui::ViewSnapshot& s) {

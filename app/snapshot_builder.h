@@ -8,9 +8,11 @@
 #include <cstdint>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "app/item_source.h"
 #include "app/pipeline.h"
 #include "ui/snapshot.h"
 
@@ -25,12 +27,13 @@ class SnapshotBuilder {
   void reset(std::string source);
 
   // The snapshot of frame `f` (route computed) of pipeline `p`; `lines` for
-  // the Source panel, `progress` 0..1 or -1 (live).  The caller may complete
-  // it (the source's position) before publishing; rerouted() starts from it
-  // as completed.
+  // the Source panel, `progress` 0..1 or -1 (live); `truth`, a script's, at
+  // the frame.  The caller may complete it (the source's position) before
+  // publishing; rerouted() starts from it as completed.
   std::shared_ptr<ui::ViewSnapshot> build(const Pipeline& p, const PipelineFrame& f,
                                           const cv::Mat& image, double t_s, double progress,
-                                          std::vector<std::string> lines);
+                                          std::vector<std::string> lines,
+                                          const std::optional<FrameTruth>& truth = std::nullopt);
 
   // The last snapshot again with the route of `f` (the same frame, routed
   // anew to another target): a new sequence number, nothing else counted or
@@ -44,11 +47,16 @@ class SnapshotBuilder {
   void historyOf(const PipelineFrame& f, ui::ViewSnapshot& s);
   // Stores the patches of the nodes this frame added.
   void thumbnailsOf(const PipelineFrame& f);
+  // The truth at the frame (the true bearings of the nodes it added, kept).
+  void truthOf(const Pipeline& p, const PipelineFrame& f, const std::optional<FrameTruth>& truth,
+               ui::ViewSnapshot& s);
+  void targetTruthOf(ui::ViewSnapshot& s) const;
 
   using Clock = std::chrono::steady_clock;
   std::string source_;
   std::uint64_t sequence_ = 0, processed_ = 0;
   std::shared_ptr<ui::ViewSnapshot> last_;  // what rerouted() copies
+  std::vector<std::optional<features::Bearing>> trueBearing_;  // by node id, where first seen
   std::int64_t closuresAccepted_ = 0, closuresRejected_ = 0, closuresImplausible_ = 0;
   Clock::time_point lastFrame_ = Clock::now();
   std::deque<float> routeLength_, fps_;

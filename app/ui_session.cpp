@@ -157,7 +157,8 @@ class Session {
       for (std::string& l : items_->status()) lines.push_back(std::move(l));
       const double progress =
           static_cast<double>(items_->position()) / std::max<double>(1, items_->frames());
-      auto s = builder_.build(p, f, f.image, items_->secondsOf(f.t_ns), progress, lines);
+      auto s = builder_.build(p, f, f.image, items_->secondsOf(f.t_ns), progress, lines,
+                              items_->truthAt(f.t_ns));
       s->sourceFrames = items_->frames();
       s->sourcePosition = items_->position();
       slot_.publish(std::move(s));

@@ -23,6 +23,7 @@ add_executable(microsnap_tests
   robustness_test.cpp
   route_test.cpp
   script_test.cpp
+  ui_helpers_test.cpp
   ui_session_test.cpp
   view_graph_test.cpp
   test_images.cpp)

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <thread>
 #include <unistd.h>
@@ -495,6 +496,39 @@ TEST(UiSession, AfterTheEndEveryClickStillRoutes) {
     before = after;
   }
   EXPECT_EQ(s.frames().size(), frames);
+}
+
+TEST(UiSession, AScriptsSnapshotsCarryItsTruthARecordingsNone) {
+  std::map<int, FrameRecord> headless;  // by frame
+  runExperiment(loadScript(kScript), [&](const FrameRecord& f) {
+    FrameRecord& r = headless[f.frame];
+    r.trueYaw_deg = f.trueYaw_deg;
+    r.yawTurned_deg = f.yawTurned_deg;
+  });
+  Session s(scriptSource());
+  ASSERT_TRUE(s.waitFinished());
+  auto snap = s.slot.latest();
+  ASSERT_TRUE(snap->truth);
+  ASSERT_TRUE(headless.contains(static_cast<int>(snap->frame)));
+  const FrameRecord& truth = headless[static_cast<int>(snap->frame)];
+  EXPECT_GT(truth.yawTurned_deg, 60.0) << "the last frame, well into the turn";
+  EXPECT_NEAR(snap->truth->viewAzimuth_deg, truth.trueYaw_deg, 1e-6);
+  EXPECT_NEAR(snap->truth->viewElevation_deg, -5.0, 1e-6) << "the script pitches down 5 deg";
+  EXPECT_NEAR(snap->truth->yawTurned_deg, truth.yawTurned_deg, 1e-6);
+  EXPECT_FALSE(snap->truth->targetKnown) << "no target";
+  // A target's true bearing is where the node was first seen: near its estimate.
+  s.controls.requestedTarget = 0;
+  snap = nextSnapshot(s, *snap);
+  ASSERT_TRUE(snap && snap->truth && snap->truth->targetKnown);
+  EXPECT_NEAR(snap->truth->targetAzimuth_deg, snap->nodes[0].azimuth_deg, 1.0);
+  EXPECT_NEAR(snap->truth->targetElevation_deg, snap->nodes[0].elevation_deg, 1.0);
+  // A recording has no truth.
+  s.controls.postOpen(kEuroc);
+  ASSERT_TRUE(s.waitUntil([&] {
+    const auto r = s.slot.latest();
+    return s.controls.finished && r && r->source.find("replay") != std::string::npos;
+  }));
+  EXPECT_FALSE(s.slot.latest()->truth);
 }
 
 TEST(UiSession, AfterALiveStreamEndsAClickStillRoutes) {

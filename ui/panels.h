@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "ui/controls.h"
+#include "ui/route_guidance.h"
 #include "ui/snapshot.h"
 #include "ui/window.h"
 
@@ -61,6 +62,12 @@ struct GraphView {
   }
 };
 
+// What the Route panel showed in its last frame.
+struct RouteShown {
+  bool guidance = false;  // a reachable route: the words and arrow below
+  RouteGuidance words;
+};
+
 // The Source panel's browser: one folder's sub-folders (recordings marked)
 // and script files, read when the folder changes, not every frame.
 struct FolderListing {
@@ -77,6 +84,7 @@ struct FolderListing {
 
 struct UiState {
   GraphView graph;
+  RouteShown routeShown;
   int hoveredNode = -1;
   int clickedNode = -1;
   bool routeDrawn = false;
@@ -99,7 +107,7 @@ void cameraPanel(const ViewSnapshot& s, FrameTexture& tex);
 // `scriptedClick_deg`: a click at this bearing (tests and documents).
 void graphPanel(const ViewSnapshot& s, UiState& ui, Controls& controls,
                 const std::optional<ImVec2>& scriptedClick_deg);
-void routePanel(const ViewSnapshot& s);
+void routePanel(const ViewSnapshot& s, UiState& ui);
 void statsPanel(const ViewSnapshot& s);
 void sourcePanel(const ViewSnapshot& s, Controls& c, UiState& ui);
 void settingsPanel(const ViewSnapshot& s, Controls& c);
@@ -108,7 +116,7 @@ void settingsPanel(const ViewSnapshot& s, Controls& c);
 ImVec2 plotSize(float height);
 
 // The state JSON (`--state FILE`): what the window shows, beside the numbers
-// it shows them for.
+// it shows them for, and the script's truth.
 void writeState(const std::string& path, const ViewSnapshot& s, const UiState& ui,
                 const WindowOptions& o, const std::string& screenshot);
 

@@ -1,5 +1,5 @@
-// The Route panel: hops and length, which way to turn, and the route length
-// over the recent frames.
+// The Route panel: hops and length, which way to turn (words and an arrow,
+// both from routeGuidance), and the route length over the recent frames.
 #include <cmath>
 
 #include "ui/panels.h"
@@ -7,35 +7,51 @@
 
 namespace microsnap::ui {
 
-void routePanel(const ViewSnapshot& s) {
+namespace {
+
+constexpr ImU32 kArrowColour = IM_COL32(255, 120, 40, 255);
+
+// The arrow in a circle, pointing along `g`'s unit vector (screen: +x right, +y down).
+void turnArrow(const RouteGuidance& g) {
+  constexpr float kRadius_px = 36, kShaft_px = 32, kHead_px = 10;
+  const ImVec2 c = ImGui::GetCursorScreenPos();
+  const ImVec2 centre(c.x + 40, c.y + 40);
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  dl->AddCircle(centre, kRadius_px, IM_COL32(90, 90, 100, 255), 32);
+  if (g.arrowX != 0 || g.arrowY != 0) {
+    const float angle = std::atan2(g.arrowY, g.arrowX);
+    const ImVec2 tip(centre.x + kShaft_px * g.arrowX, centre.y + kShaft_px * g.arrowY);
+    dl->AddLine(centre, tip, kArrowColour, 4.0f);
+    dl->AddTriangleFilled(tip,
+                          ImVec2(tip.x - kHead_px * std::cos(angle - 0.5f),
+                                 tip.y - kHead_px * std::sin(angle - 0.5f)),
+                          ImVec2(tip.x - kHead_px * std::cos(angle + 0.5f),
+                                 tip.y - kHead_px * std::sin(angle + 0.5f)),
+                          kArrowColour);
+  }
+  ImGui::Dummy(ImVec2(80, 80));
+}
+
+}  // namespace
+
+void routePanel(const ViewSnapshot& s, UiState& ui) {
   ImGui::SetNextWindowPos(ImVec2(10, 490), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(520, 250), ImGuiCond_FirstUseEver);
   ImGui::Begin("Route");
   const RouteView& r = s.route;
+  ui.routeShown = {};
   if (!r.targetSet) {
     ImGui::TextWrapped("No target: click a node in the Graph panel.");
   } else if (!r.reachable) {
     ImGui::TextColored(ImVec4(1, 0.35f, 0.35f, 1), "Target %d is UNREACHABLE from this view.",
                        r.target);
   } else {
+    const RouteGuidance g = routeGuidance(r.dyaw_deg, r.dpitch_deg);
     ImGui::Text("to node %d: %zu hops, length %.1f deg", r.target, r.path.size() - 1, r.length_deg);
-    ImGui::Text("turn %s %.1f deg, %s %.1f deg", r.dyaw_deg >= 0 ? "left" : "right",
-                std::abs(r.dyaw_deg), r.dpitch_deg >= 0 ? "up" : "down", std::abs(r.dpitch_deg));
-    // The arrow: which way to turn, on screen (yaw left is -x, pitch up is -y).
-    const ImVec2 c = ImGui::GetCursorScreenPos();
-    const ImVec2 centre(c.x + 40, c.y + 40);
-    const float angle =
-        std::atan2(static_cast<float>(-r.dpitch_deg), static_cast<float>(-r.dyaw_deg));
-    const ImVec2 tip(centre.x + 32 * std::cos(angle), centre.y + 32 * std::sin(angle));
-    ImDrawList* dl = ImGui::GetWindowDrawList();
-    dl->AddCircle(centre, 36, IM_COL32(90, 90, 100, 255), 32);
-    dl->AddLine(centre, tip, IM_COL32(255, 120, 40, 255), 4.0f);
-    const float head = 10;
-    dl->AddTriangleFilled(
-        tip, ImVec2(tip.x - head * std::cos(angle - 0.5f), tip.y - head * std::sin(angle - 0.5f)),
-        ImVec2(tip.x - head * std::cos(angle + 0.5f), tip.y - head * std::sin(angle + 0.5f)),
-        IM_COL32(255, 120, 40, 255));
-    ImGui::Dummy(ImVec2(80, 80));
+    ImGui::TextUnformatted(g.text.c_str());
+    turnArrow(g);
+    ui.routeShown.guidance = true;
+    ui.routeShown.words = g;
   }
   if (!s.routeLength_deg.empty()) {
     ImGui::PlotLines("route length", s.routeLength_deg.data(),

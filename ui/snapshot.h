@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <opencv2/core/mat.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,17 @@ struct RouteView {
   bool reachable = false;
   double length_deg = 0, dyaw_deg = 0, dpitch_deg = 0;
   std::vector<int> path;  // node ids from a visible node to the target
+};
+
+// A headless script's ground truth at the snapshot's frame (recordings and
+// live streams have none), for tests to hold the window's words to.
+struct ViewTruth {
+  double viewAzimuth_deg = 0, viewElevation_deg = 0;  // the true optical axis
+  double yawTurned_deg = 0;                           // the script's motion so far
+  // The target node's true bearing where it was first seen, when it was
+  // first seen with the truth known.
+  bool targetKnown = false;
+  double targetAzimuth_deg = 0, targetElevation_deg = 0;
 };
 
 struct StageMs {
@@ -103,6 +115,7 @@ struct ViewSnapshot {
   Thumbnails thumbnails;                           // shared, see Thumbnails
 
   RouteView route;
+  std::optional<ViewTruth> truth;
   std::int64_t closuresAccepted = 0, closuresRejected = 0, closuresImplausible = 0;
 
   // Recent history, oldest first (a few hundred frames).

@@ -92,7 +92,7 @@ void drawPanels(const ViewSnapshot& s, UiState& ui, Controls& controls, const Wi
   cameraPanel(s, tex);
   graphPanel(s, ui, controls, scripted);
   if (scripted && ui.clickedNode < 0) ui.clickDone = false;  // no node yet: next frame
-  routePanel(s);
+  routePanel(s, ui);
   statsPanel(s);
   sourcePanel(s, controls, ui);
   settingsPanel(s, controls);
