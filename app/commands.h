@@ -8,6 +8,10 @@
 #include "app/cli.h"
 #include "features/usurf.h"
 
+namespace microsnap::ui {
+struct WindowOptions;
+}
+
 namespace microsnap::app {
 
 // Path of the panorama bundled in assets/ (set at build time).
@@ -32,8 +36,9 @@ int runLive(const std::vector<std::string>& args);
 // microsnap replay DIR: a recording (EuRoC/ASL layout) through the same processing.
 int runReplay(const std::vector<std::string>& args);
 
-// microsnap (no command, with a display): the window on the bundled pivot script.
-int runBundledUi();
+// microsnap (no command, with a display): the window on the bundled pivot
+// script (or `script` when not empty), with the window's options.
+int runBundledUi(const ui::WindowOptions& window, const std::string& script);
 
 // microsnap demo: the pivot experiment on the bundled panorama, told as it happens.
 int runPivotDemo(const std::vector<std::string>& args);

@@ -26,9 +26,9 @@ int runHeadlessUi(const std::string& path, const ui::WindowOptions& window) {
 
 }  // namespace
 
-int runBundledUi() {
-  ui::WindowOptions window;
-  return runHeadlessUi(std::string(MICROSNAP_ASSETS_DIR) + "/scripts/pivot.msnap", window);
+int runBundledUi(const ui::WindowOptions& window, const std::string& script) {
+  return runHeadlessUi(
+      script.empty() ? std::string(MICROSNAP_ASSETS_DIR) + "/scripts/pivot.msnap" : script, window);
 }
 
 int runHeadless(const std::vector<std::string>& args) {

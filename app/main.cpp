@@ -1,12 +1,15 @@
 // microsnap: the desktop application's entry point and command dispatch.
+#include <algorithm>
 #include <exception>
 #include <iostream>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "app/commands.h"
 #include "app/net_bench.h"
 #include "app/stream_options.h"
+#include "app/ui_session.h"
 #include "ui/window.h"
 
 namespace {
@@ -14,8 +17,9 @@ namespace {
 constexpr const char* kUsage = R"(usage: microsnap [COMMAND] [OPTIONS]
 
 Commands:
-  (none)                the window on the bundled pivot script (the demo below when
-                        there is no display)
+  (none) [--screenshot FILE --after-frames N --click-bearing AZ,EL --state FILE]
+                        the window on the bundled pivot script, with the window's
+                        options below (the demo below when there is no display)
   demo [--script FILE]  the pivot experiment on the bundled panorama, as text:
                         the route to a target as the camera turns, the loop closing
   demo features         U-SURF on views of the bundled panorama:
@@ -85,6 +89,32 @@ bench features only:
   --no-orb              measure U-SURF alone
 )";
 
+// No command: the window on the bundled pivot, with the window's options if
+// any are given; without a display, the experiment told as text, unless
+// window options ask for what only a window does.  `--script FILE` alone is
+// the demo's (microsnap demo --script FILE), as it always was.
+int runWithoutCommand(const std::vector<std::string>& args) {
+  using namespace microsnap::app;
+  std::set<std::string> values(kUiOptionNames.begin(), kUiOptionNames.end());
+  values.insert("script");
+  const Options o("microsnap", args, values);
+  const auto asked = std::find_if(kUiOptionNames.begin(), kUiOptionNames.end(),
+                                  [&](const std::string& name) { return o.has(name); });
+  const bool windowAsked = asked != kUiOptionNames.end();
+  if (!windowAsked && o.has("script")) return runPivotDemo(args);
+  const microsnap::ui::WindowOptions window = windowOptionsFrom(o);  // its mistakes first
+  if (microsnap::ui::displayAvailable()) return runBundledUi(window, o.text("script", ""));
+  if (windowAsked) {
+    std::cerr << "error: microsnap: --" << *asked
+              << " is an option of the window, and no display can be opened (is DISPLAY "
+                 "set? without one, run it under xvfb-run); 'microsnap demo' tells the "
+                 "experiment as text\n";
+    return 2;
+  }
+  std::cerr << "(no display: the pivot experiment as text; see README for the window)\n";
+  return runPivotDemo(args);
+}
+
 // The usage text with the options live and replay share filled in.
 std::string usage() {
   std::string u = kUsage;
@@ -99,13 +129,11 @@ int main(int argc, char** argv) {
   using namespace microsnap::app;
   std::vector<std::string> args(argv + 1, argv + argc);
   try {
-    if (args.empty()) {
-      // The window on the bundled pivot when there is a display; the told
-      // demo otherwise.
-      if (microsnap::ui::displayAvailable()) return runBundledUi();
-      std::cerr << "(no display: the pivot experiment as text; see README for the window)\n";
-      return runPivotDemo(args);
+    if (!args.empty() && (args[0] == "help" || args[0] == "--help" || args[0] == "-h")) {
+      std::cout << usage();
+      return 0;
     }
+    if (args.empty() || args[0].rfind("--", 0) == 0) return runWithoutCommand(args);
     if (args[0] == "demo") {
       if (!args.empty()) args.erase(args.begin());
       if (!args.empty() && args[0] == "features")
@@ -115,10 +143,6 @@ int main(int argc, char** argv) {
     if (args[0] == "headless") return runHeadless({args.begin() + 1, args.end()});
     if (args[0] == "live") return runLive({args.begin() + 1, args.end()});
     if (args[0] == "replay") return runReplay({args.begin() + 1, args.end()});
-    if (args[0] == "help" || args[0] == "--help" || args[0] == "-h") {
-      std::cout << usage();
-      return 0;
-    }
     if (args[0] == "bench") {
       const std::string what = args.size() >= 2 ? args[1] : "";
       const std::vector<std::string> rest(args.begin() + std::min<std::size_t>(2, args.size()),
@@ -132,7 +156,6 @@ int main(int argc, char** argv) {
           "microsnap bench: expected 'bench features', 'bench pipeline', 'bench route', "
           "'bench net' or 'bench ui'");
     }
-    if (args[0].rfind("--", 0) == 0) return runPivotDemo(args);
     throw UsageError("microsnap: unknown command '" + args[0] + "'");
   } catch (const UsageError& e) {
     std::cerr << "error: " << e.what() << "\n\n" << usage();

@@ -55,6 +55,17 @@ foreach(script pivot handheld aliased aliased-guard-only)
   add_test(NAME headless.${script}
     COMMAND microsnap headless ${PROJECT_SOURCE_DIR}/assets/scripts/${script}.msnap --quiet)
 endforeach()
+# No command: the window's options need a display (exit 2 naming the option
+# without one); any other option is named.
+add_test(NAME cli.window_options_need_a_display
+  COMMAND sh -c "env -u DISPLAY -u WAYLAND_DISPLAY $<TARGET_FILE:microsnap> --screenshot ${CMAKE_CURRENT_BINARY_DIR}/no-display.png --after-frames 10; test $? -eq 2")
+set_tests_properties(cli.window_options_need_a_display PROPERTIES
+  PASS_REGULAR_EXPRESSION "--screenshot is an option of the window, and no display can be opened")
+add_test(NAME cli.unknown_option_without_command_is_named
+  COMMAND sh -c "$<TARGET_FILE:microsnap> --after-frames 10 --no-such-option 3; test $? -eq 2")
+set_tests_properties(cli.unknown_option_without_command_is_named PROPERTIES
+  PASS_REGULAR_EXPRESSION "microsnap: unknown option '--no-such-option'")
+
 # Exit codes: 2 for a bad script (naming file and line), 1 for a failed expectation.
 add_test(NAME headless.bad_script_exits_2
   COMMAND sh -c "$<TARGET_FILE:microsnap> headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bad_keyword.msnap; test $? -eq 2")
@@ -118,6 +129,11 @@ if(NOT MICROSNAP_SANITIZE)
             $<TARGET_FILE:png_check> ${PROJECT_SOURCE_DIR}/assets/scripts/pivot.msnap
             ${CMAKE_CURRENT_BINARY_DIR}/ui_screenshot)
   set_tests_properties(ui.click_routes_and_screenshot PROPERTIES TIMEOUT 300)
+  # No command: the window on the bundled pivot takes the window's options.
+  add_test(NAME ui.no_command_takes_window_options
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ui_no_command.sh $<TARGET_FILE:microsnap>
+            $<TARGET_FILE:png_check> ${CMAKE_CURRENT_BINARY_DIR}/ui_no_command)
+  set_tests_properties(ui.no_command_takes_window_options PROPERTIES TIMEOUT 300)
   # The same over a live stream: microsnap-send -> UDP loopback -> microsnap live --ui.
   add_test(NAME ui.live_click_routes_and_screenshot
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ui_live.sh $<TARGET_FILE:microsnap>
