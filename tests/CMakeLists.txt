@@ -134,6 +134,12 @@ if(NOT MICROSNAP_SANITIZE)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ui_no_command.sh $<TARGET_FILE:microsnap>
             $<TARGET_FILE:png_check> ${CMAKE_CURRENT_BINARY_DIR}/ui_no_command)
   set_tests_properties(ui.no_command_takes_window_options PROPERTIES TIMEOUT 300)
+  # A route back over the +-180 seam: drawn at both edges of the canvas.
+  add_test(NAME ui.route_across_the_seam
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ui_screenshot.sh $<TARGET_FILE:microsnap>
+            $<TARGET_FILE:png_check> ${PROJECT_SOURCE_DIR}/assets/scripts/pivot.msnap
+            ${CMAKE_CURRENT_BINARY_DIR}/ui_seam 200 150,-5 seam)
+  set_tests_properties(ui.route_across_the_seam PROPERTIES TIMEOUT 300)
   # The same over a live stream: microsnap-send -> UDP loopback -> microsnap live --ui.
   add_test(NAME ui.live_click_routes_and_screenshot
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ui_live.sh $<TARGET_FILE:microsnap>

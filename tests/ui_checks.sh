@@ -12,8 +12,8 @@ pair() { grep -o "\"$1\": \[[^]]*\]" "$state" | head -n 1 | sed 's/.*\[//; s/\]/
 # check_window STATE.json PNG PNG_CHECK prints the state and returns 1 unless
 # the clicked node is the target with a reachable route of at least one hop
 # drawn, the Route panel's words and arrow agree with the route's numbers
-# (and with a script's truth), and the PNG is the window's size (1600x900)
-# and not blank.
+# (and with a script's truth), the Graph panel drew what the state says it
+# shows, and the PNG is the window's size (1600x900) and not blank.
 check_window() {
   state=$1 png=$2 png_check=$3
   cat "$state"
@@ -25,6 +25,7 @@ check_window() {
   [ "$(field route_drawn)" = true ] || { echo "FAIL: the route was not drawn"; ok=1; }
   [ "$(field route_hops)" -ge 1 ] || { echo "FAIL: a route of no hops"; ok=1; }
   check_route_words "$state" || ok=1
+  check_graph_drawn "$state" || ok=1
   "$png_check" "$png" 1600 900 || { echo "FAIL: screenshot"; ok=1; }
   return $ok
 }
@@ -78,6 +79,36 @@ check_route_words() {
         if (abs(pitch - true_pitch) > 8) fail("the route tilts " pitch " deg, the truth " true_pitch)
         if ((true_yaw >= 0 ? "right" : "left") != turn) fail("the truth turns the other way: " true_yaw)
       }
+      exit bad
+    }' || return 1
+}
+
+# check_graph_drawn STATE.json: every route segment drawn (a canvas that
+# shows -180 to 180 shows a segment across the seam at both edges), every
+# node the view observes highlighted, the view's outline drawn, the seam
+# labelled -180 on the canvas's left edge and 180 on its right, and the
+# route-length plot's scale above the route's length.
+check_graph_drawn() {
+  state=$1
+  awk -v span="$(pair graph_span_deg)" -v hops="$(field route_hops)" \
+      -v drawn="$(field route_segments_drawn)" -v across="$(field route_segments_across_seam)" \
+      -v in_view="$(field in_view_nodes)" -v highlighted="$(field in_view_highlighted)" \
+      -v outlines="$(field outline_copies_drawn)" -v plot="$(pair route_plot_range_deg)" \
+      -v route_length="$(field route_length_deg)" \
+      -v labels="$(grep -o '"azimuth_labels": \[[^]]*\]' "$state" | sed 's/.*\[//; s/\]//; s/[",]//g')" '
+    function fail(why) { print "FAIL: " why; bad = 1 }
+    BEGIN {
+      split(span, s, " ")
+      want = hops + (s[1] <= -180 && s[2] >= 180 ? across : 0)
+      if (drawn < want) fail(drawn " route segments drawn for " hops " hops, " across " across the seam")
+      if (highlighted < in_view) fail(highlighted " of the " in_view " nodes in view highlighted")
+      if (outlines < 1) fail("the view outline was not drawn")
+      n = split(labels, l, " ")
+      # Then the first and last grid lines (every 30 deg) are at the seam.
+      if (s[1] <= -180 && s[1] > -210 && l[1] != "-180") fail("the left seam reads " l[1] ", not -180")
+      if (s[2] >= 180 && s[2] < 210 && l[n] != "180") fail("the right seam reads " l[n] ", not 180")
+      split(plot, p, " ")
+      if (p[1] != 0 || p[2] < route_length) fail("the plot range " p[1] ".." p[2] " deg misses " route_length)
       exit bad
     }' || return 1
 }

@@ -1,14 +1,14 @@
 // Inside ui/: the window's panels, each in its own file, and the state they
 // share across frames (UiState).  Every panel draws from one ViewSnapshot and
 // asks the processing for things only through Controls.  What a panel drew
-// that a test must check is kept in UiState and exported by writeState.
+// that a test must check (the route's words and arrow, the segments drawn at
+// the seam) is kept in UiState and exported by writeState.
 #pragma once
 
 #define GL_SILENCE_DEPRECATION
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
-#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "ui/controls.h"
+#include "ui/graph_geometry.h"
 #include "ui/route_guidance.h"
 #include "ui/snapshot.h"
 #include "ui/window.h"
@@ -42,30 +43,48 @@ class FrameTexture {
   int width_ = 0, height_ = 0;
 };
 
-// The colour a feature is drawn in, by state.
+// The colour a feature is drawn in, by state (the Camera panel's legend too).
 ImU32 colourOf(FeatureState s);
 
-// The graph canvas: azimuth to the right, elevation up, wrapping at +-180.
+// The graph canvas: azimuth to the right, elevation up; canvas azimuths run
+// on past +-180 (see graph_geometry.h).
 struct GraphView {
   float centreAz_deg = 0, centreEl_deg = 0;
   float pxPerDeg = 4.0f;
-  bool fitted = false;
+  bool fitted = false;  // false: fit the whole circle on the next frame
+  bool follow = false;  // the centre follows the current view
 
   [[nodiscard]] ImVec2 toScreen(const ImVec2& origin, const ImVec2& size, float az,
                                 float el) const {
     return {origin.x + size.x * 0.5f + (az - centreAz_deg) * pxPerDeg,
             origin.y + size.y * 0.5f - (el - centreEl_deg) * pxPerDeg};
   }
-  // The copy of azimuth `az` (az + 360 k) nearest the view's centre.
-  [[nodiscard]] float nearestCopy(float az) const {
-    return az + 360.0f * std::round((centreAz_deg - az) / 360.0f);
+  [[nodiscard]] ImVec2 toScreen(const ImVec2& origin, const ImVec2& size, const AzEl& p) const {
+    return toScreen(origin, size, p.az_deg, p.el_deg);
   }
+  // The canvas azimuths a canvas `width_px` wide shows.
+  [[nodiscard]] AzSpan span(float width_px) const {
+    const float half = 0.5f * width_px / pxPerDeg;
+    return {centreAz_deg - half, centreAz_deg + half};
+  }
+};
+
+// What the Graph panel drew in its last frame.
+struct GraphDrawn {
+  std::size_t arcs = 0;            // the arc budget shows
+  int routeSegments = 0;           // route segment copies drawn
+  int routeSegmentsAcrossSeam = 0;  // route segments (not copies) that cross +-180
+  int outlineCopies = 0;           // copies of the view's outline drawn
+  int inViewHighlighted = 0;       // in-view node copies drawn in their own colour
+  AzSpan span;                     // the canvas azimuths shown
+  std::vector<std::string> azimuthLabels;  // left to right
 };
 
 // What the Route panel showed in its last frame.
 struct RouteShown {
   bool guidance = false;  // a reachable route: the words and arrow below
   RouteGuidance words;
+  float plotTop_deg = 0;  // the route-length plot's y range is [0, this]
 };
 
 // The Source panel's browser: one folder's sub-folders (recordings marked)
@@ -84,14 +103,13 @@ struct FolderListing {
 
 struct UiState {
   GraphView graph;
+  GraphDrawn graphDrawn;
   RouteShown routeShown;
   int hoveredNode = -1;
   int clickedNode = -1;
-  bool routeDrawn = false;
   std::int64_t clickedAtFrame = -1;  // frames processed when it was clicked
   bool clickDone = false;
   bool showHelp = false;
-  std::size_t arcsDrawn = 0;         // in the last frame (the budget shows)
   bool screenshotRequested = false;  // the button or F12
   std::string lastScreenshot;        // what the last one was saved as, or why not
   bool seeking = false;              // the frame slider is being dragged

@@ -1,6 +1,8 @@
 // The Route panel: hops and length, which way to turn (words and an arrow,
-// both from routeGuidance), and the route length over the recent frames.
+// both from routeGuidance), and the route length over the recent frames with
+// its scale in degrees.
 #include <cmath>
+#include <cstdio>
 
 #include "ui/panels.h"
 #include "ui/plot_scale.h"
@@ -32,6 +34,23 @@ void turnArrow(const RouteGuidance& g) {
   ImGui::Dummy(ImVec2(80, 80));
 }
 
+// The route length over the recent frames, its y range written beside it.
+float lengthPlot(const std::vector<float>& length_deg) {
+  const float top_deg = plotTop(length_deg, 10.0f);
+  const ImVec2 size = plotSize(70);
+  ImGui::PlotLines("##route length", length_deg.data(), static_cast<int>(length_deg.size()), 0,
+                   "route length, last 300 frames", 0.0f, top_deg, size);
+  const ImVec2 plotMin = ImGui::GetItemRectMin(), plotMax = ImGui::GetItemRectMax();
+  const float x = plotMax.x + 6, line = ImGui::GetTextLineHeight();
+  char top[32];
+  std::snprintf(top, sizeof top, "%.0f deg", top_deg);
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  const ImU32 text = ImGui::GetColorU32(ImGuiCol_Text);
+  dl->AddText(ImVec2(x, plotMin.y), text, top);
+  dl->AddText(ImVec2(x, plotMax.y - line), text, "0 deg");
+  return top_deg;
+}
+
 }  // namespace
 
 void routePanel(const ViewSnapshot& s, UiState& ui) {
@@ -53,11 +72,7 @@ void routePanel(const ViewSnapshot& s, UiState& ui) {
     ui.routeShown.guidance = true;
     ui.routeShown.words = g;
   }
-  if (!s.routeLength_deg.empty()) {
-    ImGui::PlotLines("route length", s.routeLength_deg.data(),
-                     static_cast<int>(s.routeLength_deg.size()), 0, "deg, last 300 frames", 0.0f,
-                     plotTop(s.routeLength_deg, 10.0f), plotSize(70));
-  }
+  if (!s.routeLength_deg.empty()) ui.routeShown.plotTop_deg = lengthPlot(s.routeLength_deg);
   ImGui::End();
 }
 

@@ -43,7 +43,9 @@ void helpOverlay(UiState& ui) {
   ImGui::BulletText(
       "Camera: grey raw, violet persistent but not used (over the cap, or refused), green new, "
       "blue continued, yellow re-found features");
-  ImGui::BulletText("Graph: white outline is the current view, orange the route, red the target");
+  ImGui::BulletText(
+      "Graph: white outline is the current view, cyan its nodes, orange the route, red the "
+      "target; Fit shows the whole circle, Follow keeps the view in the middle");
   ImGui::End();
 }
 

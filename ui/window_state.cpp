@@ -1,6 +1,7 @@
 // The state JSON of `--state FILE`: the numbers of the snapshot on show and,
-// beside them, what the panels drew for them (the route's words and arrow),
-// and a script's truth, so a test can hold the one to the other.
+// beside them, what the panels drew for them (the route's words and arrow,
+// the plot's scale, the graph's segments at the seam), and a script's truth,
+// so a test can hold the one to the other.
 #include <fstream>
 #include <ostream>
 #include <string>
@@ -34,6 +35,22 @@ void routeMembers(std::ostream& out, const ViewSnapshot& s, const UiState& ui) {
   } else {
     out << ", \"route_text\": null";
   }
+  out << ", \"route_plot_range_deg\": [0, " << shown.plotTop_deg << "]";
+}
+
+void graphMembers(std::ostream& out, const ViewSnapshot& s, const UiState& ui) {
+  const GraphDrawn& d = ui.graphDrawn;
+  out << ", \"route_drawn\": " << (d.routeSegments > 0 ? "true" : "false")
+      << ", \"route_segments_drawn\": " << d.routeSegments
+      << ", \"route_segments_across_seam\": " << d.routeSegmentsAcrossSeam
+      << ", \"outline_copies_drawn\": " << d.outlineCopies << ", \"in_view_nodes\": " << s.inView.size()
+      << ", \"in_view_highlighted\": " << d.inViewHighlighted << ", \"graph_span_deg\": ["
+      << d.span.lo_deg << ", " << d.span.hi_deg << "], \"view_deg\": [" << s.viewAzimuth_deg << ", "
+      << s.viewElevation_deg << "], \"azimuth_labels\": [";
+  for (std::size_t i = 0; i < d.azimuthLabels.size(); ++i) {
+    out << (i ? ", " : "") << quoted(d.azimuthLabels[i]);
+  }
+  out << "]";
 }
 
 void truthMembers(std::ostream& out, const ViewSnapshot& s) {
@@ -61,7 +78,7 @@ void writeState(const std::string& path, const ViewSnapshot& s, const UiState& u
       << ", \"sequence\": " << s.sequence << ", \"nodes\": " << s.nodes.size()
       << ", \"clicked_node\": " << ui.clickedNode;
   routeMembers(out, s, ui);
-  out << ", \"route_drawn\": " << (ui.routeDrawn ? "true" : "false");
+  graphMembers(out, s, ui);
   truthMembers(out, s);
   if (o.clickBearing_deg) {
     out << ", \"click_bearing_deg\": [" << o.clickBearing_deg->first << ", "
