@@ -180,9 +180,10 @@ void SnapshotBuilder::reset(std::string source) {
 }
 
 std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::build(const Pipeline& p, const PipelineFrame& f,
-                                              const cv::Mat& image, double t_s, double progress,
-                                              std::vector<std::string> lines,
-                                              const std::optional<FrameTruth>& truth) {
+                                                         const cv::Mat& image, double t_s,
+                                                         double progress,
+                                                         std::vector<std::string> lines,
+                                                         const std::optional<FrameTruth>& truth) {
   auto s = std::make_shared<ui::ViewSnapshot>();
   s->sequence = ++sequence_;
   s->processed = ++processed_;

@@ -244,9 +244,8 @@ ui::WindowOptions windowOptionsFrom(const Options& o) {
   return w;
 }
 
-void runStreamSession(StreamProcessor& processor, net::HandoffQueue& queue,
-                      ui::SnapshotSlot& slot, ui::Controls& controls,
-                      const std::string& sourceName,
+void runStreamSession(StreamProcessor& processor, net::HandoffQueue& queue, ui::SnapshotSlot& slot,
+                      ui::Controls& controls, const std::string& sourceName,
                       const std::function<std::vector<std::string>()>& sourceLines,
                       const std::atomic<bool>* stop) {
   SnapshotBuilder builder(sourceName);

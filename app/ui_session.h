@@ -48,9 +48,8 @@ void runSession(const UiSource& source, ui::SnapshotSlot& slot, ui::Controls& co
 // runs until controls.quit (or `stop`), publishing a snapshot per frame and,
 // for a target request, at once one with the last frame's route to it, also
 // after the stream has ended (controls.finished).
-void runStreamSession(StreamProcessor& processor, net::HandoffQueue& queue,
-                      ui::SnapshotSlot& slot, ui::Controls& controls,
-                      const std::string& sourceName,
+void runStreamSession(StreamProcessor& processor, net::HandoffQueue& queue, ui::SnapshotSlot& slot,
+                      ui::Controls& controls, const std::string& sourceName,
                       const std::function<std::vector<std::string>()>& sourceLines,
                       const std::atomic<bool>* stop = nullptr);
 int runStreamWithUi(StreamProcessor& processor, net::HandoffQueue& queue,

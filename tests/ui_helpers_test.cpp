@@ -39,8 +39,9 @@ TEST(RouteGuidance, TheArrowIsAUnitVectorAlongTheRotation) {
            {-240, 5}, {120, -3}, {0.5, 0}, {0, 12}, {-1e-3, -1e-3}}) {
     const RouteGuidance g = routeGuidance(yaw, pitch);
     EXPECT_NEAR(std::hypot(g.arrowX, g.arrowY), 1.0f, 1e-5f) << yaw << ", " << pitch;
-    EXPECT_EQ(g.arrowX > 0, yaw > 0) << yaw;
-    EXPECT_EQ(g.arrowY < 0, pitch > 0) << pitch;
+    const bool right = yaw > 0, up = pitch > 0;
+    EXPECT_EQ(g.arrowX > 0, right) << yaw;
+    EXPECT_EQ(g.arrowY < 0, up) << pitch;
     EXPECT_STREQ(g.turn, yaw >= 0 ? "right" : "left");
   }
 }

@@ -453,8 +453,8 @@ void expectOnlyTheRouteChanged(const ui::ViewSnapshot& before, const ui::ViewSna
   ASSERT_TRUE(after.route.reachable) << "node " << target;
   ASSERT_FALSE(after.route.path.empty());
   EXPECT_EQ(after.route.path.back(), target);
-  EXPECT_TRUE(std::binary_search(after.inView.begin(), after.inView.end(),
-                                 after.route.path.front()))
+  EXPECT_TRUE(
+      std::binary_search(after.inView.begin(), after.inView.end(), after.route.path.front()))
       << "the route starts from a node the frame observed";
   ASSERT_FALSE(after.routeLength_deg.empty());
   EXPECT_FLOAT_EQ(after.routeLength_deg.back(), static_cast<float>(after.route.length_deg))
@@ -541,9 +541,8 @@ TEST(UiSession, AfterALiveStreamEndsAClickStillRoutes) {
   ui::SnapshotSlot slot;
   ui::Controls controls;
   std::thread processing([&] {
-    runStreamSession(processor, queue, slot, controls, "live test", [] {
-      return std::vector<std::string>{};
-    });
+    runStreamSession(processor, queue, slot, controls, "live test",
+                     [] { return std::vector<std::string>{}; });
   });
   const auto until = std::chrono::steady_clock::now() + 60s;
   auto waitFor = [&](auto done) {

@@ -45,7 +45,9 @@ ImU32 colourOf(FeatureState s) {
 
 namespace {
 
-float ringThickness(FeatureState s) { return s == FeatureState::Raw ? 1.0f : 2.0f; }
+float ringThickness(FeatureState s) {
+  return s == FeatureState::Raw ? 1.0f : 2.0f;
+}
 
 // One legend entry: a ring as the features are drawn, then "name N".
 void legendEntry(FeatureState state, const char* name, int count) {

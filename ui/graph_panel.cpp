@@ -42,11 +42,14 @@ struct Canvas {
   // Whether anything between these elevations can show (a margin for the marks).
   [[nodiscard]] bool elevationsShow(float a_deg, float b_deg) const {
     const float margin = 6.0f / g.pxPerDeg;
-    return std::max(a_deg, b_deg) >= elLo_deg - margin && std::min(a_deg, b_deg) <= elHi_deg + margin;
+    return std::max(a_deg, b_deg) >= elLo_deg - margin &&
+           std::min(a_deg, b_deg) <= elHi_deg + margin;
   }
 };
 
-AzEl bearingOf(const NodeView& n) { return {n.azimuth_deg, n.elevation_deg}; }
+AzEl bearingOf(const NodeView& n) {
+  return {n.azimuth_deg, n.elevation_deg};
+}
 
 // Calls f(canvas position) for every copy of a bearing the canvas shows.
 template <typename F>
@@ -81,8 +84,8 @@ void drawGrid(const Canvas& c, GraphDrawn& drawn) {
   }
   const char* azimuthTitle = "azimuth, deg";
   const float w = ImGui::CalcTextSize(azimuthTitle).x;
-  c.dl->AddText(ImVec2(c.origin.x + 0.5f * (c.size.x - w), c.end.y - 32), IM_COL32(170, 175, 190, 255),
-                azimuthTitle);
+  c.dl->AddText(ImVec2(c.origin.x + 0.5f * (c.size.x - w), c.end.y - 32),
+                IM_COL32(170, 175, 190, 255), azimuthTitle);
   c.dl->AddText(ImVec2(c.origin.x + 3, c.origin.y + 3), IM_COL32(170, 175, 190, 255),
                 "elevation, deg");
 }
@@ -93,7 +96,8 @@ void drawGrid(const Canvas& c, GraphDrawn& drawn) {
 // thousand lines.
 std::size_t drawArcs(const Canvas& c, const ViewSnapshot& s) {
   constexpr std::size_t kArcBudget = 3000;
-  const std::size_t stride = std::max<std::size_t>(1, (s.arcs.size() + kArcBudget - 1) / kArcBudget);
+  const std::size_t stride =
+      std::max<std::size_t>(1, (s.arcs.size() + kArcBudget - 1) / kArcBudget);
   std::size_t drawn = 0;
   for (std::size_t i = 0; i < s.arcs.size() && drawn < kArcBudget; i += stride) {
     const AzEl a = bearingOf(s.nodes[static_cast<std::size_t>(s.arcs[i].first)]);
@@ -113,12 +117,15 @@ std::size_t drawArcs(const Canvas& c, const ViewSnapshot& s) {
 // so the cost is bounded by the canvas, not by the graph (100k nodes).
 void drawNodeCells(const Canvas& c, const ViewSnapshot& s) {
   constexpr float kCell = 2.0f;
-  const int cols = static_cast<int>(c.size.x / kCell) + 1, rows = static_cast<int>(c.size.y / kCell) + 1;
+  const int cols = static_cast<int>(c.size.x / kCell) + 1,
+            rows = static_cast<int>(c.size.y / kCell) + 1;
   std::vector<std::uint8_t> cells(static_cast<std::size_t>(cols) * rows, 0);
   for (const NodeView& n : s.nodes) {
     forEachPointCopy(c, bearingOf(n), [&](const ImVec2& p) {
-      const int cx = static_cast<int>((p.x - c.origin.x) / kCell), cy = static_cast<int>((p.y - c.origin.y) / kCell);
-      if (cx >= 0 && cx < cols && cy >= 0 && cy < rows) cells[static_cast<std::size_t>(cy) * cols + cx] = 1;
+      const int cx = static_cast<int>((p.x - c.origin.x) / kCell),
+                cy = static_cast<int>((p.y - c.origin.y) / kCell);
+      if (cx >= 0 && cx < cols && cy >= 0 && cy < rows)
+        cells[static_cast<std::size_t>(cy) * cols + cx] = 1;
     });
   }
   for (int y = 0; y < rows; ++y) {
@@ -131,7 +138,8 @@ void drawNodeCells(const Canvas& c, const ViewSnapshot& s) {
       const int start = x;
       while (x < cols && row[x]) ++x;
       c.dl->AddRectFilled(ImVec2(c.origin.x + start * kCell, c.origin.y + y * kCell),
-                          ImVec2(c.origin.x + x * kCell, c.origin.y + (y + 1) * kCell), kNodeColour);
+                          ImVec2(c.origin.x + x * kCell, c.origin.y + (y + 1) * kCell),
+                          kNodeColour);
     }
   }
 }
@@ -148,7 +156,8 @@ int drawNodes(const Canvas& c, const ViewSnapshot& s) {
   const float r = std::clamp(c.g.pxPerDeg * 0.35f, 1.5f, 5.0f);
   if (s.nodes.size() <= kDirectNodes) {
     for (const NodeView& n : s.nodes) {
-      forEachPointCopy(c, bearingOf(n), [&](const ImVec2& p) { square(c.dl, p, r * 0.7f, kNodeColour); });
+      forEachPointCopy(c, bearingOf(n),
+                       [&](const ImVec2& p) { square(c.dl, p, r * 0.7f, kNodeColour); });
     }
   } else {
     drawNodeCells(c, s);
@@ -175,7 +184,8 @@ int drawOutline(const Canvas& c, const ViewSnapshot& s) {
     std::vector<ImVec2> pts;
     pts.reserve(copy.size());
     for (const AzEl& p : copy) pts.push_back(c.at(p));
-    c.dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), kOutlineColour, ImDrawFlags_Closed, 1.5f);
+    c.dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), kOutlineColour, ImDrawFlags_Closed,
+                      1.5f);
     ++copies;
   });
   return copies;
@@ -224,11 +234,12 @@ void nodeTooltip(const ViewSnapshot& s, UiState& ui) {
   ImGui::BeginTooltip();
   ImGui::Text("node %d", n.id);
   ImGui::Text("azimuth %.1f, elevation %.1f deg", n.azimuth_deg, n.elevation_deg);
-  ImGui::Text("%d observation%s, %d arc%s", n.observations, n.observations == 1 ? "" : "s", n.degree,
-              n.degree == 1 ? "" : "s");
+  ImGui::Text("%d observation%s, %d arc%s", n.observations, n.observations == 1 ? "" : "s",
+              n.degree, n.degree == 1 ? "" : "s");
   if (const std::uint8_t* patch = s.thumbnails.patch(n.id)) {
     if (ui.thumbnailPatch != patch) {  // patches never change: one upload per node hovered
-      const cv::Mat m(Thumbnails::kSize, Thumbnails::kSize, CV_8UC1, const_cast<std::uint8_t*>(patch));
+      const cv::Mat m(Thumbnails::kSize, Thumbnails::kSize, CV_8UC1,
+                      const_cast<std::uint8_t*>(patch));
       ui.thumbnail.upload(m, true);
       ui.thumbnailPatch = patch;
     }

@@ -71,12 +71,12 @@ struct GraphView {
 
 // What the Graph panel drew in its last frame.
 struct GraphDrawn {
-  std::size_t arcs = 0;            // the arc budget shows
-  int routeSegments = 0;           // route segment copies drawn
-  int routeSegmentsAcrossSeam = 0;  // route segments (not copies) that cross +-180
-  int outlineCopies = 0;           // copies of the view's outline drawn
-  int inViewHighlighted = 0;       // in-view node copies drawn in their own colour
-  AzSpan span;                     // the canvas azimuths shown
+  std::size_t arcs = 0;                    // the arc budget shows
+  int routeSegments = 0;                   // route segment copies drawn
+  int routeSegmentsAcrossSeam = 0;         // route segments (not copies) that cross +-180
+  int outlineCopies = 0;                   // copies of the view's outline drawn
+  int inViewHighlighted = 0;               // in-view node copies drawn in their own colour
+  AzSpan span;                             // the canvas azimuths shown
   std::vector<std::string> azimuthLabels;  // left to right
 };
 
@@ -115,7 +115,7 @@ struct UiState {
   bool seeking = false;              // the frame slider is being dragged
   int seekFrame = 0;
   char openPath[1024] = "";
-  FrameTexture thumbnail;  // the hovered node's patch
+  FrameTexture thumbnail;                        // the hovered node's patch
   const std::uint8_t* thumbnailPatch = nullptr;  // what it shows
   bool browsing = false;
   FolderListing folder;

@@ -23,7 +23,8 @@ std::string quoted(const std::string& text) {
 
 void routeMembers(std::ostream& out, const ViewSnapshot& s, const UiState& ui) {
   const RouteView& r = s.route;
-  out << ", \"target\": " << r.target << ", \"route_reachable\": " << (r.reachable ? "true" : "false")
+  out << ", \"target\": " << r.target
+      << ", \"route_reachable\": " << (r.reachable ? "true" : "false")
       << ", \"route_hops\": " << (r.path.empty() ? 0 : r.path.size() - 1)
       << ", \"route_length_deg\": " << r.length_deg << ", \"route_dyaw_deg\": " << r.dyaw_deg
       << ", \"route_dpitch_deg\": " << r.dpitch_deg;
@@ -43,7 +44,8 @@ void graphMembers(std::ostream& out, const ViewSnapshot& s, const UiState& ui) {
   out << ", \"route_drawn\": " << (d.routeSegments > 0 ? "true" : "false")
       << ", \"route_segments_drawn\": " << d.routeSegments
       << ", \"route_segments_across_seam\": " << d.routeSegmentsAcrossSeam
-      << ", \"outline_copies_drawn\": " << d.outlineCopies << ", \"in_view_nodes\": " << s.inView.size()
+      << ", \"outline_copies_drawn\": " << d.outlineCopies
+      << ", \"in_view_nodes\": " << s.inView.size()
       << ", \"in_view_highlighted\": " << d.inViewHighlighted << ", \"graph_span_deg\": ["
       << d.span.lo_deg << ", " << d.span.hi_deg << "], \"view_deg\": [" << s.viewAzimuth_deg << ", "
       << s.viewElevation_deg << "], \"azimuth_labels\": [";
