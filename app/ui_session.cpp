@@ -21,6 +21,14 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The last processed frame routed again to the target just set, published
+// at once (a click needs no further frame).
+void publishRerouted(StreamProcessor& processor, SnapshotBuilder& builder, ui::SnapshotSlot& slot) {
+  if (const PipelineFrame* f = processor.reroute()) {
+    if (auto s = builder.rerouted(*f)) slot.publish(std::move(s));
+  }
+}
+
 // Source time against the wall clock, at the UI's speed, paused and stepped.
 class Player {
  public:
@@ -187,9 +195,7 @@ class Session {
     processor_->requestTarget(node);
     target_ = TargetChoice{};  // a seek's rebuild keeps the user's target
     target_.node = node;
-    if (const PipelineFrame* f = processor_->reroute()) {
-      if (auto s = builder_.rerouted(*f)) slot_.publish(std::move(s));
-    }
+    publishRerouted(*processor_, builder_, slot_);
   }
 
   void applySettings() {
@@ -263,9 +269,7 @@ void runStreamSession(StreamProcessor& processor, net::HandoffQueue& queue, ui::
   while (!controls.quit && !(stop && *stop)) {
     if (int node = -1; controls.takeTarget(node)) {
       processor.requestTarget(node);
-      if (const PipelineFrame* f = processor.reroute()) {
-        if (auto s = builder.rerouted(*f)) slot.publish(std::move(s));
-      }
+      publishRerouted(processor, builder, slot);
     }
     for (const auto& [name, value] : controls.takeSettings()) {
       try {
