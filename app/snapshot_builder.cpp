@@ -46,6 +46,7 @@ constexpr SettingSpec kSettings[] = {
     {"closureSlack_deg", 0, 60, false, "plus this when it closes a loop"},
     {"localMargin_deg", 0, 60, false, "nodes this far beyond the view are matched every frame"},
     {"wideEvery", 1, 100, true, "a pass over the whole graph every this many frames"},
+    {"gapBridge_s", 0, 60, false, "a featureless view this long is crossed by the gyro, s"},
 };
 
 double valueOf(const graph::MicrosnapshotParams& p, const std::string& name) {
@@ -64,6 +65,7 @@ double valueOf(const graph::MicrosnapshotParams& p, const std::string& name) {
   if (name == "closureSlack_deg") return p.closureSlack_deg;
   if (name == "localMargin_deg") return p.localMargin_deg;
   if (name == "wideEvery") return p.wideEvery;
+  if (name == "gapBridge_s") return p.gapBridge_s;
   return 0;
 }
 
@@ -157,6 +159,8 @@ void routeOf(const PipelineFrame& f, ui::ViewSnapshot& s) {
   s.route.dyaw_deg = f.route.net.dyaw_deg;
   s.route.dpitch_deg = f.route.net.dpitch_deg;
   s.route.path = f.route.path;
+  s.route.acrossGap = f.routeAcrossGap;
+  s.route.why = f.routeWhy;
 }
 
 template <typename T>

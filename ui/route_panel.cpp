@@ -64,10 +64,15 @@ void routePanel(const ViewSnapshot& s, UiState& ui) {
   } else if (!r.reachable) {
     ImGui::TextColored(ImVec4(1, 0.35f, 0.35f, 1), "Target %d is UNREACHABLE from this view.",
                        r.target);
+    if (!r.why.empty()) ImGui::TextWrapped("Why: %s.", r.why.c_str());
   } else {
     const RouteGuidance g = routeGuidance(r.dyaw_deg, r.dpitch_deg);
     ImGui::Text("to node %d: %zu hops, length %.1f deg", r.target, r.path.size() - 1, r.length_deg);
     ImGui::TextUnformatted(g.text.c_str());
+    if (r.acrossGap) {
+      ImGui::SameLine();
+      ImGui::TextColored(ImVec4(1, 0.78f, 0.16f, 1), "(no node in view: from the last seen, by the gyro)");
+    }
     turnArrow(g);
     ui.routeShown.guidance = true;
     ui.routeShown.words = g;

@@ -39,6 +39,8 @@ struct RouteView {
   bool reachable = false;
   double length_deg = 0, dyaw_deg = 0, dpitch_deg = 0;
   std::vector<int> path;  // node ids from a visible node to the target
+  bool acrossGap = false;  // starts from the last nodes seen, turned by the gyro (no node in view)
+  std::string why;         // when unreachable: why, in words
 };
 
 // A headless script's ground truth at the snapshot's frame (recordings and

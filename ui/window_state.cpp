@@ -27,7 +27,9 @@ void routeMembers(std::ostream& out, const ViewSnapshot& s, const UiState& ui) {
       << ", \"route_reachable\": " << (r.reachable ? "true" : "false")
       << ", \"route_hops\": " << (r.path.empty() ? 0 : r.path.size() - 1)
       << ", \"route_length_deg\": " << r.length_deg << ", \"route_dyaw_deg\": " << r.dyaw_deg
-      << ", \"route_dpitch_deg\": " << r.dpitch_deg;
+      << ", \"route_dpitch_deg\": " << r.dpitch_deg
+      << ", \"route_across_gap\": " << (r.acrossGap ? "true" : "false")
+      << ", \"route_why\": " << quoted(r.why);
   const RouteShown& shown = ui.routeShown;
   if (shown.guidance) {
     out << ", \"route_text\": " << quoted(shown.words.text) << ", \"route_turn\": \""
