@@ -130,8 +130,9 @@ set_tests_properties(replay.missing_recording_exits_2 PROPERTIES
   PASS_REGULAR_EXPRESSION "no-such-recording")
 
 # The window under Xvfb (not under the sanitizers: Mesa's and GLFW's own
-# allocations would read as leaks).  One at a time (RESOURCE_LOCK): two
-# `xvfb-run -a` starting together can pick the same display number.
+# allocations would read as leaks).  Each under its own Xvfb (xvfb.sh: the
+# server picks a free display itself), one at a time (RESOURCE_LOCK: each
+# window rasterises on the CPU, two at once starve the processing they watch).
 add_executable(png_check png_check.cpp)
 target_link_libraries(png_check PRIVATE opencv_core opencv_imgcodecs opencv_imgproc
                       microsnap_warnings)

@@ -25,8 +25,8 @@ mkdir -p "$work"
 
 live="" sender=""
 # On the way out, whatever is left.  timeout(1) leads its own process group
-# (xvfb-run, Xvfb, the window).  The window ignores SIGTERM but ends when its
-# X server does, and xvfb-run then tidies up (its temporary folder); the
+# (xvfb.sh, Xvfb, the window).  The window ignores SIGTERM but ends when its
+# X server does, and xvfb.sh then tidies up (its temporary folder); the
 # whole group is killed only if that does not do.
 stop() {
   [ -z "$sender" ] || kill -TERM "$sender" 2>/dev/null || :
@@ -54,7 +54,7 @@ fail() {
 }
 
 deadline=$(($(date +%s) + limit))
-timeout -k 10 $((limit + 30)) xvfb-run -a -s "-screen 0 1600x900x24" \
+timeout -k 10 $((limit + 30)) sh "$(dirname "$0")/xvfb.sh" \
   "$microsnap" live --ui --port "$port" --screenshot "$work/window.png" --after-frames 120 \
   --click-bearing 90,-10 --state "$work/state.json" >"$work/live.json" 2>"$work/live.err" &
 live=$!

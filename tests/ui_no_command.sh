@@ -9,7 +9,7 @@ set -eu
 microsnap=$1 check=$2 work=$3
 rm -rf "$work"
 mkdir -p "$work"
-xvfb-run -a -s "-screen 0 1600x900x24" \
+sh "$(dirname "$0")/xvfb.sh" \
   "$microsnap" --screenshot "$work/window.png" --after-frames 72 --click-bearing 30,-5 \
   --state "$work/state.json"
 . "$(dirname "$0")/ui_checks.sh"

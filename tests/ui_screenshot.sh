@@ -17,7 +17,7 @@ microsnap=$1 check=$2 script=$3 work=$4
 after=${5:-120} bearing=${6:-60,-5} seam=${7:-}
 rm -rf "$work"
 mkdir -p "$work"
-xvfb-run -a -s "-screen 0 1600x900x24" \
+sh "$(dirname "$0")/xvfb.sh" \
   "$microsnap" headless "$script" --ui --screenshot "$work/window.png" --after-frames "$after" \
   --click-bearing "$bearing" --state "$work/state.json"
 . "$(dirname "$0")/ui_checks.sh"

@@ -1,0 +1,24 @@
+#!/bin/sh
+# xvfb.sh CMD [ARGS...]: runs CMD with DISPLAY set to a fresh Xvfb server
+# (1600x900, 24 bits) and stops the server after it; exits with CMD's status.
+# Xvfb picks its own free display number and tells it on a pipe (-displayfd),
+# so window tests started at the same moment never race for one, as
+# `xvfb-run -a` can (two of them took :99 and one window found no server).
+set -eu
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+mkfifo "$dir/display"
+Xvfb -displayfd 3 -screen 0 1600x900x24 -nolisten tcp 3>"$dir/display" 2>"$dir/xvfb.log" &
+xvfb=$!
+display=""
+read -r display <"$dir/display" || :
+if [ -z "$display" ]; then
+  echo "xvfb.sh: Xvfb did not start:" >&2
+  cat "$dir/xvfb.log" >&2
+  exit 1
+fi
+status=0
+DISPLAY=":$display" "$@" || status=$?
+kill "$xvfb" 2>/dev/null || :
+wait "$xvfb" 2>/dev/null || :
+exit $status
