@@ -2,11 +2,22 @@
 # the feature-quality measures shared by the bench command and the tests.
 
 # The EuRoC/ASL recording reader and writer, alone so a fuzz target can link just it.
-add_library(microsnap_recording STATIC recording.cpp)
+add_library(microsnap_recording STATIC recording.cpp file_read.cpp)
 target_include_directories(microsnap_recording PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(microsnap_recording
   PUBLIC opencv_core Eigen3::Eigen
-  PRIVATE microsnap_warnings)
+  PRIVATE microsnap_limits microsnap_warnings)
+
+# What every mode runs on a stream's items: decode, the pipeline, the stream
+# processor.  Alone so a fuzz target can link it without the window or the commands.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+add_library(microsnap_stream STATIC image_decode.cpp pipeline.cpp stream_processor.cpp)
+target_include_directories(microsnap_stream PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(microsnap_stream
+  PUBLIC microsnap_recording microsnap_graph microsnap_features microsnap_limits opencv_imgproc
+         opencv_imgcodecs opencv_calib3d
+  PRIVATE PkgConfig::TURBOJPEG microsnap_warnings)
 
 add_library(microsnap_app STATIC
   cli.cpp
@@ -14,8 +25,6 @@ add_library(microsnap_app STATIC
   feature_demo.cpp
   feature_quality.cpp
   experiment.cpp
-  pipeline.cpp
-  stream_processor.cpp
   stream_options.cpp
   live_command.cpp
   replay_command.cpp
@@ -40,7 +49,7 @@ target_include_directories(microsnap_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(microsnap_app PRIVATE
   MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 target_link_libraries(microsnap_app
-  PUBLIC microsnap_recording microsnap_net microsnap_ui microsnap_features microsnap_graph opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d opencv_videoio
+  PUBLIC microsnap_stream microsnap_recording microsnap_net microsnap_ui microsnap_features microsnap_graph opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d opencv_videoio
   PRIVATE microsnap_warnings)
 
 add_executable(microsnap main.cpp)

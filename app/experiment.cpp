@@ -147,7 +147,10 @@ class Experiment {
     if (script_.jpegQuality > 0) {  // the real decode path, as a sender's frames take
       std::vector<std::uint8_t> jpeg;
       cv::imencode(".jpg", view, jpeg, {cv::IMWRITE_JPEG_QUALITY, script_.jpegQuality});
-      f.pipeline = *pipeline_.processEncoded(jpeg, t_ns);
+      std::string why;
+      std::optional<PipelineFrame> decoded = pipeline_.processEncoded(jpeg, t_ns, &why);
+      if (!decoded) throw std::runtime_error("frame " + std::to_string(k) + ": " + why);
+      f.pipeline = std::move(*decoded);
     } else {
       f.pipeline = pipeline_.process(view, t_ns);
     }
@@ -294,6 +297,9 @@ class Experiment {
                                      [&](const auto& p) { return p.first == e.at_s; });
         if (it == atTimes_.end() || !it->second.route.route.reachable) {
           r.detail = "no route at t=" + fmt(e.at_s) + " s";
+          if (it != atTimes_.end() && !it->second.pipeline.routeWhy.empty()) {
+            r.detail += ": " + it->second.pipeline.routeWhy;
+          }
         } else {
           const double net = it->second.route.route.net.dyaw_deg;
           r.passed = std::abs(net - e.value_deg) <= e.tolerance_deg;
@@ -365,7 +371,8 @@ std::string frameJson(const FrameRecord& f) {
   if (!f.route.targetSet) {
     o << "null";
   } else if (!f.route.route.reachable) {
-    o << "{\"target\": " << f.route.target << ", \"reachable\": false}";
+    o << "{\"target\": " << f.route.target
+      << ", \"reachable\": false, \"why\": " << jsonString(f.pipeline.routeWhy) << "}";
   } else {
     const graph::Route& rt = f.route.route;
     o << "{\"target\": " << f.route.target

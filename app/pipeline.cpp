@@ -1,5 +1,6 @@
 #include "app/pipeline.h"
 
+#include "app/image_decode.h"
 #include "net/limits.h"
 
 #include <bit>
@@ -121,14 +122,15 @@ void Pipeline::addGyro(const graph::GyroSample& sample) {
   if (lastGyro_) clock_ns = std::max(clock_ns, lastGyro_->t_ns);
   if (lastFrame_ns_) clock_ns = std::max(clock_ns, *lastFrame_ns_);
   // As a difference in double: int64 subtraction of hostile times may overflow.
-  const double ahead_s = 1e-9 * (static_cast<double>(sample.t_ns) - static_cast<double>(clock_ns));
-  if (!rateOk || ahead_s > kMaxTimeJump_s) {
+  const double ahead_s = graph::secondsBetween(clock_ns, sample.t_ns);
+  if (!rateOk || ahead_s > kMaxTimeJump_s ||
+      !(std::abs(graph::secondsBetween(origin_.origin_ns, sample.t_ns)) <= kMaxOriginOffset_s)) {
     ++gyroImplausible_;
     return;
   }
   if (lastGyro_ && origin_.gyroRate_hz > 0 && sample.t_ns > lastGyro_->t_ns) {
     const double period_ns = 1e9 / origin_.gyroRate_hz;
-    const double gap_ns = static_cast<double>(sample.t_ns - lastGyro_->t_ns);
+    const double gap_ns = 1e9 * graph::secondsBetween(lastGyro_->t_ns, sample.t_ns);
     if (gap_ns > 1.5 * period_ns) {
       ++gyroGaps_;
       gapSinceFrame_ = true;
@@ -156,8 +158,7 @@ void Pipeline::addGyro(const graph::GyroSample& sample) {
 graph::FrameIndex Pipeline::indexFor(std::int64_t t_ns) {
   if (origin_.frameRate_hz <= 0) return lastIndex_ + 1;
   const double periods =
-      static_cast<double>(t_ns - (lastFrame_ns_ ? *lastFrame_ns_ : origin_.origin_ns)) *
-      origin_.frameRate_hz * 1e-9;
+      graph::secondsBetween(lastFrame_ns_ ? *lastFrame_ns_ : origin_.origin_ns, t_ns) * origin_.frameRate_hz;
   const auto steps = static_cast<graph::FrameIndex>(std::llround(periods));
   // A jittery clock may put two frames within one period: they still count as two.
   return lastFrame_ns_ ? lastIndex_ + std::max<graph::FrameIndex>(1, steps)
@@ -165,14 +166,16 @@ graph::FrameIndex Pipeline::indexFor(std::int64_t t_ns) {
 }
 
 std::optional<PipelineFrame> Pipeline::processEncoded(std::span<const std::uint8_t> bytes,
-                                                      std::int64_t t_ns) {
+                                                      std::int64_t t_ns, std::string* why) {
   const auto t0 = Clock::now();
-  cv::Mat encoded(1, static_cast<int>(bytes.size()), CV_8U,
-                  const_cast<std::uint8_t*>(bytes.data()));
-  cv::Mat gray = bytes.empty() ? cv::Mat() : cv::imdecode(encoded, cv::IMREAD_GRAYSCALE);
-  if (gray.empty()) return std::nullopt;
+  DecodedImage d = decodeGray(bytes, cv::Size(camera_.width, camera_.height));
+  if (d.refusal == DecodedImage::Refusal::WrongSize) throw std::invalid_argument(d.why);
+  if (d.gray.empty()) {
+    if (why) *why = d.why;
+    return std::nullopt;
+  }
   const double decode_ms = msSince(t0);
-  PipelineFrame f = process(gray, t_ns);
+  PipelineFrame f = process(d.gray, t_ns);
   f.ms.decode_ms = decode_ms;
   return f;
 }
@@ -185,15 +188,14 @@ PipelineFrame Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
                                 std::to_string(camera_.width) + "x" +
                                 std::to_string(camera_.height) + " 8-bit gray");
   }
-  if (!lastFrame_ns_) {
-    const double fromOrigin_s =
-        1e-9 * (static_cast<double>(t_ns) - static_cast<double>(origin_.origin_ns));
-    if (!(std::abs(fromOrigin_s) <= kMaxOriginOffset_s)) {
-      throw std::invalid_argument("frame time " + std::to_string(t_ns) + " ns is " +
-                                  fmt(fromOrigin_s) + " s from the stream's origin " +
-                                  std::to_string(origin_.origin_ns) +
-                                  " ns (more than a day): the origin is not this stream's");
-    }
+  // Every time of a stream lies within a day of its origin: so no difference
+  // of two of them overflows, whatever a sender claims.
+  if (const double fromOrigin_s = graph::secondsBetween(origin_.origin_ns, t_ns);
+      !(std::abs(fromOrigin_s) <= kMaxOriginOffset_s)) {
+    throw std::invalid_argument("frame time " + std::to_string(t_ns) + " ns is " +
+                                fmt(fromOrigin_s) + " s from the stream's origin " +
+                                std::to_string(origin_.origin_ns) +
+                                " ns (more than a day): not a time of this stream");
   }
   if (lastFrame_ns_ && t_ns <= *lastFrame_ns_) {
     throw std::invalid_argument("frame time " + std::to_string(t_ns) + " ns is not after " +
@@ -237,13 +239,38 @@ PipelineFrame Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
 void Pipeline::route(PipelineFrame& f) {
   f.target = -1;
   f.route = {};
+  f.routeWhy.clear();
+  f.routeAcrossGap = false;
   f.ms.route_ms = 0;
   if (target_ < 0 || !stage_.graph().valid(target_)) return;
   const auto t0 = Clock::now();
   f.target = target_;
   f.route = planner_.find(stage_.graph(), stage_.routeSources(), stage_.graph().nodeFromId(target_),
                           params_.routeAlgorithm);
+  f.routeAcrossGap = stage_.sourcesAcrossGap();
+  f.routeWhy = whyUnreachable(f.route);
   f.ms.route_ms = msSince(t0);
+}
+
+std::string Pipeline::whyUnreachable(const graph::Route& r) const {
+  using Why = graph::Route::Unreachable;
+  switch (r.reachable ? Why::No : r.why) {
+    case Why::No:
+      return {};
+    case Why::NoTarget:
+      return "the target is not a node of the graph";
+    case Why::NothingInView: {
+      const int frames = stage_.framesWithoutNodes();
+      if (stage_.graph().nodeCount() == 0 || frames == 0) return "no node has been seen yet";
+      return "no node in view for " + std::to_string(frames) +
+             " frame(s) (a featureless view), longer than the gyro bridges (gapBridge_s " +
+             fmt(stage_.params().gapBridge_s) + " s)";
+    }
+    case Why::NotJoined:
+      return "no arcs join the view's part of the graph (" + std::to_string(r.settled) +
+             " nodes) to the target's";
+  }
+  return {};
 }
 
 void Pipeline::setStageParam(const std::string& name, const std::string& value) {

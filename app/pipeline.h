@@ -59,6 +59,8 @@ struct PipelineFrame {
   int nodes = 0, arcs = 0;
   int target = -1;  // node id, -1 none (set by Pipeline::route)
   graph::Route route;
+  std::string routeWhy;        // when a target is set and unreachable: why, in words
+  bool routeAcrossGap = false;  // the route starts from the last nodes seen (featureless view)
   StageTimes ms;
 };
 
@@ -83,22 +85,27 @@ class Pipeline {
   void addGyro(const graph::GyroSample& sample);
   static constexpr double kMaxBridge_s = 1.0;
   static constexpr double kMaxTimeJump_s = 60.0;
-  // A frame more than this from the stream's origin is refused: the origin (a
-  // hello's, a recording's) does not belong to these frames.
+  // A frame or reading more than this from the stream's origin is refused: a
+  // stream lasts less than a day, and an origin (a hello's, a recording's)
+  // that far from its frames is not theirs.
   static constexpr double kMaxOriginOffset_s = 86400.0;
 
-  // Decodes an image file (JPEG, PNG) to gray and processes it; nullopt when
-  // the bytes are not an image (the caller counts it).
+  // Decodes an image file (JPEG, PNG) to gray and processes it; nullopt, and
+  // the reason in *why, when the bytes are not an image or a corrupt one (the
+  // caller counts it).  An image of another size than the camera's is refused
+  // from its header, before decoding, with std::invalid_argument (as process()).
   std::optional<PipelineFrame> processEncoded(std::span<const std::uint8_t> bytes,
-                                              std::int64_t t_ns);
+                                              std::int64_t t_ns, std::string* why = nullptr);
   // Processes a gray 8-bit image of the camera's size taken at t_ns (after
   // every earlier frame).  Its index follows from the nominal frame rate;
   // `index` overrides it.
   PipelineFrame process(const cv::Mat& gray, std::int64_t t_ns,
                         std::optional<graph::FrameIndex> index = {});
 
-  // The route from this frame's view to the target (none without a target).
+  // The route from this frame's view to the target (none without a target),
+  // and why not when there is none.
   void route(PipelineFrame& f);
+  [[nodiscard]] std::string whyUnreachable(const graph::Route& r) const;
 
   // The target by node id (-1 clears it).
   void setTarget(int nodeId) { target_ = nodeId; }
@@ -116,6 +123,8 @@ class Pipeline {
   [[nodiscard]] std::int64_t gyroRejected() const { return tracker_.outOfOrderSamples(); }
   // Gaps longer than kMaxBridge_s (counted in gyroGaps too), and readings refused.
   [[nodiscard]] std::int64_t gyroUnbridged() const { return gyroUnbridged_; }
+  // Readings integrated into no frame yet (bounded: see OrientationTracker::kMaxPending).
+  [[nodiscard]] std::size_t gyroPending() const { return tracker_.pendingSamples(); }
   [[nodiscard]] std::int64_t gyroImplausible() const { return gyroImplausible_; }
 
  private:

@@ -1,5 +1,6 @@
 #include "app/snapshot_builder.h"
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <opencv2/imgproc.hpp>
@@ -45,6 +46,7 @@ constexpr SettingSpec kSettings[] = {
     {"closureSlack_deg", 0, 60, false, "plus this when it closes a loop"},
     {"localMargin_deg", 0, 60, false, "nodes this far beyond the view are matched every frame"},
     {"wideEvery", 1, 100, true, "a pass over the whole graph every this many frames"},
+    {"gapBridge_s", 0, 60, false, "a featureless view this long is crossed by the gyro, s"},
 };
 
 double valueOf(const graph::MicrosnapshotParams& p, const std::string& name) {
@@ -63,6 +65,7 @@ double valueOf(const graph::MicrosnapshotParams& p, const std::string& name) {
   if (name == "closureSlack_deg") return p.closureSlack_deg;
   if (name == "localMargin_deg") return p.localMargin_deg;
   if (name == "wideEvery") return p.wideEvery;
+  if (name == "gapBridge_s") return p.gapBridge_s;
   return 0;
 }
 
@@ -141,6 +144,13 @@ void viewOf(const features::PinholeCamera& c, const cv::Matx33d& R, ui::ViewSnap
   for (int i = 0; i < kPerEdge; ++i) s.footprint.push_back(bearing(0, h - h * i / kPerEdge));
 }
 
+// The nodes the frame observed, each once: the route's sources.
+void inViewOf(const PipelineFrame& f, ui::ViewSnapshot& s) {
+  for (const graph::Observation& o : f.report.observations) s.inView.push_back(o.node);
+  std::sort(s.inView.begin(), s.inView.end());
+  s.inView.erase(std::unique(s.inView.begin(), s.inView.end()), s.inView.end());
+}
+
 void routeOf(const PipelineFrame& f, ui::ViewSnapshot& s) {
   s.route.targetSet = f.target >= 0;
   s.route.target = f.target;
@@ -149,6 +159,8 @@ void routeOf(const PipelineFrame& f, ui::ViewSnapshot& s) {
   s.route.dyaw_deg = f.route.net.dyaw_deg;
   s.route.dpitch_deg = f.route.net.dpitch_deg;
   s.route.path = f.route.path;
+  s.route.acrossGap = f.routeAcrossGap;
+  s.route.why = f.routeWhy;
 }
 
 template <typename T>
@@ -167,13 +179,18 @@ void SnapshotBuilder::reset(std::string source) {
   stageMs_.clear();
   settingsError.clear();
   thumbnails_ = {};
+  last_.reset();
+  trueBearing_.clear();
 }
 
 std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::build(const Pipeline& p, const PipelineFrame& f,
-                                              const cv::Mat& image, double t_s, double progress,
-                                              std::vector<std::string> lines) {
+                                                         const cv::Mat& image, double t_s,
+                                                         double progress,
+                                                         std::vector<std::string> lines,
+                                                         const std::optional<FrameTruth>& truth) {
   auto s = std::make_shared<ui::ViewSnapshot>();
   s->sequence = ++sequence_;
+  s->processed = ++processed_;
   s->source = source_;
   s->sourceLines = std::move(lines);
   s->progress = progress;
@@ -183,7 +200,9 @@ std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::build(const Pipeline& p, cons
   frameOf(f, *s);
   graphOf(p, *s);
   viewOf(p.camera(), f.cameraToWorld, *s);
+  inViewOf(f, *s);
   routeOf(f, *s);
+  truthOf(p, f, truth, *s);
   closuresAccepted_ += f.report.closuresAccepted;
   closuresRejected_ += f.report.closuresRejected;
   closuresImplausible_ += f.report.closuresImplausible;
@@ -195,7 +214,57 @@ std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::build(const Pipeline& p, cons
   s->thumbnails = thumbnails_;
   s->settings = settingsOf(p.stage().params());
   s->settingsError = settingsError;
+  last_ = s;
   return s;
+}
+
+std::shared_ptr<ui::ViewSnapshot> SnapshotBuilder::rerouted(const PipelineFrame& f) {
+  if (!last_) return nullptr;
+  auto s = std::make_shared<ui::ViewSnapshot>(*last_);
+  s->sequence = ++sequence_;
+  routeOf(f, *s);
+  targetTruthOf(*s);
+  const float length = f.route.reachable ? static_cast<float>(f.route.length_deg)
+                                         : std::numeric_limits<float>::quiet_NaN();
+  if (!routeLength_.empty()) routeLength_.back() = length;
+  if (!s->routeLength_deg.empty()) s->routeLength_deg.back() = length;
+  last_ = s;
+  return s;
+}
+
+void SnapshotBuilder::truthOf(const Pipeline& p, const PipelineFrame& f,
+                              const std::optional<FrameTruth>& truth, ui::ViewSnapshot& s) {
+  if (!truth) return;
+  for (const graph::Observation& o : f.report.observations) {
+    if (o.kind != graph::Association::New || o.node < 0 || o.keypoint < 0 ||
+        static_cast<std::size_t>(o.keypoint) >= f.keypoints.size()) {
+      continue;
+    }
+    const auto id = static_cast<std::size_t>(o.node);
+    if (trueBearing_.size() <= id) trueBearing_.resize(id + 1);
+    const cv::Point2d pixel(f.keypoints[static_cast<std::size_t>(o.keypoint)].pt);
+    trueBearing_[id] = p.camera().bearingAt(pixel, truth->camera);
+  }
+  const features::Bearing axis =
+      features::bearingOf(features::cameraToWorld(truth->camera) * cv::Vec3d(0, 0, 1));
+  ui::ViewTruth t;
+  t.viewAzimuth_deg = features::radToDeg(axis.azimuth_rad);
+  t.viewElevation_deg = features::radToDeg(axis.elevation_rad);
+  t.yawTurned_deg = truth->yawTurned_deg;
+  s.truth = t;
+  targetTruthOf(s);
+}
+
+void SnapshotBuilder::targetTruthOf(ui::ViewSnapshot& s) const {
+  if (!s.truth) return;
+  const int target = s.route.target;
+  const bool known = target >= 0 && static_cast<std::size_t>(target) < trueBearing_.size() &&
+                     trueBearing_[static_cast<std::size_t>(target)].has_value();
+  s.truth->targetKnown = known;
+  if (!known) return;
+  const features::Bearing& b = *trueBearing_[static_cast<std::size_t>(target)];
+  s.truth->targetAzimuth_deg = features::radToDeg(b.azimuth_rad);
+  s.truth->targetElevation_deg = features::radToDeg(b.elevation_rad);
 }
 
 void SnapshotBuilder::historyOf(const PipelineFrame& f, ui::ViewSnapshot& s) {

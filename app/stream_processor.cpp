@@ -39,7 +39,7 @@ net::Hello helloOf(const Recording& r) {
   h.gyroRate_hz = r.hasGyro() ? r.gyroRate_hz() : 0.0;
   // Our recordings keep the live run's world frame; others start at the
   // identity with the first frame.
-  h.origin_ns = c.origin_ns.value_or(r.frames().front().t_ns);
+  h.origin_ns = c.origin_ns.value_or(r.frames().empty() ? 0 : r.frames().front().t_ns);
   h.start = c.start;
   h.name = "replay";
   return h;
@@ -154,8 +154,9 @@ void StreamProcessor::onFrame(const net::FrameItem& item) {
     }
   };
   std::optional<PipelineFrame> f;
+  std::string why;
   try {
-    f = pipeline_->processEncoded(item.bytes, item.capture_ns);
+    f = pipeline_->processEncoded(item.bytes, item.capture_ns, &why);
   } catch (const std::invalid_argument& e) {
     ++counts_.rejected;
     warn(std::string(e.what()) + "; skipped");
@@ -163,7 +164,7 @@ void StreamProcessor::onFrame(const net::FrameItem& item) {
   }
   if (!f) {
     ++counts_.undecodable;
-    warn("not a decodable image; skipped");
+    warn("not a decodable image (" + why + "); skipped");
     return;
   }
   ++counts_.frames;
@@ -178,6 +179,13 @@ void StreamProcessor::onFrame(const net::FrameItem& item) {
   timeSums_.route_ms += f->ms.route_ms;
   if (frameLine_) frameLine_(frameJson(*f));
   if (frameHook_) frameHook_(*pipeline_, *f);
+  last_ = std::move(*f);
+}
+
+const PipelineFrame* StreamProcessor::reroute() {
+  if (!pipeline_ || !last_) return nullptr;
+  pipeline_->route(*last_);
+  return &*last_;
 }
 
 void StreamProcessor::setStageParam(const std::string& name, const std::string& value) {
@@ -197,7 +205,7 @@ std::string StreamProcessor::frameJson(const PipelineFrame& f) const {
   const graph::FrameReport& r = f.report;
   const features::Bearing axis = features::bearingOf(f.cameraToWorld * cv::Vec3d(0, 0, 1));
   o << "{\"frame\": " << f.index
-    << ", \"t\": " << 1e-9 * static_cast<double>(f.t_ns - hello_->origin_ns)
+    << ", \"t\": " << 1e-9 * (static_cast<double>(f.t_ns) - static_cast<double>(hello_->origin_ns))
     << ", \"view_azimuth_deg\": " << features::radToDeg(axis.azimuth_rad)
     << ", \"view_elevation_deg\": " << features::radToDeg(axis.elevation_rad)
     << ", \"gyro_gap\": " << (f.gyroGap ? "true" : "false") << ", \"raw\": " << r.raw
@@ -206,14 +214,17 @@ std::string StreamProcessor::frameJson(const PipelineFrame& f) const {
     << ", \"continued\": " << r.continued << ", \"refound\": " << r.refound
     << ", \"closures_accepted\": " << r.closuresAccepted
     << ", \"closures_rejected\": " << r.closuresRejected
-    << ", \"closures_implausible\": " << r.closuresImplausible << ", \"route\": ";
+    << ", \"closures_implausible\": " << r.closuresImplausible
+    << ", \"arcs_across_gap\": " << r.arcsAcrossGap << ", \"route\": ";
   if (f.target < 0) {
     o << "null";
   } else if (!f.route.reachable) {
-    o << "{\"target\": " << f.target << ", \"reachable\": false}";
+    o << "{\"target\": " << f.target << ", \"reachable\": false, \"why\": " << jsonString(f.routeWhy)
+      << "}";
   } else {
     o << "{\"target\": " << f.target
-      << ", \"reachable\": true, \"length_deg\": " << f.route.length_deg
+      << ", \"reachable\": true, \"across_gap\": " << (f.routeAcrossGap ? "true" : "false")
+      << ", \"length_deg\": " << f.route.length_deg
       << ", \"net_yaw_deg\": " << f.route.net.dyaw_deg
       << ", \"net_pitch_deg\": " << f.route.net.dpitch_deg
       << ", \"hops\": " << f.route.path.size() - 1 << ", \"settled\": " << f.route.settled << "}";

@@ -21,6 +21,14 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The last processed frame routed again to the target just set, published
+// at once (a click needs no further frame).
+void publishRerouted(StreamProcessor& processor, SnapshotBuilder& builder, ui::SnapshotSlot& slot) {
+  if (const PipelineFrame* f = processor.reroute()) {
+    if (auto s = builder.rerouted(*f)) slot.publish(std::move(s));
+  }
+}
+
 // Source time against the wall clock, at the UI's speed, paused and stepped.
 class Player {
  public:
@@ -99,6 +107,7 @@ class Session {
         seek(to, pending);
         ended = false;
       }
+      retarget();
       if (ended) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
         continue;
@@ -113,12 +122,12 @@ class Session {
         const bool catchingUp = items_->position() <= catchUpTo_;
         if (catchingUp) player_->resync();
         if (!catchingUp && !player_->waitFor(items_->secondsOf(f->capture_ns), [&] {
-              return c_.sourceRequest() || recording_.changeWanted();
+              return c_.sourceRequest() || recording_.changeWanted() || c_.targetRequested();
             })) {
           continue;  // quit, or a request to take first; the frame waits
         }
       }
-      applyRequests();
+      applySettings();
       recording_.take(*processor_, *pending);
       processor_->consume(std::move(*pending));
       pending.reset();
@@ -156,7 +165,8 @@ class Session {
       for (std::string& l : items_->status()) lines.push_back(std::move(l));
       const double progress =
           static_cast<double>(items_->position()) / std::max<double>(1, items_->frames());
-      auto s = builder_.build(p, f, f.image, items_->secondsOf(f.t_ns), progress, lines);
+      auto s = builder_.build(p, f, f.image, items_->secondsOf(f.t_ns), progress, lines,
+                              items_->truthAt(f.t_ns));
       s->sourceFrames = items_->frames();
       s->sourcePosition = items_->position();
       slot_.publish(std::move(s));
@@ -177,13 +187,18 @@ class Session {
     catchUpTo_ = k + 1;
   }
 
-  void applyRequests() {
+  // A target the user picked: set at once, and the last frame's route to it
+  // published at once, whether the source plays, is paused or has ended.
+  void retarget() {
     int node = -1;
-    if (c_.takeTarget(node)) {
-      processor_->requestTarget(node);
-      target_ = TargetChoice{};  // a seek's rebuild keeps the user's target
-      target_.node = node;
-    }
+    if (!c_.takeTarget(node)) return;
+    processor_->requestTarget(node);
+    target_ = TargetChoice{};  // a seek's rebuild keeps the user's target
+    target_.node = node;
+    publishRerouted(*processor_, builder_, slot_);
+  }
+
+  void applySettings() {
     for (const auto& [name, value] : c_.takeSettings()) {
       try {
         processor_->setStageParam(name, value);
@@ -235,12 +250,10 @@ ui::WindowOptions windowOptionsFrom(const Options& o) {
   return w;
 }
 
-int runStreamWithUi(StreamProcessor& processor, net::HandoffQueue& queue,
-                    const std::string& sourceName,
-                    const std::function<std::vector<std::string>()>& sourceLines,
-                    const ui::WindowOptions& window, const std::atomic<bool>* stop) {
-  ui::SnapshotSlot slot;
-  ui::Controls controls;
+void runStreamSession(StreamProcessor& processor, net::HandoffQueue& queue, ui::SnapshotSlot& slot,
+                      ui::Controls& controls, const std::string& sourceName,
+                      const std::function<std::vector<std::string>()>& sourceLines,
+                      const std::atomic<bool>* stop) {
   SnapshotBuilder builder(sourceName);
   bool frameDone = false;
   std::optional<WindowRecording> recording;
@@ -252,42 +265,55 @@ int runStreamWithUi(StreamProcessor& processor, net::HandoffQueue& queue,
     slot.publish(builder.build(p, f, f.image, t_s, -1, sourceLines()));
     frameDone = true;
   });
-  std::thread processing([&] {
-    while (!controls.quit) {
-      if (stop && *stop) break;  // Ctrl-C: the window closes too
-      int node = -1;
-      if (controls.takeTarget(node)) processor.requestTarget(node);
-      for (const auto& [name, value] : controls.takeSettings()) {
-        try {
-          processor.setStageParam(name, value);
-        } catch (const std::invalid_argument& e) {
-          builder.settingsError = e.what();
-        }
-      }
-      if (controls.paused && controls.steps <= 0) {
-        recording->poll(processor);
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-        continue;
-      }
-      auto item = queue.pop(std::chrono::milliseconds(100));
-      if (!item) {
-        recording->poll(processor);
-        continue;
-      }
-      frameDone = false;
-      recording->take(processor, *item);
-      if (!processor.consume(std::move(*item))) break;
-      recording->canRecord(processor.hello().has_value());
-      if (frameDone && controls.paused && controls.steps > 0) --controls.steps;
+  bool ended = false;  // the sender's bye: the map stays, and clicks still route in it
+  while (!controls.quit && !(stop && *stop)) {
+    if (int node = -1; controls.takeTarget(node)) {
+      processor.requestTarget(node);
+      publishRerouted(processor, builder, slot);
     }
-    recording.reset();  // closes a recording still running
-    controls.finished = true;
-    if (stop && *stop) controls.quit = true;
-  });
+    for (const auto& [name, value] : controls.takeSettings()) {
+      try {
+        processor.setStageParam(name, value);
+      } catch (const std::invalid_argument& e) {
+        builder.settingsError = e.what();
+      }
+    }
+    if (recording) recording->poll(processor);
+    if (ended || (controls.paused && controls.steps <= 0)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      continue;
+    }
+    // A short wait: a click while no frame comes is taken within it.
+    auto item = queue.pop(std::chrono::milliseconds(20));
+    if (!item) continue;
+    frameDone = false;
+    recording->take(processor, *item);
+    if (!processor.consume(std::move(*item))) {
+      ended = true;
+      recording.reset();  // closes a recording still running
+      controls.finished = true;
+      continue;
+    }
+    recording->canRecord(processor.hello().has_value());
+    if (frameDone && controls.paused && controls.steps > 0) --controls.steps;
+  }
+  recording.reset();
+  controls.finished = true;
+  if (stop && *stop) controls.quit = true;  // Ctrl-C: the window closes too
+  processor.setFrameHook({});
+}
+
+int runStreamWithUi(StreamProcessor& processor, net::HandoffQueue& queue,
+                    const std::string& sourceName,
+                    const std::function<std::vector<std::string>()>& sourceLines,
+                    const ui::WindowOptions& window, const std::atomic<bool>* stop) {
+  ui::SnapshotSlot slot;
+  ui::Controls controls;
+  std::thread processing(
+      [&] { runStreamSession(processor, queue, slot, controls, sourceName, sourceLines, stop); });
   const int code = ui::runWindow(slot, controls, window);
   controls.quit = true;
   processing.join();
-  processor.setFrameHook({});
   return code;
 }
 

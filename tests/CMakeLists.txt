@@ -9,6 +9,7 @@ add_executable(microsnap_tests
   cli_test.cpp
   descriptor_test.cpp
   detector_test.cpp
+  image_decode_test.cpp
   microsnapshot_test.cpp
   limits_test.cpp
   live_pipeline_test.cpp
@@ -25,11 +26,14 @@ add_executable(microsnap_tests
   pipeline_bounds_test.cpp
   reassembler_test.cpp
   redraw_pacer_test.cpp
+  recording_bounds_test.cpp
   recording_test.cpp
   repeatability_test.cpp
   robustness_test.cpp
   route_test.cpp
   script_test.cpp
+  send_test.cpp
+  ui_helpers_test.cpp
   ui_session_test.cpp
   view_graph_test.cpp
   test_images.cpp)
@@ -56,11 +60,29 @@ add_test(NAME cli.missing_panorama_is_named
 set_tests_properties(cli.missing_panorama_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "cannot read panorama image '.*no-such-file.jpg'")
 
+# The docs say what the bundled data holds.
+add_test(NAME docs.say_what_the_data_holds
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh ${PROJECT_SOURCE_DIR})
+
 # The thesis's experiments as scripts: exit 0 when every expectation holds.
 foreach(script pivot handheld aliased aliased-guard-only)
   add_test(NAME headless.${script}
     COMMAND microsnap headless ${PROJECT_SOURCE_DIR}/assets/scripts/${script}.msnap --quiet)
 endforeach()
+# A featureless half second at 90 deg/s: the route carries on through the gap (gyro only).
+add_test(NAME headless.featureless_gap
+  COMMAND microsnap headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/featureless.msnap --quiet)
+# No command: the window's options need a display (exit 2 naming the option
+# without one); any other option is named.
+add_test(NAME cli.window_options_need_a_display
+  COMMAND sh -c "env -u DISPLAY -u WAYLAND_DISPLAY $<TARGET_FILE:microsnap> --screenshot ${CMAKE_CURRENT_BINARY_DIR}/no-display.png --after-frames 10; test $? -eq 2")
+set_tests_properties(cli.window_options_need_a_display PROPERTIES
+  PASS_REGULAR_EXPRESSION "--screenshot is an option of the window, and no display can be opened")
+add_test(NAME cli.unknown_option_without_command_is_named
+  COMMAND sh -c "$<TARGET_FILE:microsnap> --after-frames 10 --no-such-option 3; test $? -eq 2")
+set_tests_properties(cli.unknown_option_without_command_is_named PROPERTIES
+  PASS_REGULAR_EXPRESSION "microsnap: unknown option '--no-such-option'")
+
 # Exit codes: 2 for a bad script (naming file and line), 1 for a failed expectation.
 add_test(NAME headless.bad_script_exits_2
   COMMAND sh -c "$<TARGET_FILE:microsnap> headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bad_keyword.msnap; test $? -eq 2")
@@ -142,7 +164,9 @@ set_tests_properties(replay.missing_recording_exits_2 PROPERTIES
   PASS_REGULAR_EXPRESSION "no-such-recording")
 
 # The window under Xvfb (not under the sanitizers: Mesa's and GLFW's own
-# allocations would read as leaks).
+# allocations would read as leaks).  Each under its own Xvfb (xvfb.sh: the
+# server picks a free display itself), one at a time (RESOURCE_LOCK: each
+# window rasterises on the CPU, two at once starve the processing they watch).
 add_executable(png_check png_check.cpp)
 target_link_libraries(png_check PRIVATE opencv_core opencv_imgcodecs opencv_imgproc
                       microsnap_warnings)
@@ -151,14 +175,25 @@ if(NOT MICROSNAP_SANITIZE)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ui_screenshot.sh $<TARGET_FILE:microsnap>
             $<TARGET_FILE:png_check> ${PROJECT_SOURCE_DIR}/assets/scripts/pivot.msnap
             ${CMAKE_CURRENT_BINARY_DIR}/ui_screenshot)
-  set_tests_properties(ui.click_routes_and_screenshot PROPERTIES TIMEOUT 300)
+  set_tests_properties(ui.click_routes_and_screenshot PROPERTIES TIMEOUT 300 RESOURCE_LOCK display)
+  # No command: the window on the bundled pivot takes the window's options.
+  add_test(NAME ui.no_command_takes_window_options
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ui_no_command.sh $<TARGET_FILE:microsnap>
+            $<TARGET_FILE:png_check> ${CMAKE_CURRENT_BINARY_DIR}/ui_no_command)
+  set_tests_properties(ui.no_command_takes_window_options PROPERTIES TIMEOUT 300 RESOURCE_LOCK display)
+  # A route back over the +-180 seam: drawn at both edges of the canvas.
+  add_test(NAME ui.route_across_the_seam
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ui_screenshot.sh $<TARGET_FILE:microsnap>
+            $<TARGET_FILE:png_check> ${PROJECT_SOURCE_DIR}/assets/scripts/pivot.msnap
+            ${CMAKE_CURRENT_BINARY_DIR}/ui_seam 200 150,-5 seam)
+  set_tests_properties(ui.route_across_the_seam PROPERTIES TIMEOUT 300 RESOURCE_LOCK display)
   # The same over a live stream: microsnap-send -> UDP loopback -> microsnap live --ui.
   add_test(NAME ui.live_click_routes_and_screenshot
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ui_live.sh $<TARGET_FILE:microsnap>
             $<TARGET_FILE:microsnap-send> $<TARGET_FILE:png_check>
             ${CMAKE_CURRENT_SOURCE_DIR}/scripts/live-pivot.msnap 57615
             ${CMAKE_CURRENT_BINARY_DIR}/ui_live)
-  set_tests_properties(ui.live_click_routes_and_screenshot PROPERTIES TIMEOUT 300)
+  set_tests_properties(ui.live_click_routes_and_screenshot PROPERTIES TIMEOUT 300 RESOURCE_LOCK display)
 endif()
 
 if(MICROSNAP_BUILD_BENCHMARKS)

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <opencv2/core/mat.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,19 @@ struct RouteView {
   bool reachable = false;
   double length_deg = 0, dyaw_deg = 0, dpitch_deg = 0;
   std::vector<int> path;  // node ids from a visible node to the target
+  bool acrossGap = false;  // starts from the last nodes seen, turned by the gyro (no node in view)
+  std::string why;         // when unreachable: why, in words
+};
+
+// A headless script's ground truth at the snapshot's frame (recordings and
+// live streams have none), for tests to hold the window's words to.
+struct ViewTruth {
+  double viewAzimuth_deg = 0, viewElevation_deg = 0;  // the true optical axis
+  double yawTurned_deg = 0;                           // the script's motion so far
+  // The target node's true bearing where it was first seen, when it was
+  // first seen with the truth known.
+  bool targetKnown = false;
+  double targetAzimuth_deg = 0, targetElevation_deg = 0;
 };
 
 struct StageMs {
@@ -76,6 +90,9 @@ struct Setting {
 
 struct ViewSnapshot {
   std::uint64_t sequence = 0;            // +1 per published snapshot
+  // Frames processed when it was made: a click re-routes the last frame and
+  // publishes again (a new sequence) without processing one.
+  std::uint64_t processed = 0;
   std::string source;                    // "replay DIR", "headless SCRIPT", "live :5600"
   std::vector<std::string> sourceLines;  // rates, losses, progress as text
   double progress = -1;                  // 0..1 for replay and headless; -1 live
@@ -96,9 +113,11 @@ struct ViewSnapshot {
   std::size_t arcCount = 0;               // directed arcs in the graph
   float viewAzimuth_deg = 0, viewElevation_deg = 0;
   std::vector<std::pair<float, float>> footprint;  // the view's outline (az, el), degrees
+  std::vector<int> inView;  // node ids observed in this frame: the route starts from them
   Thumbnails thumbnails;                           // shared, see Thumbnails
 
   RouteView route;
+  std::optional<ViewTruth> truth;
   std::int64_t closuresAccepted = 0, closuresRejected = 0, closuresImplausible = 0;
 
   // Recent history, oldest first (a few hundred frames).
