@@ -17,9 +17,9 @@
 
 #include "app/commands.h"
 #include "app/json.h"
-#include "app/stream_recorder.h"
 #include "app/stream_options.h"
 #include "app/stream_processor.h"
+#include "app/stream_recorder.h"
 #include "app/ui_session.h"
 #include "net/receiver.h"
 
@@ -160,9 +160,9 @@ void prepareRecordingFolder(const std::string& dir) {
 double secondsWithoutAcceptedDatagram(const net::Receiver& receiver,
                                       std::chrono::steady_clock::time_point started) {
   const double silence = receiver.silence_s();
-  return silence >= 0 ? silence
-                      : std::chrono::duration<double>(std::chrono::steady_clock::now() - started)
-                            .count();
+  return silence >= 0
+             ? silence
+             : std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 }
 
 // Why a run mapped no frame, from the counts: every cause that occurred.
@@ -178,10 +178,9 @@ std::string whyNoFrame(const net::ReceiverStats& s, const StreamCounts& c) {
       "datagrams of another protocol version (both ends need the same microsnap)");
   add(rejected(net::Reject::Unauthenticated), "datagrams without a tag (the sender has no key)");
   add(rejected(net::Reject::BadTag), "datagrams with a wrong tag (the key files differ)");
-  add(s.staleHellos, "hellos stamped outside 60 s of this clock (set both clocks) or replayed");
+  add(s.staleHellos, "keyed hellos stamped more than 60 s from this clock (set both clocks)");
   add(s.replayed, "replayed datagrams");
-  add(rejected(net::Reject::Malformed),
-      "malformed datagrams (last: " + s.lastMalformed + ")");
+  add(rejected(net::Reject::Malformed), "malformed datagrams (last: " + s.lastMalformed + ")");
   add(s.otherSession, "datagrams of other sessions while session " + std::to_string(s.session) +
                           " held the receiver");
   add(s.beforeHello, "datagrams before any hello");

@@ -126,8 +126,7 @@ bool StreamProcessor::continueWith(const net::HelloItem& item) {
                                 item.sender + ") has another camera (" + std::to_string(h.width) +
                                 "x" + std::to_string(h.height) +
                                 "): its frames and gyro are not mapped; the map keeps " +
-                                std::to_string(hello_->width) + "x" +
-                                std::to_string(hello_->height)
+                                std::to_string(hello_->width) + "x" + std::to_string(hello_->height)
                           : "sender '" + h.name + "' (" + item.sender + ") started session " +
                                 std::to_string(item.session) + ": the map continues");
   }

@@ -41,7 +41,8 @@ std::uint16_t portNumber(const std::string& text, const std::string& whole) {
   }
   if (text.empty() || used != text.size() || port < 1 || port > 65535 || text[0] == '+' ||
       text[0] == '-') {
-    throw std::invalid_argument("'" + text + "' is not a port number 1..65535 (in '" + whole + "')");
+    throw std::invalid_argument("'" + text + "' is not a port number 1..65535 (in '" + whole +
+                                "')");
   }
   return static_cast<std::uint16_t>(port);
 }

@@ -202,8 +202,8 @@ std::optional<Hello> decodeHello(Reader& r, std::string& why) {
   h.name.assign(name.begin(), name.end());
   // A camera no device has would be allocated for (an undistortion map of
   // 65535x65535 is 17 GB) or divided by downstream: refused here, by name.
-  why = cameraProblem(h.width, h.height, h.fx, h.fy, h.cx, h.cy,
-                      h.radtan ? &h.distortion : nullptr);
+  why =
+      cameraProblem(h.width, h.height, h.fx, h.fy, h.cx, h.cy, h.radtan ? &h.distortion : nullptr);
   if (why.empty() && !finite({h.distortion[0], h.distortion[1], h.distortion[2], h.distortion[3]}))
     why = "distortion is not finite";
   // 0 is allowed for both: an unknown frame rate, a sender without a gyroscope.
@@ -212,8 +212,7 @@ std::optional<Hello> decodeHello(Reader& r, std::string& why) {
       why = "frame " + p;
   }
   if (why.empty() && h.gyroRate_hz != 0) {
-    if (const auto p = rateProblem(h.gyroRate_hz, kMaxGyroRate_hz); !p.empty())
-      why = "gyro " + p;
+    if (const auto p = rateProblem(h.gyroRate_hz, kMaxGyroRate_hz); !p.empty()) why = "gyro " + p;
   }
   const double norm = std::sqrt(h.start[0] * h.start[0] + h.start[1] * h.start[1] +
                                 h.start[2] * h.start[2] + h.start[3] * h.start[3]);
@@ -270,9 +269,8 @@ std::optional<GyroBatch> decodeGyro(Reader& r, std::string& why) {
   const auto reserved = r.get<std::uint16_t>();
   if (!r.ok() || count == 0 || count > kMaxGyroPerBatch || reserved != 0 ||
       r.remaining() != count * kGyroSampleBytes) {
-    why = "gyro batch: " + std::to_string(count) + " readings in " +
-          std::to_string(r.remaining()) + " bytes (1.." + std::to_string(kMaxGyroPerBatch) +
-          " of 32 bytes each, reserved 0)";
+    why = "gyro batch: " + std::to_string(count) + " readings in " + std::to_string(r.remaining()) +
+          " bytes (1.." + std::to_string(kMaxGyroPerBatch) + " of 32 bytes each, reserved 0)";
     return {};
   }
   g.readings.resize(count);
@@ -311,19 +309,6 @@ std::optional<Bye> decodeBye(Reader& r, std::string& why) {
 }
 
 }  // namespace
-
-bool sameStream(const Hello& a, const Hello& b) {
-  Hello x = a;
-  x.wall_ns = b.wall_ns;
-  x.sessionStartWall_ns = b.sessionStartWall_ns;
-  return x == b;
-}
-
-bool sameCamera(const Hello& a, const Hello& b) {
-  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
-         a.cx == b.cx && a.cy == b.cy && a.radtan == b.radtan &&
-         (!a.radtan || a.distortion == b.distortion);
-}
 
 const char* rejectName(Reject r) {
   switch (r) {
@@ -388,7 +373,8 @@ std::vector<std::uint8_t> readSmallRegularFile(const std::string& path, std::siz
   while (got < bytes.size()) {
     const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw std::runtime_error("cannot read key file '" + path + "': " + std::strerror(errno));
+    if (n < 0)
+      throw std::runtime_error("cannot read key file '" + path + "': " + std::strerror(errno));
     if (n == 0) break;
     got += static_cast<std::size_t>(n);
   }

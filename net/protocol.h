@@ -65,13 +65,24 @@ struct Hello {
   std::int64_t sessionStartWall_ns = 0;
   bool operator==(const Hello&) const = default;
 };
-// Whether two hellos describe the same stream (all but the clock stamps): a
-// repeated one is a heartbeat.
-bool sameStream(const Hello& a, const Hello& b);
 
 // Whether two hellos describe the same camera (size, intrinsics, distortion):
-// frames of the one can go into a map built from the other.
-bool sameCamera(const Hello& a, const Hello& b);
+// frames of the one can go into a map built from the other.  (This and
+// sameStream are inline: the processing uses them without the socket code.)
+inline bool sameCamera(const Hello& a, const Hello& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
+         a.cx == b.cx && a.cy == b.cy && a.radtan == b.radtan &&
+         (!a.radtan || a.distortion == b.distortion);
+}
+
+// Whether two hellos describe the same stream (all but the clock stamps): a
+// repeated one is a heartbeat.
+inline bool sameStream(const Hello& a, const Hello& b) {
+  Hello x = a;
+  x.wall_ns = b.wall_ns;
+  x.sessionStartWall_ns = b.sessionStartWall_ns;
+  return x == b;
+}
 
 // One piece of one JPEG.  Fragments of a frame all carry the same frame id,
 // count, total size, CRC and capture time; index i holds bytes

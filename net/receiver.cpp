@@ -211,8 +211,7 @@ void Receiver::start() {
   if (!m.config.acceptFrom.empty()) {
     core.acceptFrom = parseIpAddress(m.config.acceptFrom);
     if (!core.acceptFrom) {
-      throw std::runtime_error("--accept-from: '" + m.config.acceptFrom +
-                               "' is not an IP address");
+      throw std::runtime_error("--accept-from: '" + m.config.acceptFrom + "' is not an IP address");
     }
   }
   core.key = m.config.key;

@@ -28,7 +28,8 @@ ReceiverStats ReceiverCore::stats() const {
   s.duplicateFragments = carried_.duplicateFragments + reassembler_.duplicateFragments();
   s.staleFragments = carried_.staleFragments + reassembler_.staleFragments();
   for (std::size_t i = 0; i < s.framesDropped.size(); ++i) {
-    s.framesDropped[i] = carried_.framesDropped[i] + reassembler_.dropped(static_cast<FrameDrop>(i));
+    s.framesDropped[i] =
+        carried_.framesDropped[i] + reassembler_.dropped(static_cast<FrameDrop>(i));
   }
   const std::uint64_t accounted =
       reassembler_.completed() + reassembler_.droppedTotal() + reassembler_.inFlight();
@@ -115,8 +116,7 @@ void ReceiverCore::carryCounts() {
   carried_.framesUnseen = now.framesUnseen;
 }
 
-void ReceiverCore::startSession(const Header& header, const PeerAddress& from,
-                                const Arrival& at) {
+void ReceiverCore::startSession(const Header& header, const PeerAddress& from, const Arrival& at) {
   reassembler_.flush();
   carryCounts();
   locked_ = true;
@@ -211,12 +211,14 @@ namespace {
 std::int64_t saturatingAdd(std::int64_t a, std::int64_t b) {
   std::int64_t r = 0;
   if (!__builtin_add_overflow(a, b, &r)) return r;
-  return b > 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
+  return b > 0 ? std::numeric_limits<std::int64_t>::max()
+               : std::numeric_limits<std::int64_t>::min();
 }
 std::int64_t saturatingSub(std::int64_t a, std::int64_t b) {
   std::int64_t r = 0;
   if (!__builtin_sub_overflow(a, b, &r)) return r;
-  return b < 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
+  return b < 0 ? std::numeric_limits<std::int64_t>::max()
+               : std::numeric_limits<std::int64_t>::min();
 }
 
 }  // namespace
@@ -227,9 +229,8 @@ void ReceiverCore::splice(std::int64_t& t_ns) {
     offsetPending_ = false;
     // Only a clock that would go back is moved: a sender whose clock runs on
     // across its restart keeps its times (and the gap they show).
-    offset_ns_ = t_ns <= *lastOut_ns_
-                     ? saturatingAdd(saturatingSub(*lastOut_ns_, t_ns), spliceGap_ns_)
-                     : 0;
+    offset_ns_ =
+        t_ns <= *lastOut_ns_ ? saturatingAdd(saturatingSub(*lastOut_ns_, t_ns), spliceGap_ns_) : 0;
   }
   t_ns = saturatingAdd(t_ns, offset_ns_);
   lastOut_ns_ = std::max(lastOut_ns_.value_or(t_ns), t_ns);
@@ -311,8 +312,7 @@ bool ReceiverCore::plausibleBye(const Header& header, const Bye& b, const Arriva
   const double frameSilence_s = static_cast<double>(at.mono_ns - frameProgress_ns_) * 1e-9;
   const double gyroSilence_s = static_cast<double>(at.mono_ns - gyroProgress_ns_) * 1e-9;
   const double framesMissing = static_cast<double>(b.framesSent) - static_cast<double>(frames);
-  const double gyroMissing =
-      static_cast<double>(b.gyroSent) - static_cast<double>(nextGyroIndex_);
+  const double gyroMissing = static_cast<double>(b.gyroSent) - static_cast<double>(nextGyroIndex_);
   const auto sequenceAhead = static_cast<std::int32_t>(header.sequence - highestSequence_);
   return framesMissing >= 0 && framesMissing <= kFrameWindow + kMaxFrameRate_hz * frameSilence_s &&
          gyroMissing >= 0 && gyroMissing <= kGyroWindow + kMaxGyroRate_hz * gyroSilence_s &&

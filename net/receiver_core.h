@@ -97,9 +97,9 @@ class ReceiverCore {
   std::optional<Hello> hello_;
   FrameGate frameGate_;
   GyroGate gyroGate_;
-  std::uint64_t nextGyroIndex_ = 0;         // the next gyro index expected
+  std::uint64_t nextGyroIndex_ = 0;          // the next gyro index expected
   std::optional<std::int64_t> lastGyro_ns_;  // the last reading handed on
-  std::uint32_t highestSequence_ = 0;       // of the session's accepted datagrams
+  std::uint32_t highestSequence_ = 0;        // of the session's accepted datagrams
   // Arrival of the session's start or last frame handed on, and last reading:
   // how far a bye's counts may plausibly be ahead of what arrived.
   std::int64_t frameProgress_ns_ = 0, gyroProgress_ns_ = 0;

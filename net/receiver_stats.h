@@ -27,7 +27,7 @@ struct ReceiverStats {
   bool bye = false;
   std::uint64_t framesComplete = 0, duplicateFragments = 0, staleFragments = 0;
   std::array<std::uint64_t, static_cast<std::size_t>(FrameDrop::kCount)> framesDropped{};
-  std::uint64_t framesUnseen = 0;        // frame ids no fragment of arrived
+  std::uint64_t framesUnseen = 0;  // frame ids no fragment of arrived
   // Implausible jumps, refused (keyless streams can be forged): fragments whose
   // frame id is far ahead of the session's, gyro readings whose index or time
   // is; and the times a jump was taken as the stream's after a few consistent
@@ -38,7 +38,8 @@ struct ReceiverStats {
   // Keyed streams: hellos stamped outside the receiver's clock window (or not
   // newer than their session's last), and datagrams whose sequence number the
   // session's anti-replay window has seen or left behind.
-  std::uint64_t staleHellos = 0, replayed = 0;  // a bye whose counts or sequence cannot be the sender's
+  std::uint64_t staleHellos = 0,
+                replayed = 0;            // a bye whose counts or sequence cannot be the sender's
   std::uint64_t framesQueueDropped = 0;  // complete, but replaced in the queue by newer ones
   std::uint64_t gyroReadings = 0, gyroLost = 0, gyroGaps = 0, gyroStale = 0;
   std::uint32_t session = 0;

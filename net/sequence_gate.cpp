@@ -49,7 +49,8 @@ GyroGate::Verdict GyroGate::check(std::uint32_t index, std::int64_t t_ns, std::u
     agreeing_ = 0;
     return Verdict::Accept;
   }
-  const bool agrees = candidate_ && follows(index, t_ns, candidate_->nextIndex, candidate_->last_ns);
+  const bool agrees =
+      candidate_ && follows(index, t_ns, candidate_->nextIndex, candidate_->last_ns);
   agreeing_ = agrees ? agreeing_ + 1 : 1;
   candidate_ = Candidate{std::uint64_t{lastIndex} + 1, last_ns};
   if (agreeing_ < kGyroConfirm) return Verdict::Refuse;

@@ -214,8 +214,7 @@ TEST(StreamProcessor, ANewSessionWithAnotherCameraStaysOutOfAMapThatHoldsFrames)
   EXPECT_EQ(p.counts().otherCamera, 2);
   EXPECT_EQ(p.counts().rejected, 0) << "kept out, not tried";
   ASSERT_FALSE(warnings.empty());
-  EXPECT_NE(warnings.back().find("another camera (200x120)"), std::string::npos)
-      << warnings.back();
+  EXPECT_NE(warnings.back().find("another camera (200x120)"), std::string::npos) << warnings.back();
   // The map's camera comes back: its frames go in again.
   p.consume(newSession(helloFor(160, 120, 200), 3));
   p.consume(frameItem(0, 1150 * ms, noiseJpeg(160, 120, 3)));

@@ -1,12 +1,12 @@
 // Addresses: HOST:PORT as typed (IPv6 in brackets), and a peer's address
 // normalised so an IPv4 sender on a dual-stack socket is its IPv4 address.
-#include "net/address.h"
-
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 
 #include <stdexcept>
+
+#include "net/address.h"
 
 namespace microsnap::net {
 namespace {

@@ -60,8 +60,7 @@ class Session {
   // Frame `id`: `fragments` fragments of random bytes.
   void frame(std::uint32_t id, int fragments = 3) {
     const Bytes jpeg = bytes(static_cast<std::size_t>(fragments) * kMaxFragmentData - 100);
-    for (const Fragment& f : fragment(jpeg, id, 1'000'000 + 33'000'000 * std::int64_t{id}))
-      send(f);
+    for (const Fragment& f : fragment(jpeg, id, 1'000'000 + 33'000'000 * std::int64_t{id})) send(f);
   }
   // Readings [first, first + n), 5 ms apart from t0.
   void gyro(std::uint32_t first, int n, std::int64_t t0_ns) {

@@ -326,7 +326,8 @@ TEST(NetProtocol, WrongMagicVersionOrTypeIsNamed) {
   }
   Bytes v1 = d;
   v1[4] = 1;  // a sender of protocol version 1: refused, and said so
-  EXPECT_NE(decode(resealed(v1), kNoKey).detail.find("protocol version 1; this receiver speaks version 2"),
+  EXPECT_NE(decode(resealed(v1), kNoKey)
+                .detail.find("protocol version 1; this receiver speaks version 2"),
             std::string::npos);
   for (std::uint8_t type : {0, 5, 255}) {
     Bytes bad = d;

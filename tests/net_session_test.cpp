@@ -132,7 +132,7 @@ TEST(Sessions, ASenderThatRestartsWithoutAByeIsFollowedAndItsClockSpliced) {
   Sender first(r, 1, "before", 500 * kSecond_ns);
   first.stream(3);
   const std::int64_t lastOfFirst = r.times().back();
-  r.now_ns += 3 * kSecond_ns;  // the sender restarts: silence, then a new session
+  r.now_ns += 3 * kSecond_ns;                   // the sender restarts: silence, then a new session
   Sender again(r, 2, "after", 7 * kSecond_ns);  // a new process: its clock starts anew
   again.stream(2);
   const ReceiverStats s = r.core.stats();

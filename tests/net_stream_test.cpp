@@ -6,6 +6,7 @@
 // keys, address filters, second senders and floods are handled.  (Real
 // sockets: net_loopback_test.cpp, which asserts only what holds under loss.)
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -19,7 +20,6 @@
 #include <set>
 #include <stdexcept>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "net/protocol.h"
@@ -97,7 +97,8 @@ struct Link {
   void deliver(const Bytes& d, const PeerAddress& from = peer("127.0.0.1")) {
     now_ns += kDatagramInterval_ns;
     const auto wall = std::chrono::system_clock::now().time_since_epoch();
-    core.onDatagram(d, from, {now_ns, std::chrono::duration_cast<std::chrono::nanoseconds>(wall).count()});
+    core.onDatagram(d, from,
+                    {now_ns, std::chrono::duration_cast<std::chrono::nanoseconds>(wall).count()});
   }
   ReceiverCore core;
   std::vector<StreamItem> items;

@@ -23,9 +23,9 @@
 #include <deque>
 #include <fstream>
 #include <optional>
-#include <stdexcept>
 #include <set>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -105,15 +105,24 @@ class Harness {
     const auto op = static_cast<Op>(in.get<std::uint8_t>() % kOps);
     SenderState& s = senders_[in.get<std::uint8_t>() % senders_.size()];
     switch (op) {
-      case kHello: return sendAs(s, in, hello(s, in));
-      case kFragment: return sendAs(s, in, fragmentOf(s, in));
-      case kGyro: return sendAs(s, in, gyro(s, in));
-      case kBye: return sendAs(s, in, bye(s, in));
-      case kAdvance: return advance(in.get<std::uint32_t>() % 5'000'000'000u);
-      case kExpire: return core_->expire(mono_ns_);
-      case kReplay: return replay(in.get<std::uint8_t>());
-      case kRaw: return raw(in);
-      case kOps: break;
+      case kHello:
+        return sendAs(s, in, hello(s, in));
+      case kFragment:
+        return sendAs(s, in, fragmentOf(s, in));
+      case kGyro:
+        return sendAs(s, in, gyro(s, in));
+      case kBye:
+        return sendAs(s, in, bye(s, in));
+      case kAdvance:
+        return advance(in.get<std::uint32_t>() % 5'000'000'000u);
+      case kExpire:
+        return core_->expire(mono_ns_);
+      case kReplay:
+        return replay(in.get<std::uint8_t>());
+      case kRaw:
+        return raw(in);
+      case kOps:
+        break;
     }
   }
 
@@ -132,14 +141,13 @@ class Harness {
     core_->stop();
     checkInvariants();
     check(ends_ >= 1);
-    if (std::getenv("MICROSNAP_FUZZ_TRACE")) std::fprintf(stderr, "%s\n", core_->stats().json().c_str());
+    if (std::getenv("MICROSNAP_FUZZ_TRACE"))
+      std::fprintf(stderr, "%s\n", core_->stats().json().c_str());
   }
 
  private:
   std::int64_t wall() const { return kWallStart_ns + mono_ns_; }
-  void advance(std::int64_t ns) {
-    mono_ns_ += ns;
-  }
+  void advance(std::int64_t ns) { mono_ns_ += ns; }
 
   net::Hello hello(SenderState& s, Input& in) {
     net::Hello h;
@@ -172,7 +180,8 @@ class Harness {
     crcs_.insert(parts[0].frameCrc);
     net::Fragment f = parts[in.get<std::uint16_t>() % parts.size()];
     if (mode & 16) f.count = static_cast<std::uint16_t>(f.count + in.get<std::uint8_t>() % 3);
-    if (mode & 32) f.totalBytes = std::max<std::uint32_t>(1, in.get<std::uint32_t>() % net::kMaxFrameBytes);
+    if (mode & 32)
+      f.totalBytes = std::max<std::uint32_t>(1, in.get<std::uint32_t>() % net::kMaxFrameBytes);
     if (mode & 64) f.frameCrc ^= in.get<std::uint8_t>();
     crcs_.insert(f.frameCrc);
     if ((mode & 0x80) && id == s.frame) ++s.frame;
@@ -257,7 +266,7 @@ class Harness {
     if (const auto* f = std::get_if<net::FrameItem>(&item)) {
       ++framesOut_;
       check(!f->bytes.empty() && f->bytes.size() <= net::kMaxFrameBytes);
-      check(crcs_.count(net::crc32(f->bytes)) == 1);  // whole, and as some fragment claimed
+      check(crcs_.count(net::crc32(f->bytes)) == 1);   // whole, and as some fragment claimed
       check(!lastFrame_ || f->frameId > *lastFrame_);  // in order within a session
       lastFrame_ = f->frameId;
     } else if (const auto* g = std::get_if<net::GyroItem>(&item)) {
@@ -293,7 +302,8 @@ class Harness {
 
 void write(const std::string& path, const Bytes& bytes) {
   std::ofstream(path, std::ios::binary)
-      .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+      .write(reinterpret_cast<const char*>(bytes.data()),
+             static_cast<std::streamsize>(bytes.size()));
 }
 
 void helloOp(Output& o, std::uint8_t sender) {
@@ -314,7 +324,11 @@ void gyroOps(Output& o, std::uint8_t sender) {
   o.put(std::uint8_t{0});
 }
 void byeOp(Output& o, std::uint8_t sender) {
-  o.put(std::uint8_t{kBye}).put(sender).put(std::uint8_t{2}).put(std::uint8_t{1}).put(std::uint8_t{0});
+  o.put(std::uint8_t{kBye})
+      .put(sender)
+      .put(std::uint8_t{2})
+      .put(std::uint8_t{1})
+      .put(std::uint8_t{0});
 }
 
 void writeSeeds(const std::string& dir) {
@@ -338,9 +352,17 @@ void writeSeeds(const std::string& dir) {
     frameOps(forged, 0);
     // A fragment far ahead and a gyro batch at a far index and time.
     forged.put(std::uint8_t{kFragment}).put(std::uint8_t{0}).put(std::uint8_t{4});
-    forged.put(std::uint32_t{0xFFFFFFF0}).put(std::uint16_t{10}).put(std::uint16_t{0}).put(std::uint8_t{0});
-    forged.put(std::uint8_t{kGyro}).put(std::uint8_t{0}).put(std::uint8_t{3}).put(std::uint32_t{0x7FFFFFFF});
-    forged.put(std::uint8_t{0}).put(std::uint64_t{9'000'000'000'000'000'000ULL}).put(std::uint16_t{1});
+    forged.put(std::uint32_t{0xFFFFFFF0})
+        .put(std::uint16_t{10})
+        .put(std::uint16_t{0})
+        .put(std::uint8_t{0});
+    forged.put(std::uint8_t{kGyro})
+        .put(std::uint8_t{0})
+        .put(std::uint8_t{3})
+        .put(std::uint32_t{0x7FFFFFFF});
+    forged.put(std::uint8_t{0})
+        .put(std::uint64_t{9'000'000'000'000'000'000ULL})
+        .put(std::uint16_t{1});
     forged.put(std::uint8_t{1}).put(std::uint8_t{0});
     forged.put(std::uint8_t{kReplay}).put(std::uint8_t{0}).put(std::uint8_t{3});
   }
