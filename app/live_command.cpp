@@ -8,15 +8,18 @@
 
 #include <atomic>
 #include <csignal>
+#include <deque>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include "app/commands.h"
 #include "app/json.h"
-#include "app/stream_recorder.h"
 #include "app/stream_options.h"
 #include "app/stream_processor.h"
+#include "app/stream_recorder.h"
 #include "app/ui_session.h"
 #include "net/receiver.h"
 
@@ -69,14 +72,38 @@ class Recorder {
     if (writer_) writer_->close();
   }
 
+  // As the processing maps: the recording's camera is the hello in force at
+  // the first frame (a hello with no frame after it, as a forged one, leaves
+  // no trace); a later session with another camera is not recorded into it;
+  // gyro before the first frame waits for it (at most kEarlyGyro items).
   void write(const net::StreamItem& item) {
     if (const auto* h = std::get_if<net::HelloItem>(&item)) {
-      if (!writer_) writer_ = std::make_unique<StreamRecorder>(dir_, h->hello);
-    } else if (writer_) {
-      writer_->take(item);
+      if (!writer_) {
+        if (hello_ && !net::sameCamera(*hello_, h->hello)) early_.clear();
+        hello_ = h->hello;
+      } else if (h->replacesSession) {
+        otherCamera_ = !net::sameCamera(*hello_, h->hello);
+      }
+      return;
     }
+    if (otherCamera_ || !hello_) return;
+    if (!writer_) {
+      if (!std::holds_alternative<net::FrameItem>(item)) {
+        early_.push_back(item);
+        if (early_.size() > kEarlyGyro) early_.pop_front();
+        return;
+      }
+      writer_ = std::make_unique<StreamRecorder>(dir_, *hello_);
+      for (const net::StreamItem& g : early_) writer_->take(g);
+      early_.clear();
+    }
+    writer_->take(item);
   }
 
+  static constexpr std::size_t kEarlyGyro = 4096;  // gyro items kept before the first frame
+  std::optional<net::Hello> hello_;
+  std::deque<net::StreamItem> early_;
+  bool otherCamera_ = false;
   std::string dir_;
   net::HandoffQueue& queue_;
   std::unique_ptr<StreamRecorder> writer_;
@@ -108,6 +135,64 @@ std::vector<std::string> receiverLines(const net::ReceiverStats& s) {
   return out;
 }
 
+// --record: the folder exists (made if need be), is a folder, can be written
+// and holds no recording yet; else a UsageError naming it, before streaming.
+void prepareRecordingFolder(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir)) {
+    throw UsageError("--record: '" + dir + "' is not a folder and cannot be made one" +
+                     (ec ? ": " + ec.message() : ""));
+  }
+  if (fs::exists(fs::path(dir) / "cam0" / "data.csv")) {
+    throw UsageError("--record: '" + dir +
+                     "' already holds a recording (cam0/data.csv); choose a new folder");
+  }
+  const fs::path probe = fs::path(dir) / ".microsnap-write-test";
+  const bool writable = std::ofstream(probe).good();
+  fs::remove(probe, ec);
+  if (!writable) throw UsageError("--record: cannot write in '" + dir + "'");
+}
+
+// Seconds since the receiver last accepted a datagram of its session, or since
+// `started` while no session has begun.
+double secondsWithoutAcceptedDatagram(const net::Receiver& receiver,
+                                      std::chrono::steady_clock::time_point started) {
+  const double silence = receiver.silence_s();
+  return silence >= 0
+             ? silence
+             : std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+}
+
+// Why a run mapped no frame, from the counts: every cause that occurred.
+std::string whyNoFrame(const net::ReceiverStats& s, const StreamCounts& c) {
+  std::vector<std::string> causes;
+  auto add = [&](std::uint64_t n, const std::string& what) {
+    if (n > 0) causes.push_back(std::to_string(n) + " " + what);
+  };
+  const auto rejected = [&](net::Reject r) { return s.rejected[static_cast<std::size_t>(r)]; };
+  if (s.datagrams == 0) return "no datagram arrived (is the sender sending to this port?)";
+  add(s.foreignAddress, "datagrams from an address other than --accept-from");
+  add(rejected(net::Reject::BadVersion),
+      "datagrams of another protocol version (both ends need the same microsnap)");
+  add(rejected(net::Reject::Unauthenticated), "datagrams without a tag (the sender has no key)");
+  add(rejected(net::Reject::BadTag), "datagrams with a wrong tag (the key files differ)");
+  add(s.staleHellos, "keyed hellos stamped more than 60 s from this clock (set both clocks)");
+  add(s.replayed, "replayed datagrams");
+  add(rejected(net::Reject::Malformed), "malformed datagrams (last: " + s.lastMalformed + ")");
+  add(s.otherSession, "datagrams of other sessions while session " + std::to_string(s.session) +
+                          " held the receiver");
+  add(s.beforeHello, "datagrams before any hello");
+  add(s.framesDroppedTotal(), "frames dropped in reassembly");
+  add(static_cast<std::uint64_t>(c.undecodable + c.rejected), "frames received but not usable");
+  add(static_cast<std::uint64_t>(c.otherCamera), "frames and gyro items of another camera");
+  if (causes.empty()) return s.hellos > 0 ? "the sender sent no frame" : "no hello arrived";
+  std::string out;
+  for (const std::string& cause : causes) out += (out.empty() ? "" : "; ") + cause;
+  return out;
+}
+
 }  // namespace
 
 int runLive(const std::vector<std::string>& args) {
@@ -118,7 +203,7 @@ int runLive(const std::vector<std::string>& args) {
   const Options o("microsnap live", args, valueOptions, {"quiet", "ui", "no-ui"});
   const bool withUi = o.flag("ui") && !o.flag("no-ui");
   net::ReceiverConfig config;
-  config.bindAddress = o.text("bind", "0.0.0.0");
+  config.bindAddress = o.text("bind", "");  // every address, IPv6 and IPv4
   config.port = static_cast<std::uint16_t>(o.integer("port", 5600, 0, 65535));
   config.acceptFrom = o.text("accept-from", "");
   const double idle_s = o.real("idle", 0, 0, 1e6);
@@ -137,23 +222,23 @@ int runLive(const std::vector<std::string>& args) {
     throw UsageError(e.what());
   }
   const std::string recordDir = o.text("record", "");
-  if (!recordDir.empty() && std::filesystem::exists(recordDir + "/cam0/data.csv")) {
-    throw UsageError("--record: '" + recordDir +
-                     "' already holds a recording (cam0/data.csv); choose a new folder");
-  }
+  if (!recordDir.empty()) prepareRecordingFolder(recordDir);  // before a datagram is taken
 
   net::HandoffQueue queue(static_cast<std::size_t>(queueFrames),
                           net::HandoffQueue::Policy::NewestWins);
+  // The recording keeps every frame the receiver hands on: a disk that falls
+  // 256 frames behind holds the receiver up (the socket then loses datagrams,
+  // counted), never a frame silently missing from the recording.
   std::unique_ptr<net::HandoffQueue> recordQueue;
   if (!recordDir.empty()) {
     recordQueue =
-        std::make_unique<net::HandoffQueue>(256, net::HandoffQueue::Policy::NewestWins, 1 << 16);
+        std::make_unique<net::HandoffQueue>(256, net::HandoffQueue::Policy::Block, 1 << 16);
   }
   net::Receiver receiver(config, queue, recordQueue.get());
   receiver.start();  // std::runtime_error naming address and port
   std::unique_ptr<Recorder> recorder;
   if (recordQueue) recorder = std::make_unique<Recorder>(recordDir, *recordQueue);
-  std::cerr << "listening on " << config.bindAddress << ":" << receiver.port()
+  std::cerr << "listening on " << receiver.boundEndpoint()
             << (config.key.empty() ? "" : " (authenticated)")
             << (recordDir.empty() ? "" : ", recording to " + recordDir) << std::endl;
 
@@ -167,24 +252,22 @@ int runLive(const std::vector<std::string>& args) {
             : [](const std::string& line) { std::cout << line << "\n"; },
       [](const std::string& w) { std::cerr << "warning: " << w << "\n"; });
   if (withUi) {
-    const std::string name = "live " + config.bindAddress + ":" + std::to_string(receiver.port());
+    const std::string name = "live " + receiver.boundEndpoint();
     runStreamWithUi(
         processor, queue, name, [&] { return receiverLines(receiver.stats()); },
         windowOptionsFrom(o), &gStop);
   } else {
-    auto lastItem = std::chrono::steady_clock::now();
+    const auto started = std::chrono::steady_clock::now();
     bool announced = false;
     while (!gStop) {
       auto item = queue.pop(std::chrono::milliseconds(100));
-      if (!item) {
-        if (idle_s > 0 && processor.hello() &&
-            std::chrono::steady_clock::now() - lastItem > std::chrono::duration<double>(idle_s)) {
-          std::cerr << "no data for " << idle_s << " s: stopping\n";
+      if (!item) {  // the queue is empty: everything that arrived is processed
+        if (idle_s > 0 && secondsWithoutAcceptedDatagram(receiver, started) >= idle_s) {
+          std::cerr << "no datagram accepted for " << idle_s << " s: stopping\n";
           break;
         }
         continue;
       }
-      lastItem = std::chrono::steady_clock::now();
       if (!announced && std::holds_alternative<net::HelloItem>(*item)) {
         announce(std::get<net::HelloItem>(*item));
         announced = true;
@@ -207,6 +290,10 @@ int runLive(const std::vector<std::string>& args) {
                                                          : "idle")
             << ", " << processor.summaryMembers() << ", \"receiver\": " << stats.json()
             << ", \"recording\": " << (recorder ? recorder->json() : "null") << "}" << std::endl;
+  if (processor.counts().frames == 0) {
+    std::cerr << "error: no frame was mapped: " << whyNoFrame(stats, processor.counts()) << "\n";
+    return 1;
+  }
   return 0;
 }
 

@@ -11,10 +11,15 @@ target_include_directories(microsnap_limits PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(microsnap_limits PRIVATE microsnap_warnings)
 
 add_library(microsnap_net STATIC
+  address.cpp
   handoff_queue.cpp
   protocol.cpp
   reassembler.cpp
+  replay_window.cpp
+  sequence_gate.cpp
   receiver.cpp
+  receiver_core.cpp
+  receiver_stats.cpp
   sender.cpp)
 target_include_directories(microsnap_net PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(microsnap_net

@@ -1,15 +1,20 @@
 #include "net/protocol.h"
 
+#include <fcntl.h>
 #include <openssl/crypto.h>
 #include <openssl/evp.h>
 #include <openssl/hmac.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <bit>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <stdexcept>
+
+#include "net/limits.h"
 
 namespace microsnap::net {
 
@@ -120,6 +125,9 @@ void encodePayload(Writer& w, const Hello& h) {
   w.putDouble(h.gyroRate_hz);
   w.put(h.origin_ns);
   for (double v : h.start) w.putDouble(v);
+  w.put(h.wall_ns);
+  w.put(h.sessionStartWall_ns);
+  w.put(std::uint64_t{0});  // receiver nonce: reserved for the answer channel
   w.put(static_cast<std::uint8_t>(h.name.size()));
   w.putBytes({reinterpret_cast<const std::uint8_t*>(h.name.data()), h.name.size()});
 }
@@ -154,7 +162,8 @@ void encodePayload(Writer& w, const Bye& b) {
   w.put(b.gyroSent);
 }
 
-std::optional<Hello> decodeHello(Reader& r) {
+// The payload parsers: a value, or nothing and `why` says what was wrong.
+std::optional<Hello> decodeHello(Reader& r, std::string& why) {
   Hello h;
   h.width = r.get<std::uint16_t>();
   h.height = r.get<std::uint16_t>();
@@ -168,26 +177,55 @@ std::optional<Hello> decodeHello(Reader& r) {
   h.gyroRate_hz = r.getDouble();
   h.origin_ns = r.get<std::int64_t>();
   for (double& v : h.start) v = r.getDouble();
+  h.wall_ns = r.get<std::int64_t>();
+  h.sessionStartWall_ns = r.get<std::int64_t>();
+  const auto receiverNonce = r.get<std::uint64_t>();
   const auto nameBytes = r.get<std::uint8_t>();
   const auto name = r.getBytes(nameBytes);
-  if (!r.ok() || r.remaining() != 0 || radtan > 1 || nameBytes > kMaxNameBytes) return {};
+  if (!r.ok() || r.remaining() != 0 || nameBytes > kMaxNameBytes) {
+    why = "hello: its size does not add up (name of " + std::to_string(nameBytes) + " bytes)";
+    return {};
+  }
+  if (radtan > 1) {
+    why = "hello: radtan " + std::to_string(radtan) + " is neither 0 nor 1";
+    return {};
+  }
+  if (receiverNonce != 0) {
+    why = "hello: receiver_nonce is reserved (0) in version 2";
+    return {};
+  }
+  if (h.sessionStartWall_ns > h.wall_ns) {
+    why = "hello: its session starts after the hello was sent (session_start_wall_ns > wall_ns)";
+    return {};
+  }
   h.radtan = radtan == 1;
   h.name.assign(name.begin(), name.end());
-  if (h.width == 0 || h.height == 0 ||
-      !finite({h.fx, h.fy, h.cx, h.cy, h.distortion[0], h.distortion[1], h.distortion[2],
-               h.distortion[3], h.frameRate_hz, h.gyroRate_hz, h.start[0], h.start[1], h.start[2],
-               h.start[3]}) ||
-      !(h.fx > 0) || !(h.fy > 0) || h.frameRate_hz < 0 || h.gyroRate_hz < 0 ||
-      h.gyroRate_hz > 100000) {
-    return {};
+  // A camera no device has would be allocated for (an undistortion map of
+  // 65535x65535 is 17 GB) or divided by downstream: refused here, by name.
+  why =
+      cameraProblem(h.width, h.height, h.fx, h.fy, h.cx, h.cy, h.radtan ? &h.distortion : nullptr);
+  if (why.empty() && !finite({h.distortion[0], h.distortion[1], h.distortion[2], h.distortion[3]}))
+    why = "distortion is not finite";
+  // 0 is allowed for both: an unknown frame rate, a sender without a gyroscope.
+  if (why.empty() && h.frameRate_hz != 0) {
+    if (const auto p = rateProblem(h.frameRate_hz, kMaxFrameRate_hz); !p.empty())
+      why = "frame " + p;
+  }
+  if (why.empty() && h.gyroRate_hz != 0) {
+    if (const auto p = rateProblem(h.gyroRate_hz, kMaxGyroRate_hz); !p.empty()) why = "gyro " + p;
   }
   const double norm = std::sqrt(h.start[0] * h.start[0] + h.start[1] * h.start[1] +
                                 h.start[2] * h.start[2] + h.start[3] * h.start[3]);
-  if (std::abs(norm - 1.0) > 1e-6) return {};
+  if (why.empty() && !(std::abs(norm - 1.0) <= 1e-6))
+    why = "the start orientation is not a unit quaternion (norm " + std::to_string(norm) + ")";
+  if (!why.empty()) {
+    why = "hello: " + why;
+    return {};
+  }
   return h;
 }
 
-std::optional<Fragment> decodeFragment(Reader& r) {
+std::optional<Fragment> decodeFragment(Reader& r, std::string& why) {
   Fragment f;
   f.frameId = r.get<std::uint32_t>();
   f.index = r.get<std::uint16_t>();
@@ -201,37 +239,72 @@ std::optional<Fragment> decodeFragment(Reader& r) {
       f.totalBytes > kMaxFrameBytes || f.data.empty() ||
       static_cast<std::uint64_t>(f.offset) + f.data.size() > f.totalBytes ||
       static_cast<std::uint64_t>(f.count) * kMaxFragmentData < f.totalBytes) {
+    why = "fragment: index " + std::to_string(f.index) + " of " + std::to_string(f.count) +
+          ", offset " + std::to_string(f.offset) + " + " + std::to_string(f.data.size()) +
+          " bytes of a " + std::to_string(f.totalBytes) + "-byte frame do not add up";
     return {};
   }
   return f;
 }
 
-std::optional<GyroBatch> decodeGyro(Reader& r) {
+// Why one reading's rates are not a gyroscope's (empty when they are).
+std::string rateProblemOf(const GyroReading& reading) {
+  static constexpr const char* kAxes[] = {"x", "y", "z"};
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    const double v = reading.rate_rad_s[axis];
+    if (!(std::abs(v) <= kMaxAngularRate_rad_s)) {
+      char b[40];
+      std::snprintf(b, sizeof b, "%.6g", v);
+      return std::string("rate ") + kAxes[axis] + " " + b + " rad/s is not within +-" +
+             std::to_string(static_cast<int>(kMaxAngularRate_rad_s));
+    }
+  }
+  return {};
+}
+
+std::optional<GyroBatch> decodeGyro(Reader& r, std::string& why) {
   GyroBatch g;
   g.firstIndex = r.get<std::uint32_t>();
   const auto count = r.get<std::uint16_t>();
   const auto reserved = r.get<std::uint16_t>();
   if (!r.ok() || count == 0 || count > kMaxGyroPerBatch || reserved != 0 ||
       r.remaining() != count * kGyroSampleBytes) {
+    why = "gyro batch: " + std::to_string(count) + " readings in " + std::to_string(r.remaining()) +
+          " bytes (1.." + std::to_string(kMaxGyroPerBatch) + " of 32 bytes each, reserved 0)";
     return {};
   }
   g.readings.resize(count);
-  for (GyroReading& reading : g.readings) {
+  for (std::size_t i = 0; i < g.readings.size(); ++i) {
+    GyroReading& reading = g.readings[i];
     reading.t_ns = r.get<std::int64_t>();
     for (double& v : reading.rate_rad_s) v = r.getDouble();
-    if (!finite({reading.rate_rad_s[0], reading.rate_rad_s[1], reading.rate_rad_s[2]})) return {};
+    why = rateProblemOf(reading);
+    if (i > 0 && why.empty() && reading.t_ns <= g.readings[i - 1].t_ns)
+      why = "reading " + std::to_string(i) + " is not after the one before it";
+    if (!why.empty()) {
+      why = "gyro batch: " + why;
+      return {};
+    }
   }
-  for (std::size_t i = 1; i < g.readings.size(); ++i) {
-    if (g.readings[i].t_ns <= g.readings[i - 1].t_ns) return {};  // a batch is in time order
+  // Unsigned: the difference of two i64 times never overflows.
+  const auto span_ns = static_cast<std::uint64_t>(g.readings.back().t_ns) -
+                       static_cast<std::uint64_t>(g.readings.front().t_ns);
+  if (span_ns > static_cast<std::uint64_t>(kMaxGyroBatchSpan_ns)) {
+    why = "gyro batch: spans " + std::to_string(span_ns) + " ns, more than " +
+          std::to_string(kMaxGyroBatchSpan_ns) + " ns";
+    return {};
   }
   return g;
 }
 
-std::optional<Bye> decodeBye(Reader& r) {
+std::optional<Bye> decodeBye(Reader& r, std::string& why) {
   Bye b;
   b.framesSent = r.get<std::uint32_t>();
   b.gyroSent = r.get<std::uint32_t>();
-  if (!r.ok() || r.remaining() != 0) return {};
+  if (!r.ok() || r.remaining() != 0) {
+    why = "bye: not 8 bytes";
+    return {};
+  }
   return b;
 }
 
@@ -270,12 +343,51 @@ std::uint32_t crc32(std::span<const std::uint8_t> bytes, std::uint32_t crc) {
   return ~c;
 }
 
+namespace {
+
+// The bytes of a small regular file.  Opened without blocking (a FIFO with no
+// writer would otherwise wait for ever) and checked with fstat before a byte
+// is read: a directory, a device or a huge file is refused by what it is.
+std::vector<std::uint8_t> readSmallRegularFile(const std::string& path, std::size_t maxBytes) {
+  const auto fail = [&](const std::string& why) {
+    return std::runtime_error("key file '" + path + "' " + why);
+  };
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) {
+    throw std::runtime_error("cannot read key file '" + path + "': " + std::strerror(errno));
+  }
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw fail(std::string("cannot be examined: ") + std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) throw fail("is a directory, not a file holding a key");
+  if (!S_ISREG(st.st_mode)) throw fail("is not a regular file (a device, FIFO or socket)");
+  if (static_cast<std::uint64_t>(st.st_size) > maxBytes) {
+    throw fail("holds " + std::to_string(st.st_size) + " bytes; a key file holds at most " +
+               std::to_string(maxBytes));
+  }
+  std::vector<std::uint8_t> bytes(maxBytes + 1);  // one more: a file that grew is seen
+  std::size_t got = 0;
+  while (got < bytes.size()) {
+    const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0)
+      throw std::runtime_error("cannot read key file '" + path + "': " + std::strerror(errno));
+    if (n == 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  if (got > maxBytes) throw fail("grew past " + std::to_string(maxBytes) + " bytes while read");
+  bytes.resize(got);
+  return bytes;
+}
+
+}  // namespace
+
 Key loadKeyFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read key file '" + path + "'");
   Key key;
-  key.bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  if (in.bad()) throw std::runtime_error("cannot read key file '" + path + "'");
+  key.bytes = readSmallRegularFile(path, kMaxKeyFileBytes);
   if (!key.bytes.empty() && key.bytes.back() == '\n') key.bytes.pop_back();
   if (!key.bytes.empty() && key.bytes.back() == '\r') key.bytes.pop_back();
   if (key.bytes.size() < 16) {
@@ -356,7 +468,11 @@ Decoded decode(std::span<const std::uint8_t> datagram, const Key& key) {
   if (datagram.size() < kHeaderBytes) return refuse(Reject::Truncated);
   Reader r(datagram);
   if (r.get<std::uint32_t>() != kMagic) return refuse(Reject::BadMagic);
-  if (r.get<std::uint8_t>() != kVersion) return refuse(Reject::BadVersion);
+  if (const auto version = r.get<std::uint8_t>(); version != kVersion) {
+    d.detail = "protocol version " + std::to_string(version) + "; this receiver speaks version " +
+               std::to_string(kVersion) + " (update the sender)";
+    return refuse(Reject::BadVersion);
+  }
   const auto type = r.get<std::uint8_t>();
   if (type < 1 || type > 4) return refuse(Reject::BadType);
   const auto flags = r.get<std::uint8_t>();
@@ -371,6 +487,7 @@ Decoded decode(std::span<const std::uint8_t> datagram, const Key& key) {
   const auto reserved16 = r.get<std::uint16_t>();
   const auto crc = r.get<std::uint32_t>();
   if ((flags & ~kFlagAuthenticated) != 0 || reserved8 != 0 || reserved16 != 0) {
+    d.detail = "header: reserved bits set";
     return refuse(Reject::Malformed);
   }
   const bool tagged = (flags & kFlagAuthenticated) != 0;
@@ -392,16 +509,16 @@ Decoded decode(std::span<const std::uint8_t> datagram, const Key& key) {
   std::optional<Payload> payload;
   switch (h.type) {
     case MessageType::Hello:
-      if (auto p = decodeHello(body)) payload = std::move(*p);
+      if (auto p = decodeHello(body, d.detail)) payload = std::move(*p);
       break;
     case MessageType::Fragment:
-      if (auto p = decodeFragment(body)) payload = *p;
+      if (auto p = decodeFragment(body, d.detail)) payload = *p;
       break;
     case MessageType::Gyro:
-      if (auto p = decodeGyro(body)) payload = std::move(*p);
+      if (auto p = decodeGyro(body, d.detail)) payload = std::move(*p);
       break;
     case MessageType::Bye:
-      if (auto p = decodeBye(body)) payload = *p;
+      if (auto p = decodeBye(body, d.detail)) payload = *p;
       break;
   }
   if (!payload) return refuse(Reject::Malformed);

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "net/limits.h"
+
 namespace microsnap::net {
 
 namespace asio = boost::asio;
@@ -23,20 +25,37 @@ struct Sender::Impl {
   std::uint32_t nextGyro = 0;
   SenderStats stats;
   std::function<void(std::vector<std::uint8_t>)> tap;
+  std::int64_t started_ns = 0;  // real-time clock when the session began
 };
+
+namespace {
+std::int64_t wallNow_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+}  // namespace
 
 Sender::Sender(const std::string& host, std::uint16_t port, Key key, std::uint32_t session)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.key = std::move(key);
+  m.started_ns = wallNow_ns();
   boost::system::error_code ec;
-  udp::resolver resolver(m.io);
-  const auto results = resolver.resolve(udp::v4(), host, std::to_string(port), ec);
-  if (ec || results.empty()) {
-    throw std::runtime_error("cannot resolve " + host + ":" + std::to_string(port) +
-                             (ec ? ": " + ec.message() : ""));
+  // An address literal (IPv4 or IPv6) is used as it is; a name is resolved,
+  // to whichever family the resolver ranks first.
+  const auto literal = asio::ip::make_address(host, ec);
+  if (!ec) {
+    m.target = udp::endpoint(literal, port);
+  } else {
+    udp::resolver resolver(m.io);
+    const auto results = resolver.resolve(host, std::to_string(port), ec);
+    if (ec || results.empty()) {
+      throw std::runtime_error("cannot resolve " + host + ":" + std::to_string(port) +
+                               (ec ? ": " + ec.message() : ""));
+    }
+    m.target = *results.begin();
   }
-  m.target = *results.begin();
   m.socket.open(m.target.protocol(), ec);
   if (ec) throw std::runtime_error("cannot open a UDP socket: " + ec.message());
   boost::system::error_code ignored;
@@ -81,7 +100,11 @@ void Sender::send(const Payload& payload) {
 }
 
 void Sender::hello(const Hello& h) {
-  send(h);
+  // Stamped here, so a keyed receiver can tell a fresh hello from a captured one.
+  Hello stamped = h;
+  stamped.wall_ns = wallNow_ns();
+  stamped.sessionStartWall_ns = std::min(impl_->started_ns, stamped.wall_ns);
+  send(stamped);
   ++impl_->stats.hellos;
 }
 
@@ -101,17 +124,32 @@ std::uint32_t Sender::frame(std::span<const std::uint8_t> jpeg, std::int64_t cap
   return id;
 }
 
+namespace {
+
+// How many of `readings` (from the first) fit one batch: at most
+// kMaxGyroPerBatch, spanning at most kMaxGyroBatchSpan_ns.
+std::size_t batchLength(std::span<const GyroReading> readings) {
+  std::size_t n = 1;
+  while (n < std::min(kMaxGyroPerBatch, readings.size()) &&
+         readings[n].t_ns - readings[0].t_ns <= kMaxGyroBatchSpan_ns) {
+    ++n;
+  }
+  return n;
+}
+
+}  // namespace
+
 void Sender::gyro(std::span<const GyroReading> readings) {
   Impl& m = *impl_;
-  for (std::size_t i = 0; i < readings.size(); i += kMaxGyroPerBatch) {
+  while (!readings.empty()) {
+    const std::size_t n = batchLength(readings);
     GyroBatch batch;
     batch.firstIndex = m.nextGyro;
-    const std::size_t n = std::min(kMaxGyroPerBatch, readings.size() - i);
-    batch.readings.assign(readings.begin() + static_cast<std::ptrdiff_t>(i),
-                          readings.begin() + static_cast<std::ptrdiff_t>(i + n));
+    batch.readings.assign(readings.begin(), readings.begin() + static_cast<std::ptrdiff_t>(n));
     m.nextGyro += static_cast<std::uint32_t>(n);
     send(batch);
     m.stats.gyroReadings += n;
+    readings = readings.subspan(n);
   }
 }
 

@@ -14,8 +14,14 @@ add_executable(microsnap_tests
   limits_test.cpp
   live_pipeline_test.cpp
   motion_test.cpp
+  net_address_test.cpp
+  net_hostile_test.cpp
   net_loopback_test.cpp
   net_protocol_test.cpp
+  net_replay_test.cpp
+  net_sender_test.cpp
+  net_session_test.cpp
+  net_stream_test.cpp
   orientation_tracker_test.cpp
   pipeline_bounds_test.cpp
   reassembler_test.cpp
@@ -102,14 +108,42 @@ add_test(NAME live.bad_key_file_is_named
   COMMAND sh -c "$<TARGET_FILE:microsnap> live --key-file ${CMAKE_CURRENT_BINARY_DIR}/no-such.key; test $? -eq 2")
 set_tests_properties(live.bad_key_file_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "cannot read key file '.*no-such.key'")
+# A key file that is no small regular file is named at once, never read or waited on.
+add_test(NAME live.key_file_that_is_a_device_is_named
+  COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --key-file /dev/zero; test $? -eq 2")
+set_tests_properties(live.key_file_that_is_a_device_is_named PROPERTIES TIMEOUT 20
+  PASS_REGULAR_EXPRESSION "key file '/dev/zero' is not a regular file")
+add_test(NAME send.key_file_that_is_a_directory_is_named
+  COMMAND sh -c "$<TARGET_FILE:microsnap-send> --images . --key-file ${CMAKE_CURRENT_SOURCE_DIR}; test $? -eq 2")
+set_tests_properties(send.key_file_that_is_a_directory_is_named PROPERTIES TIMEOUT 20
+  PASS_REGULAR_EXPRESSION "key file '.*tests' is a directory")
 add_test(NAME live.refuses_to_overwrite_a_recording
   COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --record ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt/mav0; test $? -eq 2")
 set_tests_properties(live.refuses_to_overwrite_a_recording PROPERTIES
   PASS_REGULAR_EXPRESSION "already holds a recording")
+# --record that cannot be written fails before streaming (exit 2, the path named).
+add_test(NAME live.record_on_a_file_fails_before_streaming
+  COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --record ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt; test $? -eq 2")
+set_tests_properties(live.record_on_a_file_fails_before_streaming PROPERTIES TIMEOUT 20
+  PASS_REGULAR_EXPRESSION "--record: '.*CMakeLists.txt' is not a folder")
+add_test(NAME live.record_where_nothing_can_be_written_fails_before_streaming
+  COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --record /proc/microsnap-recording; test $? -eq 2")
+set_tests_properties(live.record_where_nothing_can_be_written_fails_before_streaming PROPERTIES
+  TIMEOUT 20 PASS_REGULAR_EXPRESSION "--record: '/proc/microsnap-recording'")
+# A run that maps no frame exits 1 and says why: here every datagram lacks the key.
+add_test(NAME live.no_frame_mapped_exits_1_with_the_reason
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/live_locked_out.sh $<TARGET_FILE:microsnap>
+          $<TARGET_FILE:microsnap-send> ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt/mav0/cam0/data
+          57617 ${CMAKE_CURRENT_BINARY_DIR}/live_locked_out)
+set_tests_properties(live.no_frame_mapped_exits_1_with_the_reason PROPERTIES TIMEOUT 60)
 add_test(NAME send.needs_one_source
   COMMAND sh -c "$<TARGET_FILE:microsnap-send> --to 127.0.0.1:5600; test $? -eq 2")
 set_tests_properties(send.needs_one_source PROPERTIES
   PASS_REGULAR_EXPRESSION "exactly one source")
+add_test(NAME send.ipv6_without_brackets_is_named
+  COMMAND sh -c "$<TARGET_FILE:microsnap-send> --images . --to ::1:5600; test $? -eq 2")
+set_tests_properties(send.ipv6_without_brackets_is_named PROPERTIES
+  PASS_REGULAR_EXPRESSION "an IPv6 address goes in brackets, as \\[::1\\]:5600")
 add_test(NAME send.bad_port_is_named
   COMMAND sh -c "$<TARGET_FILE:microsnap-send> --images . --to 127.0.0.1:99999; test $? -eq 2")
 set_tests_properties(send.bad_port_is_named PROPERTIES

@@ -1,6 +1,7 @@
 // The datagram format: what encode() writes, decode() gives back unchanged,
 // and every way a datagram can be wrong is refused with its own cause.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <cmath>
@@ -14,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "net/limits.h"
 #include "net/protocol.h"
 
 namespace microsnap::net {
@@ -56,6 +58,8 @@ Hello sampleHello() {
   const double half = 0.3;  // a rotation of 0.6 rad about (1, 2, 2) / 3
   h.start = {std::cos(half), std::sin(half) / 3, 2 * std::sin(half) / 3, 2 * std::sin(half) / 3};
   h.name = "handheld \xC3\xA9";
+  h.wall_ns = 1'765'000'000'123'456'789;
+  h.sessionStartWall_ns = h.wall_ns - 42'000'000'000;
   return h;
 }
 
@@ -315,11 +319,16 @@ TEST(NetProtocol, WrongMagicVersionOrTypeIsNamed) {
     bad[i] ^= 0x20;
     EXPECT_EQ(causes(rejectOf(resealed(bad), kNoKey)), "bad_magic") << i;
   }
-  for (std::uint8_t version : {0, 2, 255}) {
+  for (std::uint8_t version : {0, 1, 3, 255}) {
     Bytes bad = d;
     bad[4] = version;
     EXPECT_EQ(causes(rejectOf(resealed(bad), kNoKey)), "bad_version") << int(version);
   }
+  Bytes v1 = d;
+  v1[4] = 1;  // a sender of protocol version 1: refused, and said so
+  EXPECT_NE(decode(resealed(v1), kNoKey)
+                .detail.find("protocol version 1; this receiver speaks version 2"),
+            std::string::npos);
   for (std::uint8_t type : {0, 5, 255}) {
     Bytes bad = d;
     bad[5] = type;
@@ -490,6 +499,125 @@ TEST(NetProtocol, HelloOutOfRangeIsMalformed) {
   EXPECT_EQ(refused(h), "malformed") << "negative frame rate";
 }
 
+// What a hostile hello can claim (issue 11, items 7 and 14): every value no
+// camera has is refused at the decoder, with the field named, before anything
+// downstream allocates an undistortion map for it or divides by it.
+TEST(NetProtocol, HelloOfACameraNoDeviceHasIsMalformedAndNamed) {
+  struct Case {
+    const char* what;
+    void (*edit)(Hello&);
+    const char* named;
+  };
+  const Case cases[] = {
+      {"65535x65535 with distortion", [](Hello& h) { h.width = h.height = 65535; }, "width"},
+      {"4097 wide", [](Hello& h) { h.width = 4097; }, "width"},
+      {"fx denormal", [](Hello& h) { h.fx = 4.9e-324; }, "fx"},
+      {"fx 1e308", [](Hello& h) { h.fx = 1e308; }, "fx"},
+      {"fy 0.5", [](Hello& h) { h.fy = 0.5; }, "fy"},
+      {"cx 1e300", [](Hello& h) { h.cx = 1e300; }, "cx"},
+      {"cy -1e300", [](Hello& h) { h.cy = -1e300; }, "cy"},
+      {"k1 1e300", [](Hello& h) { h.distortion[0] = 1e300; }, "k1"},
+      {"p2 -1e300", [](Hello& h) { h.distortion[3] = -1e300; }, "p2"},
+      {"frame rate 1e300", [](Hello& h) { h.frameRate_hz = 1e300; }, "frame rate"},
+      {"frame rate 1001", [](Hello& h) { h.frameRate_hz = 1001; }, "frame rate"},
+      {"gyro rate 1e300", [](Hello& h) { h.gyroRate_hz = 1e300; }, "gyro rate"},
+      {"gyro rate 10001", [](Hello& h) { h.gyroRate_hz = 10001; }, "gyro rate"},
+      {"gyro rate denormal", [](Hello& h) { h.gyroRate_hz = 4.9e-324; }, "gyro rate"},
+  };
+  for (const Case& c : cases) {
+    Hello h = sampleHello();
+    c.edit(h);
+    const Decoded d = decode(encode(sampleHeader(), h, kKey), kKey);
+    EXPECT_FALSE(d.message) << c.what << " accepted";
+    EXPECT_EQ(causes(d.reject), "malformed") << c.what;
+    EXPECT_NE(d.detail.find(c.named), std::string::npos) << c.what << ": " << d.detail;
+  }
+}
+
+TEST(NetProtocol, HelloAtTheBoundsAndWithUnknownRatesIsAccepted) {
+  Hello h = sampleHello();
+  h.frameRate_hz = 0;  // unknown
+  h.gyroRate_hz = 0;   // no gyroscope
+  EXPECT_TRUE(decode(encode(sampleHeader(), h, kKey), kKey).message);
+  h.frameRate_hz = 1000;
+  h.gyroRate_hz = 10000;
+  EXPECT_TRUE(decode(encode(sampleHeader(), h, kKey), kKey).message);
+  h = sampleHello();
+  h.width = h.height = 4096;
+  h.fx = h.fy = 2000;
+  h.cx = h.cy = 2047.5;
+  EXPECT_TRUE(decode(encode(sampleHeader(), h, kKey), kKey).message);
+  h.radtan = false;
+  h.distortion = {};
+  h.width = 1;
+  h.height = 1;
+  h.fx = h.fy = 1;
+  h.cx = h.cy = 0;
+  EXPECT_TRUE(decode(encode(sampleHeader(), h, kKey), kKey).message) << "a 1x1 camera";
+}
+
+TEST(NetProtocol, GyroRatesBeyondAnyGyroscopeAreMalformed) {
+  for (double bad : {1e300, -1e300, 100.001, -100.001, 1e9}) {
+    for (int axis = 0; axis < 3; ++axis) {
+      GyroBatch g = sampleGyro(4);
+      g.readings[2].rate_rad_s[axis] = bad;
+      const Decoded d = decode(encode(sampleHeader(), g, kKey), kKey);
+      EXPECT_EQ(causes(d.reject), "malformed") << bad << " axis " << axis;
+      EXPECT_NE(d.detail.find("rad/s"), std::string::npos) << d.detail;
+    }
+  }
+  GyroBatch g = sampleGyro(4);
+  g.readings[1].rate_rad_s = {100.0, -100.0, 0.0};  // 16 turns a second: still a reading
+  EXPECT_TRUE(decode(encode(sampleHeader(), g, kKey), kKey).message);
+}
+
+TEST(NetProtocol, GyroBatchSpanningMoreThanASecondIsMalformed) {
+  GyroBatch g = sampleGyro(2);
+  g.readings[0].t_ns = 1;
+  g.readings[1].t_ns = 9'000'000'000'000'000'000;
+  Decoded d = decode(encode(sampleHeader(), g, kKey), kKey);
+  EXPECT_EQ(causes(d.reject), "malformed") << "t = 1 and t = 9e18 ns";
+  EXPECT_NE(d.detail.find("spans"), std::string::npos) << d.detail;
+  g = sampleGyro(kMaxGyroPerBatch);  // 5 ms apart: 200 ms
+  g.readings.back().t_ns = g.readings.front().t_ns + kMaxGyroBatchSpan_ns + 1;
+  EXPECT_EQ(causes(decode(encode(sampleHeader(), g, kKey), kKey).reject), "malformed");
+  g.readings.back().t_ns = g.readings.front().t_ns + kMaxGyroBatchSpan_ns;
+  EXPECT_TRUE(decode(encode(sampleHeader(), g, kKey), kKey).message) << "exactly the span";
+  g = sampleGyro(2);
+  g.readings[0].t_ns = std::numeric_limits<std::int64_t>::min();
+  g.readings[1].t_ns = std::numeric_limits<std::int64_t>::max();
+  EXPECT_EQ(causes(decode(encode(sampleHeader(), g, kKey), kKey).reject), "malformed")
+      << "a span that overflows";
+}
+
+// Version 2's hello: the sender's clock stamps travel (under the tag when
+// keyed); the receiver nonce is reserved for the answer channel and must be 0.
+TEST(NetProtocol, HelloClockStampsAndTheReservedNonce) {
+  const Hello h = sampleHello();
+  const Bytes d = encode(sampleHeader(), h, kKey);
+  const Decoded back = decode(d, kKey);
+  ASSERT_TRUE(back.message);
+  EXPECT_EQ(std::get<Hello>(back.message->payload).wall_ns, h.wall_ns);
+  EXPECT_EQ(std::get<Hello>(back.message->payload).sessionStartWall_ns, h.sessionStartWall_ns);
+  const Bytes plain = encode(sampleHeader(), h, kNoKey);
+  Bytes payload(plain.begin() + kHeaderBytes, plain.end());
+  const std::size_t nonceAt = payload.size() - h.name.size() - 1 - 8;
+  Bytes nonce = payload;
+  nonce[nonceAt + 3] = 1;
+  Decoded refused = decode(withPayload(plain, nonce), kNoKey);
+  EXPECT_EQ(causes(refused.reject), "malformed");
+  EXPECT_NE(refused.detail.find("receiver_nonce"), std::string::npos) << refused.detail;
+  Hello late = h;
+  late.sessionStartWall_ns = late.wall_ns + 1;
+  refused = decode(encode(sampleHeader(), late, kNoKey), kNoKey);
+  EXPECT_EQ(causes(refused.reject), "malformed") << "a session that starts after its hello";
+  Hello stampsOnly = h;
+  stampsOnly.wall_ns += 1000;
+  EXPECT_TRUE(sameStream(h, stampsOnly)) << "a later heartbeat is the same stream";
+  stampsOnly.fx += 1;
+  EXPECT_FALSE(sameStream(h, stampsOnly));
+}
+
 TEST(NetProtocol, HelloAndByeWithWrongSizesAreMalformed) {
   const Bytes hello = encode(sampleHeader(), sampleHello(), kNoKey);
   Bytes payload(hello.begin() + kHeaderBytes, hello.end());
@@ -563,6 +691,42 @@ TEST_F(KeyFile, OneTrailingNewlineIsNotPartOfTheKey) {
   binary[3] = '\n';
   binary[19] = '\xFF';
   EXPECT_EQ(loadKeyFile(write("binary.key", binary)).bytes, Bytes(binary.begin(), binary.end()));
+}
+
+// What a key file must be (issue 11, item 15): a small regular file.  Anything
+// else is refused at once with the file named, never read without end (a
+// device), blocked on (a FIFO without a writer) or slurped whole (100 MB).
+std::string keyFileMessage(const std::string& path) {
+  const std::string message = messageOf(path);
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  return message;
+}
+
+TEST_F(KeyFile, ADirectoryIsNamed) {
+  const std::string path = (dir_ / "keys").string();
+  std::filesystem::create_directories(path);
+  EXPECT_NE(keyFileMessage(path).find("directory"), std::string::npos);
+}
+
+TEST_F(KeyFile, ADeviceIsNotAKeyFile) {
+  EXPECT_NE(keyFileMessage("/dev/zero").find("not a regular file"), std::string::npos);
+  EXPECT_NE(keyFileMessage("/dev/null").find("not a regular file"), std::string::npos);
+}
+
+TEST_F(KeyFile, AFifoIsRefusedWithoutWaitingForAWriter) {
+  const std::string path = (dir_ / "key.fifo").string();
+  ASSERT_EQ(mkfifo(path.c_str(), 0600), 0);
+  EXPECT_NE(keyFileMessage(path).find("not a regular file"), std::string::npos);
+}
+
+TEST_F(KeyFile, AHundredMegabyteFileIsTooLarge) {
+  const std::string path = write("big.key", "");
+  std::filesystem::resize_file(path, 100'000'000);  // sparse: costs no disk
+  const std::string message = keyFileMessage(path);
+  EXPECT_NE(message.find("100000000 bytes"), std::string::npos) << message;
+  EXPECT_NE(message.find("4096"), std::string::npos) << message;
+  const std::string largest = write("largest.key", std::string(kMaxKeyFileBytes, 'k'));
+  EXPECT_EQ(loadKeyFile(largest).bytes.size(), kMaxKeyFileBytes);
 }
 
 // What an accepted message must satisfy whatever the bytes were.

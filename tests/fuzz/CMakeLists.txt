@@ -36,6 +36,7 @@ endfunction()
 
 microsnap_add_fuzzer(fuzz_recording_csv fuzz_recording_csv.cpp microsnap_recording)
 microsnap_add_fuzzer(fuzz_datagram fuzz_datagram.cpp microsnap_net)
+microsnap_add_fuzzer(fuzz_stream fuzz_stream.cpp microsnap_net)
 # After the decoders: decoded items into the stream processor and pipeline, and a
 # recording's files (yaml, csv, images) through replay.
 microsnap_add_fuzzer(fuzz_stream_items fuzz_stream_items.cpp microsnap_stream microsnap_graph

@@ -1,0 +1,124 @@
+// The receiver's work on each datagram, without a socket: decode, the session
+// it belongs to, reassembly, the gyro sequence, and the counts of everything
+// refused.  net::Receiver feeds it from its UDP socket; tests and the stream
+// fuzz target feed it datagrams directly, loss-free and in an order they
+// choose.  Time is what the caller says a datagram arrived at, never when it is
+// processed: a receiver that falls behind does not time out frames whose
+// fragments arrived in time.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <optional>
+#include <span>
+
+#include "net/address.h"
+#include "net/protocol.h"
+#include "net/reassembler.h"
+#include "net/receiver_stats.h"
+#include "net/replay_window.h"
+#include "net/sequence_gate.h"
+#include "net/stream.h"
+
+namespace microsnap::net {
+
+// When a datagram arrived, on the receiver's clocks.
+struct Arrival {
+  std::int64_t mono_ns = 0;  // monotonic (steady_clock): reassembly and session timeouts
+  std::int64_t wall_ns = 0;  // real time (UTC, ns since 1970): keyed hellos' freshness
+};
+
+// A session with no accepted datagram for this long gives way to the next
+// session's hello (a sender that restarted without a bye, or a forged hello's
+// session that went quiet).
+inline constexpr std::int64_t kSessionTimeout_ns = 2'000'000'000;
+// A keyed hello is fresh when its wall clock stamp is within this of the
+// receiver's real-time clock: clocks of a phone and a desktop agree to seconds
+// (NTP), a replay of a hello captured longer ago than this is refused.
+inline constexpr std::int64_t kHelloWindow_ns = 60'000'000'000;
+
+struct ReceiverCoreConfig {
+  std::optional<PeerAddress> acceptFrom;  // only datagrams from this address
+  Key key;                                // empty: no authentication required
+  ReassemblyParams reassembly;
+  std::int64_t sessionTimeout_ns = kSessionTimeout_ns;
+};
+
+class ReceiverCore {
+ public:
+  // Items go to `sink` in order; with a blocking sink (a Block HandoffQueue)
+  // nothing is ever dropped between here and processing.
+  using Sink = std::function<void(StreamItem)>;
+  ReceiverCore(ReceiverCoreConfig config, Sink sink);
+
+  void onDatagram(std::span<const std::uint8_t> datagram, const PeerAddress& from,
+                  const Arrival& at);
+  // Drops frames not complete within the timeout, by the receiver's clock.
+  // Call it only when no datagram is waiting to be processed: one waiting may
+  // complete a frame in time.
+  void expire(std::int64_t mono_ns);
+  // The stream stops here: what is in flight is dropped, and an EndItem
+  // ("stopped") goes out unless the stream already ended.  Idempotent.
+  void stop();
+
+  // The counts so far (frames_unseen and the reassembler's counts brought up to date).
+  [[nodiscard]] ReceiverStats stats() const;
+  // The arrival time of the current session's last accepted datagram.
+  [[nodiscard]] std::optional<std::int64_t> lastAccepted_ns() const;
+  [[nodiscard]] bool ended() const { return ended_; }
+  // Bytes held for frames in flight (bounded, whatever the fragments claim).
+  [[nodiscard]] std::size_t bytesInFlight() const { return reassembler_.bytesInFlight(); }
+  [[nodiscard]] std::size_t framesInFlight() const { return reassembler_.inFlight(); }
+
+ private:
+  void onHello(const Header& header, const Hello& h, const PeerAddress& from, const Arrival& at);
+  void onGyro(const GyroBatch& g, const Arrival& at);
+  void acceptGyro(const GyroBatch& g, std::size_t from, std::uint64_t& stale);
+  void onBye(const Header& header, const Bye& b, const Arrival& at);
+  [[nodiscard]] bool plausibleBye(const Header& header, const Bye& b, const Arrival& at) const;
+  void onFragment(const Fragment& f, const Arrival& at);
+  void startSession(const Header& header, const PeerAddress& from, const Arrival& at);
+  [[nodiscard]] bool silent(const Arrival& at) const;
+  [[nodiscard]] bool takesOver(const Hello& h, const Arrival& at) const;
+  [[nodiscard]] bool freshHello(const Hello& h, const Arrival& at);
+  bool notReplayed(const Header& header);
+  void carryCounts();
+  void hand(StreamItem item);
+  void splice(std::int64_t& t_ns);
+  void refuse(const Decoded& d, const PeerAddress& from);
+
+  ReceiverCoreConfig config_;
+  Sink sink_;
+  Reassembler reassembler_;
+  ReceiverStats stats_;
+  bool locked_ = false;  // a session's hello has arrived
+  std::optional<Hello> hello_;
+  FrameGate frameGate_;
+  GyroGate gyroGate_;
+  std::uint64_t nextGyroIndex_ = 0;          // the next gyro index expected
+  std::optional<std::int64_t> lastGyro_ns_;  // the last reading handed on
+  std::uint32_t highestSequence_ = 0;        // of the session's accepted datagrams
+  // Arrival of the session's start or last frame handed on, and last reading:
+  // how far a bye's counts may plausibly be ahead of what arrived.
+  std::int64_t frameProgress_ns_ = 0, gyroProgress_ns_ = 0;
+  std::optional<std::int64_t> firstDatagram_ns_, lastDatagram_ns_, lastAccepted_ns_;
+  bool ended_ = false;
+  bool hadSession_ = false;
+  // Keyed: the anti-replay windows of the current and recent sessions (so a
+  // session that ended cannot be replayed to this receiver either).
+  std::map<std::uint32_t, ReplayWindow> windows_;
+  std::deque<std::uint32_t> windowOrder_;
+  // What the sessions before the current one counted (their reassemblers are gone).
+  ReceiverStats carried_;
+  // The stream's clock across sessions: a followed session's times move by
+  // offset_ns_, fixed at its first timed item so that it starts just after
+  // the last time handed on (a restarted sender's clock may begin anywhere).
+  std::optional<std::int64_t> lastOut_ns_;
+  std::int64_t offset_ns_ = 0;
+  bool offsetPending_ = false;
+  std::int64_t spliceGap_ns_ = 1'000'000;
+};
+
+}  // namespace microsnap::net
