@@ -14,6 +14,7 @@
 #include "net/handoff_queue.h"
 #include "net/receiver_core.h"
 #include "net/sender.h"
+#include "test_streams.h"
 
 namespace microsnap::app {
 namespace {
@@ -97,27 +98,10 @@ TEST(LivePipeline, StreamBuildsTheHeadlessGraphAndRoutes) {
 }
 
 net::Hello helloFor(int width, int height, double gyroRate_hz) {
-  net::Hello h;
-  h.width = static_cast<std::uint16_t>(width);
-  h.height = static_cast<std::uint16_t>(height);
-  h.fx = h.fy = 550;
-  h.cx = (width - 1) / 2.0;
-  h.cy = (height - 1) / 2.0;
-  h.frameRate_hz = 20;
-  h.gyroRate_hz = gyroRate_hz;
-  h.origin_ns = 1'000'000'000;
-  h.name = "test";
-  return h;
+  return test::cameraHello("test", width, height, gyroRate_hz, 550, 20, 1'000'000'000);
 }
 
-std::vector<std::uint8_t> noiseJpeg(int width, int height, int seed) {
-  cv::Mat m(height, width, CV_8UC1);
-  cv::setRNGSeed(seed);
-  cv::randu(m, 0, 255);
-  std::vector<std::uint8_t> out;
-  cv::imencode(".jpg", m, out);
-  return out;
-}
+using test::noiseJpeg;
 
 net::FrameItem frameItem(std::uint32_t id, std::int64_t t_ns, std::vector<std::uint8_t> bytes) {
   return net::FrameItem{id, t_ns, std::move(bytes), "test"};

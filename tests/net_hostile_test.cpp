@@ -12,24 +12,14 @@
 
 #include "net/protocol.h"
 #include "net/receiver_core.h"
+#include "test_streams.h"
 
 namespace microsnap::net {
 namespace {
 
 using Bytes = std::vector<std::uint8_t>;
 
-Hello testHello() {
-  Hello h;
-  h.width = 640;
-  h.height = 480;
-  h.fx = h.fy = 500;
-  h.cx = 320;
-  h.cy = 240;
-  h.frameRate_hz = 30;
-  h.gyroRate_hz = 200;
-  h.name = "real";
-  return h;
-}
+Hello testHello() { return test::cameraHello("real"); }
 
 // A session built datagram by datagram (the real sender's or a forger's, who
 // has seen the session id on the network), fed to a core on a virtual clock.

@@ -25,6 +25,7 @@
 #include "net/protocol.h"
 #include "net/receiver.h"
 #include "net/sender.h"
+#include "test_streams.h"
 
 namespace microsnap::net {
 namespace {
@@ -51,18 +52,7 @@ Bytes randomBytes(std::mt19937& rng, std::size_t n) {
   return b;
 }
 
-Hello testHello(const std::string& name) {
-  Hello h;
-  h.width = 640;
-  h.height = 480;
-  h.fx = h.fy = 500;
-  h.cx = 320;
-  h.cy = 240;
-  h.frameRate_hz = 30;
-  h.gyroRate_hz = 200;
-  h.name = name;
-  return h;
-}
+Hello testHello(const std::string& name) { return test::cameraHello(name); }
 
 bool hasIpv6Loopback() {
   const int fd = socket(AF_INET6, SOCK_DGRAM, 0);

@@ -12,6 +12,7 @@
 
 #include "net/protocol.h"
 #include "net/receiver_core.h"
+#include "test_streams.h"
 
 namespace microsnap::net {
 namespace {
@@ -26,15 +27,7 @@ const Key& key() {
 }
 
 Hello hello(std::int64_t wall_ns, std::int64_t started_ns) {
-  Hello h;
-  h.width = 640;
-  h.height = 480;
-  h.fx = h.fy = 500;
-  h.cx = 320;
-  h.cy = 240;
-  h.frameRate_hz = 30;
-  h.gyroRate_hz = 200;
-  h.name = "keyed";
+  Hello h = test::cameraHello("keyed");
   h.wall_ns = wall_ns;
   h.sessionStartWall_ns = started_ns;
   return h;

@@ -11,6 +11,7 @@
 
 #include "net/protocol.h"
 #include "net/receiver_core.h"
+#include "test_streams.h"
 
 namespace microsnap::net {
 namespace {
@@ -19,16 +20,7 @@ using Bytes = std::vector<std::uint8_t>;
 constexpr std::int64_t kSecond_ns = 1'000'000'000;
 
 Hello helloNamed(const std::string& name, std::uint16_t width = 640) {
-  Hello h;
-  h.width = width;
-  h.height = 480;
-  h.fx = h.fy = 500;
-  h.cx = 320;
-  h.cy = 240;
-  h.frameRate_hz = 30;
-  h.gyroRate_hz = 200;
-  h.name = name;
-  return h;
+  return test::cameraHello(name, width);
 }
 
 // A receiver core on a virtual clock the test moves, and what it hands on.

@@ -25,6 +25,7 @@
 #include "net/protocol.h"
 #include "net/receiver_core.h"
 #include "net/sender.h"
+#include "test_streams.h"
 
 namespace microsnap::net {
 namespace {
@@ -70,18 +71,7 @@ Stream makeStream(std::size_t frames, std::size_t minBytes, std::size_t maxBytes
   return s;
 }
 
-Hello testHello(const std::string& name) {
-  Hello h;
-  h.width = 640;
-  h.height = 480;
-  h.fx = h.fy = 500;
-  h.cx = 320;
-  h.cy = 240;
-  h.frameRate_hz = 30;
-  h.gyroRate_hz = 200;
-  h.name = name;
-  return h;
-}
+Hello testHello(const std::string& name) { return test::cameraHello(name); }
 
 PeerAddress peer(const std::string& address, std::uint16_t port = 40000) {
   PeerAddress p = *parseIpAddress(address);

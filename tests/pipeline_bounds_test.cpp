@@ -9,6 +9,7 @@
 #include "app/pipeline.h"
 #include "app/stream_processor.h"
 #include "graph/orientation_tracker.h"
+#include "test_streams.h"
 
 namespace microsnap::app {
 namespace {
@@ -17,27 +18,10 @@ constexpr std::int64_t kMs = 1'000'000;
 constexpr std::int64_t kOrigin_ns = 1'000'000'000;
 
 net::Hello hello(int width, int height, double gyroRate_hz) {
-  net::Hello h;
-  h.width = static_cast<std::uint16_t>(width);
-  h.height = static_cast<std::uint16_t>(height);
-  h.fx = h.fy = 550;
-  h.cx = (width - 1) / 2.0;
-  h.cy = (height - 1) / 2.0;
-  h.frameRate_hz = 20;
-  h.gyroRate_hz = gyroRate_hz;
-  h.origin_ns = kOrigin_ns;
-  h.name = "bounds";
-  return h;
+  return test::cameraHello("bounds", width, height, gyroRate_hz, 550, 20, kOrigin_ns);
 }
 
-std::vector<std::uint8_t> noiseJpeg(int width, int height, int seed) {
-  cv::Mat m(height, width, CV_8UC1);
-  cv::setRNGSeed(seed);
-  cv::randu(m, 0, 255);
-  std::vector<std::uint8_t> out;
-  cv::imencode(".jpg", m, out);
-  return out;
-}
+using test::noiseJpeg;
 
 net::FrameItem frame(std::uint32_t id, std::int64_t t_ns) {
   return net::FrameItem{id, t_ns, noiseJpeg(160, 120, static_cast<int>(id) + 1), "bounds"};

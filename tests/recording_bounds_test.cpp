@@ -13,46 +13,21 @@
 #include "app/item_source.h"
 #include "app/recording.h"
 #include "app/stream_processor.h"
+#include "test_files.h"
 
 namespace microsnap::app {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    static int counter = 0;
-    path_ = fs::temp_directory_path() / ("microsnap_bounds_" + std::to_string(::getpid()) + "_" +
-                                         std::to_string(++counter));
-    fs::remove_all(path_);
-    fs::create_directories(path_ / "cam0" / "data");
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  [[nodiscard]] const fs::path& path() const { return path_; }
+using test::joined;
+using test::TempDir;
+using test::writeText;
 
- private:
-  fs::path path_;
-};
-
-void writeText(const fs::path& path, const std::string& text) {
-  fs::create_directories(path.parent_path());
-  std::ofstream(path, std::ios::binary) << text;
-}
-
+// In the files under test, named by their path.
 bool reported(const std::vector<std::string>& problems, const fs::path& file, int line,
               const std::string& fragment) {
-  const std::string where = file.string() + ":" + std::to_string(line);
-  for (const std::string& p : problems) {
-    if (p.starts_with(where) && p.find(fragment) != std::string::npos) return true;
-  }
-  return false;
-}
-
-std::string joined(const std::vector<std::string>& lines) {
-  std::string out;
-  for (const std::string& l : lines) out += l + "\n";
-  return out;
+  return test::reported(problems, file.string(), line, fragment);
 }
 
 const std::string kYaml =

@@ -14,6 +14,8 @@
 #include <random>
 #include <sstream>
 
+#include "test_files.h"
+
 namespace microsnap::app {
 namespace {
 
@@ -28,48 +30,15 @@ std::string readText(const fs::path& path) {
   return out.str();
 }
 
-void writeText(const fs::path& path, const std::string& text) {
-  fs::create_directories(path.parent_path());
-  std::ofstream(path, std::ios::binary) << text;
-}
-
-// A fresh folder under the system's temporary directory, removed with everything in it.
-class TempDir {
- public:
-  TempDir() {
-    static int counter = 0;
-    const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    path_ = fs::temp_directory_path() / ("microsnap_recording_test_" + std::to_string(::getpid()) +
-                                         "_" + std::to_string(++counter) + "_" + test);
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using test::TempDir;
+using test::writeText;
 
 bool sameBits(double a, double b) {
   return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
 }
 
-// True when some problem names `path:line` and contains `fragment`.
-bool reported(const std::vector<std::string>& problems, const std::string& path, int line,
-              const std::string& fragment) {
-  const std::string where = path + ":" + std::to_string(line) + ": ";
-  for (const std::string& p : problems) {
-    if (p.starts_with(where) && p.find(fragment) != std::string::npos) return true;
-  }
-  return false;
-}
-
-std::string joined(const std::vector<std::string>& lines) {
-  std::string out;
-  for (const std::string& l : lines) out += l + "\n";
-  return out;
-}
+using test::joined;
+using test::reported;
 
 // A camera unlike the defaults in every field, with rates that only survive at 17 digits.
 CameraInfo unusualCamera() {

@@ -1,0 +1,43 @@
+// What the stream tests share: a plausible camera's hello and noise frames.
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <vector>
+
+#include "net/protocol.h"
+
+namespace microsnap::test {
+
+// A hello of a camera a device could have: square pixels of focal length f,
+// the principal point at the image centre, at frameRate_hz, with a gyroscope
+// at gyroRate_hz (0: none), its world frame at origin_ns.
+inline net::Hello cameraHello(const std::string& name = "test", int width = 640, int height = 480,
+                              double gyroRate_hz = 200, double f = 500, double frameRate_hz = 30,
+                              std::int64_t origin_ns = 0) {
+  net::Hello h;
+  h.width = static_cast<std::uint16_t>(width);
+  h.height = static_cast<std::uint16_t>(height);
+  h.fx = h.fy = f;
+  h.cx = width / 2.0;
+  h.cy = height / 2.0;
+  h.frameRate_hz = frameRate_hz;
+  h.gyroRate_hz = gyroRate_hz;
+  h.origin_ns = origin_ns;
+  h.name = name;
+  return h;
+}
+
+// A gray JPEG of uniform noise, reproducible from `seed`.
+inline std::vector<std::uint8_t> noiseJpeg(int width, int height, int seed) {
+  cv::Mat m(height, width, CV_8UC1);
+  cv::setRNGSeed(seed);
+  cv::randu(m, 0, 255);
+  std::vector<std::uint8_t> out;
+  cv::imencode(".jpg", m, out);
+  return out;
+}
+
+}  // namespace microsnap::test
