@@ -64,9 +64,6 @@ std::string outOfRange(const std::string& token, const Range& r) {
          number(r.hi) + (r.openHi ? ")" : "]");
 }
 
-const Range kAnyFinite{};
-const Range kPositive{0.0, kInf, true, false};
-const Range kNonNegative{0.0, kInf, false, false};
 // A script is an experiment of minutes: an hour of motion at 240 fps is 864000
 // frames already.  Longer durations are typos (or 1e300), not experiments.
 constexpr double kMaxMotion_s = 3600.0;

@@ -51,6 +51,9 @@ if [ "$mode" = run ]; then
   exec "$root/build/app/microsnap"  # the window when there is a display, else the told demo
 fi
 
+start=$(date +%s)
+elapsed() { echo "$(($(date +%s) - start)) s"; }
+
 echo "== Release build, warnings as errors"
 build "$root/build" -DCMAKE_BUILD_TYPE=Release -DMICROSNAP_WERROR=ON
 # One run, verbose into a log: failures are shown, and the figures the tests
@@ -63,30 +66,33 @@ if ! ctest --test-dir "$root/build" --output-on-failure -V -j "$jobs" >"$log" 2>
   exit 1
 fi
 grep -E '% tests passed|Total Test time' "$log"
-echo "== figures measured by the tests"
+echo "== figures measured by the tests ($(elapsed))"
 grep -o '\[ figure   \].*' "$log" | sort -u || true
 grep -o '{"summary": true, "script": .*' "$log" |  # errors, switch angle, closures
   sed 's/^/[ figure   ] /' || true
 
-echo "== AddressSanitizer + UBSan build"
-# -O1 -g1: the optimisation AddressSanitizer's documentation recommends, and
-# line tables (what a sanitizer's stack trace needs) instead of full debug
-# information (-g costs a quarter more). Against -O2 -g1 this builds in 4.4
-# instead of 5.5 minutes on 2 cores, and the sanitized tests run as fast
-# (132 s against 137 s).
-build "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMICROSNAP_WERROR=ON \
+echo "== AddressSanitizer + UBSan build, Clang ($(elapsed))"
+# Clang: the same sanitizers, and its warnings with -Werror beside GCC's in the
+# Release build above; it builds this tree in 3.4 minutes on 2 cores where GCC
+# takes 5.2, and the sanitized tests run as fast. -O1 -g1: the optimisation
+# AddressSanitizer's documentation recommends, and line tables (what a
+# sanitizer's stack trace needs) instead of full debug information.
+CXX=clang++ build "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMICROSNAP_WERROR=ON \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DMICROSNAP_SANITIZE=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF
-# The four long headless experiments and the multi-process live round trip run
-# the same code as the in-process live and stream tests (which do run here);
-# under the sanitizers they would cost minutes and find nothing new.
+echo "== the tests under the sanitizers ($(elapsed))"
+# The long headless experiments and the multi-process live round trip run the
+# same code as the in-process live, stream and session tests (which do run
+# here); under the sanitizers they would cost minutes and find nothing new.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-asan" --output-on-failure -j "$jobs" \
-  -E '^(headless\.(pivot|handheld|aliased|aliased-guard-only)|live\.send_live_record_replay_match_headless)$'
+  -E '^(headless\.(pivot|handheld|aliased|aliased-guard-only|featureless_gap)|live\.send_live_record_replay_match_headless)$'
 
 
-echo "== libFuzzer: 10 s per target from the seed corpus (tests/fuzz/)"
+echo "== libFuzzer: 10 s per target from the seed corpus (tests/fuzz/) ($(elapsed))"
+# -O1 -g1 as the sanitizer build: a third of -O2's build time, for a short run.
 CXX=clang++ cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DMICROSNAP_BUILD_FUZZERS=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF
 cmake --build "$root/build-fuzz" -j "$jobs" --target fuzz_datagram fuzz_stream fuzz_recording_csv \
   fuzz_stream_items fuzz_replay
@@ -106,3 +112,4 @@ for target in fuzz_datagram:datagram fuzz_stream:stream fuzz_recording_csv:recor
   fi
   rm -rf "$work" "$work.log"
 done
+echo "== done ($(elapsed))"

@@ -19,7 +19,7 @@
 namespace microsnap::app {
 namespace {
 
-const std::string kScript = std::string(MICROSNAP_TEST_SCRIPTS) + "/live-pivot.msnap";
+const std::string kScript = std::string(MICROSNAP_TEST_SCRIPTS) + "/live-pivot-320.msnap";
 
 // The text after `"key": ` up to the next comma or brace.
 std::string valueOf(const std::string& line, const std::string& key) {

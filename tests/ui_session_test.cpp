@@ -581,14 +581,14 @@ namespace {
 TEST(UiSession, AFeaturelessViewIsSaidInTheRoute) {
   for (const bool bridged : {true, false}) {
     UiSource source;
-    source.path = std::string(MICROSNAP_TEST_SCRIPTS) + "/featureless.msnap";
+    source.path = std::string(MICROSNAP_TEST_SCRIPTS) + "/featureless-short.msnap";
     Session s(source, /*paused=*/true);  // the setting below applies before the first frame
     std::mutex m;
     int inGap = 0, saidAcross = 0, saidWhy = 0;
     s.onFrame = [&](const PipelineFrame& f) {
       const auto snap = s.slot.latest();  // this frame's, published before the hook
       const double t_s = 1e-9 * static_cast<double>(f.t_ns - kScriptEpoch_ns);
-      if (t_s < 1.55 || t_s >= 2.0 || !snap) return;  // well inside `featureless 1.5 2`
+      if (t_s < 0.85 || t_s >= 1.2 || !snap) return;  // well inside `featureless 0.8 1.2`
       std::lock_guard lock(m);
       ++inGap;
       if (snap->route.reachable && snap->route.acrossGap) ++saidAcross;
@@ -599,7 +599,7 @@ TEST(UiSession, AFeaturelessViewIsSaidInTheRoute) {
     s.controls.paused = false;
     ASSERT_TRUE(s.waitFinished());
     std::lock_guard lock(m);
-    EXPECT_GE(inGap, 10);
+    EXPECT_GE(inGap, 7);
     EXPECT_EQ(saidAcross, bridged ? inGap : 0) << "bridged " << bridged;
     EXPECT_EQ(saidWhy, bridged ? 0 : inGap) << "bridged " << bridged;
   }
