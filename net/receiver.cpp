@@ -11,10 +11,12 @@
 #include <boost/asio/steady_timer.hpp>
 #include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <mutex>
 #include <optional>
 #include <thread>
 
+#include "net/arrival_clock.h"
 #include "net/receiver_core.h"
 
 namespace microsnap::net {
@@ -80,7 +82,7 @@ struct Receiver::Impl {
   std::thread thread;
   std::array<std::uint8_t, 65536> buffer{};  // larger than any datagram: oversize is seen
   std::optional<ReceiverCore> core;          // touched by the receiver thread only
-  std::int64_t lastArrival_ns = 0;
+  ArrivalClock arrivals;
   std::uint16_t boundPort = 0;
   std::string bound;
 
@@ -88,19 +90,13 @@ struct Receiver::Impl {
   ReceiverStats stats;
   std::optional<std::int64_t> lastAccepted_ns;
 
+  // Hands an item on; the time spent waiting for a full queue is told to the
+  // arrival clock, so that it does not count against datagrams waiting meanwhile.
   void push(StreamItem item) {
+    const std::int64_t before = steadyNow_ns();
     if (copy) copy->push(item);
     queue.push(std::move(item));
-  }
-
-  // The kernel's receive time (real time), on the monotonic clock: never
-  // before the previous arrival, never after now (the wall clock may step).
-  Arrival arrivalOf(const timespec* kernel) {
-    const std::int64_t mono = steadyNow_ns(), wall = wallNow_ns();
-    if (!kernel) return {lastArrival_ns = mono, wall};
-    const std::int64_t k = std::int64_t{kernel->tv_sec} * 1'000'000'000 + kernel->tv_nsec;
-    lastArrival_ns = std::clamp(k - (wall - mono), lastArrival_ns, mono);
-    return {lastArrival_ns, k};
+    arrivals.blocked(steadyNow_ns() - before);
   }
 
   // Takes one datagram waiting in the socket; false when none is.
@@ -116,17 +112,23 @@ struct Receiver::Impl {
     msg.msg_control = control;
     msg.msg_controllen = sizeof control;
     const ssize_t n = ::recvmsg(socket.native_handle(), &msg, MSG_DONTWAIT);
-    if (n < 0) return errno == EINTR;
-    const timespec* kernel = nullptr;
+    if (n < 0) {
+      if (errno == EINTR) return true;
+      if (errno == EAGAIN || errno == EWOULDBLOCK) arrivals.socketEmpty();
+      return false;
+    }
+    std::optional<std::int64_t> kernel;
     for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c)) {
       if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
-        kernel = reinterpret_cast<const timespec*>(CMSG_DATA(c));
+        timespec ts{};
+        std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+        kernel = std::int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
       }
     }
     const auto peer = peerOf(reinterpret_cast<const sockaddr*>(&from));
     if (peer) {
       core->onDatagram(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)),
-                       *peer, arrivalOf(kernel));
+                       *peer, arrivals.arrival(steadyNow_ns(), wallNow_ns(), kernel));
     }
     return true;
   }

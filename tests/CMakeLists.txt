@@ -15,6 +15,7 @@ add_executable(microsnap_tests
   live_pipeline_test.cpp
   motion_test.cpp
   net_address_test.cpp
+  net_arrival_test.cpp
   net_hostile_test.cpp
   net_loopback_test.cpp
   net_protocol_test.cpp
