@@ -198,7 +198,9 @@ TEST(NetLoopback, AddressesThatAreNoneAreNamed) {
 // A receiver held up for longer than the reassembly timeout (descheduled, or
 // here: its Block queue full) must not give up a frame whose last fragments
 // arrived in time and waited in its socket: the timeout runs by the kernel's
-// arrival times, and nothing expires while datagrams wait.  The order of the
+// arrival times, never counts the receiver's own stall (where the kernel
+// stamps late or not at all: net_arrival_test.cpp), and nothing expires while
+// datagrams wait.  The order of the
 // datagrams, not their timing, makes the receiver stall at the right moment:
 // frame 1 completes (and blocks on the full queue) between frame 2's first
 // fragment and its last two.
