@@ -11,6 +11,7 @@
 
 #include "app/json.h"
 #include "app/scripted_camera.h"
+#include "app/statistics.h"
 #include "graph/orientation_tracker.h"
 
 namespace microsnap::app {
@@ -21,12 +22,6 @@ using Clock = std::chrono::steady_clock;
 
 double msSince(Clock::time_point t) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 features::Bearing trueAxis(const features::Orientation& o) {

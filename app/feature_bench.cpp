@@ -11,6 +11,7 @@
 #include "app/feature_quality.h"
 #include "app/json.h"
 #include "app/panorama_camera.h"
+#include "app/statistics.h"
 
 namespace microsnap::app {
 
@@ -22,14 +23,6 @@ struct DetectorReport {
   std::vector<double> keypoints;
   PairQuality quality;
 };
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  if (v.size() % 2 == 1) return *mid;
-  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
-}
 
 // Times every view in `sweeps` passes over the whole sequence (so each frame
 // meets caches as cold as in one pass) and keeps each view's best time: the

@@ -9,26 +9,11 @@
 #include "app/commands.h"
 #include "app/experiment.h"
 #include "app/json.h"
+#include "app/statistics.h"
 #include "graph/bearing_index.h"
 #include "graph/route.h"
 
 namespace microsnap::app {
-
-namespace {
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(p * (v.size() - 1))];
-}
-
-}  // namespace
 
 int runPipelineBench(const std::vector<std::string>& args) {
   const Options o("microsnap bench pipeline", args,

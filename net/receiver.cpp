@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "net/arrival_clock.h"
+#include "net/clocks.h"
 #include "net/receiver_core.h"
 
 namespace microsnap::net {
@@ -28,18 +29,6 @@ namespace {
 
 // Datagrams taken per wake-up before the timer gets its turn (a flood must not starve it).
 constexpr int kDatagramsPerWake = 256;
-
-std::int64_t steadyNow_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-
-std::int64_t wallNow_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 double threadCpu_s() {
   timespec ts{};

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "net/clocks.h"
 #include "net/limits.h"
 
 namespace microsnap::net {
@@ -27,14 +28,6 @@ struct Sender::Impl {
   std::function<void(std::vector<std::uint8_t>)> tap;
   std::int64_t started_ns = 0;  // real-time clock when the session began
 };
-
-namespace {
-std::int64_t wallNow_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-}  // namespace
 
 Sender::Sender(const std::string& host, std::uint16_t port, Key key, std::uint32_t session)
     : impl_(std::make_unique<Impl>()) {

@@ -8,14 +8,14 @@
 namespace microsnap::features {
 namespace {
 
-UsurfParams targetParams() {
+UsurfParams detectorParams() {
   UsurfParams p;
   p.hessianThreshold = 1000;
   p.nOctaveLayers = 2;
   return p;
 }
 
-std::vector<cv::KeyPoint> detect(const cv::Mat& img, const UsurfParams& p = targetParams()) {
+std::vector<cv::KeyPoint> detect(const cv::Mat& img, const UsurfParams& p = detectorParams()) {
   Usurf usurf(p);
   std::vector<cv::KeyPoint> kps;
   usurf.detect(img, kps);
@@ -24,7 +24,7 @@ std::vector<cv::KeyPoint> detect(const cv::Mat& img, const UsurfParams& p = targ
 
 TEST(Detector, ConstantImageHasNoKeypoints) {
   for (const int value : {0, 128, 255}) {
-    UsurfParams p = targetParams();
+    UsurfParams p = detectorParams();
     p.hessianThreshold = 0;  // even the weakest maximum would count
     EXPECT_TRUE(detect(cv::Mat(240, 320, CV_8UC1, cv::Scalar(value)), p).empty()) << value;
   }
@@ -111,7 +111,7 @@ TEST(Detector, CapKeepsTheStrongestInOrder) {
   const auto all = detect(view);
   ASSERT_GT(all.size(), 100u);
   for (std::size_t i = 1; i < all.size(); ++i) ASSERT_GE(all[i - 1].response, all[i].response);
-  UsurfParams p = targetParams();
+  UsurfParams p = detectorParams();
   p.maxKeypoints = 50;
   const auto capped = detect(view, p);
   ASSERT_EQ(capped.size(), 50u);
@@ -125,7 +125,7 @@ TEST(Detector, MaskKeepsOnlyKeypointsOnNonZeroPixels) {
   const cv::Mat view = test::bundledPanorama().render(Orientation::fromDegrees(30, -5));
   cv::Mat mask(view.size(), CV_8UC1, cv::Scalar(0));
   mask(cv::Rect(0, 0, 320, 480)).setTo(255);
-  Usurf usurf(targetParams());
+  Usurf usurf(detectorParams());
   std::vector<cv::KeyPoint> kps;
   usurf.detect(view, kps, mask);
   const auto all = detect(view);
@@ -138,7 +138,7 @@ TEST(Detector, MaskKeepsOnlyKeypointsOnNonZeroPixels) {
 
 TEST(Detector, IsDeterministic) {
   const cv::Mat view = test::bundledPanorama().render(Orientation::fromDegrees(100, 0));
-  Usurf usurf(targetParams());
+  Usurf usurf(detectorParams());
   std::vector<cv::KeyPoint> a, b;
   cv::Mat da, db;
   usurf.detectAndCompute(view, cv::noArray(), a, da);
@@ -149,7 +149,7 @@ TEST(Detector, IsDeterministic) {
 
 TEST(Detector, ThresholdSelectsFewerKeypoints) {
   const cv::Mat view = test::bundledPanorama().render(Orientation::fromDegrees(0, 0));
-  UsurfParams low = targetParams(), high = targetParams();
+  UsurfParams low = detectorParams(), high = detectorParams();
   low.hessianThreshold = 500;
   high.hessianThreshold = 4000;
   const auto many = detect(view, low);

@@ -45,14 +45,11 @@ bool waitUntil(Done done) {
   return true;
 }
 
-Bytes randomBytes(std::mt19937& rng, std::size_t n) {
-  Bytes b(n);
-  std::uniform_int_distribution<int> byte(0, 255);
-  for (auto& v : b) v = static_cast<std::uint8_t>(byte(rng));
-  return b;
-}
+using test::randomBytes;
 
-Hello testHello(const std::string& name) { return test::cameraHello(name); }
+Hello testHello(const std::string& name) {
+  return test::cameraHello(name);
+}
 
 bool hasIpv6Loopback() {
   const int fd = socket(AF_INET6, SOCK_DGRAM, 0);

@@ -17,6 +17,7 @@
 
 #include "net/limits.h"
 #include "net/protocol.h"
+#include "test_streams.h"
 
 namespace microsnap::net {
 namespace {
@@ -88,12 +89,7 @@ Fragment sampleFragment(const Bytes& storage) {
   return f;
 }
 
-Bytes randomBytes(std::mt19937& rng, std::size_t n) {
-  Bytes b(n);
-  std::uniform_int_distribution<int> byte(0, 255);
-  for (auto& v : b) v = static_cast<std::uint8_t>(byte(rng));
-  return b;
-}
+using test::randomBytes;
 
 bool sameReading(const GyroReading& a, const GyroReading& b) {
   return a.t_ns == b.t_ns &&

@@ -18,7 +18,7 @@ namespace microsnap::net {
 namespace {
 
 using Bytes = std::vector<std::uint8_t>;
-constexpr std::int64_t kSecond_ns = 1'000'000'000;
+using test::kSecond_ns;
 constexpr std::int64_t kWall_ns = 1'800'000'000 * kSecond_ns;  // the receiver's clock, 2027
 
 const Key& key() {

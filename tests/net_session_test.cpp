@@ -17,14 +17,14 @@ namespace microsnap::net {
 namespace {
 
 using Bytes = std::vector<std::uint8_t>;
-constexpr std::int64_t kSecond_ns = 1'000'000'000;
+using test::kSecond_ns;
 
 Hello helloNamed(const std::string& name, std::uint16_t width = 640) {
   return test::cameraHello(name, width);
 }
 
 // A receiver core on a virtual clock the test moves, and what it hands on.
-struct Receiver {
+struct CoreReceiver {
   ReceiverCore core{{}, [this](StreamItem item) { items.push_back(std::move(item)); }};
   std::vector<StreamItem> items;
   std::int64_t now_ns = 10 * kSecond_ns;
@@ -57,9 +57,9 @@ struct Receiver {
 };
 
 // A sender of one session on its own clock, streaming 30 frames a second.
-class Sender {
+class ClockedSender {
  public:
-  Sender(Receiver& to, std::uint32_t session, std::string name, std::int64_t clock_ns,
+  ClockedSender(CoreReceiver& to, std::uint32_t session, std::string name, std::int64_t clock_ns,
          std::uint16_t width = 640)
       : to_(to), name_(std::move(name)), clock_ns_(clock_ns), width_(width) {
     header_.session = session;
@@ -89,7 +89,7 @@ class Sender {
   }
 
  private:
-  Receiver& to_;
+  CoreReceiver& to_;
   Header header_;
   std::string name_;
   std::int64_t clock_ns_;
@@ -99,11 +99,11 @@ class Sender {
 };
 
 TEST(Sessions, AForgedHelloBeforeTheSenderHoldsTheReceiverOnlyUntilItFallsSilent) {
-  Receiver r;
-  Sender forger(r, 0xBAD, "forged", 5 * kSecond_ns);
+  CoreReceiver r;
+  ClockedSender forger(r, 0xBAD, "forged", 5 * kSecond_ns);
   forger.hello();  // and nothing more
   r.now_ns += kSecond_ns / 2;
-  Sender real(r, 0x600D, "real", 100 * kSecond_ns);
+  ClockedSender real(r, 0x600D, "real", 100 * kSecond_ns);
   real.stream(5);
   const ReceiverStats s = r.core.stats();
   EXPECT_EQ(s.session, 0x600Du) << s.json();
@@ -120,12 +120,12 @@ TEST(Sessions, AForgedHelloBeforeTheSenderHoldsTheReceiverOnlyUntilItFallsSilent
 }
 
 TEST(Sessions, ASenderThatRestartsWithoutAByeIsFollowedAndItsClockSpliced) {
-  Receiver r;
-  Sender first(r, 1, "before", 500 * kSecond_ns);
+  CoreReceiver r;
+  ClockedSender first(r, 1, "before", 500 * kSecond_ns);
   first.stream(3);
   const std::int64_t lastOfFirst = r.times().back();
   r.now_ns += 3 * kSecond_ns;                   // the sender restarts: silence, then a new session
-  Sender again(r, 2, "after", 7 * kSecond_ns);  // a new process: its clock starts anew
+  ClockedSender again(r, 2, "after", 7 * kSecond_ns);  // a new process: its clock starts anew
   again.stream(2);
   const ReceiverStats s = r.core.stats();
   EXPECT_EQ(s.session, 2u);
@@ -141,9 +141,9 @@ TEST(Sessions, ASenderThatRestartsWithoutAByeIsFollowedAndItsClockSpliced) {
 }
 
 TEST(Sessions, AStreamingSessionIsNeverTakenOver) {
-  Receiver r;
-  Sender real(r, 1, "real", 100 * kSecond_ns);
-  Sender other(r, 2, "other", 100 * kSecond_ns);
+  CoreReceiver r;
+  ClockedSender real(r, 1, "real", 100 * kSecond_ns);
+  ClockedSender other(r, 2, "other", 100 * kSecond_ns);
   for (int second = 0; second < 6; ++second) {
     real.stream(1);
     other.hello();
@@ -156,11 +156,11 @@ TEST(Sessions, AStreamingSessionIsNeverTakenOver) {
 }
 
 TEST(Sessions, AFollowedSessionWithAnotherCameraSaysSo) {
-  Receiver r;
-  Sender first(r, 1, "640", 100 * kSecond_ns);
+  CoreReceiver r;
+  ClockedSender first(r, 1, "640", 100 * kSecond_ns);
   first.stream(1);
   r.now_ns += 3 * kSecond_ns;
-  Sender wide(r, 2, "800", 100 * kSecond_ns, 800);
+  ClockedSender wide(r, 2, "800", 100 * kSecond_ns, 800);
   wide.stream(1);
   const auto hellos = r.hellos();
   ASSERT_EQ(hellos.size(), 2u);

@@ -40,12 +40,7 @@ std::size_t rejected(const ReceiverStats& s, Reject r) {
   return s.rejected[static_cast<std::size_t>(r)];
 }
 
-Bytes randomBytes(std::mt19937& rng, std::size_t n) {
-  Bytes b(n);
-  std::uniform_int_distribution<int> byte(0, 255);
-  for (auto& v : b) v = static_cast<std::uint8_t>(byte(rng));
-  return b;
-}
+using test::randomBytes;
 
 // What a sender sends, kept to compare with what arrives.
 struct Stream {

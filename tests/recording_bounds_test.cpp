@@ -25,7 +25,7 @@ using test::TempDir;
 using test::writeText;
 
 // In the files under test, named by their path.
-bool reported(const std::vector<std::string>& problems, const fs::path& file, int line,
+bool reportedAt(const std::vector<std::string>& problems, const fs::path& file, int line,
               const std::string& fragment) {
   return test::reported(problems, file.string(), line, fragment);
 }
@@ -46,7 +46,7 @@ std::string imuCsv(std::int64_t t0, int n, int at = -1, const std::string& extra
   return out;
 }
 
-std::string errorOf(const fs::path& dir) {
+std::string replayErrorOf(const fs::path& dir) {
   try {
     Recording::open(dir.string());
   } catch (const RecordingError& e) {
@@ -62,14 +62,14 @@ TEST(RecordingBounds, AGyroRowFarInTimeCostsOnlyItself) {
   const std::string csv = imuCsv(1'000'000'000, 10, 4, "9000000000000000000,0,0.1,0,0,0,0\n");
   const std::vector<GyroEntry> g = parseImuCsv(csv, "imu0/data.csv", problems);
   EXPECT_EQ(g.size(), 10u);
-  EXPECT_TRUE(reported(problems, "imu0/data.csv", 6, "more than a day")) << joined(problems);
+  EXPECT_TRUE(reportedAt(problems, "imu0/data.csv", 6, "more than a day")) << joined(problems);
   EXPECT_EQ(problems.size(), 1u) << joined(problems);
   // An outlier first row (t = 1) too.
   problems.clear();
   const std::vector<GyroEntry> h =
       parseImuCsv(imuCsv(1'403'715'273'262'142'976, 10, 0, "1,0,0.1,0,0,0,0\n"), "x.csv", problems);
   EXPECT_EQ(h.size(), 10u);
-  EXPECT_TRUE(reported(problems, "x.csv", 2, "more than a day")) << joined(problems);
+  EXPECT_TRUE(reportedAt(problems, "x.csv", 2, "more than a day")) << joined(problems);
 }
 
 TEST(RecordingBounds, OfTwoStretchesFarApartTheLongerIsKept) {
@@ -81,7 +81,7 @@ TEST(RecordingBounds, OfTwoStretchesFarApartTheLongerIsKept) {
   ASSERT_EQ(g.size(), 8u);
   EXPECT_EQ(g.front().t_ns, 9'000'000'000'000'000'000);
   ASSERT_EQ(problems.size(), 1u) << joined(problems);
-  EXPECT_TRUE(reported(problems, "imu.csv", 2, "5 row(s) more than a day")) << problems[0];
+  EXPECT_TRUE(reportedAt(problems, "imu.csv", 2, "5 row(s) more than a day")) << problems[0];
 }
 
 TEST(RecordingBounds, RatesNoGyroscopeMeasuresAreRefusedByLine) {
@@ -89,7 +89,7 @@ TEST(RecordingBounds, RatesNoGyroscopeMeasuresAreRefusedByLine) {
   const std::string csv = imuCsv(1'000'000'000, 4, 2, "1007000000,1e300,0,0,0,0,0\n");
   const std::vector<GyroEntry> g = parseImuCsv(csv, "imu.csv", problems);
   EXPECT_EQ(g.size(), 4u);
-  EXPECT_TRUE(reported(problems, "imu.csv", 4, "w_RS_S_x '1e300' is not a rate within +-100"))
+  EXPECT_TRUE(reportedAt(problems, "imu.csv", 4, "w_RS_S_x '1e300' is not a rate within +-100"))
       << joined(problems);
 }
 
@@ -108,10 +108,10 @@ TEST(RecordingBounds, RatesBeyondAnySensorAreIgnoredByLineAndReplayEnds) {
   }
   writeText(tmp.path() / "cam0" / "data.csv", frames);
   Recording r = Recording::open(tmp.path().string());
-  EXPECT_TRUE(reported(r.problems(), tmp.path() / "imu0" / "sensor.yaml", 1,
+  EXPECT_TRUE(reportedAt(r.problems(), tmp.path() / "imu0" / "sensor.yaml", 1,
                        "rate_hz: '1e300' is not a rate in (0, 10000] Hz"))
       << joined(r.problems());
-  EXPECT_TRUE(reported(r.problems(), tmp.path() / "cam0" / "sensor.yaml", 5,
+  EXPECT_TRUE(reportedAt(r.problems(), tmp.path() / "cam0" / "sensor.yaml", 5,
                        "rate_hz: '1e300' is not a rate in (0, 1000] Hz"))
       << joined(r.problems());
   EXPECT_EQ(r.camera().rate_hz, 0.0);
@@ -130,7 +130,7 @@ TEST(RecordingBounds, CamerasNoDeviceHasAreRefusedByLine) {
   const fs::path yaml = tmp.path() / "cam0" / "sensor.yaml";
   auto refusal = [&](const std::string& text) {
     writeText(yaml, text);
-    return errorOf(tmp.path());
+    return replayErrorOf(tmp.path());
   };
   const std::string at3 = yaml.string() + ":3: ";
   EXPECT_EQ(refusal("%YAML:1.0\ncamera_model: pinhole\nresolution: [65536, 65536]\n"
@@ -159,7 +159,7 @@ TEST(RecordingBounds, AnOriginFarFromTheFramesIsIgnoredByLine) {
   writeText(tmp.path() / "cam0" / "data" / "a.png", "x");
   const Recording r = Recording::open(tmp.path().string());
   EXPECT_FALSE(r.camera().origin_ns.has_value());
-  EXPECT_TRUE(reported(r.problems(), yaml, 5, "more than a day from the recording's frames"))
+  EXPECT_TRUE(reportedAt(r.problems(), yaml, 5, "more than a day from the recording's frames"))
       << joined(r.problems());
 }
 
@@ -181,15 +181,15 @@ TEST(RecordingBounds, FifosDirectoriesAndDevicesAreRefusedByName) {
   writeText(tmp.path() / "cam0" / "data.csv", "#timestamp [ns],filename\n");
   const fs::path yaml = tmp.path() / "cam0" / "sensor.yaml";
   ASSERT_EQ(::mkfifo(yaml.c_str(), 0600), 0);
-  EXPECT_EQ(errorOf(tmp.path()),
+  EXPECT_EQ(replayErrorOf(tmp.path()),
             yaml.string() + ": is not a regular file (it holds the camera's intrinsics)");
   fs::remove(yaml);
   fs::create_directory(yaml);
-  EXPECT_EQ(errorOf(tmp.path()),
+  EXPECT_EQ(replayErrorOf(tmp.path()),
             yaml.string() + ": is not a regular file (it holds the camera's intrinsics)");
   fs::remove(yaml);
   fs::create_symlink("/dev/zero", yaml);
-  EXPECT_EQ(errorOf(tmp.path()),
+  EXPECT_EQ(replayErrorOf(tmp.path()),
             yaml.string() + ": is not a regular file (it holds the camera's intrinsics)");
   fs::remove(yaml);
   writeText(yaml, kYaml);
@@ -199,7 +199,7 @@ TEST(RecordingBounds, FifosDirectoriesAndDevicesAreRefusedByName) {
   ASSERT_EQ(::mkfifo((tmp.path() / "cam0" / "data" / "b.png").c_str(), 0600), 0);
   const Recording r = Recording::open(tmp.path().string());
   EXPECT_EQ(r.frames().size(), 1u);
-  EXPECT_TRUE(reported(r.problems(), tmp.path() / "cam0" / "data.csv", 3, "not a file"))
+  EXPECT_TRUE(reportedAt(r.problems(), tmp.path() / "cam0" / "data.csv", 3, "not a file"))
       << joined(r.problems());
   // A yaml far larger than any sensor file.
   fs::remove(yaml);
@@ -209,9 +209,9 @@ TEST(RecordingBounds, FifosDirectoriesAndDevicesAreRefusedByName) {
     big.seekp((2 << 20) - 1);
     big.put('\n');
   }
-  EXPECT_NE(errorOf(tmp.path()).find("more than the 1048576 such a file may have"),
+  EXPECT_NE(replayErrorOf(tmp.path()).find("more than the 1048576 such a file may have"),
             std::string::npos)
-      << errorOf(tmp.path());
+      << replayErrorOf(tmp.path());
 }
 
 }  // namespace

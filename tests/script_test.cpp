@@ -17,7 +17,7 @@ constexpr const char* kPath = "scripts/test.msnap";
 constexpr const char* kMinimal = "panorama pano.jpg\nhold 10\n";
 
 // The message of the ScriptError that parsing `text` throws, or "" if none.
-std::string errorOf(const std::string& text) {
+std::string scriptErrorOf(const std::string& text) {
   try {
     (void)parseScript(text, kPath);
   } catch (const ScriptError& e) {
@@ -28,7 +28,7 @@ std::string errorOf(const std::string& text) {
 
 // The same for a mistake appended to a minimal valid script (so at line 3).
 std::string errorOfLine(const std::string& line) {
-  return errorOf(kMinimal + line + "\n");
+  return scriptErrorOf(kMinimal + line + "\n");
 }
 
 TEST(ScriptParse, FullScriptFillsEveryField) {
@@ -275,7 +275,7 @@ TEST(ScriptErrors, MissingArgument) {
             "loop_closed or no_false_closures");
   EXPECT_EQ(errorOfLine("param guardThreshold"),
             "scripts/test.msnap:3: param: expected 2 arguments (name, value), got 1");
-  EXPECT_EQ(errorOf("panorama\nhold 1\n"),
+  EXPECT_EQ(scriptErrorOf("panorama\nhold 1\n"),
             "scripts/test.msnap:1: panorama: expected 1 argument (the panorama's path), got 0");
 }
 
@@ -287,7 +287,7 @@ TEST(ScriptErrors, ExtraArgument) {
             "got 4");
   EXPECT_EQ(errorOfLine("start 1 2 3 4"),
             "scripts/test.msnap:3: start: expected 2 or 3 numbers (yaw, pitch[, roll]), got 4");
-  EXPECT_EQ(errorOf("panorama my pano.jpg\nhold 1\n"),
+  EXPECT_EQ(scriptErrorOf("panorama my pano.jpg\nhold 1\n"),
             "scripts/test.msnap:1: panorama: expected 1 argument (the panorama's path), got 2");
   EXPECT_EQ(errorOfLine("target bearing 10 0 5"),
             "scripts/test.msnap:3: target bearing: expected 'at T' or the end of the line, got "
@@ -399,7 +399,7 @@ TEST(ScriptErrors, ParamNameMustBeIdentifierLike) {
 }
 
 TEST(ScriptErrors, SingleValuedKeywordGivenTwice) {
-  EXPECT_EQ(errorOf("panorama p.jpg\nhold 1\nfps 24\n# again:\nfps 30\n"),
+  EXPECT_EQ(scriptErrorOf("panorama p.jpg\nhold 1\nfps 24\n# again:\nfps 30\n"),
             "scripts/test.msnap:5: fps: given twice (first at line 3)");
   for (const std::string line :
        {"camera 640 480 60", "jpeg 90", "seed 3", "frame_drop 0", "gyro 200", "start 0 0"}) {
@@ -423,32 +423,32 @@ TEST(ScriptErrors, RepeatableKeywordsMayRepeat) {
 }
 
 TEST(ScriptErrors, NoMotion) {
-  EXPECT_EQ(errorOf("panorama p.jpg\nfps 24\n# nothing moves\n"),
+  EXPECT_EQ(scriptErrorOf("panorama p.jpg\nfps 24\n# nothing moves\n"),
             "scripts/test.msnap:3: the script has no motion (rotate, hold or sway)");
-  EXPECT_EQ(errorOf("panorama p.jpg"),
+  EXPECT_EQ(scriptErrorOf("panorama p.jpg"),
             "scripts/test.msnap:1: the script has no motion (rotate, hold or sway)");
 }
 
 TEST(ScriptErrors, MissingPanorama) {
-  EXPECT_EQ(errorOf("fps 24\nhold 1\n"), "scripts/test.msnap:2: the script has no panorama line");
-  EXPECT_EQ(errorOf(""), "scripts/test.msnap:1: the script has no panorama line");
+  EXPECT_EQ(scriptErrorOf("fps 24\nhold 1\n"), "scripts/test.msnap:2: the script has no panorama line");
+  EXPECT_EQ(scriptErrorOf(""), "scripts/test.msnap:1: the script has no panorama line");
 }
 
 TEST(ScriptErrors, TargetTimeBeyondTheMotion) {
-  EXPECT_EQ(errorOf("panorama p.jpg\nhold 4\ntarget node 2 at 4.5\nrotate 10 0 0.25\n"),
+  EXPECT_EQ(scriptErrorOf("panorama p.jpg\nhold 4\ntarget node 2 at 4.5\nrotate 10 0 0.25\n"),
             "scripts/test.msnap:3: target: time 4.5 s is beyond the end of the motion (4.25 s)");
 }
 
 TEST(ScriptErrors, ExpectTimeBeyondTheMotion) {
-  EXPECT_EQ(errorOf("panorama p.jpg\nhold 4\nexpect route_rotation 0 within 1 at 5\n"),
+  EXPECT_EQ(scriptErrorOf("panorama p.jpg\nhold 4\nexpect route_rotation 0 within 1 at 5\n"),
             "scripts/test.msnap:3: expect: time 5 s is beyond the end of the motion (4 s)");
 }
 
 TEST(ScriptErrors, EarliestLateTimeIsReported) {
-  EXPECT_EQ(errorOf("panorama p.jpg\nhold 1\nexpect route_rotation 0 within 1 at 3\n"
+  EXPECT_EQ(scriptErrorOf("panorama p.jpg\nhold 1\nexpect route_rotation 0 within 1 at 3\n"
                     "target bearing 0 0 at 2\n"),
             "scripts/test.msnap:3: expect: time 3 s is beyond the end of the motion (1 s)");
-  EXPECT_EQ(errorOf("panorama p.jpg\nhold 1\ntarget bearing 0 0 at 2\n"
+  EXPECT_EQ(scriptErrorOf("panorama p.jpg\nhold 1\ntarget bearing 0 0 at 2\n"
                     "expect route_rotation 0 within 1 at 3\n"),
             "scripts/test.msnap:3: target: time 2 s is beyond the end of the motion (1 s)");
 }
@@ -541,10 +541,10 @@ TEST(ScriptBounds, AbsurdValuesAreRefusedByLine) {
   EXPECT_EQ(errorOfLine("target node 1 at 1e300"),
             at3 + "target node: time: '1e300' is out of range [0, 3600]");
   // Each segment may be long; together they may not be longer than an hour.
-  EXPECT_EQ(errorOf("panorama p.jpg\nhold 3000\nrotate 10 0 601\n"),
+  EXPECT_EQ(scriptErrorOf("panorama p.jpg\nhold 3000\nrotate 10 0 601\n"),
             std::string(kPath) + ":3: the motion lasts more than 3600 s by here; a script is an "
                                  "experiment of minutes");
-  EXPECT_EQ(errorOf("panorama p.jpg\nhold 3000\nrotate 10 0 600\n"), "");
+  EXPECT_EQ(scriptErrorOf("panorama p.jpg\nhold 3000\nrotate 10 0 600\n"), "");
 }
 
 TEST(ScriptBounds, AScriptThatIsNotAFileIsNamed) {

@@ -1,15 +1,19 @@
-// What the stream tests share: a plausible camera's hello and noise frames.
+// What the stream tests share: a plausible camera's hello, noise frames and
+// random bytes, one second in nanoseconds.
 #pragma once
 
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "net/protocol.h"
 
 namespace microsnap::test {
+
+inline constexpr std::int64_t kSecond_ns = 1'000'000'000;
 
 // A hello of a camera a device could have: square pixels of focal length f,
 // the principal point at the image centre, at frameRate_hz, with a gyroscope
@@ -38,6 +42,14 @@ inline std::vector<std::uint8_t> noiseJpeg(int width, int height, int seed) {
   std::vector<std::uint8_t> out;
   cv::imencode(".jpg", m, out);
   return out;
+}
+
+// n bytes of noise from `rng`.
+inline std::vector<std::uint8_t> randomBytes(std::mt19937& rng, std::size_t n) {
+  std::vector<std::uint8_t> b(n);
+  std::uniform_int_distribution<int> byte(0, 255);
+  for (auto& v : b) v = static_cast<std::uint8_t>(byte(rng));
+  return b;
 }
 
 }  // namespace microsnap::test
