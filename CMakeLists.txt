@@ -18,6 +18,11 @@ option(MICROSNAP_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(MICROSNAP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MICROSNAP_BUILD_BENCHMARKS "Build the Google Benchmark target" ON)
 option(MICROSNAP_BUILD_FUZZERS "Build the libFuzzer targets (Clang only)" OFF)
+# The two largest targets (the test suite, the commands) compile a few sources
+# per translation unit: half their build time (the headers of OpenCV, Boost
+# and GoogleTest are parsed once per batch). OFF checks that every source
+# compiles alone.
+option(MICROSNAP_UNITY_BUILD "Compile the test suite and app/ in batches" ON)
 
 # Warnings for our own targets only (not for third-party headers).
 add_library(microsnap_warnings INTERFACE)

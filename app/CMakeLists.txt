@@ -45,6 +45,7 @@ add_library(microsnap_app STATIC
   ui_session.cpp
   window_recording.cpp
   usurf_options.cpp)
+set_target_properties(microsnap_app PROPERTIES UNITY_BUILD ${MICROSNAP_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
 target_include_directories(microsnap_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(microsnap_app PRIVATE
   MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")

@@ -43,6 +43,7 @@ target_compile_definitions(microsnap_tests PRIVATE
   MICROSNAP_TEST_PANORAMA="${PROJECT_SOURCE_DIR}/assets/pannellum/examplepano_4096x2048.jpg"
   MICROSNAP_TEST_EUROC="${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt"
   MICROSNAP_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
+set_target_properties(microsnap_tests PROPERTIES UNITY_BUILD ${MICROSNAP_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
 gtest_discover_tests(microsnap_tests DISCOVERY_TIMEOUT 60)
 
 # The commands as a user runs them.
