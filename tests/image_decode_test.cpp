@@ -13,6 +13,7 @@
 #include "app/item_source.h"
 #include "app/recording.h"
 #include "app/stream_processor.h"
+#include "test_files.h"
 #include "test_images.h"
 
 namespace microsnap::app {
@@ -122,12 +123,8 @@ TEST(ImageDecode, OtherBytesAreNotImages) {
 
 // A recording with a truncated JPEG frame: named, skipped, counted.
 TEST(ImageDecode, ReplaySkipsACorruptFrameByName) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("microsnap_decode_test_" +
-                                                    std::to_string(::testing::UnitTest::GetInstance()
-                                                                       ->random_seed()) +
-                                                    "_" + std::to_string(getpid()));
-  fs::remove_all(dir);
+  const test::TempDir scratch;  // removed, with the recording, when the test ends
+  const std::filesystem::path dir = scratch.path() / "recording";
   CameraInfo camera;
   camera.width = 640;
   camera.height = 480;
@@ -152,7 +149,6 @@ TEST(ImageDecode, ReplaySkipsACorruptFrameByName) {
   while (auto item = items.next()) {
     if (!p.consume(std::move(*item))) break;
   }
-  fs::remove_all(dir);
   EXPECT_EQ(p.counts().frames, 3);
   EXPECT_EQ(p.counts().undecodable, 1);
   ASSERT_EQ(warnings.size(), 2u);  // the note that there is no gyro, then the frame

@@ -8,17 +8,13 @@
 # completed must be mapped, not all 6 must arrive.
 #   live_images.sh MICROSNAP MICROSNAP_SEND IMAGE_DIR PORT WORKDIR
 set -eu
+. "$(dirname "$0")/live_listening.sh"
 microsnap=$1 send=$2 images=$3 port=$4 work=$5
 rm -rf "$work"
 mkdir -p "$work"
 "$microsnap" live --port "$port" --queue 100 --idle 20 --quiet >"$work/live.json" 2>"$work/live.err" &
 live=$!
-i=0
-until grep -q '^listening' "$work/live.err" 2>/dev/null; do
-  i=$((i + 1))
-  [ $i -lt 100 ] || { echo "microsnap live did not start"; cat "$work/live.err"; exit 1; }
-  sleep 0.1
-done
+wait_until_listening "$work/live.err"  # the socket is bound
 "$send" --images "$images" --to "127.0.0.1:$port" --fps 20 --name folder-test
 live_status=0
 wait $live || live_status=$?

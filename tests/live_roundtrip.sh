@@ -9,6 +9,7 @@
 # loss-free by construction).
 #   live_roundtrip.sh MICROSNAP MICROSNAP_SEND SCRIPT PORT WORKDIR
 set -eu
+. "$(dirname "$0")/live_listening.sh"
 microsnap=$1 send=$2 script=$3 port=$4 work=$5
 rm -rf "$work"
 mkdir -p "$work"
@@ -17,12 +18,7 @@ opts="--params-from $script --target-node 3"
 "$microsnap" live --port "$port" --queue 1000 --record "$work/rec" --idle 20 $opts --quiet \
   >"$work/live.json" 2>"$work/live.err" &
 live=$!
-i=0
-until grep -q '^listening' "$work/live.err" 2>/dev/null; do  # the socket is bound
-  i=$((i + 1))
-  [ $i -lt 100 ] || { echo "microsnap live did not start"; cat "$work/live.err"; exit 1; }
-  sleep 0.1
-done
+wait_until_listening "$work/live.err"  # the socket is bound
 "$send" --script "$script" --to "127.0.0.1:$port" --speed 2 --quiet
 live_status=0
 wait $live || live_status=$?
