@@ -3,18 +3,14 @@
 
 #include "app/panorama_camera.h"
 #include "features/usurf.h"
+#include "test_errors.h"
 
 namespace microsnap::features {
 namespace {
 
 template <typename F>
 std::string messageOf(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
+  return test::messageOf<std::invalid_argument>(std::forward<F>(f));
 }
 
 TEST(BadInput, EmptyImageGivesEmptyResult) {

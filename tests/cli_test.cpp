@@ -3,18 +3,17 @@
 
 #include <gtest/gtest.h>
 
+#include "test_errors.h"
+
 namespace microsnap::app {
 namespace {
 
 std::string usageError(const std::vector<std::string>& args) {
-  try {
+  return test::messageOf<UsageError>([&] {
     const Options o("cmd", args, {"views", "step"}, {"fast"});
     (void)o.integer("views", 1, 1, 100);
     (void)o.real("step", 1.0, -10.0, 10.0);
-  } catch (const UsageError& e) {
-    return e.what();
-  }
-  return "";
+  });
 }
 
 TEST(Options, ParsesValuesAndFlags) {

@@ -7,17 +7,13 @@
 #include <stdexcept>
 
 #include "net/address.h"
+#include "test_errors.h"
 
 namespace microsnap::net {
 namespace {
 
 std::string problemOf(const std::string& text) {
-  try {
-    parseHostPort(text);
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
+  return test::messageOf<std::invalid_argument>([&] { parseHostPort(text); });
 }
 
 TEST(NetAddress, HostPortTakesNamesIpv4AndBracketedIpv6) {

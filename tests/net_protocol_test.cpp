@@ -17,6 +17,7 @@
 
 #include "net/limits.h"
 #include "net/protocol.h"
+#include "test_errors.h"
 #include "test_streams.h"
 
 namespace microsnap::net {
@@ -656,12 +657,7 @@ class KeyFile : public ::testing::Test {
 };
 
 std::string messageOf(const std::string& path) {
-  try {
-    loadKeyFile(path);
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
+  return test::messageOf<std::runtime_error>([&] { loadKeyFile(path); });
 }
 
 TEST_F(KeyFile, MissingFileIsNamed) {

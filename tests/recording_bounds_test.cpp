@@ -13,6 +13,7 @@
 #include "app/item_source.h"
 #include "app/recording.h"
 #include "app/stream_processor.h"
+#include "test_errors.h"
 #include "test_files.h"
 
 namespace microsnap::app {
@@ -26,7 +27,7 @@ using test::writeText;
 
 // In the files under test, named by their path.
 bool reportedAt(const std::vector<std::string>& problems, const fs::path& file, int line,
-              const std::string& fragment) {
+                const std::string& fragment) {
   return test::reported(problems, file.string(), line, fragment);
 }
 
@@ -47,12 +48,7 @@ std::string imuCsv(std::int64_t t0, int n, int at = -1, const std::string& extra
 }
 
 std::string replayErrorOf(const fs::path& dir) {
-  try {
-    Recording::open(dir.string());
-  } catch (const RecordingError& e) {
-    return e.what();
-  }
-  return "";
+  return test::messageOf<RecordingError>([&] { Recording::open(dir.string()); });
 }
 
 // One row at 9e18 ns once made replay bridge 285 years of gyro readings (and
@@ -109,10 +105,10 @@ TEST(RecordingBounds, RatesBeyondAnySensorAreIgnoredByLineAndReplayEnds) {
   writeText(tmp.path() / "cam0" / "data.csv", frames);
   Recording r = Recording::open(tmp.path().string());
   EXPECT_TRUE(reportedAt(r.problems(), tmp.path() / "imu0" / "sensor.yaml", 1,
-                       "rate_hz: '1e300' is not a rate in (0, 10000] Hz"))
+                         "rate_hz: '1e300' is not a rate in (0, 10000] Hz"))
       << joined(r.problems());
   EXPECT_TRUE(reportedAt(r.problems(), tmp.path() / "cam0" / "sensor.yaml", 5,
-                       "rate_hz: '1e300' is not a rate in (0, 1000] Hz"))
+                         "rate_hz: '1e300' is not a rate in (0, 1000] Hz"))
       << joined(r.problems());
   EXPECT_EQ(r.camera().rate_hz, 0.0);
   EXPECT_NEAR(r.gyroRate_hz(), 200.0, 1e-6);  // from the readings instead
@@ -147,14 +143,16 @@ TEST(RecordingBounds, CamerasNoDeviceHasAreRefusedByLine) {
   const std::string d = refusal(head +
                                 "[500, 500, 320, 240]\ndistortion_model: radtan\n"
                                 "distortion_coefficients: [1e300, 0, 0, 0]\n");
-  EXPECT_EQ(d, yaml.string() + ":5: distortion_coefficients: distortion k1 1e+300 is not within +-10");
+  EXPECT_EQ(d,
+            yaml.string() + ":5: distortion_coefficients: distortion k1 1e+300 is not within +-10");
 }
 
 TEST(RecordingBounds, AnOriginFarFromTheFramesIsIgnoredByLine) {
   const TempDir tmp;
   const fs::path yaml = tmp.path() / "cam0" / "sensor.yaml";
-  writeText(yaml, kYaml + "microsnap_origin_ns: 9223372036854775807\n"
-                          "microsnap_start_wxyz: [1, 0, 0, 0]\n");
+  writeText(yaml, kYaml +
+                      "microsnap_origin_ns: 9223372036854775807\n"
+                      "microsnap_start_wxyz: [1, 0, 0, 0]\n");
   writeText(tmp.path() / "cam0" / "data.csv", "#timestamp [ns],filename\n1000000000,a.png\n");
   writeText(tmp.path() / "cam0" / "data" / "a.png", "x");
   const Recording r = Recording::open(tmp.path().string());

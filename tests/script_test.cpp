@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "test_errors.h"
+
 namespace microsnap::app {
 namespace {
 
@@ -18,12 +20,7 @@ constexpr const char* kMinimal = "panorama pano.jpg\nhold 10\n";
 
 // The message of the ScriptError that parsing `text` throws, or "" if none.
 std::string scriptErrorOf(const std::string& text) {
-  try {
-    (void)parseScript(text, kPath);
-  } catch (const ScriptError& e) {
-    return e.what();
-  }
-  return "";
+  return test::messageOf<ScriptError>([&] { (void)parseScript(text, kPath); });
 }
 
 // The same for a mistake appended to a minimal valid script (so at line 3).
@@ -341,7 +338,8 @@ TEST(ScriptErrors, NumberOutOfRange) {
             at3("seed: '18446744073709551616' is out of range 0..18446744073709551615"));
   EXPECT_EQ(errorOfLine("frame_drop 1"), at3("frame_drop: '1' is out of range [0, 1)"));
   EXPECT_EQ(errorOfLine("gyro 0"), at3("gyro: rate: '0' is out of range (0, 10000]"));
-  EXPECT_EQ(errorOfLine("gyro 200 noise -0.1"), at3("gyro: noise: '-0.1' is out of range [0, 100]"));
+  EXPECT_EQ(errorOfLine("gyro 200 noise -0.1"),
+            at3("gyro: noise: '-0.1' is out of range [0, 100]"));
   EXPECT_EQ(errorOfLine("gyro 200 scale 0"), at3("gyro: scale: '0' is out of range (0, 10]"));
   EXPECT_EQ(errorOfLine("gyro 200 drop 1"), at3("gyro: drop: '1' is out of range [0, 1)"));
   EXPECT_EQ(errorOfLine("start 0 90"), at3("start: pitch: '90' is out of range [-89, 89]"));
@@ -360,7 +358,8 @@ TEST(ScriptErrors, NumberOutOfRange) {
   EXPECT_EQ(errorOfLine("target bearing 0 -91"),
             at3("target bearing: elevation: '-91' is out of range [-90, 90]"));
   EXPECT_EQ(errorOfLine("target node -1"), at3("target node: id: '-1' must be >= 0"));
-  EXPECT_EQ(errorOfLine("target node 1 at -1"), at3("target node: time: '-1' is out of range [0, 3600]"));
+  EXPECT_EQ(errorOfLine("target node 1 at -1"),
+            at3("target node: time: '-1' is out of range [0, 3600]"));
   EXPECT_EQ(errorOfLine("expect route_rotation 90 within 0 at 1"),
             at3("expect route_rotation: tolerance: '0' is out of range (0, 360]"));
   EXPECT_EQ(errorOfLine("expect loop_closed by 0"),
@@ -430,7 +429,8 @@ TEST(ScriptErrors, NoMotion) {
 }
 
 TEST(ScriptErrors, MissingPanorama) {
-  EXPECT_EQ(scriptErrorOf("fps 24\nhold 1\n"), "scripts/test.msnap:2: the script has no panorama line");
+  EXPECT_EQ(scriptErrorOf("fps 24\nhold 1\n"),
+            "scripts/test.msnap:2: the script has no panorama line");
   EXPECT_EQ(scriptErrorOf(""), "scripts/test.msnap:1: the script has no panorama line");
 }
 
@@ -446,10 +446,10 @@ TEST(ScriptErrors, ExpectTimeBeyondTheMotion) {
 
 TEST(ScriptErrors, EarliestLateTimeIsReported) {
   EXPECT_EQ(scriptErrorOf("panorama p.jpg\nhold 1\nexpect route_rotation 0 within 1 at 3\n"
-                    "target bearing 0 0 at 2\n"),
+                          "target bearing 0 0 at 2\n"),
             "scripts/test.msnap:3: expect: time 3 s is beyond the end of the motion (1 s)");
   EXPECT_EQ(scriptErrorOf("panorama p.jpg\nhold 1\ntarget bearing 0 0 at 2\n"
-                    "expect route_rotation 0 within 1 at 3\n"),
+                          "expect route_rotation 0 within 1 at 3\n"),
             "scripts/test.msnap:3: target: time 2 s is beyond the end of the motion (1 s)");
 }
 
@@ -529,7 +529,8 @@ TEST(ScriptBounds, AbsurdValuesAreRefusedByLine) {
   EXPECT_EQ(errorOfLine("start 0 -5 400"), at3 + "start: roll: '400' is out of range [-180, 180]");
   EXPECT_EQ(errorOfLine("rotate 30 0 1e300"),
             at3 + "rotate: duration: '1e300' is out of range (0, 3600]");
-  EXPECT_EQ(errorOfLine("sway 5 5 1e300 2"), at3 + "sway: period: '1e300' is out of range (0, 3600]");
+  EXPECT_EQ(errorOfLine("sway 5 5 1e300 2"),
+            at3 + "sway: period: '1e300' is out of range (0, 3600]");
   EXPECT_EQ(errorOfLine("gyro 200 bias 1e300 0 0"),
             at3 + "gyro: bias x: '1e300' is out of range [-100, 100]");
   EXPECT_EQ(errorOfLine("gyro 200 noise 1e300"),
@@ -542,8 +543,9 @@ TEST(ScriptBounds, AbsurdValuesAreRefusedByLine) {
             at3 + "target node: time: '1e300' is out of range [0, 3600]");
   // Each segment may be long; together they may not be longer than an hour.
   EXPECT_EQ(scriptErrorOf("panorama p.jpg\nhold 3000\nrotate 10 0 601\n"),
-            std::string(kPath) + ":3: the motion lasts more than 3600 s by here; a script is an "
-                                 "experiment of minutes");
+            std::string(kPath) +
+                ":3: the motion lasts more than 3600 s by here; a script is an "
+                "experiment of minutes");
   EXPECT_EQ(scriptErrorOf("panorama p.jpg\nhold 3000\nrotate 10 0 600\n"), "");
 }
 
