@@ -36,11 +36,6 @@ double threadCpu_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-std::string endpointText(const udp::endpoint& e) {
-  const std::string a = e.address().to_string();
-  return (e.address().is_v6() ? "[" + a + "]" : a) + ":" + std::to_string(e.port());
-}
-
 // Opens and binds `socket` to `address` (dual-stack when it is IPv6's "::").
 void bindTo(udp::socket& socket, const asio::ip::address& address, std::uint16_t port,
             boost::system::error_code& ec) {
@@ -185,7 +180,8 @@ struct Receiver::Impl {
     socket.get_option(granted, ec);
     stats.socketBufferBytes = granted.value();
     boundPort = socket.local_endpoint().port();
-    bound = endpointText(socket.local_endpoint());
+    const auto local = socket.local_endpoint();
+    if (const auto address = peerOf(local.data())) bound = address->endpointText();
   }
 };
 

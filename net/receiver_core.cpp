@@ -67,8 +67,8 @@ void ReceiverCore::onDatagram(std::span<const std::uint8_t> datagram, const Peer
   if (d.unverified) ++stats_.unverified;
   const Message& m = *d.message;
   if (const auto* h = std::get_if<Hello>(&m.payload)) return onHello(m.header, *h, from, at);
-  if (!locked_ || m.header.session != stats_.session) {
-    ++(locked_ ? stats_.otherSession : stats_.beforeHello);
+  if (!hello_ || m.header.session != stats_.session) {
+    ++(hello_ ? stats_.otherSession : stats_.beforeHello);
     return;
   }
   if (!notReplayed(m.header)) return;
@@ -119,7 +119,6 @@ void ReceiverCore::carryCounts() {
 void ReceiverCore::startSession(const Header& header, const PeerAddress& from, const Arrival& at) {
   reassembler_.flush();
   carryCounts();
-  locked_ = true;
   reassembler_ = Reassembler(config_.reassembly);
   frameGate_.reset();
   gyroGate_.reset();
@@ -129,14 +128,13 @@ void ReceiverCore::startSession(const Header& header, const PeerAddress& from, c
   frameProgress_ns_ = gyroProgress_ns_ = at.mono_ns;
   ended_ = false;
   offsetPending_ = lastOut_ns_.has_value();
-  hello_.reset();
   stats_.session = header.session;
   stats_.sender = from.endpointText();
   stats_.bye = false;
 }
 
 bool ReceiverCore::silent(const Arrival& at) const {
-  return !lastAccepted_ns_ || at.mono_ns - *lastAccepted_ns_ >= config_.sessionTimeout_ns;
+  return !lastAccepted_ns_ || at.mono_ns - *lastAccepted_ns_ >= kSessionTimeout_ns;
 }
 
 // Whether another session's hello takes the receiver over: when the current
@@ -145,7 +143,7 @@ bool ReceiverCore::silent(const Arrival& at) const {
 // the key can say so, and a replay of an older session never can).
 bool ReceiverCore::takesOver(const Hello& h, const Arrival& at) const {
   if (silent(at)) return true;
-  return !config_.key.empty() && hello_ && h.sessionStartWall_ns > hello_->sessionStartWall_ns;
+  return !config_.key.empty() && h.sessionStartWall_ns > hello_->sessionStartWall_ns;
 }
 
 // A keyed hello must have been sent within kHelloWindow_ns of now.
@@ -178,7 +176,7 @@ bool ReceiverCore::notReplayed(const Header& header) {
 void ReceiverCore::onHello(const Header& header, const Hello& h, const PeerAddress& from,
                            const Arrival& at) {
   if (!freshHello(h, at)) return;
-  const bool other = locked_ && header.session != stats_.session;
+  const bool other = hello_ && header.session != stats_.session;
   if (other && !takesOver(h, at)) {
     ++stats_.otherSession;
     return;
@@ -186,12 +184,13 @@ void ReceiverCore::onHello(const Header& header, const Hello& h, const PeerAddre
   if (!notReplayed(header)) return;
   ++stats_.accepted;
   ++stats_.hellos;
-  const bool starts = !locked_ || other;
+  const bool starts = !hello_ || other;
   if (other) ++stats_.sessionsFollowed;
   if (starts) startSession(header, from, at);
   lastAccepted_ns_ = at.mono_ns;
-  if (starts || !sameStream(*hello_, h)) {
-    hello_ = h;
+  const bool changed = starts || !sameStream(*hello_, h);
+  hello_ = h;  // a repeat of the session's hello: its latest stamps
+  if (changed) {
     stats_.senderName = h.name;
     stats_.hasGyro = h.gyroRate_hz > 0;
     spliceGap_ns_ = h.gyroRate_hz > 0    ? static_cast<std::int64_t>(1e9 / h.gyroRate_hz)
@@ -200,8 +199,6 @@ void ReceiverCore::onHello(const Header& header, const Hello& h, const PeerAddre
     const bool replaces = starts && hadSession_;
     hadSession_ = true;
     sink_(HelloItem{h, from.endpointText(), header.session, replaces});
-  } else {
-    hello_ = h;  // the latest stamps
   }
 }
 
@@ -247,7 +244,8 @@ void ReceiverCore::hand(StreamItem item) {
 
 void ReceiverCore::onGyro(const GyroBatch& g, const Arrival& at) {
   const std::size_t n = g.readings.size();
-  if (!hello_ || hello_->gyroRate_hz <= 0) {  // the hello said: no gyroscope
+  // Only the followed session's datagrams come here: hello_ is its hello.
+  if (hello_->gyroRate_hz <= 0) {  // the hello said: no gyroscope
     stats_.gyroImplausible += n;
     return;
   }
@@ -328,8 +326,7 @@ void ReceiverCore::onBye(const Header& header, const Bye& b, const Arrival& at) 
   stats_.byeFramesSent = b.framesSent;
   stats_.byeGyroSent = b.gyroSent;
   reassembler_.flush();
-  locked_ = false;  // the next hello may start a new session
-  hello_.reset();
+  hello_.reset();  // the next hello may start a new session
   ended_ = true;
   sink_(EndItem{"bye"});
 }

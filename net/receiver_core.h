@@ -43,7 +43,6 @@ struct ReceiverCoreConfig {
   std::optional<PeerAddress> acceptFrom;  // only datagrams from this address
   Key key;                                // empty: no authentication required
   ReassemblyParams reassembly;
-  std::int64_t sessionTimeout_ns = kSessionTimeout_ns;
 };
 
 class ReceiverCore {
@@ -67,7 +66,6 @@ class ReceiverCore {
   [[nodiscard]] ReceiverStats stats() const;
   // The arrival time of the current session's last accepted datagram.
   [[nodiscard]] std::optional<std::int64_t> lastAccepted_ns() const;
-  [[nodiscard]] bool ended() const { return ended_; }
   // Bytes held for frames in flight (bounded, whatever the fragments claim).
   [[nodiscard]] std::size_t bytesInFlight() const { return reassembler_.bytesInFlight(); }
   [[nodiscard]] std::size_t framesInFlight() const { return reassembler_.inFlight(); }
@@ -93,8 +91,7 @@ class ReceiverCore {
   Sink sink_;
   Reassembler reassembler_;
   ReceiverStats stats_;
-  bool locked_ = false;  // a session's hello has arrived
-  std::optional<Hello> hello_;
+  std::optional<Hello> hello_;  // of the session followed; none before a hello and after a bye
   FrameGate frameGate_;
   GyroGate gyroGate_;
   std::uint64_t nextGyroIndex_ = 0;          // the next gyro index expected

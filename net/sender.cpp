@@ -64,9 +64,7 @@ Sender::Sender(const std::string& host, std::uint16_t port, Key key, std::uint32
 Sender::~Sender() = default;
 
 std::int64_t Sender::now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return steadyNow_ns();
 }
 
 void Sender::raw(std::span<const std::uint8_t> datagram) {
