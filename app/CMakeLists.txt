@@ -2,7 +2,7 @@
 # the feature-quality measures shared by the bench command and the tests.
 
 # The EuRoC/ASL recording reader and writer, alone so a fuzz target can link just it.
-add_library(microsnap_recording STATIC recording.cpp file_read.cpp)
+add_library(microsnap_recording STATIC recording.cpp)
 target_include_directories(microsnap_recording PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(microsnap_recording
   PUBLIC opencv_core Eigen3::Eigen

@@ -1,9 +1,6 @@
 // EuRoC/ASL recordings: the text parsers, the reader and the crash-safe writer.
 #include "app/recording.h"
 
-#include "app/file_read.h"
-#include "net/limits.h"
-
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -16,6 +13,9 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+
+#include "net/file_read.h"
+#include "net/limits.h"
 
 namespace microsnap::app {
 namespace {
@@ -188,10 +188,10 @@ std::vector<Entry> timeline(std::vector<Entry> rows, const std::string& path,
     std::size_t to = from + 1;
     while (to < ordered.size() && near(ordered[to - 1].t_ns, ordered[to].t_ns)) ++to;
     if (from != bestFrom) {
-      problems.push_back(at(path, ordered[from].line) + ".." + std::to_string(ordered[to - 1].line) +
-                         ": " + std::to_string(to - from) + " row(s) more than a day from the " +
-                         std::to_string(bestTo - bestFrom) + " rows of lines " +
-                         std::to_string(ordered[bestFrom].line) + ".." +
+      problems.push_back(at(path, ordered[from].line) + ".." +
+                         std::to_string(ordered[to - 1].line) + ": " + std::to_string(to - from) +
+                         " row(s) more than a day from the " + std::to_string(bestTo - bestFrom) +
+                         " rows of lines " + std::to_string(ordered[bestFrom].line) + ".." +
                          std::to_string(ordered[bestTo - 1].line) + "; lines skipped");
     }
     from = to;
@@ -750,13 +750,14 @@ Recording Recording::open(const std::string& dir) {
 void Recording::readCamera(const std::string& cam0) {
   const std::string yamlPath = cam0 + "/sensor.yaml";
   const std::string csvPath = cam0 + "/data.csv";
-  std::string why;
-  const std::optional<std::string> csv = readRegularFile(csvPath, kMaxCsvBytes, why);
-  if (!csv) throw RecordingError(csvPath + ": " + why);
-  const std::optional<std::string> yaml = readRegularFile(yamlPath, kMaxYamlBytes, why);
-  if (!yaml) throw RecordingError(yamlPath + ": " + why + " (it holds the camera's intrinsics)");
-  camera_ = parseCameraYaml(*yaml, yamlPath, problems_);
-  for (FrameEntry& f : parseCameraCsv(*csv, csvPath, problems_)) {
+  const net::FileRead csv = net::readRegularFile(csvPath, kMaxCsvBytes);
+  if (!csv.bytes) throw RecordingError(csvPath + ": " + csv.why);
+  const net::FileRead yaml = net::readRegularFile(yamlPath, kMaxYamlBytes);
+  if (!yaml.bytes) {
+    throw RecordingError(yamlPath + ": " + yaml.why + " (it holds the camera's intrinsics)");
+  }
+  camera_ = parseCameraYaml(*yaml.bytes, yamlPath, problems_);
+  for (FrameEntry& f : parseCameraCsv(*csv.bytes, csvPath, problems_)) {
     std::error_code ec;
     if (fs::is_regular_file(f.file, ec)) {
       frames_.push_back(std::move(f));
@@ -787,22 +788,22 @@ void Recording::readImu(const std::string& imu0) {
     notes_.push_back(csvPath + ": absent; the recording has no gyro");
     return;
   }
-  std::string why;
-  const std::optional<std::string> csv = readRegularFile(csvPath, kMaxCsvBytes, why);
-  if (!csv) {
-    problems_.push_back(csvPath + ": " + why + "; no gyro");
+  const net::FileRead csv = net::readRegularFile(csvPath, kMaxCsvBytes);
+  if (!csv.bytes) {
+    problems_.push_back(csvPath + ": " + csv.why + "; no gyro");
     return;
   }
   ImuInfo imu;
-  if (const std::optional<std::string> yaml = readRegularFile(yamlPath, kMaxYamlBytes, why)) {
-    imu = parseImuYaml(*yaml, yamlPath, problems_);
-  } else if (why == "missing") {
+  if (const net::FileRead yaml = net::readRegularFile(yamlPath, kMaxYamlBytes); yaml.bytes) {
+    imu = parseImuYaml(*yaml.bytes, yamlPath, problems_);
+  } else if (yaml.refusal == net::FileRefusal::Missing) {
     notes_.push_back(yamlPath + ": missing; IMU assumed aligned with the body (identity T_BS)");
   } else {
-    problems_.push_back(yamlPath + ": " + why + "; IMU assumed aligned with the body (identity T_BS)");
+    problems_.push_back(yamlPath + ": " + yaml.why +
+                        "; IMU assumed aligned with the body (identity T_BS)");
   }
   try {
-    gyro_ = parseImuCsv(*csv, csvPath, problems_);
+    gyro_ = parseImuCsv(*csv.bytes, csvPath, problems_);
   } catch (const RecordingError& e) {
     problems_.push_back(std::string(e.what()) + "; no gyro");  // the frames remain replayable
     return;
@@ -838,13 +839,12 @@ std::optional<std::vector<std::uint8_t>> Recording::readFrame(std::size_t i,
     }
     return std::nullopt;
   }
-  std::string why;
-  const std::optional<std::string> bytes = readRegularFile(frames_[i].file, kMaxImageBytes, why);
-  if (!bytes) {
-    if (error) *error = frames_[i].file + ": " + why;
+  const net::FileRead image = net::readRegularFile(frames_[i].file, kMaxImageBytes);
+  if (!image.bytes) {
+    if (error) *error = frames_[i].file + ": " + image.why;
     return std::nullopt;
   }
-  return std::vector<std::uint8_t>(bytes->begin(), bytes->end());
+  return std::vector<std::uint8_t>(image.bytes->begin(), image.bytes->end());
 }
 
 // ---------------------------------------------------------------- RecordingWriter

@@ -3,8 +3,6 @@
 // different experiment than the one written down.
 #include "app/script.h"
 
-#include "app/file_read.h"
-
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -16,6 +14,8 @@
 #include <set>
 #include <sstream>
 #include <string_view>
+
+#include "net/file_read.h"
 
 namespace microsnap::app {
 
@@ -69,8 +69,8 @@ std::string outOfRange(const std::string& token, const Range& r) {
 constexpr double kMaxMotion_s = 3600.0;
 const Range kDuration{0.0, kMaxMotion_s, true, false};
 const Range kTime{0.0, kMaxMotion_s, false, false};
-const Range kAngle{-3600.0, 3600.0};           // ten turns either way
-const Range kGyroError_deg_s{-100.0, 100.0};   // far past any MEMS bias
+const Range kAngle{-3600.0, 3600.0};          // ten turns either way
+const Range kGyroError_deg_s{-100.0, 100.0};  // far past any MEMS bias
 
 const Range kProbability{0.0, 1.0, false, true};
 
@@ -200,13 +200,20 @@ class Parser {
   // keyword: handler, and whether it may appear only once.
   static const std::map<std::string, std::pair<Handler, bool>>& keywords() {
     static const std::map<std::string, std::pair<Handler, bool>> kKeywords = {
-        {"panorama", {&Parser::panorama, true}}, {"camera", {&Parser::camera, true}},
-        {"fps", {&Parser::fps, true}},           {"jpeg", {&Parser::jpeg, true}},
-        {"seed", {&Parser::seed, true}},         {"frame_drop", {&Parser::frameDrop, true}},
-        {"gyro", {&Parser::gyro, true}},         {"start", {&Parser::start, true}},
-        {"rotate", {&Parser::rotate, false}},    {"hold", {&Parser::hold, false}},
-        {"sway", {&Parser::sway, false}},        {"target", {&Parser::target, false}},
-        {"expect", {&Parser::expect, false}},    {"param", {&Parser::param, false}},
+        {"panorama", {&Parser::panorama, true}},
+        {"camera", {&Parser::camera, true}},
+        {"fps", {&Parser::fps, true}},
+        {"jpeg", {&Parser::jpeg, true}},
+        {"seed", {&Parser::seed, true}},
+        {"frame_drop", {&Parser::frameDrop, true}},
+        {"gyro", {&Parser::gyro, true}},
+        {"start", {&Parser::start, true}},
+        {"rotate", {&Parser::rotate, false}},
+        {"hold", {&Parser::hold, false}},
+        {"sway", {&Parser::sway, false}},
+        {"target", {&Parser::target, false}},
+        {"expect", {&Parser::expect, false}},
+        {"param", {&Parser::param, false}},
         {"featureless", {&Parser::featureless, false}},
     };
     return kKeywords;
@@ -470,16 +477,17 @@ HeadlessScript parseScript(const std::string& text, const std::string& path) {
 
 HeadlessScript loadScript(const std::string& path) {
   constexpr std::size_t kMaxScriptBytes = 1 << 20;  // a script is a page of text
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw ScriptError(path, 0, "is a directory, not a script file");
+  const net::FileRead text = net::readRegularFile(path, kMaxScriptBytes);
+  switch (text.refusal) {
+    case net::FileRefusal::None:
+      return parseScript(*text.bytes, path);
+    case net::FileRefusal::Missing:
+      throw ScriptError(path, 0, "no such script file");
+    case net::FileRefusal::Directory:
+      throw ScriptError(path, 0, "is a directory, not a script file");
+    default:
+      throw ScriptError(path, 0, text.why);
   }
-  std::string why;
-  const std::optional<std::string> text = readRegularFile(path, kMaxScriptBytes, why);
-  if (!text) {
-    throw ScriptError(path, 0, why == "missing" ? "no such script file" : why);
-  }
-  return parseScript(*text, path);
 }
 
 }  // namespace microsnap::app

@@ -4,9 +4,10 @@ find_package(Boost 1.74 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)
 
-# The bounds every parser checks (limits.h), alone so the recording reader and
-# its fuzz target need nothing else of net/.
-add_library(microsnap_limits STATIC limits.cpp)
+# The bounds every parser checks (limits.h) and the bounded reader of the files
+# a user names (file_read.h), alone so the recording reader and its fuzz target
+# need nothing else of net/.
+add_library(microsnap_limits STATIC limits.cpp file_read.cpp)
 target_include_directories(microsnap_limits PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(microsnap_limits PRIVATE microsnap_warnings)
 

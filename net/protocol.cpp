@@ -1,19 +1,15 @@
 #include "net/protocol.h"
 
-#include <fcntl.h>
 #include <openssl/crypto.h>
 #include <openssl/evp.h>
 #include <openssl/hmac.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <bit>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <stdexcept>
 
+#include "net/file_read.h"
 #include "net/limits.h"
 
 namespace microsnap::net {
@@ -343,51 +339,25 @@ std::uint32_t crc32(std::span<const std::uint8_t> bytes, std::uint32_t crc) {
   return ~c;
 }
 
-namespace {
-
-// The bytes of a small regular file.  Opened without blocking (a FIFO with no
-// writer would otherwise wait for ever) and checked with fstat before a byte
-// is read: a directory, a device or a huge file is refused by what it is.
-std::vector<std::uint8_t> readSmallRegularFile(const std::string& path, std::size_t maxBytes) {
-  const auto fail = [&](const std::string& why) {
-    return std::runtime_error("key file '" + path + "' " + why);
-  };
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
-  if (fd < 0) {
-    throw std::runtime_error("cannot read key file '" + path + "': " + std::strerror(errno));
-  }
-  struct Closer {
-    int fd;
-    ~Closer() { ::close(fd); }
-  } closer{fd};
-  struct stat st {};
-  if (::fstat(fd, &st) != 0) throw fail(std::string("cannot be examined: ") + std::strerror(errno));
-  if (S_ISDIR(st.st_mode)) throw fail("is a directory, not a file holding a key");
-  if (!S_ISREG(st.st_mode)) throw fail("is not a regular file (a device, FIFO or socket)");
-  if (static_cast<std::uint64_t>(st.st_size) > maxBytes) {
-    throw fail("holds " + std::to_string(st.st_size) + " bytes; a key file holds at most " +
-               std::to_string(maxBytes));
-  }
-  std::vector<std::uint8_t> bytes(maxBytes + 1);  // one more: a file that grew is seen
-  std::size_t got = 0;
-  while (got < bytes.size()) {
-    const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0)
-      throw std::runtime_error("cannot read key file '" + path + "': " + std::strerror(errno));
-    if (n == 0) break;
-    got += static_cast<std::size_t>(n);
-  }
-  if (got > maxBytes) throw fail("grew past " + std::to_string(maxBytes) + " bytes while read");
-  bytes.resize(got);
-  return bytes;
-}
-
-}  // namespace
-
 Key loadKeyFile(const std::string& path) {
+  const FileRead file = readRegularFile(path, kMaxKeyFileBytes);
+  switch (file.refusal) {
+    case FileRefusal::None:
+      break;
+    case FileRefusal::Missing:
+      throw std::runtime_error("cannot read key file '" + path + "': missing");
+    case FileRefusal::Directory:
+      throw std::runtime_error("key file '" + path + "' is a directory, not a file holding a key");
+    case FileRefusal::NotRegular:
+      throw std::runtime_error("key file '" + path +
+                               "' is not a regular file (a device, FIFO or socket)");
+    case FileRefusal::TooLarge:
+      throw std::runtime_error("key file '" + path + "' " + file.why);
+    case FileRefusal::Unreadable:
+      throw std::runtime_error("key file '" + path + "': " + file.why);
+  }
   Key key;
-  key.bytes = readSmallRegularFile(path, kMaxKeyFileBytes);
+  key.bytes.assign(file.bytes->begin(), file.bytes->end());
   if (!key.bytes.empty() && key.bytes.back() == '\n') key.bytes.pop_back();
   if (!key.bytes.empty() && key.bytes.back() == '\r') key.bytes.pop_back();
   if (key.bytes.size() < 16) {
