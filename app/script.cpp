@@ -16,6 +16,7 @@
 #include <string_view>
 
 #include "net/file_read.h"
+#include "net/limits.h"
 
 namespace microsnap::app {
 
@@ -253,9 +254,10 @@ class Parser {
 
   void camera(Line& line) {
     line.expectArgs(3, "3 numbers (width, height, horizontal field of view)");
-    script_.width = line.integer<int>(0, "width", 16, 4096);
-    script_.height = line.integer<int>(1, "height", 16, 4096);
-    script_.hfov_deg = line.real(2, "field of view", {1.0, 179.0});  // as net/limits.h
+    script_.width = line.integer<int>(0, "width", 16, net::kMaxImageSide_px);
+    script_.height = line.integer<int>(1, "height", 16, net::kMaxImageSide_px);
+    script_.hfov_deg =
+        line.real(2, "field of view", {net::kMinFieldOfView_deg, net::kMaxFieldOfView_deg});
   }
 
   void fps(Line& line) {

@@ -122,7 +122,6 @@ struct Receiver::Impl {
       if (ec == asio::error::operation_aborted || !socket.is_open()) return;
       for (int i = 0; i < kDatagramsPerWake && receiveOne(); ++i) {
       }
-      publish();
       receive();
     });
   }
@@ -140,7 +139,8 @@ struct Receiver::Impl {
     });
   }
 
-  // Copies the core's counts into the statistics other threads read.
+  // Copies the core's counts into the statistics other threads read: on every
+  // tick (20 ms) and at the stop, not per wake-up (a copy and a system call).
   void publish() {
     ReceiverStats s = core->stats();
     s.framesQueueDropped = queue.droppedFrames();
