@@ -100,6 +100,7 @@ struct Fragment {
 struct GyroReading {
   std::int64_t t_ns = 0;
   std::array<double, 3> rate_rad_s{};  // camera frame: x right, y down, z forward
+  bool operator==(const GyroReading&) const = default;
 };
 
 // Consecutive readings; firstIndex numbers them over the session so a lost

@@ -19,7 +19,9 @@ namespace {
 
 using Bytes = std::vector<std::uint8_t>;
 
-Hello testHello() { return test::cameraHello("real"); }
+Hello realHello() {
+  return test::cameraHello("real");
+}
 
 // A session built datagram by datagram (the real sender's or a forger's, who
 // has seen the session id on the network), fed to a core on a virtual clock.
@@ -46,7 +48,7 @@ class Session {
     send(p);
     header_.sequence = keep;
   }
-  void hello() { send(testHello()); }
+  void hello() { send(realHello()); }
   // Frame `id`: `fragments` fragments of random bytes.
   void frame(std::uint32_t id, int fragments = 3) {
     const Bytes jpeg = bytes(static_cast<std::size_t>(fragments) * kMaxFragmentData - 100);
@@ -73,11 +75,7 @@ class Session {
   ReceiverCore& core() { return core_; }
 
  private:
-  Bytes bytes(std::size_t n) {
-    Bytes b(n);
-    for (auto& v : b) v = static_cast<std::uint8_t>(rng_());
-    return b;
-  }
+  Bytes bytes(std::size_t n) { return test::randomBytes(rng_, n); }
   void take(StreamItem item) {
     if (const auto* f = std::get_if<FrameItem>(&item)) out_.frames.push_back(f->frameId);
     if (const auto* g = std::get_if<GyroItem>(&item)) {

@@ -92,7 +92,7 @@ Fragment sampleFragment(const Bytes& storage) {
 
 using test::randomBytes;
 
-bool sameReading(const GyroReading& a, const GyroReading& b) {
+bool bitwiseSameReading(const GyroReading& a, const GyroReading& b) {
   return a.t_ns == b.t_ns &&
          std::memcmp(a.rate_rad_s.data(), b.rate_rad_s.data(), sizeof(a.rate_rad_s)) == 0;
 }
@@ -111,7 +111,7 @@ bool samePayload(const Payload& a, const Payload& b) {
     const auto& y = std::get<GyroBatch>(b);
     return x->firstIndex == y.firstIndex &&
            std::equal(x->readings.begin(), x->readings.end(), y.readings.begin(), y.readings.end(),
-                      sameReading);
+                      bitwiseSameReading);
   }
   const auto& x = std::get<Bye>(a);
   const auto& y = std::get<Bye>(b);

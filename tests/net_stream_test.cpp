@@ -66,8 +66,6 @@ Stream makeStream(std::size_t frames, std::size_t minBytes, std::size_t maxBytes
   return s;
 }
 
-Hello testHello(const std::string& name) { return test::cameraHello(name); }
-
 PeerAddress peer(const std::string& address, std::uint16_t port = 40000) {
   PeerAddress p = *parseIpAddress(address);
   p.port = port;
@@ -102,7 +100,7 @@ void sendFrame(Sender& s, const Stream& stream, std::size_t i) {
 
 // Hello, each frame and its gyro, bye.
 void sendStream(Sender& s, const Stream& stream, const std::string& name = "stream") {
-  s.hello(testHello(name));
+  s.hello(test::cameraHello(name));
   for (std::size_t i = 0; i < stream.frames.size(); ++i) sendFrame(s, stream, i);
   s.bye();
 }
@@ -130,10 +128,6 @@ Received stopAndDrain(Link& link) {
   return r;
 }
 
-bool sameReading(const GyroReading& a, const GyroReading& b) {
-  return a.t_ns == b.t_ns && a.rate_rad_s == b.rate_rad_s;
-}
-
 void expectWholeStream(const Stream& sent, const Received& got) {
   ASSERT_EQ(got.frames.size(), sent.frames.size());
   for (std::size_t i = 0; i < sent.frames.size(); ++i) {
@@ -141,8 +135,7 @@ void expectWholeStream(const Stream& sent, const Received& got) {
     EXPECT_EQ(got.frames[i].capture_ns, sent.capture_ns[i]);
     EXPECT_TRUE(got.frames[i].bytes == sent.frames[i]) << "frame " << i << " differs";
   }
-  EXPECT_TRUE(
-      std::equal(got.gyro.begin(), got.gyro.end(), sent.gyro.begin(), sent.gyro.end(), sameReading))
+  EXPECT_TRUE(std::equal(got.gyro.begin(), got.gyro.end(), sent.gyro.begin(), sent.gyro.end()))
       << got.gyro.size() << " of " << sent.gyro.size() << " gyro readings, or not the same";
 }
 
@@ -155,7 +148,7 @@ TEST(NetStream, CleanStreamArrivesWholeInOrderAndIsCounted) {
   const Received got = stopAndDrain(link);
   expectWholeStream(stream, got);
   ASSERT_EQ(got.hellos.size(), 1u);
-  EXPECT_TRUE(sameStream(got.hellos[0], testHello("clean")));
+  EXPECT_TRUE(sameStream(got.hellos[0], test::cameraHello("clean")));
   EXPECT_GT(got.hellos[0].wall_ns, 0) << "stamped by the sender";
   EXPECT_EQ(got.ends, std::vector<std::string>{"bye"});
 
@@ -479,7 +472,7 @@ void expectGyroAsExpected(const Stream& sent, const Expected& e, const RelayLog&
     want.insert(want.end(), sent.gyro.begin() + o.gyroFirst,
                 sent.gyro.begin() + o.gyroFirst + o.gyroCount);
   }
-  EXPECT_TRUE(std::equal(got.gyro.begin(), got.gyro.end(), want.begin(), want.end(), sameReading));
+  EXPECT_TRUE(std::equal(got.gyro.begin(), got.gyro.end(), want.begin(), want.end()));
 }
 
 class FaultInjection : public ::testing::TestWithParam<double> {};
@@ -610,8 +603,8 @@ TEST(NetStream, SecondSessionIsCountedAndLeavesTheFirstAlone) {
   tapInto(second, link, peer("10.0.0.2"));
   const Stream a = makeStream(20, 20'000, 60'000, 7);
   const Stream b = makeStream(20, 5'000, 30'000, 8);
-  first.hello(testHello("first"));
-  second.hello(testHello("second"));
+  first.hello(test::cameraHello("first"));
+  second.hello(test::cameraHello("second"));
   for (std::size_t i = 0; i < a.frames.size(); ++i) {
     sendFrame(first, a, i);
     sendFrame(second, b, i);
@@ -638,7 +631,7 @@ TEST(NetStream, FloodOfRandomDatagramsDoesNotCostTheStreamAFrame) {
   std::mt19937 rng(9);
   const std::size_t floodPerFrame = 500;
   const Stream stream = makeStream(100, 20'000, 40'000, 10);
-  sender.hello(testHello("flooded"));
+  sender.hello(test::cameraHello("flooded"));
   for (std::size_t i = 0; i < stream.frames.size(); ++i) {
     for (std::size_t k = 0; k < floodPerFrame; ++k) {
       link.deliver(randomBytes(rng, std::uniform_int_distribution<std::size_t>(0, 2000)(rng)),
