@@ -79,15 +79,11 @@ std::vector<ui::Setting> settingsOf(const graph::MicrosnapshotParams& now) {
   return out;
 }
 
-
 void frameOf(const PipelineFrame& f, ui::ViewSnapshot& s) {
   const graph::FrameReport& r = f.report;
   s.raw = r.raw;
   s.persistent = r.persistent;
   s.considered = r.considered;
-  s.added = r.added;
-  s.continued = r.continued;
-  s.refound = r.refound;
   s.gyroGap = f.gyroGap;
   s.features.resize(f.keypoints.size());
   for (std::size_t i = 0; i < f.keypoints.size(); ++i) {

@@ -38,7 +38,7 @@ struct RouteView {
   int target = -1;
   bool reachable = false;
   double length_deg = 0, dyaw_deg = 0, dpitch_deg = 0;
-  std::vector<int> path;  // node ids from a visible node to the target
+  std::vector<int> path;   // node ids from a visible node to the target
   bool acrossGap = false;  // starts from the last nodes seen, turned by the gyro (no node in view)
   std::string why;         // when unreachable: why, in words
 };
@@ -63,8 +63,8 @@ struct StageMs {
 // published, never changes, so every snapshot shares them instead of copying
 // (the processing copies only the last, growing chunk).
 struct Thumbnails {
-  static constexpr int kSize = 16;        // pixels square
-  static constexpr int kPerChunk = 256;   // nodes per chunk
+  static constexpr int kSize = 16;       // pixels square
+  static constexpr int kPerChunk = 256;  // nodes per chunk
   struct Chunk {
     std::vector<std::uint8_t> pixels = std::vector<std::uint8_t>(kPerChunk * kSize * kSize);
     std::vector<std::uint8_t> stored = std::vector<std::uint8_t>(kPerChunk);  // 1: a patch
@@ -89,7 +89,7 @@ struct Setting {
 };
 
 struct ViewSnapshot {
-  std::uint64_t sequence = 0;            // +1 per published snapshot
+  std::uint64_t sequence = 0;  // +1 per published snapshot
   // Frames processed when it was made: a click re-routes the last frame and
   // publishes again (a new sequence) without processing one.
   std::uint64_t processed = 0;
@@ -104,7 +104,7 @@ struct ViewSnapshot {
   double t_s = 0;
   cv::Mat image;  // 8-bit gray, owned by the snapshot
   std::vector<FeatureView> features;
-  int raw = 0, persistent = 0, considered = 0, added = 0, continued = 0, refound = 0;
+  int raw = 0, persistent = 0, considered = 0;
   bool gyroGap = false;
 
   // The graph.
@@ -114,7 +114,7 @@ struct ViewSnapshot {
   float viewAzimuth_deg = 0, viewElevation_deg = 0;
   std::vector<std::pair<float, float>> footprint;  // the view's outline (az, el), degrees
   std::vector<int> inView;  // node ids observed in this frame: the route starts from them
-  Thumbnails thumbnails;                           // shared, see Thumbnails
+  Thumbnails thumbnails;    // shared, see Thumbnails
 
   RouteView route;
   std::optional<ViewTruth> truth;
