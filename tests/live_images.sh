@@ -14,7 +14,7 @@ rm -rf "$work"
 mkdir -p "$work"
 "$microsnap" live --port "$port" --queue 100 --idle 20 --quiet >"$work/live.json" 2>"$work/live.err" &
 live=$!
-wait_until_listening "$work/live.err"  # the socket is bound
+wait_until_listening "$work/live.err" "$live"  # the socket is bound
 "$send" --images "$images" --to "127.0.0.1:$port" --fps 20 --name folder-test
 live_status=0
 wait $live || live_status=$?

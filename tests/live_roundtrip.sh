@@ -18,7 +18,7 @@ opts="--params-from $script --target-node 3"
 "$microsnap" live --port "$port" --queue 1000 --record "$work/rec" --idle 20 $opts --quiet \
   >"$work/live.json" 2>"$work/live.err" &
 live=$!
-wait_until_listening "$work/live.err"  # the socket is bound
+wait_until_listening "$work/live.err" "$live"  # the socket is bound
 "$send" --script "$script" --to "127.0.0.1:$port" --speed 2 --quiet
 live_status=0
 wait $live || live_status=$?
