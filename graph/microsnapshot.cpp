@@ -1,7 +1,5 @@
 #include "graph/microsnapshot.h"
 
-#include "graph/orientation_tracker.h"
-
 #include <algorithm>
 #include <charconv>
 #include <chrono>
@@ -9,6 +7,8 @@
 #include <opencv2/core.hpp>
 #include <sstream>
 #include <stdexcept>
+
+#include "graph/orientation_tracker.h"
 
 namespace microsnap::graph {
 
@@ -349,9 +349,9 @@ void MicrosnapshotStage::connectToPrevious(const Frame& f, FrameReport& report) 
       std::uniform_int_distribution<int> pick(j, static_cast<int>(gone.size()) - 1);
       std::swap(gone[j], gone[pick(rng_)]);
       const Observation& departed = *gone[j];
-      const bool fresh = graph_.connect(graph_.nodeFromId(departed.node),
-                                        graph_.nodeFromId(now.node),
-                                        rotationBetween(departed.bearing, now.bearing));
+      const bool fresh =
+          graph_.connect(graph_.nodeFromId(departed.node), graph_.nodeFromId(now.node),
+                         rotationBetween(departed.bearing, now.bearing));
       (fresh ? report.arcsAdded : report.arcsUpdated) += 2;
       if (acrossGap) report.arcsAcrossGap += 2;
     }
@@ -432,15 +432,14 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
   connectToPrevious(current_, report);
   report.insertion_ms = elapsed_ms(t2);
   report.observations = current_.observations;
-  previous_ = std::move(current_);
-  if (previous_.observations.empty()) {
-    ++framesWithoutNodes_;
-  } else {
-    framesWithoutNodes_ = 0;
+  if (current_.observations.empty() && !previous_.observations.empty()) {
+    // A featureless stretch begins: the frame before it stands for it.
     lastSeen_.index = previous_.index;
     lastSeen_.t_ns = previous_.t_ns;
-    lastSeen_.observations = previous_.observations;
+    lastSeen_.observations = std::move(previous_.observations);
   }
+  previous_ = std::move(current_);
+  framesWithoutNodes_ = previous_.observations.empty() ? framesWithoutNodes_ + 1 : 0;
   ++framesProcessed_;
   return report;
 }

@@ -152,7 +152,8 @@ class MicrosnapshotStage {
   std::mt19937_64 rng_;
   Frame previous_;
   Frame current_;
-  // The last frame that saw nodes: what a featureless stretch is bridged from.
+  // While the frames since have seen no node, the last frame that did: what a
+  // featureless stretch is bridged from (kept only once such a stretch begins).
   struct Seen {
     FrameIndex index = -1;
     std::int64_t t_ns = 0;
