@@ -1,28 +1,21 @@
 #include "app/experiment.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <sstream>
 
+#include "app/item_source.h"
 #include "app/json.h"
-#include "app/scripted_camera.h"
 #include "app/statistics.h"
+#include "app/stream_processor.h"
 #include "graph/orientation_tracker.h"
 
 namespace microsnap::app {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
 
 features::Bearing trueAxis(const features::Orientation& o) {
   return features::bearingOf(features::cameraToWorld(o) * cv::Vec3d(0, 0, 1));
@@ -80,107 +73,97 @@ PipelineParams pipelineParamsOf(const HeadlessScript& script) {
   return params;
 }
 
-namespace {
-
-StreamOrigin originOf(const HeadlessScript& script, const features::Orientation& start) {
-  StreamOrigin o;
-  o.origin_ns = 0;
-  o.start = graph::toQuaternion(start);
-  o.frameRate_hz = script.fps;
-  o.gyroRate_hz = script.gyro.rate_hz;
-  return o;
+TargetPlan targetPlanOf(const HeadlessScript& script) {
+  std::vector<TargetRequest> requests;
+  for (const TargetSelection& t : script.targets) {
+    TargetRequest r;
+    r.at_s = t.at_s;
+    if (t.kind == TargetSelection::Kind::Node) {
+      r.node = static_cast<int>(t.nodeId);
+    } else {
+      r.bearing =
+          features::Bearing{features::degToRad(t.azimuth_deg), features::degToRad(t.elevation_deg)};
+    }
+    requests.push_back(r);
+  }
+  return TargetPlan(std::move(requests));
 }
 
-// One run of a script: the simulated world, the pipeline under test, the
-// ground truth kept beside it, and the summary it adds up to.
+namespace {
+
+// One run of a script: its virtual camera's stream items through the
+// StreamProcessor every mode runs, and, observing each processed frame, the
+// ground truth kept beside the stage and the summary it adds up to.
 class Experiment {
  public:
   explicit Experiment(const HeadlessScript& script)
       : script_(script),
-        params_(pipelineParamsOf(script)),
-        world_(script),
-        camera_(world_.camera()),
-        motion_(world_.motion()),
-        pipeline_(camera_, params_, originOf(script, world_.start())) {
-    for (const TargetSelection& t : script.targets) targets_.push_back(&t);
-    std::stable_sort(targets_.begin(), targets_.end(),
-                     [](auto* a, auto* b) { return a->at_s < b->at_s; });
+        items_(script),
+        processor_(pipelineParamsOf(script), targetPlanOf(script), {},
+                   [this](const std::string& w) { warnings_.push_back(w); }) {
+    processor_.setFrameHook([this](const Pipeline& p, const PipelineFrame& f) { observe(p, f); });
   }
 
-  [[nodiscard]] const graph::ViewGraph& graph() const { return pipeline_.stage().graph(); }
-
   ExperimentSummary run(const std::function<void(const FrameRecord&)>& onFrame) {
-    while (auto step = world_.next()) {
-      for (const graph::GyroSample& g : step->gyro) pipeline_.addGyro(g);
-      s_.gyroSamples += static_cast<int>(step->gyro.size());
-      if (step->dropped) {
-        ++s_.droppedFrames;
-        continue;
+    onFrame_ = onFrame;
+    while (auto item = items_.next()) {
+      const bool frame = std::holds_alternative<net::FrameItem>(*item);
+      const std::int64_t before = processor_.counts().frames;
+      if (!processor_.consume(std::move(*item))) break;
+      if (frame && processor_.counts().frames == before) {  // our own renderer's frame refused
+        throw std::runtime_error(warnings_.empty() ? "a frame was refused" : warnings_.back());
       }
-      FrameRecord f = processFrame(step->k, step->t_s);
-      ++s_.frames;
-      if (onFrame) onFrame(f);
     }
+    if (!processor_.pipeline()) {  // the script's camera or rates refused
+      throw std::runtime_error(warnings_.empty() ? "the stream never started" : warnings_.back());
+    }
+    s_.droppedFrames = items_.dropped();
+    s_.gyroSamples = static_cast<int>(items_.gyroReadings());
     finish();
     return s_;
   }
 
  private:
-  FrameRecord processFrame(int k, double t) {
+  [[nodiscard]] const graph::ViewGraph& graph() const {
+    return processor_.pipeline()->stage().graph();
+  }
+
+  void observe(const Pipeline& pipeline, const PipelineFrame& frame) {
     FrameRecord f;
-    f.frame = k;
-    f.t_s = t;
-    const features::Orientation truthNow = motion_.orientationAt(t);
-    f.yawTurned_deg = motion_.yawTurned_deg(t);
+    f.frame = static_cast<int>(frame.index);
+    f.t_s = items_.secondsOf(frame.t_ns);
+    const FrameTruth truth = *items_.truthAt(frame.t_ns);
+    const features::Orientation& truthNow = truth.camera;
+    f.yawTurned_deg = truth.yawTurned_deg;
     f.trueYaw_deg = features::radToDeg(truthNow.yaw_rad);
     f.truePitch_deg = features::radToDeg(truthNow.pitch_rad);
-
-    auto t0 = Clock::now();
-    cv::Mat view = world_.render(t);
-    f.ms.render_ms = msSince(t0);
-    const auto t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
-    if (script_.jpegQuality > 0) {  // the real decode path, as a sender's frames take
-      std::vector<std::uint8_t> jpeg;
-      cv::imencode(".jpg", view, jpeg, {cv::IMWRITE_JPEG_QUALITY, script_.jpegQuality});
-      std::string why;
-      std::optional<PipelineFrame> decoded = pipeline_.processEncoded(jpeg, t_ns, &why);
-      if (!decoded) throw std::runtime_error("frame " + std::to_string(k) + ": " + why);
-      f.pipeline = std::move(*decoded);
-    } else {
-      f.pipeline = pipeline_.process(view, t_ns);
-    }
-    f.report = f.pipeline.report;
-    f.ms = StageTimes{f.ms.render_ms,
-                      f.pipeline.ms.decode_ms,
-                      f.pipeline.ms.features_ms,
-                      f.pipeline.ms.persistence_ms,
-                      f.pipeline.ms.matching_ms,
-                      f.pipeline.ms.insertion_ms,
-                      0.0};
-    f.orientationError_deg =
-        angleBetween(f.pipeline.cameraToWorld, features::cameraToWorld(truthNow));
-    score(f.pipeline.keypoints, truthNow, f);
-    selectTarget(t);
+    f.pipeline = frame;
+    f.report = frame.report;
+    f.ms = frame.ms;
+    f.ms.render_ms = items_.render_ms();
+    f.orientationError_deg = angleBetween(frame.cameraToWorld, features::cameraToWorld(truthNow));
+    score(pipeline.camera(), frame.keypoints, truthNow, f);
     route(truthNow, f);
-    f.nodes = graph().nodeCount();
-    f.arcs = graph().arcCount();
+    f.nodes = frame.nodes;
+    f.arcs = frame.arcs;
     times_.push_back(f.ms);
     for (const Expectation& e : script_.expectations) {
-      if (e.kind == Expectation::Kind::RouteRotation && t + 1e-9 >= e.at_s &&
+      if (e.kind == Expectation::Kind::RouteRotation && f.t_s + 1e-9 >= e.at_s &&
           std::none_of(atTimes_.begin(), atTimes_.end(),
                        [&](const auto& p) { return p.first == e.at_s; })) {
         atTimes_.emplace_back(e.at_s, f);
       }
     }
-    return f;
+    ++s_.frames;
+    if (onFrame_) onFrame_(f);
   }
 
   // The frame's associations against the panorama's truth.
-  void score(const std::vector<cv::KeyPoint>& keypoints, const features::Orientation& truthNow,
-             FrameRecord& f) {
+  void score(const features::PinholeCamera& camera, const std::vector<cv::KeyPoint>& keypoints,
+             const features::Orientation& truthNow, FrameRecord& f) {
     for (const graph::Observation& o : f.report.observations) {
       const features::Bearing actual =
-          camera_.bearingAt(cv::Point2d(keypoints[o.keypoint].pt), truthNow);
+          camera.bearingAt(cv::Point2d(keypoints[o.keypoint].pt), truthNow);
       const auto id = static_cast<std::size_t>(o.node);
       if (o.kind == graph::Association::New) {
         truth_.bearing.resize(std::max(truth_.bearing.size(), id + 1));
@@ -211,44 +194,18 @@ class Experiment {
     s_.closuresImplausible += f.report.closuresImplausible;
   }
 
-  // Targets take effect at their time; a bearing picks the node truly nearest it.
-  void selectTarget(double t) {
-    while (nextTarget_ < targets_.size() && targets_[nextTarget_]->at_s <= t + 1e-9) {
-      pending_ = targets_[nextTarget_++];
-    }
-    if (!pending_) return;
-    if (pending_->kind == TargetSelection::Kind::Node) {
-      if (graph().valid(static_cast<int>(pending_->nodeId))) {
-        target_ = static_cast<int>(pending_->nodeId);
-        pending_ = nullptr;
-      }
-      return;
-    }
-    const features::Bearing want{features::degToRad(pending_->azimuth_deg),
-                                 features::degToRad(pending_->elevation_deg)};
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t id = 0; id < truth_.bearing.size(); ++id) {
-      const double d = graph::bearingDistance_deg(truth_.bearing[id], want);
-      if (truth_.known[id] && d < best) {
-        best = d;
-        target_ = static_cast<int>(id);
-      }
-    }
-    if (target_ >= 0) pending_ = nullptr;
-  }
-
+  // The route the pipeline found, scored against the truth at the target's
+  // first sight (a benchmark's prior nodes have none).
   void route(const features::Orientation& truthNow, FrameRecord& f) {
-    if (target_ < 0) return;
-    pipeline_.setTarget(target_);
-    pipeline_.route(f.pipeline);
+    const int target = f.pipeline.target;
+    if (target < 0) return;
     f.route.targetSet = true;
-    f.route.target = target_;
+    f.route.target = target;
     f.route.route = f.pipeline.route;
-    f.ms.route_ms = f.pipeline.ms.route_ms;
-    if (!f.route.route.reachable) return;
+    const auto id = static_cast<std::size_t>(target);
+    if (!f.route.route.reachable || id >= truth_.known.size() || !truth_.known[id]) return;
     // The true rotation, on the route's branch (the long way round reads -300).
-    const graph::Rotation2 want =
-        graph::rotationBetween(trueAxis(truthNow), truth_.bearing[target_]);
+    const graph::Rotation2 want = graph::rotationBetween(trueAxis(truthNow), truth_.bearing[id]);
     const double net = f.route.route.net.dyaw_deg;
     f.route.trueYaw_deg = want.dyaw_deg + 360.0 * std::round((net - want.dyaw_deg) / 360.0);
     f.route.truePitch_deg = want.dpitch_deg;
@@ -321,19 +278,14 @@ class Experiment {
   }
 
   const HeadlessScript& script_;
-  PipelineParams params_;
-  ScriptedCamera world_;
-  const features::PinholeCamera& camera_;
-  const MotionProfile& motion_;
-  Pipeline pipeline_;
+  ScriptItems items_;
+  StreamProcessor processor_;
+  std::vector<std::string> warnings_;
+  std::function<void(const FrameRecord&)> onFrame_;
   Truth truth_;
 
   ExperimentSummary s_;
   std::vector<StageTimes> times_;
-  std::vector<const TargetSelection*> targets_;
-  std::size_t nextTarget_ = 0;
-  const TargetSelection* pending_ = nullptr;
-  int target_ = -1;
   double previousNetYaw_ = 0.0;
   bool havePreviousRoute_ = false;
   double errorSum_ = 0.0;

@@ -11,6 +11,7 @@
 
 #include "app/pipeline.h"
 #include "app/script.h"
+#include "app/target_plan.h"
 
 namespace microsnap::app {
 
@@ -64,6 +65,9 @@ struct ExperimentSummary {
 // The pipeline's parameters a script sets: its seed and its `param` lines.
 // Throws ScriptError (naming the line) for a param it cannot apply.
 PipelineParams pipelineParamsOf(const HeadlessScript& script);
+
+// The script's `target` lines, each from its time on.
+TargetPlan targetPlanOf(const HeadlessScript& script);
 
 // Runs the script; calls onFrame after every delivered frame.  Throws
 // ScriptError for a param line it cannot apply; std::runtime_error when the

@@ -1,10 +1,12 @@
 #include "app/item_source.h"
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/experiment.h"
+#include "app/statistics.h"
 
 namespace microsnap::app {
 
@@ -68,21 +70,22 @@ std::vector<std::string> RecordingItems::status() const {
                        : "no gyro: bearings are image-only"};
 }
 
-ScriptItems::ScriptItems(const std::string& path)
-    : script_(loadScript(path)), world_(std::make_unique<ScriptedCamera>(script_)) {}
+ScriptItems::ScriptItems(const std::string& path) : ScriptItems(loadScript(path)) {}
+
+ScriptItems::ScriptItems(HeadlessScript script) : world_(script) {}
 
 std::optional<net::StreamItem> ScriptItems::next() {
   if (!helloDone_) {
     helloDone_ = true;
     net::Hello h;
-    copyIntrinsics(world_->camera(), h);
-    h.frameRate_hz = script_.fps;
-    h.gyroRate_hz = script_.gyro.rate_hz;
+    copyIntrinsics(world_.camera(), h);
+    h.frameRate_hz = script().fps;
+    h.gyroRate_hz = script().gyro.rate_hz;
     h.origin_ns = kScriptEpoch_ns;  // frame 0, where the script's start orientation holds
-    const Eigen::Quaterniond q = graph::toQuaternion(world_->start());
+    const Eigen::Quaterniond q = graph::toQuaternion(world_.start());
     h.start = {q.w(), q.x(), q.y(), q.z()};
     h.name = "headless script";
-    return net::HelloItem{h, script_.path};
+    return net::HelloItem{h, script().path};
   }
   if (pending_) {
     net::FrameItem f = std::move(*pending_);
@@ -90,7 +93,7 @@ std::optional<net::StreamItem> ScriptItems::next() {
     return f;
   }
   net::GyroItem batch;
-  while (auto step = world_->next()) {
+  while (auto step = world_.next()) {
     ++position_;
     for (const graph::GyroSample& g : step->gyro) {
       batch.readings.push_back(
@@ -101,20 +104,24 @@ std::optional<net::StreamItem> ScriptItems::next() {
       continue;
     }
     last_s_ = step->t_s;
-    const cv::Mat view = world_->render(step->t_s);
+    const auto t0 = std::chrono::steady_clock::now();
+    const cv::Mat view = world_.render(step->t_s);
+    render_ms_ = msSince(t0);
     net::FrameItem f;
     f.frameId = static_cast<std::uint32_t>(step->k);
     f.capture_ns = kScriptEpoch_ns + std::llround(step->t_s * 1e9);
     // A script without a JPEG round trip is handed on losslessly.
-    if (script_.jpegQuality > 0) {
-      cv::imencode(".jpg", view, f.bytes, {cv::IMWRITE_JPEG_QUALITY, script_.jpegQuality});
+    if (script().jpegQuality > 0) {
+      cv::imencode(".jpg", view, f.bytes, {cv::IMWRITE_JPEG_QUALITY, script().jpegQuality});
     } else {
       cv::imencode(".png", view, f.bytes);
     }
     if (batch.readings.empty()) return f;
     pending_ = std::move(f);
+    gyroReadings_ += static_cast<std::int64_t>(batch.readings.size());
     return batch;
   }
+  gyroReadings_ += static_cast<std::int64_t>(batch.readings.size());
   if (!batch.readings.empty()) return batch;
   if (endDone_) return std::nullopt;
   endDone_ = true;
@@ -122,45 +129,45 @@ std::optional<net::StreamItem> ScriptItems::next() {
 }
 
 void ScriptItems::rewind() {
-  world_->restart();
+  world_.restart();
   helloDone_ = endDone_ = false;
   position_ = 0;
   dropped_ = 0;
+  gyroReadings_ = 0;
   last_s_ = 0;
   pending_.reset();
 }
 
+double ScriptItems::secondsOf(std::int64_t capture_ns) const {
+  const double fps = script().fps;
+  return static_cast<double>(
+             std::llround(1e-9 * static_cast<double>(capture_ns - kScriptEpoch_ns) * fps)) /
+         fps;
+}
+
 std::size_t ScriptItems::frames() const {
-  return static_cast<std::size_t>(world_->frames());
+  return static_cast<std::size_t>(world_.frames());
 }
 
 std::vector<std::string> ScriptItems::status() const {
-  return {std::to_string(dropped_) + " frames lost by the script's link",
-          "true view yaw " +
-              std::to_string(static_cast<int>(std::lround(world_->motion().yawTurned_deg(last_s_)))) +
-              " deg turned"};
+  return {
+      std::to_string(dropped_) + " frames lost by the script's link",
+      "true view yaw " +
+          std::to_string(static_cast<int>(std::lround(world_.motion().yawTurned_deg(last_s_)))) +
+          " deg turned"};
 }
 
 std::optional<PipelineParams> ScriptItems::params() const {
-  return pipelineParamsOf(script_);
+  return pipelineParamsOf(script());
 }
 
-std::optional<TargetChoice> ScriptItems::target() const {
-  TargetChoice t;
-  if (script_.targets.empty()) return t;
-  const TargetSelection& s = script_.targets.front();  // the window then takes clicks
-  if (s.kind == TargetSelection::Kind::Node) {
-    t.node = static_cast<int>(s.nodeId);
-  } else {
-    t.bearing =
-        features::Bearing{features::degToRad(s.azimuth_deg), features::degToRad(s.elevation_deg)};
-  }
-  return t;
+std::optional<TargetPlan> ScriptItems::targets() const {
+  return targetPlanOf(script());
 }
 
 std::optional<FrameTruth> ScriptItems::truthAt(std::int64_t capture_ns) const {
   const double t_s = secondsOf(capture_ns);
-  return FrameTruth{world_->motion().orientationAt(t_s), world_->motion().yawTurned_deg(t_s)};
+  return FrameTruth{world_.motion().orientationAt(t_s), world_.motion().yawTurned_deg(t_s)};
 }
 
 std::unique_ptr<ItemSource> openItems(const std::string& path, double start_s) {

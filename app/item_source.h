@@ -48,7 +48,7 @@ class ItemSource {
   // The pipeline parameters and target the source itself asks for (a
   // script's); nullopt: the command line's.
   [[nodiscard]] virtual std::optional<PipelineParams> params() const { return std::nullopt; }
-  [[nodiscard]] virtual std::optional<TargetChoice> target() const { return std::nullopt; }
+  [[nodiscard]] virtual std::optional<TargetPlan> targets() const { return std::nullopt; }
   // The truth at the frame captured at `capture_ns`: a script's; nullopt for
   // a recording (its true motion is not known).
   [[nodiscard]] virtual std::optional<FrameTruth> truthAt(std::int64_t capture_ns) const {
@@ -102,26 +102,35 @@ class ScriptItems : public ItemSource {
  public:
   // Throws ScriptError (FILE:LINE) or std::runtime_error naming the panorama.
   explicit ScriptItems(const std::string& path);
+  explicit ScriptItems(HeadlessScript script);
 
   std::optional<net::StreamItem> next() override;
   void rewind() override;
-  [[nodiscard]] std::string name() const override { return "headless script " + script_.path; }
+  [[nodiscard]] std::string name() const override { return "headless script " + script().path; }
   [[nodiscard]] std::size_t frames() const override;
   [[nodiscard]] std::size_t position() const override { return position_; }
-  [[nodiscard]] double secondsOf(std::int64_t capture_ns) const override {
-    return 1e-9 * static_cast<double>(capture_ns - kScriptEpoch_ns);
-  }
+  // On the script's own grid, k / fps exactly (the truth is evaluated there).
+  [[nodiscard]] double secondsOf(std::int64_t capture_ns) const override;
   [[nodiscard]] std::vector<std::string> status() const override;
   [[nodiscard]] std::optional<PipelineParams> params() const override;
-  [[nodiscard]] std::optional<TargetChoice> target() const override;
+  [[nodiscard]] std::optional<TargetPlan> targets() const override;
   [[nodiscard]] std::optional<FrameTruth> truthAt(std::int64_t capture_ns) const override;
 
+  [[nodiscard]] const HeadlessScript& script() const { return world_.script(); }
+  [[nodiscard]] const features::PinholeCamera& camera() const { return world_.camera(); }
+  // Frames the script's link lost, gyro readings yielded, and how long the
+  // last frame yielded took to render (ms).
+  [[nodiscard]] int dropped() const { return dropped_; }
+  [[nodiscard]] std::int64_t gyroReadings() const { return gyroReadings_; }
+  [[nodiscard]] double render_ms() const { return render_ms_; }
+
  private:
-  HeadlessScript script_;
-  std::unique_ptr<ScriptedCamera> world_;  // refers to script_
+  ScriptedCamera world_;
   bool helloDone_ = false, endDone_ = false;
   std::size_t position_ = 0;
   int dropped_ = 0;
+  std::int64_t gyroReadings_ = 0;
+  double render_ms_ = 0;
   double last_s_ = 0;
   std::optional<net::FrameItem> pending_;  // yielded after its gyro batch
 };

@@ -209,7 +209,7 @@ int runLive(const std::vector<std::string>& args) {
   const double idle_s = o.real("idle", 0, 0, 1e6);
   const int queueFrames = o.integer("queue", 4, 1, 1000);
   PipelineParams params;
-  TargetChoice target;
+  TargetPlan target;
   try {
     if (o.has("key-file")) config.key = net::loadKeyFile(o.text("key-file", ""));
     params = streamParamsFrom(o);

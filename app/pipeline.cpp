@@ -1,8 +1,5 @@
 #include "app/pipeline.h"
 
-#include "app/image_decode.h"
-#include "net/limits.h"
-
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -12,15 +9,15 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "app/image_decode.h"
+#include "app/statistics.h"
+#include "net/limits.h"
+
 namespace microsnap::app {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
 
 std::string fmt(double v) {
   char b[32];
@@ -158,50 +155,55 @@ void Pipeline::addGyro(const graph::GyroSample& sample) {
 graph::FrameIndex Pipeline::indexFor(std::int64_t t_ns) {
   if (origin_.frameRate_hz <= 0) return lastIndex_ + 1;
   const double periods =
-      graph::secondsBetween(lastFrame_ns_ ? *lastFrame_ns_ : origin_.origin_ns, t_ns) * origin_.frameRate_hz;
+      graph::secondsBetween(lastFrame_ns_ ? *lastFrame_ns_ : origin_.origin_ns, t_ns) *
+      origin_.frameRate_hz;
   const auto steps = static_cast<graph::FrameIndex>(std::llround(periods));
   // A jittery clock may put two frames within one period: they still count as two.
   return lastFrame_ns_ ? lastIndex_ + std::max<graph::FrameIndex>(1, steps)
                        : std::max<graph::FrameIndex>(0, steps);
 }
 
-std::optional<PipelineFrame> Pipeline::processEncoded(std::span<const std::uint8_t> bytes,
-                                                      std::int64_t t_ns, std::string* why) {
+PipelineResult Pipeline::processEncoded(std::span<const std::uint8_t> bytes, std::int64_t t_ns) {
   const auto t0 = Clock::now();
   DecodedImage d = decodeGray(bytes, cv::Size(camera_.width, camera_.height));
-  if (d.refusal == DecodedImage::Refusal::WrongSize) throw std::invalid_argument(d.why);
   if (d.gray.empty()) {
-    if (why) *why = d.why;
-    return std::nullopt;
+    return {d.refusal == DecodedImage::Refusal::WrongSize ? FrameRefusal::WrongSize
+                                                          : FrameRefusal::NotAnImage,
+            d.why, std::nullopt};
   }
   const double decode_ms = msSince(t0);
-  PipelineFrame f = process(d.gray, t_ns);
-  f.ms.decode_ms = decode_ms;
-  return f;
+  PipelineResult r = process(d.gray, t_ns);
+  if (r) r->ms.decode_ms = decode_ms;
+  return r;
 }
 
-PipelineFrame Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
-                                std::optional<graph::FrameIndex> index) {
+PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
+                                 std::optional<graph::FrameIndex> index) {
   if (gray.type() != CV_8UC1 || gray.cols != camera_.width || gray.rows != camera_.height) {
-    throw std::invalid_argument("frame is " + std::to_string(gray.cols) + "x" +
-                                std::to_string(gray.rows) + ", the camera " +
-                                std::to_string(camera_.width) + "x" +
-                                std::to_string(camera_.height) + " 8-bit gray");
+    return {FrameRefusal::WrongSize,
+            "frame is " + std::to_string(gray.cols) + "x" + std::to_string(gray.rows) +
+                ", the camera " + std::to_string(camera_.width) + "x" +
+                std::to_string(camera_.height) + " 8-bit gray",
+            std::nullopt};
   }
   // Every time of a stream lies within a day of its origin: so no difference
   // of two of them overflows, whatever a sender claims.
-  if (const double fromOrigin_s = graph::secondsBetween(origin_.origin_ns, t_ns);
-      !(std::abs(fromOrigin_s) <= kMaxOriginOffset_s)) {
-    throw std::invalid_argument("frame time " + std::to_string(t_ns) + " ns is " +
-                                fmt(fromOrigin_s) + " s from the stream's origin " +
-                                std::to_string(origin_.origin_ns) +
-                                " ns (more than a day): not a time of this stream");
+  const double fromOrigin_s = graph::secondsBetween(origin_.origin_ns, t_ns);
+  if (!(std::abs(fromOrigin_s) <= kMaxOriginOffset_s)) {
+    return {FrameRefusal::BadTime,
+            "frame time " + std::to_string(t_ns) + " ns is " + fmt(fromOrigin_s) +
+                " s from the stream's origin " + std::to_string(origin_.origin_ns) +
+                " ns (more than a day): not a time of this stream",
+            std::nullopt};
   }
   if (lastFrame_ns_ && t_ns <= *lastFrame_ns_) {
-    throw std::invalid_argument("frame time " + std::to_string(t_ns) + " ns is not after " +
-                                std::to_string(*lastFrame_ns_) + " ns");
+    return {FrameRefusal::BadTime,
+            "frame time " + std::to_string(t_ns) + " ns is not after " +
+                std::to_string(*lastFrame_ns_) + " ns",
+            std::nullopt};
   }
-  PipelineFrame f;
+  PipelineResult result;
+  PipelineFrame& f = result.frame.emplace();
   f.index = index ? *index : indexFor(t_ns);
   f.t_ns = t_ns;
   f.gyroGap = gapSinceFrame_;
@@ -233,7 +235,40 @@ PipelineFrame Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
   f.arcs = stage_.graph().arcCount();
 
   f.keypoints = std::move(in.keypoints);
-  return f;
+  applyPlan(fromOrigin_s);
+  route(f);
+  return result;
+}
+
+void Pipeline::setTargetPlan(TargetPlan plan) {
+  plan_ = std::move(plan);
+  nextRequest_ = 0;
+  pending_.reset();
+}
+
+void Pipeline::setTarget(int nodeId) {
+  target_ = nodeId;
+  nextRequest_ = plan_.requests().size();
+  pending_.reset();
+}
+
+// The latest request due by t_s replaces what came before it; a bearing waits
+// for a frame with nodes to choose from.
+void Pipeline::applyPlan(double t_s) {
+  const std::vector<TargetRequest>& requests = plan_.requests();
+  while (nextRequest_ < requests.size() && requests[nextRequest_].at_s <= t_s + 1e-9) {
+    pending_ = requests[nextRequest_++];
+  }
+  if (!pending_) return;
+  if (!pending_->bearing) {
+    target_ = pending_->node;
+    pending_.reset();
+    return;
+  }
+  const graph::Node n = stage_.nearestNode(*pending_->bearing);
+  if (n == lemon::INVALID) return;
+  target_ = stage_.graph().id(n);
+  pending_.reset();
 }
 
 void Pipeline::route(PipelineFrame& f) {
@@ -277,13 +312,6 @@ void Pipeline::setStageParam(const std::string& name, const std::string& value) 
   graph::MicrosnapshotParams p = stage_.params();
   p.set(name, value);
   stage_.setParams(p);
-}
-
-bool Pipeline::setTargetNear(const features::Bearing& b) {
-  const graph::Node n = stage_.nearestNode(b);
-  if (n == lemon::INVALID) return false;
-  target_ = stage_.graph().id(n);
-  return true;
 }
 
 std::string graphDigest(const graph::ViewGraph& g) {

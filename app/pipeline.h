@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "app/target_plan.h"
 #include "features/camera_model.h"
 #include "features/usurf.h"
 #include "graph/microsnapshot.h"
@@ -57,11 +58,30 @@ struct PipelineFrame {
   std::vector<cv::KeyPoint> keypoints;  // U-SURF's, indexed by the report's observations
   graph::FrameReport report;
   int nodes = 0, arcs = 0;
-  int target = -1;  // node id, -1 none (set by Pipeline::route)
+  int target = -1;  // node id, -1 none
   graph::Route route;
-  std::string routeWhy;        // when a target is set and unreachable: why, in words
+  std::string routeWhy;         // when a target is set and unreachable: why, in words
   bool routeAcrossGap = false;  // the route starts from the last nodes seen (featureless view)
   StageTimes ms;
+};
+
+// Why a frame was not processed (the caller counts it by cause).
+enum class FrameRefusal {
+  None,
+  NotAnImage,  // not an image file, or a corrupt one
+  WrongSize,   // not the camera's size (seen in the header, before decoding)
+  BadTime,     // not after the previous frame, or not a time of this stream
+};
+
+// What process() made of a frame: the frame, its features, the stage's report
+// and the route to the target; or the refusal and its cause.
+struct PipelineResult {
+  FrameRefusal refusal = FrameRefusal::None;
+  std::string cause;                   // the refusal's, in words
+  std::optional<PipelineFrame> frame;  // set exactly when refusal is None
+  explicit operator bool() const { return refusal == FrameRefusal::None; }
+  PipelineFrame& operator*() { return *frame; }
+  PipelineFrame* operator->() { return &*frame; }
 };
 
 class Pipeline {
@@ -90,27 +110,24 @@ class Pipeline {
   // that far from its frames is not theirs.
   static constexpr double kMaxOriginOffset_s = 86400.0;
 
-  // Decodes an image file (JPEG, PNG) to gray and processes it; nullopt, and
-  // the reason in *why, when the bytes are not an image or a corrupt one (the
-  // caller counts it).  An image of another size than the camera's is refused
-  // from its header, before decoding, with std::invalid_argument (as process()).
-  std::optional<PipelineFrame> processEncoded(std::span<const std::uint8_t> bytes,
-                                              std::int64_t t_ns, std::string* why = nullptr);
+  // Decodes an image file (JPEG, PNG) to gray and processes it.  An image
+  // of another size than the camera's is refused from its header.
+  PipelineResult processEncoded(std::span<const std::uint8_t> bytes, std::int64_t t_ns);
   // Processes a gray 8-bit image of the camera's size taken at t_ns (after
   // every earlier frame).  Its index follows from the nominal frame rate;
-  // `index` overrides it.
-  PipelineFrame process(const cv::Mat& gray, std::int64_t t_ns,
-                        std::optional<graph::FrameIndex> index = {});
+  // `index` overrides it.  The target plan is applied, then the frame routed.
+  PipelineResult process(const cv::Mat& gray, std::int64_t t_ns,
+                         std::optional<graph::FrameIndex> index = {});
 
-  // The route from this frame's view to the target (none without a target),
-  // and why not when there is none.
-  void route(PipelineFrame& f);
+  // The frame (the last processed) routed again to the current target: a
+  // click while no frame comes routes at once.  No frame may have come since.
+  void reroute(PipelineFrame& f) { route(f); }
   [[nodiscard]] std::string whyUnreachable(const graph::Route& r) const;
 
-  // The target by node id (-1 clears it).
-  void setTarget(int nodeId) { target_ = nodeId; }
-  // The node whose estimated bearing is nearest; false while the graph is empty.
-  bool setTargetNear(const features::Bearing& b);
+  // The targets to apply from the next frame on, each at its time.
+  void setTargetPlan(TargetPlan plan);
+  // The target by node id at once (-1 clears it), replacing the plan: a click.
+  void setTarget(int nodeId);
   [[nodiscard]] int target() const { return target_; }
 
   [[nodiscard]] const graph::MicrosnapshotStage& stage() const { return stage_; }
@@ -129,6 +146,8 @@ class Pipeline {
 
  private:
   graph::FrameIndex indexFor(std::int64_t t_ns);
+  void applyPlan(double t_s);
+  void route(PipelineFrame& f);
 
   features::PinholeCamera camera_;
   PipelineParams params_;
@@ -138,6 +157,9 @@ class Pipeline {
   graph::MicrosnapshotStage stage_;
   graph::RoutePlanner planner_;
   int target_ = -1;
+  TargetPlan plan_;
+  std::size_t nextRequest_ = 0;           // plan_'s first request not yet due
+  std::optional<TargetRequest> pending_;  // due, waiting for a node to choose
   std::optional<graph::GyroSample> lastGyro_;
   bool gapSinceFrame_ = false;
   std::int64_t gyroReadings_ = 0, gyroBridged_ = 0, gyroGaps_ = 0, gyroUnbridged_ = 0,

@@ -87,7 +87,7 @@ int runReplay(const std::vector<std::string>& args) {
   const double speed = o.flag("fast") ? 0.0 : o.real("speed", 1.0, 0.01, 1000);
   const double start_s = o.real("start", 0, 0, 1e7);
   PipelineParams params;
-  TargetChoice target;
+  TargetPlan target;
   try {
     params = streamParamsFrom(o);
     target = targetFrom(o);
@@ -99,7 +99,7 @@ int runReplay(const std::vector<std::string>& args) {
     UiSource source;
     source.path = args[0];
     source.params = params;
-    source.target = target;
+    source.targets = target;
     source.speed = speed;
     source.start_s = start_s;
     return runWithUi(source, windowOptionsFrom(o));

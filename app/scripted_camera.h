@@ -41,9 +41,10 @@ class ScriptedCamera {
   [[nodiscard]] const MotionProfile& motion() const { return motion_; }
   [[nodiscard]] const features::Orientation& start() const { return start_; }
   [[nodiscard]] int frames() const { return frames_; }
+  [[nodiscard]] const HeadlessScript& script() const { return script_; }
 
  private:
-  const HeadlessScript& script_;
+  HeadlessScript script_;
   features::PinholeCamera camera_;
   PanoramaCamera pano_;
   features::Orientation start_;

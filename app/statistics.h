@@ -1,11 +1,18 @@
-// Order statistics of measured figures (benchmarks and experiment summaries).
+// Measured figures: stage times, and their order statistics (benchmarks and
+// experiment summaries).
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <cstddef>
 #include <vector>
 
 namespace microsnap::app {
+
+// Milliseconds from t to now, on the steady clock.
+inline double msSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
 
 // The median (the mean of the two middle values of an even count); 0 when empty.
 inline double median(std::vector<double> v) {

@@ -43,8 +43,7 @@ PipelineParams streamParamsFrom(const Options& o) {
   return params;
 }
 
-TargetChoice targetFrom(const Options& o) {
-  TargetChoice t;
+TargetPlan targetFrom(const Options& o) {
   if (o.has("target") && o.has("target-node")) {
     throw UsageError("give --target or --target-node, not both");
   }
@@ -59,10 +58,10 @@ TargetChoice targetFrom(const Options& o) {
           "got '" +
           s + "'");
     }
-    t.bearing = features::Bearing{features::degToRad(az), features::degToRad(el)};
+    return TargetPlan::bearing({features::degToRad(az), features::degToRad(el)});
   }
-  if (o.has("target-node")) t.node = o.integer("target-node", -1, 0, 100000000);
-  return t;
+  if (o.has("target-node")) return TargetPlan::node(o.integer("target-node", -1, 0, 100000000));
+  return {};
 }
 
 }  // namespace microsnap::app

@@ -16,7 +16,7 @@ namespace microsnap::app {
 // NAME=VALUE[,NAME=VALUE...], --seed N, --target AZ,EL, --target-node ID.
 extern const std::set<std::string> kStreamOptions;
 PipelineParams streamParamsFrom(const Options& o);
-TargetChoice targetFrom(const Options& o);
+TargetPlan targetFrom(const Options& o);
 
 // The help text of those options.
 extern const char* const kStreamOptionsHelp;

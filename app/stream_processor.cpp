@@ -45,10 +45,10 @@ net::Hello helloOf(const Recording& r) {
   return h;
 }
 
-StreamProcessor::StreamProcessor(PipelineParams params, TargetChoice target, LineSink frameLine,
+StreamProcessor::StreamProcessor(PipelineParams params, TargetPlan targets, LineSink frameLine,
                                  LineSink warning)
     : params_(std::move(params)),
-      target_(target),
+      targets_(std::move(targets)),
       frameLine_(std::move(frameLine)),
       warning_(std::move(warning)) {}
 
@@ -98,7 +98,7 @@ void StreamProcessor::onHello(const net::HelloItem& item) {
     return;
   }
   hello_ = h;
-  if (target_.node >= 0) pipeline_->setTarget(target_.node);
+  pipeline_->setTargetPlan(targets_);
   if (h.gyroRate_hz <= 0 && warning_) {
     warning_("sender '" + h.name + "' (" + item.sender +
              ") has no gyroscope: the orientation stays at its start, bearings are image-only");
@@ -152,24 +152,20 @@ void StreamProcessor::onFrame(const net::FrameItem& item) {
       warning_("more frame problems follow; see the summary's counts");
     }
   };
-  std::optional<PipelineFrame> f;
-  std::string why;
-  try {
-    f = pipeline_->processEncoded(item.bytes, item.capture_ns, &why);
-  } catch (const std::invalid_argument& e) {
-    ++counts_.rejected;
-    warn(std::string(e.what()) + "; skipped");
-    return;
-  }
-  if (!f) {
+  PipelineResult r = pipeline_->processEncoded(item.bytes, item.capture_ns);
+  if (r.refusal == FrameRefusal::NotAnImage) {
     ++counts_.undecodable;
-    warn("not a decodable image (" + why + "); skipped");
+    warn("not a decodable image (" + r.cause + "); skipped");
     return;
   }
+  if (!r) {
+    ++counts_.rejected;
+    warn(r.cause + "; skipped");
+    return;
+  }
+  PipelineFrame* f = &*r;
   ++counts_.frames;
   if (f->gyroGap) ++counts_.gyroGapFrames;
-  if (target_.bearing && pipeline_->target() < 0) pipeline_->setTargetNear(*target_.bearing);
-  pipeline_->route(*f);
   timeSums_.decode_ms += f->ms.decode_ms;
   timeSums_.features_ms += f->ms.features_ms;
   timeSums_.persistence_ms += f->ms.persistence_ms;
@@ -183,7 +179,7 @@ void StreamProcessor::onFrame(const net::FrameItem& item) {
 
 const PipelineFrame* StreamProcessor::reroute() {
   if (!pipeline_ || !last_) return nullptr;
-  pipeline_->route(*last_);
+  pipeline_->reroute(*last_);
   return &*last_;
 }
 
@@ -193,8 +189,7 @@ void StreamProcessor::setStageParam(const std::string& name, const std::string& 
 }
 
 void StreamProcessor::requestTarget(int node) {
-  target_ = TargetChoice{};
-  target_.node = node;
+  targets_ = TargetPlan::node(node);  // a new session's map starts with it
   if (pipeline_) pipeline_->setTarget(node);
 }
 
@@ -218,13 +213,12 @@ std::string StreamProcessor::frameJson(const PipelineFrame& f) const {
   if (f.target < 0) {
     o << "null";
   } else if (!f.route.reachable) {
-    o << "{\"target\": " << f.target << ", \"reachable\": false, \"why\": " << jsonString(f.routeWhy)
-      << "}";
+    o << "{\"target\": " << f.target
+      << ", \"reachable\": false, \"why\": " << jsonString(f.routeWhy) << "}";
   } else {
     o << "{\"target\": " << f.target
       << ", \"reachable\": true, \"across_gap\": " << (f.routeAcrossGap ? "true" : "false")
-      << ", \"length_deg\": " << f.route.length_deg
-      << ", \"net_yaw_deg\": " << f.route.net.dyaw_deg
+      << ", \"length_deg\": " << f.route.length_deg << ", \"net_yaw_deg\": " << f.route.net.dyaw_deg
       << ", \"net_pitch_deg\": " << f.route.net.dpitch_deg
       << ", \"hops\": " << f.route.path.size() - 1 << ", \"settled\": " << f.route.settled << "}";
   }

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "app/pipeline.h"
+#include "app/target_plan.h"
 #include "features/camera_model.h"
 #include "net/stream.h"
 
@@ -36,12 +37,6 @@ StreamOrigin originOf(const net::Hello& h);
 // without them the identity at the first frame).
 net::Hello helloOf(const Recording& r);
 
-// The route's target, chosen on the command line.
-struct TargetChoice {
-  std::optional<features::Bearing> bearing;  // the node nearest this world bearing
-  int node = -1;                             // or this node id, once it exists
-};
-
 struct StreamCounts {
   std::int64_t frames = 0;         // processed
   std::int64_t undecodable = 0;    // not an image
@@ -49,9 +44,9 @@ struct StreamCounts {
   std::int64_t beforeHello = 0;    // frames and gyro before any hello (no camera yet)
   std::int64_t gyroGapFrames = 0;  // frames processed after a gyro gap
   std::int64_t hellos = 0;
-  std::int64_t badHellos = 0;      // a camera or rate no device has (the first usable one counts)
-  std::int64_t sessions = 0;       // new senders' sessions followed after the first
-  std::int64_t otherCamera = 0;    // frames and gyro items of a session with another camera
+  std::int64_t badHellos = 0;    // a camera or rate no device has (the first usable one counts)
+  std::int64_t sessions = 0;     // new senders' sessions followed after the first
+  std::int64_t otherCamera = 0;  // frames and gyro items of a session with another camera
 };
 
 class StreamProcessor {
@@ -59,15 +54,15 @@ class StreamProcessor {
   using LineSink = std::function<void(const std::string&)>;
   // `frameLine` gets each frame's JSON line (may be empty: none); `warning`
   // gets one-line problems (the caller prints them; empty: none).
-  StreamProcessor(PipelineParams params, TargetChoice target, LineSink frameLine, LineSink warning);
+  StreamProcessor(PipelineParams params, TargetPlan targets, LineSink frameLine, LineSink warning);
 
   // Takes the next item; false once the stream has ended.
   bool consume(net::StreamItem&& item);
 
-  // Called after every processed frame, with the route computed (the window's snapshots).
+  // Called after every processed frame (the window's snapshots, a script's scoring).
   using FrameHook = std::function<void(const Pipeline&, const PipelineFrame&)>;
   void setFrameHook(FrameHook hook) { frameHook_ = std::move(hook); }
-  // A target chosen while the stream runs (a click); -1 clears it.
+  // A target chosen while the stream runs (a click), replacing the plan; -1 clears it.
   void requestTarget(int node);
   // The last processed frame with its route recomputed for the current target
   // (a click while paused, or after the stream ended, routes at once);
@@ -91,7 +86,7 @@ class StreamProcessor {
   std::string frameJson(const PipelineFrame& f) const;
 
   PipelineParams params_;
-  TargetChoice target_;
+  TargetPlan targets_;
   LineSink frameLine_, warning_;
   FrameHook frameHook_;
   std::unique_ptr<Pipeline> pipeline_;

@@ -141,7 +141,7 @@ class Session {
     std::unique_ptr<ItemSource> items = openItems(path, first ? initial_.start_s : 0);
     recording_.stop("recording stopped by opening another source:");
     params_ = items->params().value_or(initial_.params);
-    target_ = items->target().value_or(first ? initial_.target : TargetChoice{});
+    targets_ = items->targets().value_or(first ? initial_.targets : TargetPlan{});
     items_ = std::move(items);
     restart();
     if (!first) recording_.say("opened " + path, false);
@@ -152,7 +152,7 @@ class Session {
   void restart() {
     items_->rewind();
     processor_ = std::make_unique<StreamProcessor>(
-        params_, target_, StreamProcessor::LineSink{},
+        params_, targets_, StreamProcessor::LineSink{},
         [this](const std::string& w) { recording_.say(w, true); });
     builder_.reset(items_->name());
     player_ = std::make_unique<Player>(c_);
@@ -193,8 +193,7 @@ class Session {
     int node = -1;
     if (!c_.takeTarget(node)) return;
     processor_->requestTarget(node);
-    target_ = TargetChoice{};  // a seek's rebuild keeps the user's target
-    target_.node = node;
+    targets_ = TargetPlan::node(node);  // a seek's rebuild keeps the user's target
     publishRerouted(*processor_, builder_, slot_);
   }
 
@@ -215,7 +214,7 @@ class Session {
   StreamProcessor::FrameHook observe_;
   WindowRecording recording_;
   PipelineParams params_;
-  TargetChoice target_;
+  TargetPlan targets_;
   std::unique_ptr<ItemSource> items_;
   std::unique_ptr<StreamProcessor> processor_;
   SnapshotBuilder builder_{""};

@@ -21,7 +21,7 @@ namespace microsnap::app {
 struct UiSource {
   std::string path;       // a script file or a recording folder (openItems)
   PipelineParams params;  // for a recording; a script brings its own
-  TargetChoice target;    // likewise
+  TargetPlan targets;     // likewise
   double speed = 1.0;     // initial; 0 as fast as possible
   double start_s = 0;     // a recording's frames before this are not processed
   std::string recordFolder;  // where the Record button's recordings go; empty: the working folder

@@ -13,6 +13,7 @@ add_executable(microsnap_tests
   microsnapshot_test.cpp
   limits_test.cpp
   live_pipeline_test.cpp
+  one_stream_path_test.cpp
   motion_test.cpp
   net_address_test.cpp
   net_arrival_test.cpp

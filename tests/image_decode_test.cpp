@@ -144,7 +144,7 @@ TEST(ImageDecode, ReplaySkipsACorruptFrameByName) {
   }
   RecordingItems items(Recording::open(dir.string()));
   std::vector<std::string> warnings;
-  StreamProcessor p(PipelineParams{}, TargetChoice{}, {},
+  StreamProcessor p(PipelineParams{}, TargetPlan{}, {},
                     [&](const std::string& w) { warnings.push_back(w); });
   while (auto item = items.next()) {
     if (!p.consume(std::move(*item))) break;

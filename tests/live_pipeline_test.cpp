@@ -60,11 +60,10 @@ TEST(LivePipeline, StreamBuildsTheHeadlessGraphAndRoutes) {
     arrival_ns += 10'000;  // 100k datagrams a second, whatever the machine does
     core.onDatagram(d, from, {arrival_ns, 0});
   });
-  TargetChoice target;
-  target.node = 3;  // as the script's `target node 3`
   std::vector<std::string> liveLines, warnings;
   StreamProcessor processor(
-      pipelineParamsOf(script), target, [&](const std::string& l) { liveLines.push_back(l); },
+      pipelineParamsOf(script), targetPlanOf(script),
+      [&](const std::string& l) { liveLines.push_back(l); },
       [&](const std::string& w) { warnings.push_back(w); });
 
   SendConfig send;
@@ -87,13 +86,10 @@ TEST(LivePipeline, StreamBuildsTheHeadlessGraphAndRoutes) {
   ASSERT_NE(processor.pipeline(), nullptr);
   EXPECT_EQ(graphDigest(processor.pipeline()->stage().graph()), headless.graphDigest);
   EXPECT_EQ(processor.pipeline()->stage().graph().nodeCount(), headless.nodes);
-  // Headless targets the node from t = 0.5 s on, live from the start: every
-  // frame headless routes, live routes the same way.
+  // The script's target from its time on, in both: the same route every frame.
   const auto liveRoutes = routesOf(liveLines), headlessRoutes = routesOf(headlessLines);
   EXPECT_GT(headlessRoutes.size(), 100u);
-  for (const std::string& r : headlessRoutes) {
-    EXPECT_NE(std::find(liveRoutes.begin(), liveRoutes.end(), r), liveRoutes.end()) << r;
-  }
+  EXPECT_EQ(liveRoutes, headlessRoutes);
   EXPECT_TRUE(warnings.empty()) << warnings.front();
 }
 
@@ -116,7 +112,7 @@ net::GyroItem gyro(std::int64_t from_ns, std::int64_t to_ns, std::int64_t step_n
 TEST(StreamProcessor, CountsWhatItCannotUseAndKeepsGoing) {
   std::vector<std::string> lines, warnings;
   StreamProcessor p(
-      PipelineParams{}, TargetChoice{}, [&](const std::string& l) { lines.push_back(l); },
+      PipelineParams{}, TargetPlan{}, [&](const std::string& l) { lines.push_back(l); },
       [&](const std::string& w) { warnings.push_back(w); });
   // Before any hello there is no camera: counted, not processed.
   p.consume(frameItem(0, 1'000'000'000, noiseJpeg(160, 120, 1)));
@@ -141,7 +137,7 @@ TEST(StreamProcessor, CountsWhatItCannotUseAndKeepsGoing) {
 
 TEST(StreamProcessor, AGyroGapIsBridgedByTheLastRateAndFlagged) {
   std::vector<std::string> lines;
-  StreamProcessor p(PipelineParams{}, TargetChoice{},
+  StreamProcessor p(PipelineParams{}, TargetPlan{},
                     [&](const std::string& l) { lines.push_back(l); }, {});
   const std::int64_t ms = 1'000'000;
   p.consume(net::HelloItem{helloFor(160, 120, 200), "x"});
@@ -167,7 +163,7 @@ net::HelloItem newSession(net::Hello h, std::uint32_t session) {
 
 TEST(StreamProcessor, ANewSessionWithTheSameCameraContinuesTheMap) {
   std::vector<std::string> warnings;
-  StreamProcessor p(PipelineParams{}, TargetChoice{}, {},
+  StreamProcessor p(PipelineParams{}, TargetPlan{}, {},
                     [&](const std::string& w) { warnings.push_back(w); });
   const std::int64_t ms = 1'000'000;
   p.consume(net::HelloItem{helloFor(160, 120, 200), "10.0.0.9:4000", 1, false});
@@ -186,7 +182,7 @@ TEST(StreamProcessor, ANewSessionWithTheSameCameraContinuesTheMap) {
 
 TEST(StreamProcessor, ANewSessionWithAnotherCameraStaysOutOfAMapThatHoldsFrames) {
   std::vector<std::string> warnings;
-  StreamProcessor p(PipelineParams{}, TargetChoice{}, {},
+  StreamProcessor p(PipelineParams{}, TargetPlan{}, {},
                     [&](const std::string& w) { warnings.push_back(w); });
   const std::int64_t ms = 1'000'000;
   p.consume(net::HelloItem{helloFor(160, 120, 200), "a", 1, false});
@@ -207,7 +203,7 @@ TEST(StreamProcessor, ANewSessionWithAnotherCameraStaysOutOfAMapThatHoldsFrames)
 }
 
 TEST(StreamProcessor, AForgedHelloBeforeTheSenderCostsTheMapNothing) {
-  StreamProcessor p(PipelineParams{}, TargetChoice{}, {}, {});
+  StreamProcessor p(PipelineParams{}, TargetPlan{}, {}, {});
   const std::int64_t ms = 1'000'000;
   p.consume(net::HelloItem{helloFor(320, 240, 0), "forger", 7, false});  // no frame follows
   p.consume(newSession(helloFor(160, 120, 200), 8));
@@ -222,7 +218,7 @@ TEST(StreamProcessor, AForgedHelloBeforeTheSenderCostsTheMapNothing) {
 
 TEST(StreamProcessor, SaysWhenTheSenderHasNoGyroscope) {
   std::vector<std::string> warnings;
-  StreamProcessor p(PipelineParams{}, TargetChoice{}, {},
+  StreamProcessor p(PipelineParams{}, TargetPlan{}, {},
                     [&](const std::string& w) { warnings.push_back(w); });
   p.consume(net::HelloItem{helloFor(160, 120, 0), "10.0.0.7:5000"});
   ASSERT_EQ(warnings.size(), 1u);
@@ -253,7 +249,9 @@ TEST(Pipeline, UndistortsRadialTangentialFramesLikeOpenCV) {
       board.at<std::uint8_t>(y, x) = ((x / 32 + y / 32) % 2) * 200 + 20;
   }
   const cv::Mat original = board.clone();
-  const PipelineFrame f = p.process(board, 1000);
+  PipelineResult r = p.process(board, 1000);
+  ASSERT_TRUE(r) << r.cause;
+  const PipelineFrame& f = *r;
   cv::Mat expected;
   cv::undistort(original, expected, camera.K(), cv::Mat(d), camera.K());
   ASSERT_EQ(f.image.size(), expected.size());

@@ -35,7 +35,7 @@ net::GyroItem readings(std::initializer_list<std::int64_t> times, double rate = 
 
 struct Stream {
   std::vector<std::string> lines, warnings;
-  StreamProcessor processor{PipelineParams{}, TargetChoice{},
+  StreamProcessor processor{PipelineParams{}, TargetPlan{},
                             [this](const std::string& l) { lines.push_back(l); },
                             [this](const std::string& w) { warnings.push_back(w); }};
 };

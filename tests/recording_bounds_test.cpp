@@ -113,7 +113,7 @@ TEST(RecordingBounds, RatesBeyondAnySensorAreIgnoredByLineAndReplayEnds) {
   EXPECT_EQ(r.camera().rate_hz, 0.0);
   EXPECT_NEAR(r.gyroRate_hz(), 200.0, 1e-6);  // from the readings instead
   RecordingItems items(std::move(r));
-  StreamProcessor p(PipelineParams{}, TargetChoice{}, {}, {});
+  StreamProcessor p(PipelineParams{}, TargetPlan{}, {}, {});
   while (auto item = items.next()) {
     if (!p.consume(std::move(*item))) break;
   }

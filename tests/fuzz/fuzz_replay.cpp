@@ -77,7 +77,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const app::Recording r = app::Recording::open(root.string());
     app::PipelineParams params;
     params.rawFeatures = 50;
-    app::StreamProcessor processor(params, app::TargetChoice{}, {}, {});
+    app::StreamProcessor processor(params, app::TargetPlan{}, {}, {});
     replay(r, processor);
   } catch (const app::RecordingError&) {
     // An unusable recording, refused by name: a documented outcome.

@@ -106,7 +106,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   FuzzedDataProvider in(data, size);
   app::PipelineParams params;
   params.rawFeatures = 50;
-  app::StreamProcessor processor(params, app::TargetChoice{}, {}, {});
+  app::StreamProcessor processor(params, app::TargetPlan{}, {}, {});
   std::int64_t clock_ns = 1'000'000'000;
   std::uint32_t frameId = 0;
   for (int items = 0; items < 64 && in.remaining_bytes() > 0; ++items) {
