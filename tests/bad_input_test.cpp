@@ -1,7 +1,7 @@
 // Bad input gets a clear exception or an empty result, never a crash.
 #include <gtest/gtest.h>
 
-#include "app/panorama_camera.h"
+#include "app/simulation/panorama_camera.h"
 #include "features/usurf.h"
 #include "test_errors.h"
 

@@ -4,7 +4,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "app/panorama_camera.h"
+#include "app/simulation/panorama_camera.h"
 #include "test_images.h"
 
 namespace microsnap::features {

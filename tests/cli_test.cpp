@@ -1,5 +1,5 @@
 // Command-line options reject what they do not understand, naming it.
-#include "app/cli.h"
+#include "app/cli/cli.h"
 
 #include <gtest/gtest.h>
 

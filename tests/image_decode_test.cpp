@@ -2,7 +2,7 @@
 // JPEG the decoder warns about is refused: libjpeg fills what it cannot read
 // with grey and only prints "Corrupt JPEG data", which once changed graphs
 // without a word.
-#include "app/image_decode.h"
+#include "app/pipeline/image_decode.h"
 
 #include <gtest/gtest.h>
 
@@ -10,9 +10,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "app/item_source.h"
+#include "app/stream/item_source.h"
 #include "app/recording.h"
-#include "app/stream_processor.h"
+#include "app/stream/stream_processor.h"
 #include "test_files.h"
 #include "test_images.h"
 

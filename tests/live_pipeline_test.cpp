@@ -8,9 +8,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 
-#include "app/experiment.h"
-#include "app/send.h"
-#include "app/stream_processor.h"
+#include "app/simulation/experiment.h"
+#include "app/send/send.h"
+#include "app/stream/stream_processor.h"
 #include "net/handoff_queue.h"
 #include "net/receiver_core.h"
 #include "net/sender.h"

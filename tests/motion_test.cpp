@@ -1,7 +1,7 @@
 // The scripted motion and its simulated gyroscope: the profile's angles and
 // rates agree with each other, the gyro grid does not depend on how a run is
 // cut into calls, and the tracker integrates the gyro back into the motion.
-#include "app/motion.h"
+#include "app/simulation/motion.h"
 
 #include <gtest/gtest.h>
 

@@ -10,10 +10,10 @@
 #include <set>
 #include <thread>
 
-#include "app/experiment.h"
-#include "app/send.h"
-#include "app/stream_processor.h"
-#include "app/ui_session.h"
+#include "app/simulation/experiment.h"
+#include "app/send/send.h"
+#include "app/stream/stream_processor.h"
+#include "app/window_session/ui_session.h"
 #include "net/handoff_queue.h"
 #include "net/receiver.h"
 

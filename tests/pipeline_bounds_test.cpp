@@ -6,8 +6,8 @@
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 
-#include "app/pipeline.h"
-#include "app/stream_processor.h"
+#include "app/pipeline/pipeline.h"
+#include "app/stream/stream_processor.h"
 #include "graph/orientation_tracker.h"
 #include "test_streams.h"
 

@@ -10,9 +10,9 @@
 #include <fstream>
 #include <limits>
 
-#include "app/item_source.h"
+#include "app/stream/item_source.h"
 #include "app/recording.h"
-#include "app/stream_processor.h"
+#include "app/stream/stream_processor.h"
 #include "test_errors.h"
 #include "test_files.h"
 

@@ -2,7 +2,7 @@
 // exact rotation homography says where every keypoint must reappear.
 #include <gtest/gtest.h>
 
-#include "app/feature_quality.h"
+#include "app/bench/feature_quality.h"
 #include "features/usurf.h"
 #include "test_images.h"
 

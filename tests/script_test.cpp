@@ -1,6 +1,6 @@
 // The headless script parser: a valid script becomes the struct it describes,
 // and every kind of mistake stops it with "FILE:LINE: what was wrong".
-#include "app/script.h"
+#include "app/simulation/script.h"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>

@@ -1,6 +1,6 @@
 // microsnap-send's sources: the stream keeps the source's aspect unless told
 // otherwise (752x480 EuRoC frames were once stretched to 640x480: fx 390, fy 457).
-#include "app/send.h"
+#include "app/send/send.h"
 
 #include <gtest/gtest.h>
 

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <opencv2/core/mat.hpp>
 
-#include "app/panorama_camera.h"
+#include "app/simulation/panorama_camera.h"
 
 namespace microsnap::test {
 

@@ -11,11 +11,11 @@
 #include <thread>
 #include <unistd.h>
 
-#include "app/experiment.h"
-#include "app/item_source.h"
-#include "app/scripted_camera.h"
-#include "app/stream_processor.h"
-#include "app/ui_session.h"
+#include "app/simulation/experiment.h"
+#include "app/simulation/script_items.h"
+#include "app/simulation/scripted_camera.h"
+#include "app/stream/stream_processor.h"
+#include "app/window_session/ui_session.h"
 #include "net/handoff_queue.h"
 
 namespace microsnap::app {

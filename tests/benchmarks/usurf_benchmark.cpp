@@ -2,7 +2,7 @@
 //   build/tests/benchmarks/microsnap_benchmarks
 #include <benchmark/benchmark.h>
 
-#include "app/panorama_camera.h"
+#include "app/simulation/panorama_camera.h"
 #include "features/descriptor.h"
 #include "features/detector.h"
 #include "features/usurf.h"

@@ -39,7 +39,7 @@ microsnap_add_fuzzer(fuzz_datagram fuzz_datagram.cpp microsnap_net)
 microsnap_add_fuzzer(fuzz_stream fuzz_stream.cpp microsnap_net)
 # After the decoders: decoded items into the stream processor and pipeline, and a
 # recording's files (yaml, csv, images) through replay.
-microsnap_add_fuzzer(fuzz_stream_items fuzz_stream_items.cpp microsnap_stream microsnap_graph
+microsnap_add_fuzzer(fuzz_stream_items fuzz_stream_items.cpp microsnap_stream microsnap_pipeline microsnap_graph
                      microsnap_features microsnap_recording microsnap_limits)
-microsnap_add_fuzzer(fuzz_replay fuzz_replay.cpp microsnap_stream microsnap_graph
+microsnap_add_fuzzer(fuzz_replay fuzz_replay.cpp microsnap_stream microsnap_pipeline microsnap_graph
                      microsnap_features microsnap_recording microsnap_limits)

@@ -15,7 +15,7 @@
 #include <string>
 
 #include "app/recording.h"
-#include "app/stream_processor.h"
+#include "app/stream/stream_processor.h"
 
 namespace {
 

@@ -13,7 +13,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "app/stream_processor.h"
+#include "app/stream/stream_processor.h"
 #include "graph/orientation_tracker.h"
 
 namespace {

@@ -1,0 +1,26 @@
+# Command-line options (a library the sender and the commands share), the
+# commands, and the two executables.
+add_library(microsnap_options STATIC cli.cpp stream_options.cpp usurf_options.cpp)
+target_include_directories(microsnap_options PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(microsnap_options PRIVATE
+  MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+target_link_libraries(microsnap_options
+  PUBLIC microsnap_simulation microsnap_stream microsnap_ui
+  PRIVATE microsnap_warnings)
+
+add_library(microsnap_commands STATIC
+  headless_command.cpp live_command.cpp replay_command.cpp send_command.cpp)
+set_target_properties(microsnap_commands PROPERTIES UNITY_BUILD ${MICROSNAP_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
+target_include_directories(microsnap_commands PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(microsnap_commands PRIVATE
+  MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+target_link_libraries(microsnap_commands
+  PUBLIC microsnap_options microsnap_window_session microsnap_send microsnap_simulation
+         microsnap_net
+  PRIVATE microsnap_warnings)
+
+add_executable(microsnap main.cpp)
+target_link_libraries(microsnap PRIVATE microsnap_commands microsnap_bench microsnap_warnings)
+
+add_executable(microsnap-send send_main.cpp)
+target_link_libraries(microsnap-send PRIVATE microsnap_commands microsnap_warnings)

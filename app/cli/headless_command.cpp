@@ -1,0 +1,67 @@
+// microsnap headless SCRIPT: one scripted experiment, JSON lines out, exit code
+// 0 (all expectations hold), 1 (one failed) or 2 (bad script).
+#include <fstream>
+#include <iostream>
+
+#include "app/cli/commands.h"
+#include "app/cli/stream_options.h"
+#include "app/simulation/experiment.h"
+#include "app/simulation/script.h"
+#include "app/window_session/ui_session.h"
+
+namespace microsnap::app {
+
+namespace {
+
+int runHeadlessUi(const std::string& path, const ui::WindowOptions& window) {
+  try {
+    pipelineParamsOf(loadScript(path));  // a bad script exits 2 before the window opens
+  } catch (const ScriptError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  }
+  UiSource source;
+  source.path = path;  // the script brings its parameters and first target
+  return runWithUi(source, window);
+}
+
+}  // namespace
+
+int runBundledUi(const ui::WindowOptions& window, const std::string& script) {
+  return runHeadlessUi(
+      script.empty() ? std::string(MICROSNAP_ASSETS_DIR) + "/scripts/pivot.msnap" : script, window);
+}
+
+int runHeadless(const std::vector<std::string>& args) {
+  if (args.empty() || args[0].rfind("--", 0) == 0) {
+    throw UsageError("microsnap headless: expected a script file, e.g. assets/scripts/pivot.msnap");
+  }
+  const std::set<std::string> uiValues(kUiOptionNames.begin(), kUiOptionNames.end());
+  const Options o("microsnap headless", {args.begin() + 1, args.end()}, uiValues,
+                  {"quiet", "ui", "no-ui"});
+  if (o.flag("ui") && !o.flag("no-ui")) return runHeadlessUi(args[0], windowOptionsFrom(o));
+  HeadlessScript script;
+  ExperimentSummary summary;
+  try {
+    script = loadScript(args[0]);
+    summary = runExperiment(script, [&](const FrameRecord& f) {
+      if (!o.flag("quiet")) std::cout << frameJson(f) << "\n";
+    });
+  } catch (const ScriptError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const std::runtime_error& e) {  // the panorama could not be read
+    std::cerr << args[0] << ": " << e.what() << "\n";
+    return 2;
+  }
+  std::cout << summaryJson(script, summary) << std::endl;
+  for (const ExpectationResult& e : summary.expectations) {
+    if (!e.passed) {
+      std::cerr << script.path << ":" << e.expectation.line << ": expectation failed: " << e.detail
+                << "\n";
+    }
+  }
+  return summary.passed() ? 0 : 1;
+}
+
+}  // namespace microsnap::app

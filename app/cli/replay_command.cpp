@@ -1,0 +1,174 @@
+// microsnap replay DIR: a recording in the EuRoC/ASL layout through the same
+// processing as a live stream.  A reader thread turns the recording into the
+// stream's items (hello from sensor.yaml, gyro and frames in time order) and
+// hands them over a blocking queue (back-pressure: nothing is dropped); this
+// thread processes them, in real time by the timestamps or as fast as it can.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <thread>
+
+#include "app/cli/commands.h"
+#include "app/report/json.h"
+#include "app/stream/item_source.h"
+#include "app/cli/stream_options.h"
+#include "app/stream/stream_processor.h"
+#include "app/window_session/ui_session.h"
+#include "net/handoff_queue.h"
+
+namespace microsnap::app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Hands the recording's items to `queue` from its own thread, paced by their
+// timestamps (or as fast as the consumer takes them).
+class Reader {
+ public:
+  Reader(RecordingItems& items, double speed, net::HandoffQueue& queue)
+      : items_(items), speed_(speed), queue_(queue) {
+    thread_ = std::thread([this] { run(); });
+  }
+  ~Reader() { join(); }
+  // After join() the items' problems() are complete.
+  void join() {
+    queue_.close();  // unblocks a push if the consumer stopped early
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  void run() {
+    const auto wallStart = Clock::now();
+    while (auto item = items_.next()) {
+      if (const auto* f = std::get_if<net::FrameItem>(&*item); f && speed_ > 0) {
+        std::this_thread::sleep_until(
+            wallStart + std::chrono::nanoseconds(static_cast<std::int64_t>(
+                            static_cast<double>(f->capture_ns - items_.start_ns()) / speed_)));
+      }
+      if (!queue_.push(std::move(*item))) return;
+    }
+  }
+
+  RecordingItems& items_;
+  double speed_;
+  net::HandoffQueue& queue_;
+  std::thread thread_;
+};
+
+// "[########............] 48/95 frames  2.4/4.7 s  312 nodes"
+void drawProgress(std::int64_t done, std::size_t total, double t_s, double total_s, int nodes) {
+  constexpr int kWidth = 30;
+  const double share = total ? static_cast<double>(done) / static_cast<double>(total) : 1.0;
+  const int filled = static_cast<int>(std::lround(share * kWidth));
+  std::string bar(static_cast<std::size_t>(filled), '#');
+  bar.resize(kWidth, '.');
+  char line[160];
+  std::snprintf(line, sizeof line, "\r[%s] %lld/%zu frames  %.1f/%.1f s  %d nodes ", bar.c_str(),
+                static_cast<long long>(done), total, t_s, total_s, nodes);
+  std::cerr << line << std::flush;
+}
+
+}  // namespace
+
+int runReplay(const std::vector<std::string>& args) {
+  if (args.empty() || args[0].rfind("--", 0) == 0) {
+    throw UsageError(
+        "microsnap replay: expected a recording folder, e.g. assets/euroc_v1_01_excerpt");
+  }
+  std::set<std::string> valueOptions = {"speed", "start"};
+  valueOptions.insert(kStreamOptions.begin(), kStreamOptions.end());
+  valueOptions.insert(kUiOptionNames.begin(), kUiOptionNames.end());
+  const Options o("microsnap replay", {args.begin() + 1, args.end()}, valueOptions,
+                  {"fast", "quiet", "progress", "no-progress", "ui", "no-ui"});
+  const double speed = o.flag("fast") ? 0.0 : o.real("speed", 1.0, 0.01, 1000);
+  const double start_s = o.real("start", 0, 0, 1e7);
+  PipelineParams params;
+  TargetPlan target;
+  try {
+    params = streamParamsFrom(o);
+    target = targetFrom(o);
+  } catch (const ScriptError& e) {
+    throw UsageError(std::string("--params-from: ") + e.what());
+  }
+
+  if (o.flag("ui") && !o.flag("no-ui")) {
+    UiSource source;
+    source.path = args[0];
+    source.params = params;
+    source.targets = target;
+    source.speed = speed;
+    source.start_s = start_s;
+    return runWithUi(source, windowOptionsFrom(o));
+  }
+  Recording recording = [&] {
+    try {
+      return Recording::open(args[0]);
+    } catch (const RecordingError& e) {
+      throw UsageError(std::string("microsnap replay: ") + e.what());
+    }
+  }();
+  for (const std::string& n : recording.notes()) std::cerr << "note: " << n << "\n";
+  for (const std::string& p : recording.problems()) std::cerr << "warning: " << p << "\n";
+  if (recording.frames().empty()) {
+    std::cerr << "error: " << args[0] << ": no frame can be replayed\n";
+    return 1;
+  }
+  const std::size_t framesListed = recording.frames().size();
+  const std::size_t problemsListed = recording.problems().size();
+  RecordingItems items(std::move(recording), start_s);
+  const auto& frames = items.recording().frames();
+  const double total_s = items.secondsOf(frames.back().t_ns);
+  const bool progress =
+      !o.flag("no-progress") && (o.flag("progress") || isatty(STDERR_FILENO) != 0);
+  const bool quiet = o.flag("quiet");
+
+  net::HandoffQueue queue(8, net::HandoffQueue::Policy::Block);
+  StreamProcessor processor(
+      params, target,
+      quiet ? StreamProcessor::LineSink{}
+            : [](const std::string& line) { std::cout << line << "\n"; },
+      [&](const std::string& w) {
+        if (progress) std::cerr << "\n";
+        std::cerr << "warning: " << w << "\n";
+      });
+  const auto wallStart = Clock::now();
+  {
+    Reader reader(items, speed, queue);
+    auto lastDraw = Clock::now() - std::chrono::seconds(1);
+    while (auto item = queue.pop(std::chrono::hours(1))) {
+      const bool frame = std::holds_alternative<net::FrameItem>(*item);
+      const std::int64_t t_ns = frame ? std::get<net::FrameItem>(*item).capture_ns : 0;
+      if (!processor.consume(std::move(*item))) break;
+      if (progress && frame && Clock::now() - lastDraw > std::chrono::milliseconds(100)) {
+        const auto* p = processor.pipeline();
+        drawProgress(processor.counts().frames, framesListed, items.secondsOf(t_ns), total_s,
+                     p ? p->stage().graph().nodeCount() : 0);
+        lastDraw = Clock::now();
+      }
+    }
+    reader.join();
+  }
+  if (progress) {
+    const auto* p = processor.pipeline();
+    drawProgress(processor.counts().frames, framesListed, total_s, total_s,
+                 p ? p->stage().graph().nodeCount() : 0);
+    std::cerr << "\n";
+  }
+  for (const std::string& p : items.problems()) std::cerr << "warning: " << p << "\n";
+  const double wall_s = std::chrono::duration<double>(Clock::now() - wallStart).count();
+  const std::size_t problems = problemsListed + items.problems().size();
+  std::cout << "{\"summary\": true, \"mode\": \"replay\", \"recording\": "
+            << jsonString(items.recording().root()) << ", \"frames_listed\": " << framesListed
+            << ", \"frames_unreadable\": " << items.skipped() << ", \"problems\": " << problems << ", "
+            << processor.summaryMembers() << ", \"wall_s\": " << wall_s
+            << ", \"fps\": " << (wall_s > 0 ? processor.counts().frames / wall_s : 0.0) << "}"
+            << std::endl;
+  const auto& c = processor.counts();
+  return problems == 0 && c.undecodable == 0 && c.rejected == 0 ? 0 : 1;
+}
+
+}  // namespace microsnap::app

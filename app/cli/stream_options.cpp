@@ -1,0 +1,93 @@
+#include "app/cli/stream_options.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+
+#include "app/simulation/experiment.h"
+#include "app/simulation/script.h"
+
+namespace microsnap::app {
+
+const std::set<std::string> kStreamOptions = {"params-from", "param", "seed", "target",
+                                              "target-node"};
+
+const char* const kStreamOptionsHelp =
+    R"(  --params-from SCRIPT  take the seed and `param` lines of a headless script
+  --param N=V[,N=V...]  set pipeline parameters (docs/HEADLESS.md lists them)
+  --seed N              the stage's random seed (1)
+  --target AZ,EL        route to the node nearest this bearing, degrees (world frame:
+                        the sender's start orientation)
+  --target-node ID      route to this node once it exists
+)";
+
+PipelineParams streamParamsFrom(const Options& o) {
+  PipelineParams params;
+  params.stage.seed = 1;
+  if (o.has("params-from")) {
+    params = pipelineParamsOf(loadScript(o.text("params-from", "")));  // ScriptError names it
+  }
+  if (o.has("seed"))
+    params.stage.seed = static_cast<std::uint64_t>(o.integer("seed", 1, 0, 2147483647));
+  std::istringstream list(o.text("param", ""));
+  for (std::string item; std::getline(list, item, ',');) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw UsageError("--param expects NAME=VALUE, got '" + item + "'");
+    }
+    try {
+      params.set(item.substr(0, eq), item.substr(eq + 1));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--param: ") + e.what());
+    }
+  }
+  return params;
+}
+
+TargetPlan targetFrom(const Options& o) {
+  if (o.has("target") && o.has("target-node")) {
+    throw UsageError("give --target or --target-node, not both");
+  }
+  if (o.has("target")) {
+    const std::string s = o.text("target", "");
+    double az = 0, el = 0;
+    char comma = 0, extra = 0;
+    if (std::sscanf(s.c_str(), "%lf%c%lf%c", &az, &comma, &el, &extra) != 3 || comma != ',' ||
+        !(az >= -360 && az <= 360) || !(el >= -90 && el <= 90)) {
+      throw UsageError(
+          "--target expects AZ,EL in degrees (azimuth -360..360, elevation -90..90), "
+          "got '" +
+          s + "'");
+    }
+    return TargetPlan::bearing({features::degToRad(az), features::degToRad(el)});
+  }
+  if (o.has("target-node")) return TargetPlan::node(o.integer("target-node", -1, 0, 100000000));
+  return {};
+}
+
+const std::vector<std::string> kUiOptionNames = {"screenshot", "after-frames", "click-bearing",
+                                                 "state"};
+
+ui::WindowOptions windowOptionsFrom(const Options& o) {
+  ui::WindowOptions w;
+  w.screenshotPath = o.text("screenshot", "");
+  w.statePath = o.text("state", "");
+  const int after = o.integer("after-frames", 60, 1, 10000000);
+  if (!w.screenshotPath.empty()) w.screenshotAfterFrames = after;
+  if (o.has("click-bearing")) {
+    const std::string s = o.text("click-bearing", "");
+    float az = 0, el = 0;
+    char comma = 0, extra = 0;
+    if (std::sscanf(s.c_str(), "%f%c%f%c", &az, &comma, &el, &extra) != 3 || comma != ',' ||
+        !(az >= -360 && az <= 360) || !(el >= -90 && el <= 90)) {
+      throw UsageError("--click-bearing expects AZ,EL in degrees, got '" + s + "'");
+    }
+    w.clickBearing_deg = std::make_pair(az, el);
+    // Click halfway, so the route has frames to update in before the screenshot.
+    w.clickAfterFrames = std::max<std::int64_t>(1, after / 2);
+    w.settleFrames = std::max<std::int64_t>(1, after / 4);
+  }
+  return w;
+}
+
+}  // namespace microsnap::app

@@ -1,0 +1,349 @@
+#include "app/pipeline/pipeline.h"
+
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "app/pipeline/image_decode.h"
+#include "app/report/statistics.h"
+#include "net/limits.h"
+
+namespace microsnap::app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f", v);
+  return b;
+}
+
+features::UsurfParams usurfParamsOf(const PipelineParams& params) {
+  features::UsurfParams up;
+  up.hessianThreshold = params.hessianThreshold;
+  up.nOctaveLayers = 2;
+  up.maxKeypoints = params.rawFeatures;
+  return up;
+}
+
+}  // namespace
+
+void PipelineParams::set(const std::string& name, const std::string& value) {
+  auto number = [&](double lo, double hi) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != value.size() || !std::isfinite(v) || v < lo || v > hi) {
+      throw std::invalid_argument("parameter " + name + ": '" + value + "' is not a number in [" +
+                                  fmt(lo) + ", " + fmt(hi) + "]");
+    }
+    return v;
+  };
+  if (name == "hessianThreshold") {
+    hessianThreshold = number(0, 1e9);
+  } else if (name == "rawFeatures") {
+    rawFeatures = static_cast<int>(number(1, 100000));
+  } else if (name == "priorNodes") {
+    priorNodes = static_cast<int>(number(0, 1e7));
+  } else if (name == "routeAlgorithm") {
+    if (value == "dijkstra") {
+      routeAlgorithm = graph::RouteAlgorithm::Dijkstra;
+    } else if (value == "astar") {
+      routeAlgorithm = graph::RouteAlgorithm::AStar;
+    } else {
+      throw std::invalid_argument("parameter routeAlgorithm: '" + value +
+                                  "' is neither dijkstra nor astar");
+    }
+  } else {
+    stage.set(name, value);
+  }
+}
+
+Pipeline::Pipeline(const features::PinholeCamera& camera, const PipelineParams& params,
+                   const StreamOrigin& origin)
+    : camera_(camera),
+      params_(params),
+      origin_(origin),
+      tracker_(origin.start, origin.origin_ns),
+      usurf_(usurfParamsOf(params)),
+      stage_(camera, params.stage) {
+  // The stream's own numbers, bounded before anything is sized or divided by them.
+  if (const std::string why = net::cameraProblem(camera.width, camera.height, camera.fx, camera.fy,
+                                                 camera.cx, camera.cy);
+      !why.empty()) {
+    throw std::invalid_argument("camera: " + why);
+  }
+  if (origin.frameRate_hz != 0) {
+    if (const std::string why = net::rateProblem(origin.frameRate_hz, net::kMaxFrameRate_hz);
+        !why.empty()) {
+      throw std::invalid_argument("frame " + why);
+    }
+  }
+  if (origin.gyroRate_hz != 0) {
+    if (const std::string why = net::rateProblem(origin.gyroRate_hz, net::kMaxGyroRate_hz);
+        !why.empty()) {
+      throw std::invalid_argument("gyro " + why);
+    }
+  }
+  stage_.addPriorNodes(params_.priorNodes, params_.stage.seed + 7);
+}
+
+void Pipeline::setLensDistortion(const std::array<double, 4>& k1k2p1p2) {
+  if (const std::string why = net::cameraProblem(camera_.width, camera_.height, camera_.fx,
+                                                 camera_.fy, camera_.cx, camera_.cy, &k1k2p1p2);
+      !why.empty()) {
+    throw std::invalid_argument("camera: " + why);
+  }
+  // Undistorting onto the same K keeps the pinhole model the stage uses; the
+  // maps are computed once, each frame costs one remap.
+  const cv::Matx33d K = camera_.K();
+  const cv::Mat d = (cv::Mat_<double>(1, 4) << k1k2p1p2[0], k1k2p1p2[1], k1k2p1p2[2], k1k2p1p2[3]);
+  cv::initUndistortRectifyMap(K, d, cv::noArray(), K, cv::Size(camera_.width, camera_.height),
+                              CV_16SC2, undistortX_, undistortY_);
+}
+
+void Pipeline::addGyro(const graph::GyroSample& sample) {
+  const bool rateOk = (sample.rate_rad_s.array().abs() <= net::kMaxAngularRate_rad_s).all();
+  std::int64_t clock_ns = origin_.origin_ns;  // the stream's clock so far
+  if (lastGyro_) clock_ns = std::max(clock_ns, lastGyro_->t_ns);
+  if (lastFrame_ns_) clock_ns = std::max(clock_ns, *lastFrame_ns_);
+  // As a difference in double: int64 subtraction of hostile times may overflow.
+  const double ahead_s = graph::secondsBetween(clock_ns, sample.t_ns);
+  if (!rateOk || ahead_s > kMaxTimeJump_s ||
+      !(std::abs(graph::secondsBetween(origin_.origin_ns, sample.t_ns)) <= kMaxOriginOffset_s)) {
+    ++gyroImplausible_;
+    return;
+  }
+  if (lastGyro_ && origin_.gyroRate_hz > 0 && sample.t_ns > lastGyro_->t_ns) {
+    const double period_ns = 1e9 / origin_.gyroRate_hz;
+    const double gap_ns = 1e9 * graph::secondsBetween(lastGyro_->t_ns, sample.t_ns);
+    if (gap_ns > 1.5 * period_ns) {
+      ++gyroGaps_;
+      gapSinceFrame_ = true;
+      if (gap_ns > kMaxBridge_s * 1e9) {
+        ++gyroUnbridged_;  // too long to guess at: the tracker interpolates, the frame is flagged
+      } else {
+        // Lost readings: the last rate holds up to the last grid point before
+        // this reading.  One held reading there integrates exactly as the
+        // missing ones would (rotations about one axis add); they are counted.
+        const auto missing = static_cast<std::int64_t>(std::ceil(gap_ns / period_ns - 0.5)) - 1;
+        if (missing > 0) {
+          graph::GyroSample bridge = *lastGyro_;
+          bridge.t_ns = lastGyro_->t_ns + std::llround(static_cast<double>(missing) * period_ns);
+          tracker_.addGyro(bridge);
+          gyroBridged_ += missing;
+        }
+      }
+    }
+  }
+  if (!lastGyro_ || sample.t_ns > lastGyro_->t_ns) lastGyro_ = sample;
+  tracker_.addGyro(sample);
+  ++gyroReadings_;
+}
+
+graph::FrameIndex Pipeline::indexFor(std::int64_t t_ns) {
+  if (origin_.frameRate_hz <= 0) return lastIndex_ + 1;
+  const double periods =
+      graph::secondsBetween(lastFrame_ns_ ? *lastFrame_ns_ : origin_.origin_ns, t_ns) *
+      origin_.frameRate_hz;
+  const auto steps = static_cast<graph::FrameIndex>(std::llround(periods));
+  // A jittery clock may put two frames within one period: they still count as two.
+  return lastFrame_ns_ ? lastIndex_ + std::max<graph::FrameIndex>(1, steps)
+                       : std::max<graph::FrameIndex>(0, steps);
+}
+
+PipelineResult Pipeline::processEncoded(std::span<const std::uint8_t> bytes, std::int64_t t_ns) {
+  const auto t0 = Clock::now();
+  DecodedImage d = decodeGray(bytes, cv::Size(camera_.width, camera_.height));
+  if (d.gray.empty()) {
+    return {d.refusal == DecodedImage::Refusal::WrongSize ? FrameRefusal::WrongSize
+                                                          : FrameRefusal::NotAnImage,
+            d.why, std::nullopt};
+  }
+  const double decode_ms = msSince(t0);
+  PipelineResult r = process(d.gray, t_ns);
+  if (r) r->ms.decode_ms = decode_ms;
+  return r;
+}
+
+PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
+                                 std::optional<graph::FrameIndex> index) {
+  if (gray.type() != CV_8UC1 || gray.cols != camera_.width || gray.rows != camera_.height) {
+    return {FrameRefusal::WrongSize,
+            "frame is " + std::to_string(gray.cols) + "x" + std::to_string(gray.rows) +
+                ", the camera " + std::to_string(camera_.width) + "x" +
+                std::to_string(camera_.height) + " 8-bit gray",
+            std::nullopt};
+  }
+  // Every time of a stream lies within a day of its origin: so no difference
+  // of two of them overflows, whatever a sender claims.
+  const double fromOrigin_s = graph::secondsBetween(origin_.origin_ns, t_ns);
+  if (!(std::abs(fromOrigin_s) <= kMaxOriginOffset_s)) {
+    return {FrameRefusal::BadTime,
+            "frame time " + std::to_string(t_ns) + " ns is " + fmt(fromOrigin_s) +
+                " s from the stream's origin " + std::to_string(origin_.origin_ns) +
+                " ns (more than a day): not a time of this stream",
+            std::nullopt};
+  }
+  if (lastFrame_ns_ && t_ns <= *lastFrame_ns_) {
+    return {FrameRefusal::BadTime,
+            "frame time " + std::to_string(t_ns) + " ns is not after " +
+                std::to_string(*lastFrame_ns_) + " ns",
+            std::nullopt};
+  }
+  PipelineResult result;
+  PipelineFrame& f = result.frame.emplace();
+  f.index = index ? *index : indexFor(t_ns);
+  f.t_ns = t_ns;
+  f.gyroGap = gapSinceFrame_;
+  gapSinceFrame_ = false;
+  lastFrame_ns_ = t_ns;
+  lastIndex_ = f.index;
+
+  // remap cannot work in place: the undistorted frame gets its own buffer.
+  cv::Mat image;
+  auto t0 = Clock::now();
+  if (undistortX_.empty()) {
+    image = gray;
+  } else {
+    cv::remap(gray, image, undistortX_, undistortY_, cv::INTER_LINEAR);
+  }
+  f.image = image;
+  graph::FrameInput in;
+  in.frame = f.index;
+  in.t_ns = t_ns;
+  in.cameraToWorld = graph::toMatx(tracker_.orientationAt(t_ns));
+  f.cameraToWorld = in.cameraToWorld;
+  usurf_.detectAndCompute(image, cv::noArray(), in.keypoints, in.descriptors);
+  f.ms.features_ms = msSince(t0);
+  f.report = stage_.process(in);
+  f.ms.persistence_ms = f.report.persistence_ms;
+  f.ms.matching_ms = f.report.matching_ms;
+  f.ms.insertion_ms = f.report.insertion_ms;
+  f.nodes = stage_.graph().nodeCount();
+  f.arcs = stage_.graph().arcCount();
+
+  f.keypoints = std::move(in.keypoints);
+  applyPlan(fromOrigin_s);
+  route(f);
+  return result;
+}
+
+void Pipeline::setTargetPlan(TargetPlan plan) {
+  plan_ = std::move(plan);
+  nextRequest_ = 0;
+  pending_.reset();
+}
+
+void Pipeline::setTarget(int nodeId) {
+  target_ = nodeId;
+  nextRequest_ = plan_.requests().size();
+  pending_.reset();
+}
+
+// The latest request due by t_s replaces what came before it; a bearing waits
+// for a frame with nodes to choose from.
+void Pipeline::applyPlan(double t_s) {
+  const std::vector<TargetRequest>& requests = plan_.requests();
+  while (nextRequest_ < requests.size() && requests[nextRequest_].at_s <= t_s + 1e-9) {
+    pending_ = requests[nextRequest_++];
+  }
+  if (!pending_) return;
+  if (!pending_->bearing) {
+    target_ = pending_->node;
+    pending_.reset();
+    return;
+  }
+  const graph::Node n = stage_.nearestNode(*pending_->bearing);
+  if (n == lemon::INVALID) return;
+  target_ = stage_.graph().id(n);
+  pending_.reset();
+}
+
+void Pipeline::route(PipelineFrame& f) {
+  f.target = -1;
+  f.route = {};
+  f.routeWhy.clear();
+  f.routeAcrossGap = false;
+  f.ms.route_ms = 0;
+  if (target_ < 0 || !stage_.graph().valid(target_)) return;
+  const auto t0 = Clock::now();
+  f.target = target_;
+  f.route = planner_.find(stage_.graph(), stage_.routeSources(), stage_.graph().nodeFromId(target_),
+                          params_.routeAlgorithm);
+  f.routeAcrossGap = stage_.sourcesAcrossGap();
+  f.routeWhy = whyUnreachable(f.route);
+  f.ms.route_ms = msSince(t0);
+}
+
+std::string Pipeline::whyUnreachable(const graph::Route& r) const {
+  using Why = graph::Route::Unreachable;
+  switch (r.reachable ? Why::No : r.why) {
+    case Why::No:
+      return {};
+    case Why::NoTarget:
+      return "the target is not a node of the graph";
+    case Why::NothingInView: {
+      const int frames = stage_.framesWithoutNodes();
+      if (stage_.graph().nodeCount() == 0 || frames == 0) return "no node has been seen yet";
+      return "no node in view for " + std::to_string(frames) +
+             " frame(s) (a featureless view), longer than the gyro bridges (gapBridge_s " +
+             fmt(stage_.params().gapBridge_s) + " s)";
+    }
+    case Why::NotJoined:
+      return "no arcs join the view's part of the graph (" + std::to_string(r.settled) +
+             " nodes) to the target's";
+  }
+  return {};
+}
+
+void Pipeline::setStageParam(const std::string& name, const std::string& value) {
+  graph::MicrosnapshotParams p = stage_.params();
+  p.set(name, value);
+  stage_.setParams(p);
+}
+
+std::string graphDigest(const graph::ViewGraph& g) {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a, 64 bit
+  auto mix = [&](std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) {
+      h ^= (v >> (8 * i)) & 0xFF;
+      h *= 1099511628211ull;
+    }
+  };
+  const graph::Digraph& d = g.digraph();
+  mix(static_cast<std::uint64_t>(g.nodeCount()));
+  mix(static_cast<std::uint64_t>(g.arcCount()));
+  for (int id = 0; id < g.nodeCount(); ++id) {
+    const graph::Node n = g.nodeFromId(id);
+    mix(std::bit_cast<std::uint64_t>(g.bearing(n).azimuth_rad));
+    mix(std::bit_cast<std::uint64_t>(g.bearing(n).elevation_rad));
+    mix(static_cast<std::uint64_t>(g.laplacian(n)));
+    mix(static_cast<std::uint64_t>(g.firstFrame(n)));
+    mix(static_cast<std::uint64_t>(g.observations(n)));
+    for (float v : g.descriptor(n)) mix(std::bit_cast<std::uint32_t>(v));
+  }
+  for (graph::Digraph::ArcIt a(d); a != lemon::INVALID; ++a) {
+    mix(static_cast<std::uint64_t>(d.id(d.source(a))));
+    mix(static_cast<std::uint64_t>(d.id(d.target(a))));
+    mix(std::bit_cast<std::uint64_t>(g.rotation(a).dyaw_deg));
+    mix(std::bit_cast<std::uint64_t>(g.rotation(a).dpitch_deg));
+    mix(static_cast<std::uint64_t>(g.count(a)));
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+}  // namespace microsnap::app

@@ -1,0 +1,176 @@
+// The processing every mode shares (live, replay, headless): image bytes in,
+// decode, U-SURF, the microsnapshot stage, the route to the target; gyro
+// readings in, the orientation tracker.  One class so the three modes cannot
+// drift apart: given the same frames and readings they build the same graph.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "app/pipeline/target_plan.h"
+#include "features/camera_model.h"
+#include "features/usurf.h"
+#include "graph/microsnapshot.h"
+#include "graph/orientation_tracker.h"
+#include "graph/route.h"
+
+namespace microsnap::app {
+
+// What runs besides the stage's own parameters (set by `param` lines too).
+struct PipelineParams {
+  double hessianThreshold = 1000.0;
+  int rawFeatures = 300;  // U-SURF keeps the strongest N per frame (thesis: 200-300 raw)
+  graph::RouteAlgorithm routeAlgorithm = graph::RouteAlgorithm::Dijkstra;
+  graph::MicrosnapshotParams stage;
+  int priorNodes = 0;  // benchmarks: random nodes added before the first frame
+
+  // Sets a pipeline or stage parameter by name; std::invalid_argument if unknown or bad.
+  void set(const std::string& name, const std::string& value);
+};
+
+struct StageTimes {
+  double render_ms = 0, decode_ms = 0, features_ms = 0, persistence_ms = 0, matching_ms = 0,
+         insertion_ms = 0, route_ms = 0;
+  [[nodiscard]] double pipeline_ms() const {  // what a live frame costs: not the rendering
+    return decode_ms + features_ms + persistence_ms + matching_ms + insertion_ms + route_ms;
+  }
+};
+
+// Where the stream's clock and orientation start, and how fast it runs.
+struct StreamOrigin {
+  std::int64_t origin_ns = 0;                                 // time at which `start` holds
+  Eigen::Quaterniond start = Eigen::Quaterniond::Identity();  // camera-to-world
+  double frameRate_hz = 0;  // nominal; 0 unknown (frames are then numbered one by one)
+  double gyroRate_hz = 0;   // nominal; 0: no gyroscope
+};
+
+struct PipelineFrame {
+  graph::FrameIndex index = 0;  // from the timestamps: lost frames leave gaps
+  std::int64_t t_ns = 0;
+  cv::Matx33d cameraToWorld;            // the gyro's estimate used for this frame
+  bool gyroGap = false;                 // readings were missing since the previous frame
+  cv::Mat image;                        // the gray frame the features were found in
+  std::vector<cv::KeyPoint> keypoints;  // U-SURF's, indexed by the report's observations
+  graph::FrameReport report;
+  int nodes = 0, arcs = 0;
+  int target = -1;  // node id, -1 none
+  graph::Route route;
+  std::string routeWhy;         // when a target is set and unreachable: why, in words
+  bool routeAcrossGap = false;  // the route starts from the last nodes seen (featureless view)
+  StageTimes ms;
+};
+
+// Why a frame was not processed (the caller counts it by cause).
+enum class FrameRefusal {
+  None,
+  NotAnImage,  // not an image file, or a corrupt one
+  WrongSize,   // not the camera's size (seen in the header, before decoding)
+  BadTime,     // not after the previous frame, or not a time of this stream
+};
+
+// What process() made of a frame: the frame, its features, the stage's report
+// and the route to the target; or the refusal and its cause.
+struct PipelineResult {
+  FrameRefusal refusal = FrameRefusal::None;
+  std::string cause;                   // the refusal's, in words
+  std::optional<PipelineFrame> frame;  // set exactly when refusal is None
+  explicit operator bool() const { return refusal == FrameRefusal::None; }
+  PipelineFrame& operator*() { return *frame; }
+  PipelineFrame* operator->() { return &*frame; }
+};
+
+class Pipeline {
+ public:
+  Pipeline(const features::PinholeCamera& camera, const PipelineParams& params,
+           const StreamOrigin& origin);
+
+  // Radial-tangential lens distortion (k1 k2 p1 p2): frames are undistorted
+  // onto the same pinhole camera before features are found.
+  void setLensDistortion(const std::array<double, 4>& k1k2p1p2);
+
+  // A gyro reading on the stream's clock, in time order.  A gap longer than
+  // 1.5 nominal periods is a gap, flagged on the next frame and counted; up to
+  // kMaxBridge_s it is bridged by the last rate (the thesis's rule) held to the
+  // last point of the nominal grid before the new reading.  Readings that
+  // cannot be a gyroscope's are refused and counted (gyroImplausible): a rate
+  // beyond net::kMaxAngularRate_rad_s on an axis, or a time more than
+  // kMaxTimeJump_s past the stream's clock (the later of the last reading, the
+  // last frame and the origin).  The work per reading is bounded whatever its
+  // time says.
+  void addGyro(const graph::GyroSample& sample);
+  static constexpr double kMaxBridge_s = 1.0;
+  static constexpr double kMaxTimeJump_s = 60.0;
+  // A frame or reading more than this from the stream's origin is refused: a
+  // stream lasts less than a day, and an origin (a hello's, a recording's)
+  // that far from its frames is not theirs.
+  static constexpr double kMaxOriginOffset_s = 86400.0;
+
+  // Decodes an image file (JPEG, PNG) to gray and processes it.  An image
+  // of another size than the camera's is refused from its header.
+  PipelineResult processEncoded(std::span<const std::uint8_t> bytes, std::int64_t t_ns);
+  // Processes a gray 8-bit image of the camera's size taken at t_ns (after
+  // every earlier frame).  Its index follows from the nominal frame rate;
+  // `index` overrides it.  The target plan is applied, then the frame routed.
+  PipelineResult process(const cv::Mat& gray, std::int64_t t_ns,
+                         std::optional<graph::FrameIndex> index = {});
+
+  // The frame (the last processed) routed again to the current target: a
+  // click while no frame comes routes at once.  No frame may have come since.
+  void reroute(PipelineFrame& f) { route(f); }
+  [[nodiscard]] std::string whyUnreachable(const graph::Route& r) const;
+
+  // The targets to apply from the next frame on, each at its time.
+  void setTargetPlan(TargetPlan plan);
+  // The target by node id at once (-1 clears it), replacing the plan: a click.
+  void setTarget(int nodeId);
+  [[nodiscard]] int target() const { return target_; }
+
+  [[nodiscard]] const graph::MicrosnapshotStage& stage() const { return stage_; }
+  // Sets a stage parameter by name from the next frame on (std::invalid_argument if bad).
+  void setStageParam(const std::string& name, const std::string& value);
+  [[nodiscard]] const features::PinholeCamera& camera() const { return camera_; }
+  [[nodiscard]] std::int64_t gyroReadings() const { return gyroReadings_; }
+  [[nodiscard]] std::int64_t gyroBridged() const { return gyroBridged_; }
+  [[nodiscard]] std::int64_t gyroGaps() const { return gyroGaps_; }
+  [[nodiscard]] std::int64_t gyroRejected() const { return tracker_.outOfOrderSamples(); }
+  // Gaps longer than kMaxBridge_s (counted in gyroGaps too), and readings refused.
+  [[nodiscard]] std::int64_t gyroUnbridged() const { return gyroUnbridged_; }
+  // Readings integrated into no frame yet (bounded: see OrientationTracker::kMaxPending).
+  [[nodiscard]] std::size_t gyroPending() const { return tracker_.pendingSamples(); }
+  [[nodiscard]] std::int64_t gyroImplausible() const { return gyroImplausible_; }
+
+ private:
+  graph::FrameIndex indexFor(std::int64_t t_ns);
+  void applyPlan(double t_s);
+  void route(PipelineFrame& f);
+
+  features::PinholeCamera camera_;
+  PipelineParams params_;
+  StreamOrigin origin_;
+  graph::OrientationTracker tracker_;
+  features::Usurf usurf_;
+  graph::MicrosnapshotStage stage_;
+  graph::RoutePlanner planner_;
+  int target_ = -1;
+  TargetPlan plan_;
+  std::size_t nextRequest_ = 0;           // plan_'s first request not yet due
+  std::optional<TargetRequest> pending_;  // due, waiting for a node to choose
+  std::optional<graph::GyroSample> lastGyro_;
+  bool gapSinceFrame_ = false;
+  std::int64_t gyroReadings_ = 0, gyroBridged_ = 0, gyroGaps_ = 0, gyroUnbridged_ = 0,
+               gyroImplausible_ = 0;
+  std::optional<std::int64_t> lastFrame_ns_;
+  graph::FrameIndex lastIndex_ = -1;
+  cv::Mat undistortX_, undistortY_;
+};
+
+// A digest of the graph (bearings, descriptors' first values, arcs and their
+// rotations), to compare two runs: equal graphs give equal digests.
+std::string graphDigest(const graph::ViewGraph& g);
+
+}  // namespace microsnap::app

@@ -1,0 +1,43 @@
+// The virtual camera's motion over time, from a script's segments, and the
+// gyroscope that would measure it.
+#pragma once
+
+#include <random>
+#include <vector>
+
+#include "app/simulation/script.h"
+#include "features/camera_model.h"
+#include "graph/orientation_tracker.h"
+
+namespace microsnap::app {
+
+// Orientation as a function of time: yaw and pitch follow the segments one
+// after another from the start orientation (yaw unwrapped, may pass 360
+// degrees); roll stays at its start value.
+class MotionProfile {
+ public:
+  MotionProfile(const features::Orientation& start, std::vector<MotionSegment> segments);
+
+  [[nodiscard]] double duration_s() const;
+  // Clamped to [0, duration]: before the start the start, after the end the end.
+  [[nodiscard]] features::Orientation orientationAt(double t_s) const;
+  // Angular velocity in the camera frame (x right, y down, z forward), rad/s:
+  // R(t + dt) = R(t) * exp([w]x dt) for R = features::cameraToWorld.
+  [[nodiscard]] Eigen::Vector3d bodyRate_rad_s(double t_s) const;
+  // Total yaw turned since the start (signed, unwrapped), degrees.
+  [[nodiscard]] double yawTurned_deg(double t_s) const;
+
+ private:
+  features::Orientation start_;
+  std::vector<MotionSegment> segments_;
+  std::vector<double> segmentStart_s_;  // start time of each segment
+  std::vector<double> yawAtStart_deg_, pitchAtStart_deg_;
+};
+
+// Gyro readings of `motion` for times in (t0_s, t1_s], at the model's rate on
+// a fixed grid (k / rate_hz), with scale, bias, white noise and drops from
+// `rng`.  Timestamps in ns.
+std::vector<graph::GyroSample> simulateGyro(const MotionProfile& motion, const GyroModel& model,
+                                            double t0_s, double t1_s, std::mt19937_64& rng);
+
+}  // namespace microsnap::app

@@ -1,0 +1,495 @@
+// The headless script parser: one keyword per line, checked strictly, so that
+// a typo stops the experiment with "FILE:LINE: what" instead of running a
+// different experiment than the one written down.
+#include "app/simulation/script.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string_view>
+
+#include "net/file_read.h"
+#include "net/limits.h"
+
+namespace microsnap::app {
+
+ScriptError::ScriptError(const std::string& file, int line, const std::string& what)
+    : std::runtime_error(file + ":" + std::to_string(line) + ": " + what), file(file), line(line) {}
+
+bool HeadlessScript::isFeatureless(double t_s) const {
+  return std::any_of(featureless.begin(), featureless.end(),
+                     [&](const Featureless& f) { return t_s >= f.from_s && t_s < f.to_s; });
+}
+
+double HeadlessScript::duration_s() const {
+  double total = 0.0;
+  for (const MotionSegment& m : motion) total += m.duration_s;
+  return total;
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// An interval of allowed values; open or closed at each end.
+struct Range {
+  double lo = -kInf;
+  double hi = kInf;
+  bool openLo = false;
+  bool openHi = false;
+
+  [[nodiscard]] bool contains(double v) const {
+    return (openLo ? v > lo : v >= lo) && (openHi ? v < hi : v <= hi);
+  }
+};
+
+std::string number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// "is out of range (0, 240]", or "must be > 0" for a range without upper end.
+std::string outOfRange(const std::string& token, const Range& r) {
+  if (std::isinf(r.hi)) {
+    return "'" + token + "' must be " + (r.openLo ? "> " : ">= ") + number(r.lo);
+  }
+  return "'" + token + "' is out of range " + (r.openLo ? "(" : "[") + number(r.lo) + ", " +
+         number(r.hi) + (r.openHi ? ")" : "]");
+}
+
+// A script is an experiment of minutes: an hour of motion at 240 fps is 864000
+// frames already.  Longer durations are typos (or 1e300), not experiments.
+constexpr double kMaxMotion_s = 3600.0;
+const Range kDuration{0.0, kMaxMotion_s, true, false};
+const Range kTime{0.0, kMaxMotion_s, false, false};
+const Range kAngle{-3600.0, 3600.0};          // ten turns either way
+const Range kGyroError_deg_s{-100.0, 100.0};  // far past any MEMS bias
+
+const Range kProbability{0.0, 1.0, false, true};
+
+// One script line split into tokens, and everything needed to blame it.
+class Line {
+ public:
+  Line(const std::string& file, int number, std::vector<std::string> tokens)
+      : file_(file), number_(number), tokens_(std::move(tokens)), subject_(tokens_.front()) {}
+
+  [[nodiscard]] int number() const { return number_; }
+  [[nodiscard]] const std::string& keyword() const { return tokens_.front(); }
+  [[nodiscard]] std::size_t args() const { return tokens_.size() - 1; }
+  [[nodiscard]] const std::string& arg(std::size_t i) const { return tokens_.at(i + 1); }
+  // What messages start with: the keyword, or e.g. "expect route_rotation".
+  void setSubject(std::string subject) { subject_ = std::move(subject); }
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw ScriptError(file_, number_, subject_ + ": " + what);
+  }
+
+  // `what` reads like "3 numbers (yaw rate, pitch rate, duration)".
+  void expectArgs(std::size_t n, const std::string& what, std::size_t first = 0) const {
+    const std::size_t got = args() - first;
+    if (got != n) fail("expected " + what + ", got " + std::to_string(got));
+  }
+
+  [[nodiscard]] double real(std::size_t i, const std::string& label, const Range& r) const {
+    const std::string& s = arg(i);
+    double v = 0.0;
+    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (!isNumber(s, end, ec)) fail(labelled(label) + "expected a number, got '" + s + "'");
+    if (ec == std::errc::result_out_of_range) fail(labelled(label) + outOfRange(s, r));
+    // from_chars accepts "nan" and "inf"; no quantity in a script may be either.
+    if (!std::isfinite(v)) fail(labelled(label) + "expected a finite number, got '" + s + "'");
+    if (!r.contains(v)) fail(labelled(label) + outOfRange(s, r));
+    return v;
+  }
+
+  template <typename Int>
+  [[nodiscard]] Int integer(std::size_t i, const std::string& label, Int lo, Int hi) const {
+    const std::string& s = arg(i);
+    Int v = 0;
+    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (!isNumber(s, end, ec)) {
+      fail(labelled(label) + "expected a whole number, got '" + s + "'");
+    }
+    const bool overflow = ec == std::errc::result_out_of_range;
+    if (overflow || v < lo || v > hi) {
+      // "must be >= 0" reads better than "0..9223372036854775807", but not for overflow.
+      const bool unbounded = hi == std::numeric_limits<Int>::max() && !overflow;
+      fail(labelled(label) + "'" + s + "' " +
+           (unbounded ? "must be >= " + std::to_string(lo)
+                      : "is out of range " + std::to_string(lo) + ".." + std::to_string(hi)));
+    }
+    return v;
+  }
+
+  // Everything after the keyword, for messages about the shape of a line.
+  [[nodiscard]] std::string rest() const {
+    std::string out;
+    for (std::size_t i = 0; i < args(); ++i) out += (i ? " " : "") + arg(i);
+    return out;
+  }
+
+ private:
+  // The whole token is a number, if perhaps one too large to represent.
+  [[nodiscard]] static bool isNumber(const std::string& s, const char* end, std::errc ec) {
+    return end == s.data() + s.size() &&
+           (ec == std::errc() || ec == std::errc::result_out_of_range);
+  }
+
+  [[nodiscard]] static std::string labelled(const std::string& label) {
+    return label.empty() ? "" : label + ": ";
+  }
+
+  const std::string& file_;
+  int number_;
+  std::vector<std::string> tokens_;
+  std::string subject_;
+};
+
+// Whitespace-separated tokens before any '#'.
+std::vector<std::string> tokenize(std::string_view text) {
+  text = text.substr(0, text.find('#'));
+  std::vector<std::string> tokens;
+  std::size_t i = 0;
+  const auto space = [&](std::size_t k) {
+    return std::isspace(static_cast<unsigned char>(text[k])) != 0;
+  };
+  while (i < text.size()) {
+    while (i < text.size() && space(i)) ++i;
+    const std::size_t start = i;
+    while (i < text.size() && !space(i)) ++i;
+    if (i > start) tokens.emplace_back(text.substr(start, i - start));
+  }
+  return tokens;
+}
+
+bool isIdentifier(const std::string& s) {
+  const auto alpha = [](char c) { return std::isalpha(static_cast<unsigned char>(c)) != 0; };
+  const auto word = [&](char c) {
+    return alpha(c) || std::isdigit(static_cast<unsigned char>(c)) != 0 || c == '_';
+  };
+  return !s.empty() && alpha(s.front()) && std::all_of(s.begin(), s.end(), word);
+}
+
+class Parser {
+ public:
+  explicit Parser(const std::string& path) { script_.path = path; }
+
+  HeadlessScript parse(const std::string& text) {
+    std::istringstream in(text);
+    std::string raw;
+    int number = 0;
+    while (std::getline(in, raw)) {
+      ++number;
+      std::vector<std::string> tokens = tokenize(raw);
+      if (!tokens.empty()) parseLine(Line(script_.path, number, std::move(tokens)));
+    }
+    finish(std::max(number, 1));
+    return std::move(script_);
+  }
+
+ private:
+  using Handler = void (Parser::*)(Line&);
+
+  // keyword: handler, and whether it may appear only once.
+  static const std::map<std::string, std::pair<Handler, bool>>& keywords() {
+    static const std::map<std::string, std::pair<Handler, bool>> kKeywords = {
+        {"panorama", {&Parser::panorama, true}},
+        {"camera", {&Parser::camera, true}},
+        {"fps", {&Parser::fps, true}},
+        {"jpeg", {&Parser::jpeg, true}},
+        {"seed", {&Parser::seed, true}},
+        {"frame_drop", {&Parser::frameDrop, true}},
+        {"gyro", {&Parser::gyro, true}},
+        {"start", {&Parser::start, true}},
+        {"rotate", {&Parser::rotate, false}},
+        {"hold", {&Parser::hold, false}},
+        {"sway", {&Parser::sway, false}},
+        {"target", {&Parser::target, false}},
+        {"expect", {&Parser::expect, false}},
+        {"param", {&Parser::param, false}},
+        {"featureless", {&Parser::featureless, false}},
+    };
+    return kKeywords;
+  }
+
+  void parseLine(Line line) {
+    const auto& kKeywords = keywords();
+    const auto it = kKeywords.find(line.keyword());
+    if (it == kKeywords.end()) unknownKeyword(line);
+    const auto [handler, single] = it->second;
+    if (single) {
+      const auto [first, inserted] = firstLine_.emplace(line.keyword(), line.number());
+      if (!inserted) line.fail("given twice (first at line " + std::to_string(first->second) + ")");
+    }
+    (this->*handler)(line);
+  }
+
+  [[noreturn]] void unknownKeyword(const Line& line) const {
+    std::string lower = line.keyword();
+    std::transform(lower.begin(), lower.end(), lower.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    // "FPS 30" is a likely slip; say why it is not understood.
+    const bool knownInLowercase = lower != line.keyword() && keywords().contains(lower);
+    throw ScriptError(script_.path, line.number(),
+                      "unknown keyword '" + line.keyword() + "'" +
+                          (knownInLowercase ? " (keywords are lowercase)" : ""));
+  }
+
+  void panorama(Line& line) {
+    line.expectArgs(1, "1 argument (the panorama's path)");
+    const std::filesystem::path p(line.arg(0));
+    // Relative to the script, not to wherever the runner was started from.
+    script_.panorama = p.is_absolute()
+                           ? p.string()
+                           : (std::filesystem::path(script_.path).parent_path() / p).string();
+  }
+
+  void camera(Line& line) {
+    line.expectArgs(3, "3 numbers (width, height, horizontal field of view)");
+    script_.width = line.integer<int>(0, "width", 16, net::kMaxImageSide_px);
+    script_.height = line.integer<int>(1, "height", 16, net::kMaxImageSide_px);
+    script_.hfov_deg =
+        line.real(2, "field of view", {net::kMinFieldOfView_deg, net::kMaxFieldOfView_deg});
+  }
+
+  void fps(Line& line) {
+    line.expectArgs(1, "1 number (frames per second)");
+    script_.fps = line.real(0, "", {0.0, 240.0, true, false});
+  }
+
+  void jpeg(Line& line) {
+    line.expectArgs(1, "1 number (quality 0..100, 0 for none)");
+    script_.jpegQuality = line.integer<int>(0, "", 0, 100);
+  }
+
+  void seed(Line& line) {
+    line.expectArgs(1, "1 number (the random seed)");
+    script_.seed = line.integer<std::uint64_t>(0, "", 0, std::numeric_limits<std::uint64_t>::max());
+  }
+
+  void frameDrop(Line& line) {
+    line.expectArgs(1, "1 number (probability of losing a frame)");
+    script_.frameDropProbability = line.real(0, "", kProbability);
+  }
+
+  void gyro(Line& line) {
+    if (line.args() == 0) line.fail("expected the sample rate in Hz, then options");
+    GyroModel& g = script_.gyro;
+    g.rate_hz = line.real(0, "rate", {0.0, 10000.0, true, false});
+    std::set<std::string> seen;
+    for (std::size_t i = 1; i < line.args();) {
+      const std::string& option = line.arg(i);
+      const std::size_t n = option == "bias" ? 3 : 1;
+      if (option != "noise" && option != "bias" && option != "scale" && option != "drop") {
+        line.fail("unknown option '" + option + "' (expected noise, bias, scale or drop)");
+      }
+      if (!seen.insert(option).second) line.fail("option '" + option + "' given twice");
+      if (line.args() - i - 1 < n) {
+        line.fail(option + " expects " + std::to_string(n) + (n == 1 ? " number" : " numbers") +
+                  ", got " + std::to_string(line.args() - i - 1));
+      }
+      if (option == "noise") g.noise_deg_s = line.real(i + 1, "noise", {0.0, 100.0});
+      if (option == "scale") g.scale = line.real(i + 1, "scale", {0.0, 10.0, true, false});
+      if (option == "drop") g.dropProbability = line.real(i + 1, "drop", kProbability);
+      if (option == "bias") {
+        for (int axis = 0; axis < 3; ++axis) {
+          g.bias_deg_s[axis] =
+              line.real(i + 1 + axis, std::string("bias ") + "xyz"[axis], kGyroError_deg_s);
+        }
+      }
+      i += n + 1;
+    }
+  }
+
+  void start(Line& line) {
+    if (line.args() != 2 && line.args() != 3) {
+      line.fail("expected 2 or 3 numbers (yaw, pitch[, roll]), got " + std::to_string(line.args()));
+    }
+    script_.startYaw_deg = line.real(0, "yaw", {-360.0, 360.0});
+    script_.startPitch_deg = line.real(1, "pitch", {-89.0, 89.0});
+    if (line.args() == 3) script_.startRoll_deg = line.real(2, "roll", {-180.0, 180.0});
+  }
+
+  void rotate(Line& line) {
+    line.expectArgs(3, "3 numbers (yaw rate, pitch rate, duration)");
+    MotionSegment m{.kind = MotionSegment::Kind::Rotate, .line = line.number()};
+    m.yawRate_deg_s = line.real(0, "yaw rate", {-720.0, 720.0});
+    m.pitchRate_deg_s = line.real(1, "pitch rate", {-720.0, 720.0});
+    m.duration_s = line.real(2, "duration", kDuration);
+    script_.motion.push_back(m);
+  }
+
+  void hold(Line& line) {
+    line.expectArgs(1, "1 number (duration)");
+    MotionSegment m{.kind = MotionSegment::Kind::Hold, .line = line.number()};
+    m.duration_s = line.real(0, "duration", kDuration);
+    script_.motion.push_back(m);
+  }
+
+  void sway(Line& line) {
+    line.expectArgs(4, "4 numbers (yaw amplitude, pitch amplitude, period, duration)");
+    MotionSegment m{.kind = MotionSegment::Kind::Sway, .line = line.number()};
+    m.yawAmplitude_deg = line.real(0, "yaw amplitude", {0.0, 90.0});
+    m.pitchAmplitude_deg = line.real(1, "pitch amplitude", {0.0, 90.0});
+    m.period_s = line.real(2, "period", kDuration);
+    m.duration_s = line.real(3, "duration", kDuration);
+    script_.motion.push_back(m);
+  }
+
+  void featureless(Line& line) {
+    line.expectArgs(2, "2 numbers (from, to: seconds)");
+    HeadlessScript::Featureless f{.from_s = line.real(0, "from", kTime),
+                                  .to_s = line.real(1, "to", kTime),
+                                  .line = line.number()};
+    if (!(f.to_s > f.from_s)) line.fail("'to' must be after 'from'");
+    script_.featureless.push_back(f);
+  }
+
+  void target(Line& line) {
+    if (line.args() == 0) line.fail("expected 'bearing AZ EL' or 'node ID'");
+    TargetSelection t{.line = line.number()};
+    const std::string& kind = line.arg(0);
+    line.setSubject("target " + kind);
+    std::size_t next = 0;  // index of an optional "at"
+    if (kind == "bearing") {
+      if (line.args() < 3) line.expectArgs(2, "2 numbers (azimuth, elevation)", 1);
+      t.kind = TargetSelection::Kind::Bearing;
+      t.azimuth_deg = line.real(1, "azimuth", {-360.0, 360.0});
+      t.elevation_deg = line.real(2, "elevation", {-90.0, 90.0});
+      next = 3;
+    } else if (kind == "node") {
+      if (line.args() < 2) line.expectArgs(1, "1 number (node id)", 1);
+      t.kind = TargetSelection::Kind::Node;
+      t.nodeId = line.integer<long>(1, "id", 0, std::numeric_limits<long>::max());
+      next = 2;
+    } else {
+      line.setSubject("target");
+      line.fail("expected 'bearing' or 'node', got '" + kind + "'");
+    }
+    if (line.args() > next) t.at_s = optionalAt(line, next);
+    script_.targets.push_back(t);
+  }
+
+  // "at T" at the end of a target line.
+  static double optionalAt(const Line& line, std::size_t i) {
+    if (line.arg(i) != "at")
+      line.fail("expected 'at T' or the end of the line, got '" + line.arg(i) + "'");
+    line.expectArgs(1, "1 number after 'at' (time)", i + 1);
+    return line.real(i + 1, "time", kTime);
+  }
+
+  void expect(Line& line) {
+    if (line.args() == 0) line.fail("expected route_rotation, loop_closed or no_false_closures");
+    const std::string& kind = line.arg(0);
+    line.setSubject("expect " + kind);
+    Expectation e{.line = line.number()};
+    if (kind == "route_rotation") {
+      requireShape(line, line.args() == 6 && line.arg(2) == "within" && line.arg(4) == "at",
+                   "DEG within TOL at T");
+      e.kind = Expectation::Kind::RouteRotation;
+      e.value_deg = line.real(1, "rotation", kAngle);
+      e.tolerance_deg = line.real(3, "tolerance", {0.0, 360.0, true, false});
+      e.at_s = line.real(5, "time", kTime);
+    } else if (kind == "loop_closed") {
+      requireShape(line, line.args() == 3 && line.arg(1) == "by", "by ANGLE");
+      e.kind = Expectation::Kind::LoopClosedBy;
+      e.value_deg = line.real(2, "angle", {0.0, 3600.0, true, false});
+    } else if (kind == "no_false_closures") {
+      requireShape(line, line.args() == 1, "(nothing more)");
+      e.kind = Expectation::Kind::NoFalseClosures;
+    } else {
+      line.setSubject("expect");
+      line.fail("expected route_rotation, loop_closed or no_false_closures, got '" + kind + "'");
+    }
+    script_.expectations.push_back(e);
+  }
+
+  // Lines with fixed words between the numbers: show the form and what was written.
+  static void requireShape(const Line& line, bool ok, const std::string& form) {
+    if (!ok) line.fail("expected '" + line.arg(0) + " " + form + "', got '" + line.rest() + "'");
+  }
+
+  void param(Line& line) {
+    line.expectArgs(2, "2 arguments (name, value)");
+    if (!isIdentifier(line.arg(0))) {
+      line.fail("'" + line.arg(0) + "' is not a name (a letter, then letters, digits or _)");
+    }
+    script_.params.push_back({line.arg(0), line.arg(1), line.number()});
+  }
+
+  // Checks that need the whole script; `lastLine` is where to blame what is missing.
+  void finish(int lastLine) const {
+    if (!firstLine_.contains("panorama")) {
+      throw ScriptError(script_.path, lastLine, "the script has no panorama line");
+    }
+    if (script_.motion.empty()) {
+      throw ScriptError(script_.path, lastLine, "the script has no motion (rotate, hold or sway)");
+    }
+    double total = 0;
+    for (const MotionSegment& m : script_.motion) {
+      total += m.duration_s;
+      if (total > kMaxMotion_s) {
+        throw ScriptError(script_.path, m.line,
+                          "the motion lasts more than " + number(kMaxMotion_s) +
+                              " s by here; a script is an experiment of minutes");
+      }
+    }
+    checkTimes();
+  }
+
+  // Report the earliest line whose time lies beyond the motion.
+  void checkTimes() const {
+    const double duration = script_.duration_s();
+    // A sum of decimal durations may round a hair below a time written as their sum.
+    const double slack = 1e-9 * std::max(1.0, duration);
+    std::map<int, std::pair<std::string, double>> late;  // line: keyword, time
+    for (const TargetSelection& t : script_.targets) {
+      if (t.at_s > duration + slack) late.emplace(t.line, std::pair{"target", t.at_s});
+    }
+    for (const Expectation& e : script_.expectations) {
+      if (e.at_s > duration + slack) late.emplace(e.line, std::pair{"expect", e.at_s});
+    }
+    for (const HeadlessScript::Featureless& f : script_.featureless) {
+      if (f.from_s > duration + slack) late.emplace(f.line, std::pair{"featureless", f.from_s});
+    }
+    if (late.empty()) return;
+    const auto& [line, what] = *late.begin();
+    throw ScriptError(script_.path, line,
+                      what.first + ": time " + number(what.second) +
+                          " s is beyond the end of the motion (" + number(duration) + " s)");
+  }
+
+  HeadlessScript script_;
+  std::map<std::string, int> firstLine_;  // single-valued keyword: its line
+};
+
+}  // namespace
+
+HeadlessScript parseScript(const std::string& text, const std::string& path) {
+  return Parser(path).parse(text);
+}
+
+HeadlessScript loadScript(const std::string& path) {
+  constexpr std::size_t kMaxScriptBytes = 1 << 20;  // a script is a page of text
+  const net::FileRead text = net::readRegularFile(path, kMaxScriptBytes);
+  switch (text.refusal) {
+    case net::FileRefusal::None:
+      return parseScript(*text.bytes, path);
+    case net::FileRefusal::Missing:
+      throw ScriptError(path, 0, "no such script file");
+    case net::FileRefusal::Directory:
+      throw ScriptError(path, 0, "is a directory, not a script file");
+    default:
+      throw ScriptError(path, 0, text.why);
+  }
+}
+
+}  // namespace microsnap::app

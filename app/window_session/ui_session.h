@@ -1,0 +1,61 @@
+// The window's processing side: a source's stream items (a headless script's
+// virtual camera, a recording, or a live stream) run through a StreamProcessor
+// on a processing thread, paced by the UI's play/pause/step/speed/seek, and
+// every frame becomes an immutable ui::ViewSnapshot handed to the window by a
+// pointer swap.  The window can open another source and record the stream.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "app/simulation/script_items.h"
+#include "app/pipeline/pipeline.h"
+#include "app/stream/stream_processor.h"
+#include "net/handoff_queue.h"
+#include "ui/window.h"
+
+namespace microsnap::app {
+
+struct UiSource {
+  std::string path;       // a script file or a recording folder (openItems)
+  PipelineParams params;  // for a recording; a script brings its own
+  TargetPlan targets;     // likewise
+  double speed = 1.0;     // initial; 0 as fast as possible
+  double start_s = 0;     // a recording's frames before this are not processed
+  std::string recordFolder;  // where the Record button's recordings go; empty: the working folder
+};
+
+// Opens the window on this (the main) thread and processes on another until
+// the window closes or its scripted screenshot is taken.  Returns the
+// window's exit code; throws what opening the source throws.
+int runWithUi(const UiSource& source, const ui::WindowOptions& window);
+
+// runWithUi's processing side without a window (the tests drive it): runs
+// until controls.quit, publishing a snapshot per frame; `observe` (may be
+// empty) sees every processed frame after its snapshot.  Throws what opening
+// `source` throws.
+void runSession(const UiSource& source, ui::SnapshotSlot& slot, ui::Controls& controls,
+                const StreamProcessor::FrameHook& observe = {});
+
+// Live: the window over a running stream.  A processing thread takes the
+// queue's items through `processor` (pausing stops taking them: the queue then
+// drops, and counts, what arrives) and publishes a snapshot per frame, with
+// `sourceLines()` (the receiver's counts) in the Source panel.  `stop` (a
+// signal's flag; may be null) closes the window when set.
+// runStreamWithUi's processing side without a window (the tests drive it):
+// runs until controls.quit (or `stop`), publishing a snapshot per frame and,
+// for a target request, at once one with the last frame's route to it, also
+// after the stream has ended (controls.finished).
+void runStreamSession(StreamProcessor& processor, net::HandoffQueue& queue, ui::SnapshotSlot& slot,
+                      ui::Controls& controls, const std::string& sourceName,
+                      const std::function<std::vector<std::string>()>& sourceLines,
+                      const std::atomic<bool>* stop = nullptr);
+int runStreamWithUi(StreamProcessor& processor, net::HandoffQueue& queue,
+                    const std::string& sourceName,
+                    const std::function<std::vector<std::string>()>& sourceLines,
+                    const ui::WindowOptions& window, const std::atomic<bool>* stop = nullptr);
+
+
+}  // namespace microsnap::app
