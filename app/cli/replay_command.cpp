@@ -12,9 +12,10 @@
 #include <thread>
 
 #include "app/cli/commands.h"
+#include "app/cli/stream_options.h"
 #include "app/report/json.h"
 #include "app/stream/item_source.h"
-#include "app/cli/stream_options.h"
+#include "app/stream/pacer.h"
 #include "app/stream/stream_processor.h"
 #include "app/window_session/ui_session.h"
 #include "net/handoff_queue.h"
@@ -42,12 +43,10 @@ class Reader {
 
  private:
   void run() {
-    const auto wallStart = Clock::now();
+    Pacer pacer(speed_);
     while (auto item = items_.next()) {
-      if (const auto* f = std::get_if<net::FrameItem>(&*item); f && speed_ > 0) {
-        std::this_thread::sleep_until(
-            wallStart + std::chrono::nanoseconds(static_cast<std::int64_t>(
-                            static_cast<double>(f->capture_ns - items_.start_ns()) / speed_)));
+      if (const auto* f = std::get_if<net::FrameItem>(&*item)) {
+        pacer.waitFor(items_.secondsOf(f->capture_ns), [this] { return queue_.closed(); });
       }
       if (!queue_.push(std::move(*item))) return;
     }
@@ -163,8 +162,8 @@ int runReplay(const std::vector<std::string>& args) {
   const std::size_t problems = problemsListed + items.problems().size();
   std::cout << "{\"summary\": true, \"mode\": \"replay\", \"recording\": "
             << jsonString(items.recording().root()) << ", \"frames_listed\": " << framesListed
-            << ", \"frames_unreadable\": " << items.skipped() << ", \"problems\": " << problems << ", "
-            << processor.summaryMembers() << ", \"wall_s\": " << wall_s
+            << ", \"frames_unreadable\": " << items.skipped() << ", \"problems\": " << problems
+            << ", " << processor.summaryMembers() << ", \"wall_s\": " << wall_s
             << ", \"fps\": " << (wall_s > 0 ? processor.counts().frames / wall_s : 0.0) << "}"
             << std::endl;
   const auto& c = processor.counts();

@@ -54,6 +54,7 @@ ImageHeader readImageHeader(std::span<const std::uint8_t> bytes) {
                             &height, &subsampling, &colorspace) == 0) {
       h.width = width;
       h.height = height;
+      h.gray = colorspace == TJCS_GRAY;
     }
   } else if (startsWith(bytes, kPngSignature)) {
     h.format = ImageFormat::Png;
@@ -66,6 +67,7 @@ ImageHeader readImageHeader(std::span<const std::uint8_t> bytes) {
       if (w > 0 && hh > 0 && w <= 0x7FFFFFFFu && hh <= 0x7FFFFFFFu) {
         h.width = static_cast<int>(w);
         h.height = static_cast<int>(hh);
+        h.gray = bytes.size() >= 26 && bytes[24] == 8 && bytes[25] == 0;  // bit depth, colour type
       }
     }
   }

@@ -18,6 +18,7 @@ enum class ImageFormat { Jpeg, Png, Other };
 struct ImageHeader {
   ImageFormat format = ImageFormat::Other;
   int width = 0, height = 0;  // as declared; 0 when the header cannot be read
+  bool gray = false;          // one 8-bit channel (a JPEG's gray colour space, PNG type 0 depth 8)
 };
 
 // The format and declared size, from the first bytes only (JPEG: its SOF

@@ -29,7 +29,7 @@ struct SendConfig {
   // within kFitWidth x kFitHeight with its aspect kept; a script keeps its own camera.
   int width = 0, height = 0;
   static constexpr int kFitWidth = 640, kFitHeight = 480;
-  double hfov_deg = 60;           // for sources without intrinsics
+  double hfov_deg = 60;  // for sources without intrinsics
   std::string name = "microsnap-send";
   int maxFrames = 0;  // 0: all
   double heartbeat_s = 1.0;

@@ -45,6 +45,7 @@ class ScriptItems : public ItemSource {
   // Frames the script's link lost, gyro readings yielded, and how long the
   // last frame yielded took to render (ms).
   [[nodiscard]] int dropped() const { return dropped_; }
+  [[nodiscard]] int skipped() const override { return dropped_; }
   [[nodiscard]] std::int64_t gyroReadings() const { return gyroReadings_; }
   [[nodiscard]] double render_ms() const { return render_ms_; }
 

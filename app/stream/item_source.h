@@ -57,6 +57,12 @@ class ItemSource {
   }
   // What was skipped while reading, "FILE: what; frame skipped".
   [[nodiscard]] const std::vector<std::string>& problems() const { return problems_; }
+  // Frames listed but not yielded: unreadable, or lost by a script's own link.
+  [[nodiscard]] virtual int skipped() const { return 0; }
+  // Frames stamped with this machine's steady clock as they are taken (a
+  // camera): they come when they come, so they are neither paced nor moved
+  // onto another clock.
+  [[nodiscard]] virtual bool live() const { return false; }
 
  protected:
   std::vector<std::string> problems_;
@@ -80,7 +86,7 @@ class RecordingItems : public ItemSource {
   [[nodiscard]] const Recording& recording() const { return r_; }
   // The time frames are yielded from: the first frame's plus start_s.
   [[nodiscard]] std::int64_t start_ns() const { return start_ns_; }
-  [[nodiscard]] int skipped() const { return skipped_; }
+  [[nodiscard]] int skipped() const override { return skipped_; }
 
  private:
   Recording r_;

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "app/simulation/experiment.h"
+#include "app/stream/pacer.h"
 #include "app/window_session/snapshot_builder.h"
 #include "app/window_session/window_recording.h"
 #include "graph/orientation_tracker.h"
@@ -28,53 +29,8 @@ void publishRerouted(StreamProcessor& processor, SnapshotBuilder& builder, ui::S
   }
 }
 
-// Source time against the wall clock, at the UI's speed, paused and stepped.
-class Player {
- public:
-  explicit Player(ui::Controls& c) : c_(c), last_(Clock::now()) {}
-
-  // Waits until source time t_s is due; false when the UI quit or
-  // `interrupted()` (a request the caller must take first) holds.
-  bool waitFor(double t_s, const std::function<bool()>& interrupted) {
-    while (!c_.quit && !interrupted()) {
-      const auto now = Clock::now();
-      const double dt = std::chrono::duration<double>(now - last_).count();
-      last_ = now;
-      if (c_.paused) {
-        if (c_.steps > 0) {
-          --c_.steps;
-          virtual_s_ = std::max(virtual_s_, t_s);
-          return true;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-        continue;
-      }
-      const double speed = c_.speed;
-      if (speed <= 0 || !started_) {
-        started_ = true;
-        virtual_s_ = t_s;
-        return true;
-      }
-      virtual_s_ += dt * speed;
-      if (virtual_s_ >= t_s) return true;
-      std::this_thread::sleep_for(
-          std::chrono::duration<double>(std::min(0.005, (t_s - virtual_s_) / speed)));
-    }
-    return false;
-  }
-
-  // Frames processed unpaced (a seek's catching up): the clock restarts at the next.
-  void resync() { started_ = false; }
-
- private:
-  ui::Controls& c_;
-  Clock::time_point last_;
-  double virtual_s_ = 0;
-  bool started_ = false;
-};
-
 // A script or a recording in the window: its items through one
-// StreamProcessor, paced by the Player; another source can be opened, and a
+// StreamProcessor, paced by a Pacer on the window's controls; another source can be opened, and a
 // seek replays the source from its start as fast as it can up to the chosen
 // frame (so the map there is the one playing through would have made).
 class Session {
@@ -119,9 +75,10 @@ class Session {
       }
       if (const auto* f = std::get_if<net::FrameItem>(&*pending)) {
         const bool catchingUp = items_->position() <= catchUpTo_;
-        if (catchingUp) player_->resync();
-        if (!catchingUp && !player_->waitFor(items_->secondsOf(f->capture_ns), [&] {
-              return c_.sourceRequest() || recording_.changeWanted() || c_.targetRequested();
+        if (catchingUp) pacer_->resync();
+        if (!catchingUp && !pacer_->waitFor(items_->secondsOf(f->capture_ns), [&] {
+              return c_.quit || c_.sourceRequest() || recording_.changeWanted() ||
+                     c_.targetRequested();
             })) {
           continue;  // quit, or a request to take first; the frame waits
         }
@@ -154,7 +111,15 @@ class Session {
         params_, targets_, StreamProcessor::LineSink{},
         [this](const std::string& w) { recording_.say(w, true); });
     builder_.reset(items_->name());
-    player_ = std::make_unique<Player>(c_);
+    pacer_ = std::make_unique<Pacer>(
+        [this] {
+          return Pacer::State{c_.speed, c_.paused};
+        },
+        [this] {
+          if (c_.steps <= 0) return false;
+          --c_.steps;
+          return true;
+        });
     recording_.restarted();
     catchUpTo_ = 0;
     processor_->setFrameHook([this](const Pipeline& p, const PipelineFrame& f) {
@@ -217,7 +182,7 @@ class Session {
   std::unique_ptr<ItemSource> items_;
   std::unique_ptr<StreamProcessor> processor_;
   SnapshotBuilder builder_{""};
-  std::unique_ptr<Player> player_;
+  std::unique_ptr<Pacer> pacer_;
   std::size_t catchUpTo_ = 0;  // frames up to this position (1-based) are processed unpaced
 };
 
