@@ -2,50 +2,34 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_executable(microsnap_tests
-  bad_input_test.cpp
-  box_filter_test.cpp
-  camera_test.cpp
-  cli_test.cpp
-  descriptor_test.cpp
-  detector_test.cpp
-  image_decode_test.cpp
-  microsnapshot_test.cpp
-  limits_test.cpp
-  live_pipeline_test.cpp
-  one_stream_path_test.cpp
-  motion_test.cpp
-  net_address_test.cpp
-  net_arrival_test.cpp
-  net_hostile_test.cpp
-  net_loopback_test.cpp
-  net_protocol_test.cpp
-  net_replay_test.cpp
-  net_sender_test.cpp
-  net_session_test.cpp
-  net_stream_test.cpp
-  orientation_tracker_test.cpp
-  pipeline_bounds_test.cpp
-  reassembler_test.cpp
-  redraw_pacer_test.cpp
-  recording_bounds_test.cpp
-  recording_test.cpp
-  repeatability_test.cpp
-  robustness_test.cpp
-  route_test.cpp
-  script_test.cpp
-  send_test.cpp
-  ui_helpers_test.cpp
-  ui_session_test.cpp
-  view_graph_test.cpp
-  test_images.cpp)
-target_link_libraries(microsnap_tests PRIVATE microsnap_app microsnap_net GTest::gtest_main microsnap_warnings)
-target_compile_definitions(microsnap_tests PRIVATE
-  MICROSNAP_TEST_PANORAMA="${PROJECT_SOURCE_DIR}/assets/pannellum/examplepano_4096x2048.jpg"
-  MICROSNAP_TEST_EUROC="${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt"
-  MICROSNAP_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
-set_target_properties(microsnap_tests PROPERTIES UNITY_BUILD ${MICROSNAP_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
-gtest_discover_tests(microsnap_tests DISCOVERY_TIMEOUT 60)
+# One executable per layer, each linking only its layer's library: a test of
+# features/ cannot lean on graph/ or app/, and a layer's tests build alone.
+add_library(microsnap_test_images STATIC test_images.cpp)
+target_include_directories(microsnap_test_images PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(microsnap_test_images PUBLIC opencv_core opencv_imgcodecs PRIVATE microsnap_warnings)
+target_compile_definitions(microsnap_test_images PRIVATE
+  MICROSNAP_TEST_PANORAMA="${PROJECT_SOURCE_DIR}/assets/pannellum/examplepano_4096x2048.jpg")
+
+# microsnap_layer_tests(LAYER LIBS...): tests/LAYER/*.cpp as microsnap_LAYER_tests.
+function(microsnap_layer_tests layer)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
+  set(target microsnap_${layer}_tests)
+  add_executable(${target} ${sources})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest_main microsnap_warnings)
+  target_compile_definitions(${target} PRIVATE
+    MICROSNAP_TEST_PANORAMA="${PROJECT_SOURCE_DIR}/assets/pannellum/examplepano_4096x2048.jpg"
+    MICROSNAP_TEST_EUROC="${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt"
+    MICROSNAP_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ${MICROSNAP_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+microsnap_layer_tests(features microsnap_features microsnap_test_images)
+microsnap_layer_tests(graph microsnap_graph)
+microsnap_layer_tests(net microsnap_net microsnap_limits)
+microsnap_layer_tests(ui microsnap_ui)
+microsnap_layer_tests(app microsnap_app microsnap_net microsnap_test_images)
 
 # The commands as a user runs them.
 add_test(NAME cli.demo_writes_png
@@ -62,6 +46,16 @@ add_test(NAME cli.missing_panorama_is_named
   COMMAND microsnap demo features --panorama ${CMAKE_CURRENT_BINARY_DIR}/no-such-file.jpg)
 set_tests_properties(cli.missing_panorama_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "cannot read panorama image '.*no-such-file.jpg'")
+
+# Every include keeps to its folder's README rule; and the check fails, naming
+# file and line, on a tree whose features/ includes graph/.
+add_test(NAME layers.every_include_keeps_its_rule
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers_check.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME layers.a_forbidden_include_is_named
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers_check.sh ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/layers_bad)
+set_tests_properties(layers.a_forbidden_include_is_named PROPERTIES
+  PASS_REGULAR_EXPRESSION "features/bad.cpp:2: includes graph/view_graph.h, which features/README.md does not allow"
+  FAIL_REGULAR_EXPRESSION "every include keeps")
 
 # The docs say what the bundled data holds.
 add_test(NAME docs.say_what_the_data_holds

@@ -1,7 +1,12 @@
 #include "test_images.h"
 
+#include <algorithm>
 #include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 namespace microsnap::test {
 
@@ -28,10 +33,30 @@ cv::Mat gaussianBlob(int rows, int cols, double cx, double cy, double sigma, dou
   return m;
 }
 
-const app::PanoramaCamera& bundledPanorama() {
-  static const app::PanoramaCamera pano = app::PanoramaCamera::load(
-      MICROSNAP_TEST_PANORAMA, features::PinholeCamera::fromHorizontalFov(640, 480, 60.0));
-  return pano;
+std::vector<std::uint8_t> noiseJpeg(int width, int height, int seed) {
+  cv::Mat m(height, width, CV_8UC1);
+  cv::setRNGSeed(seed);
+  cv::randu(m, 0, 255);
+  std::vector<std::uint8_t> out;
+  cv::imencode(".jpg", m, out);
+  return out;
+}
+
+cv::Mat panoramaView(double azimuth_deg, double elevation_deg) {
+  static const cv::Mat pano = [] {
+    cv::Mat m = cv::imread(MICROSNAP_TEST_PANORAMA, cv::IMREAD_GRAYSCALE);
+    if (m.empty()) throw std::runtime_error("cannot read " + std::string(MICROSNAP_TEST_PANORAMA));
+    // Wide enough on both sides for any centre to cut a whole view.
+    cv::copyMakeBorder(m, m, 0, 0, 320, 320, cv::BORDER_WRAP);
+    return m;
+  }();
+  const int width = pano.cols - 640;
+  const double u = std::fmod(azimuth_deg / 360.0 + 0.5 + 1.0, 1.0);
+  const int cx = 320 + static_cast<int>(std::lround(u * width)) % width;
+  const int cy =
+      std::clamp(static_cast<int>(std::lround((0.5 - elevation_deg / 180.0) * pano.rows)), 240,
+                 pano.rows - 240);
+  return pano(cv::Rect(cx - 320, cy - 240, 640, 480)).clone();
 }
 
 }  // namespace microsnap::test

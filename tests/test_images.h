@@ -1,10 +1,10 @@
-// Images the tests share: random noise, Gaussian blobs, the bundled panorama.
+// Images the tests share: random noise, Gaussian blobs, views cut from the
+// bundled panorama (OpenCV only: the features tests link nothing else).
 #pragma once
 
 #include <cstdint>
 #include <opencv2/core/mat.hpp>
-
-#include "app/simulation/panorama_camera.h"
+#include <vector>
 
 namespace microsnap::test {
 
@@ -16,7 +16,11 @@ cv::Mat randomImage(int rows, int cols, std::uint64_t seed);
 cv::Mat gaussianBlob(int rows, int cols, double cx, double cy, double sigma, double background,
                      double amplitude);
 
-// The bundled panorama seen by the default 640x480, 60-degree camera.
-const app::PanoramaCamera& bundledPanorama();
+// A gray JPEG of uniform noise, reproducible from `seed`.
+std::vector<std::uint8_t> noiseJpeg(int width, int height, int seed);
+
+// A 640x480 gray view cut from the bundled equirectangular panorama, centred
+// on azimuth and elevation (degrees; the panorama's columns wrap around).
+cv::Mat panoramaView(double azimuth_deg, double elevation_deg);
 
 }  // namespace microsnap::test

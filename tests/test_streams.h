@@ -3,8 +3,6 @@
 #pragma once
 
 #include <cstdint>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <string>
 #include <vector>
@@ -34,15 +32,6 @@ inline net::Hello cameraHello(const std::string& name = "test", int width = 640,
   return h;
 }
 
-// A gray JPEG of uniform noise, reproducible from `seed`.
-inline std::vector<std::uint8_t> noiseJpeg(int width, int height, int seed) {
-  cv::Mat m(height, width, CV_8UC1);
-  cv::setRNGSeed(seed);
-  cv::randu(m, 0, 255);
-  std::vector<std::uint8_t> out;
-  cv::imencode(".jpg", m, out);
-  return out;
-}
 
 // n bytes of noise from `rng`.
 inline std::vector<std::uint8_t> randomBytes(std::mt19937& rng, std::size_t n) {

@@ -6,6 +6,7 @@
 
 #include "app/simulation/panorama_camera.h"
 #include "test_images.h"
+#include "test_panorama.h"
 
 namespace microsnap::features {
 namespace {

@@ -5,6 +5,7 @@
 #include "app/bench/feature_quality.h"
 #include "features/usurf.h"
 #include "test_images.h"
+#include "test_panorama.h"
 
 namespace microsnap::features {
 namespace {

@@ -14,6 +14,7 @@
 #include "net/handoff_queue.h"
 #include "net/receiver_core.h"
 #include "net/sender.h"
+#include "test_images.h"
 #include "test_streams.h"
 
 namespace microsnap::app {

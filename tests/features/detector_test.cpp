@@ -107,7 +107,7 @@ TEST(Detector, ScaleGrowsInProportionToTheBlob) {
 }
 
 TEST(Detector, CapKeepsTheStrongestInOrder) {
-  const cv::Mat view = test::bundledPanorama().render(Orientation::fromDegrees(0, 0));
+  const cv::Mat view = test::panoramaView(0, 0);
   const auto all = detect(view);
   ASSERT_GT(all.size(), 100u);
   for (std::size_t i = 1; i < all.size(); ++i) ASSERT_GE(all[i - 1].response, all[i].response);
@@ -122,7 +122,7 @@ TEST(Detector, CapKeepsTheStrongestInOrder) {
 }
 
 TEST(Detector, MaskKeepsOnlyKeypointsOnNonZeroPixels) {
-  const cv::Mat view = test::bundledPanorama().render(Orientation::fromDegrees(30, -5));
+  const cv::Mat view = test::panoramaView(30, -5);
   cv::Mat mask(view.size(), CV_8UC1, cv::Scalar(0));
   mask(cv::Rect(0, 0, 320, 480)).setTo(255);
   Usurf usurf(detectorParams());
@@ -137,7 +137,7 @@ TEST(Detector, MaskKeepsOnlyKeypointsOnNonZeroPixels) {
 }
 
 TEST(Detector, IsDeterministic) {
-  const cv::Mat view = test::bundledPanorama().render(Orientation::fromDegrees(100, 0));
+  const cv::Mat view = test::panoramaView(100, 0);
   Usurf usurf(detectorParams());
   std::vector<cv::KeyPoint> a, b;
   cv::Mat da, db;
@@ -148,7 +148,7 @@ TEST(Detector, IsDeterministic) {
 }
 
 TEST(Detector, ThresholdSelectsFewerKeypoints) {
-  const cv::Mat view = test::bundledPanorama().render(Orientation::fromDegrees(0, 0));
+  const cv::Mat view = test::panoramaView(0, 0);
   UsurfParams low = detectorParams(), high = detectorParams();
   low.hessianThreshold = 500;
   high.hessianThreshold = 4000;

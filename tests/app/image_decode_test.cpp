@@ -15,6 +15,7 @@
 #include "app/stream/stream_processor.h"
 #include "test_files.h"
 #include "test_images.h"
+#include "test_panorama.h"
 
 namespace microsnap::app {
 namespace {

@@ -20,7 +20,7 @@ double cosine(const cv::Mat& a, const cv::Mat& b) {
 }
 
 TEST(Descriptor, UnitLengthAnd64Or128Wide) {
-  const cv::Mat view = test::bundledPanorama().render(Orientation::fromDegrees(45, -10));
+  const cv::Mat view = test::panoramaView(45, -10);
   for (const bool extended : {false, true}) {
     Usurf usurf(targetParams(extended));
     std::vector<cv::KeyPoint> kps;
@@ -36,7 +36,7 @@ TEST(Descriptor, UnitLengthAnd64Or128Wide) {
 }
 
 TEST(Descriptor, UnchangedUnderAffineBrightnessChange) {
-  const cv::Mat view = test::bundledPanorama().render(Orientation::fromDegrees(200, -5));
+  const cv::Mat view = test::panoramaView(200, -5);
   cv::Mat changed;
   view.convertTo(changed, CV_8U, 0.7, 30.0);  // no value saturates: 0.7 * 255 + 30 < 255
   Usurf usurf(targetParams());
@@ -58,7 +58,7 @@ TEST(Descriptor, DistinguishesDifferentPlaces) {
   // The same place seen again is far closer than other places: nearest
   // neighbours in a 9-degree-turned view are mostly right (see repeatability
   // test); here, descriptors of one view are not all alike.
-  const cv::Mat view = test::bundledPanorama().render(Orientation::fromDegrees(0, -10));
+  const cv::Mat view = test::panoramaView(0, -10);
   Usurf usurf(targetParams());
   std::vector<cv::KeyPoint> kps;
   cv::Mat d;
@@ -73,7 +73,7 @@ TEST(Descriptor, DistinguishesDifferentPlaces) {
 }
 
 TEST(Descriptor, ComputeOnGivenKeypointsMatchesDetectAndCompute) {
-  const cv::Mat view = test::bundledPanorama().render(Orientation::fromDegrees(300, 0));
+  const cv::Mat view = test::panoramaView(300, 0);
   Usurf usurf(targetParams());
   std::vector<cv::KeyPoint> kps;
   cv::Mat a, b;

@@ -9,6 +9,7 @@
 #include "app/pipeline/pipeline.h"
 #include "app/stream/stream_processor.h"
 #include "graph/orientation_tracker.h"
+#include "test_images.h"
 #include "test_streams.h"
 
 namespace microsnap::app {
