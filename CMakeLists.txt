@@ -35,6 +35,23 @@ if(MICROSNAP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# microsnap_expose(TARGET FOLDER): TARGET, and whatever links it, sees FOLDER's
+# headers as "FOLDER/x.h" and no other folder of the tree (each target's
+# include directory in the build tree holds a link to its own folder only), so
+# including a layer a target does not link fails to compile.
+function(microsnap_expose target folder)
+  set(dir ${PROJECT_BINARY_DIR}/include/${target})
+  get_filename_component(parent ${dir}/${folder} DIRECTORY)
+  file(MAKE_DIRECTORY ${parent})
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${dir}/${folder} SYMBOLIC)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY")
+    target_include_directories(${target} INTERFACE ${dir})
+  else()
+    target_include_directories(${target} PUBLIC ${dir})
+  endif()
+endfunction()
+
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d videoio)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(lemon REQUIRED)

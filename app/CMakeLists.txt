@@ -5,7 +5,7 @@
 
 # The EuRoC/ASL recording reader and writer, alone so a fuzz target can link just it.
 add_library(microsnap_recording STATIC recording.cpp)
-target_include_directories(microsnap_recording PUBLIC ${PROJECT_SOURCE_DIR})
+microsnap_expose(microsnap_recording app)
 target_link_libraries(microsnap_recording
   PUBLIC opencv_core Eigen3::Eigen
   PRIVATE microsnap_limits microsnap_warnings)

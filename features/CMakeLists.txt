@@ -7,7 +7,7 @@ add_library(microsnap_features STATIC
   hessian_row.cpp
   integral_image.cpp
   usurf.cpp)
-target_include_directories(microsnap_features PUBLIC ${PROJECT_SOURCE_DIR})
+microsnap_expose(microsnap_features features)
 target_link_libraries(microsnap_features
   PUBLIC opencv_core opencv_features2d
   PRIVATE microsnap_warnings)

@@ -5,7 +5,7 @@ add_library(microsnap_graph STATIC
   orientation_tracker.cpp
   route.cpp
   view_graph.cpp)
-target_include_directories(microsnap_graph PUBLIC ${PROJECT_SOURCE_DIR})
+microsnap_expose(microsnap_graph graph)
 target_link_libraries(microsnap_graph
   PUBLIC microsnap_features lemon_graph Eigen3::Eigen
   PRIVATE microsnap_warnings)

@@ -8,7 +8,7 @@ find_package(Threads REQUIRED)
 # a user names (file_read.h), alone so the recording reader and its fuzz target
 # need nothing else of net/.
 add_library(microsnap_limits STATIC limits.cpp file_read.cpp)
-target_include_directories(microsnap_limits PUBLIC ${PROJECT_SOURCE_DIR})
+microsnap_expose(microsnap_limits net)
 target_link_libraries(microsnap_limits PRIVATE microsnap_warnings)
 
 add_library(microsnap_net STATIC
@@ -22,7 +22,7 @@ add_library(microsnap_net STATIC
   receiver_core.cpp
   receiver_stats.cpp
   sender.cpp)
-target_include_directories(microsnap_net PUBLIC ${PROJECT_SOURCE_DIR})
+microsnap_expose(microsnap_net net)
 target_link_libraries(microsnap_net
   PUBLIC microsnap_limits Boost::headers Threads::Threads
   PRIVATE OpenSSL::Crypto microsnap_warnings)

@@ -13,7 +13,7 @@ add_library(microsnap_ui STATIC
   stats_panel.cpp
   window.cpp
   window_state.cpp)
-target_include_directories(microsnap_ui PUBLIC ${PROJECT_SOURCE_DIR})
+microsnap_expose(microsnap_ui ui)
 target_include_directories(microsnap_ui SYSTEM PRIVATE /usr/include/imgui/backends)
 target_link_libraries(microsnap_ui
   PUBLIC opencv_core

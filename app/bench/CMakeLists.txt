@@ -3,7 +3,7 @@ add_library(microsnap_bench STATIC
   feature_bench.cpp feature_demo.cpp feature_quality.cpp net_bench.cpp pipeline_bench.cpp
   pivot_demo.cpp ui_bench.cpp)
 set_target_properties(microsnap_bench PROPERTIES UNITY_BUILD ${MICROSNAP_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
-target_include_directories(microsnap_bench PUBLIC ${PROJECT_SOURCE_DIR})
+microsnap_expose(microsnap_bench app/bench)
 target_compile_definitions(microsnap_bench PRIVATE
   MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 target_link_libraries(microsnap_bench

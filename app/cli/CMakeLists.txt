@@ -1,7 +1,7 @@
 # Command-line options (a library the sender and the commands share), the
 # commands, and the two executables.
 add_library(microsnap_options STATIC cli.cpp stream_options.cpp usurf_options.cpp)
-target_include_directories(microsnap_options PUBLIC ${PROJECT_SOURCE_DIR})
+microsnap_expose(microsnap_options app/cli)
 target_compile_definitions(microsnap_options PRIVATE
   MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 target_link_libraries(microsnap_options
@@ -11,7 +11,7 @@ target_link_libraries(microsnap_options
 add_library(microsnap_commands STATIC
   headless_command.cpp live_command.cpp replay_command.cpp send_command.cpp)
 set_target_properties(microsnap_commands PROPERTIES UNITY_BUILD ${MICROSNAP_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
-target_include_directories(microsnap_commands PUBLIC ${PROJECT_SOURCE_DIR})
+microsnap_expose(microsnap_commands app/cli)
 target_compile_definitions(microsnap_commands PRIVATE
   MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 target_link_libraries(microsnap_commands

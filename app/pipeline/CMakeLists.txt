@@ -2,7 +2,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 add_library(microsnap_pipeline STATIC image_decode.cpp pipeline.cpp)
-target_include_directories(microsnap_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
+microsnap_expose(microsnap_pipeline app/pipeline)
 target_link_libraries(microsnap_pipeline
   PUBLIC microsnap_graph microsnap_features microsnap_limits microsnap_report opencv_imgproc
          opencv_imgcodecs opencv_calib3d

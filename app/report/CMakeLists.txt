@@ -1,3 +1,3 @@
 # Small helpers the reports share (JSON text, medians, stage timers): headers only.
 add_library(microsnap_report INTERFACE)
-target_include_directories(microsnap_report INTERFACE ${PROJECT_SOURCE_DIR})
+microsnap_expose(microsnap_report app/report)

@@ -1,6 +1,6 @@
 # microsnap-send's sources (script, camera, video, images, recording) onto a net::Sender.
 add_library(microsnap_send STATIC capture_items.cpp send.cpp)
-target_include_directories(microsnap_send PUBLIC ${PROJECT_SOURCE_DIR})
+microsnap_expose(microsnap_send app/send)
 target_link_libraries(microsnap_send
   PUBLIC microsnap_simulation microsnap_stream microsnap_recording microsnap_net opencv_imgproc
          opencv_imgcodecs opencv_videoio

@@ -3,7 +3,7 @@
 add_library(microsnap_simulation STATIC
   experiment.cpp motion.cpp panorama_camera.cpp script.cpp script_items.cpp scripted_camera.cpp)
 set_target_properties(microsnap_simulation PROPERTIES UNITY_BUILD ${MICROSNAP_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
-target_include_directories(microsnap_simulation PUBLIC ${PROJECT_SOURCE_DIR})
+microsnap_expose(microsnap_simulation app/simulation)
 target_link_libraries(microsnap_simulation
   PUBLIC microsnap_stream microsnap_pipeline opencv_imgproc opencv_imgcodecs
   PRIVATE microsnap_warnings)

@@ -1,6 +1,6 @@
 # Stream items in, the pipeline, JSON lines out; a recording as stream items, and items to a recording.
 add_library(microsnap_stream STATIC item_source.cpp stream_processor.cpp stream_recorder.cpp)
-target_include_directories(microsnap_stream PUBLIC ${PROJECT_SOURCE_DIR})
+microsnap_expose(microsnap_stream app/stream)
 target_link_libraries(microsnap_stream
   PUBLIC microsnap_pipeline microsnap_recording microsnap_report microsnap_limits
   PRIVATE microsnap_warnings)

@@ -1,6 +1,6 @@
 # The window's processing thread: a source through a StreamProcessor, snapshots for ui/.
 add_library(microsnap_window_session STATIC snapshot_builder.cpp ui_session.cpp window_recording.cpp)
-target_include_directories(microsnap_window_session PUBLIC ${PROJECT_SOURCE_DIR})
+microsnap_expose(microsnap_window_session app/window_session)
 target_link_libraries(microsnap_window_session
   PUBLIC microsnap_simulation microsnap_stream microsnap_ui microsnap_net
   PRIVATE microsnap_warnings)
