@@ -4,6 +4,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
 find_package(OpenGL REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 add_library(microsnap_ui STATIC
   camera_panel.cpp
@@ -18,4 +19,5 @@ target_include_directories(microsnap_ui SYSTEM PRIVATE /usr/include/imgui/backen
 target_link_libraries(microsnap_ui
   PUBLIC opencv_core
   PRIVATE PkgConfig::IMGUI PkgConfig::GLFW OpenGL::GL opencv_imgproc opencv_imgcodecs
+          nlohmann_json::nlohmann_json
           microsnap_warnings)

@@ -3,6 +3,7 @@
 // the plot's scale, the graph's segments at the seam), and a script's truth,
 // so a test can hold the one to the other.
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
 
@@ -12,13 +13,9 @@ namespace microsnap::ui {
 
 namespace {
 
+// A JSON string literal (bytes that are not UTF-8 become U+FFFD).
 std::string quoted(const std::string& text) {
-  std::string out = "\"";
-  for (const char ch : text) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    if (static_cast<unsigned char>(ch) >= 0x20) out += ch;
-  }
-  return out + "\"";
+  return nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 void routeMembers(std::ostream& out, const ViewSnapshot& s, const UiState& ui) {

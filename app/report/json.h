@@ -1,26 +1,15 @@
-// The little JSON the commands print: strings need escaping, nothing else.
+// The little JSON the commands print: a string needs escaping, nothing else.
 #pragma once
 
-#include <cstdio>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace microsnap::app {
 
+// A JSON string literal.  Bytes that are not UTF-8 (a hostile sender's name,
+// a file's) become U+FFFD: the line stays valid JSON.
 inline std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
+  return nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace microsnap::app
