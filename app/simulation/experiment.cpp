@@ -7,9 +7,10 @@
 #include <random>
 #include <sstream>
 
-#include "app/simulation/script_items.h"
 #include "app/report/json.h"
 #include "app/report/statistics.h"
+#include "app/simulation/script_items.h"
+#include "app/stream/frame_json.h"
 #include "app/stream/stream_processor.h"
 #include "graph/orientation_tracker.h"
 
@@ -302,37 +303,21 @@ ExperimentSummary runExperiment(const HeadlessScript& script,
 std::string frameJson(const FrameRecord& f) {
   std::ostringstream o;
   o.precision(6);
-  const graph::FrameReport& r = f.report;
   o << "{\"frame\": " << f.frame << ", \"t\": " << f.t_s
     << ", \"yaw_turned_deg\": " << f.yawTurned_deg
-    << ", \"orientation_error_deg\": " << f.orientationError_deg << ", \"raw\": " << r.raw
-    << ", \"persistent\": " << r.persistent << ", \"considered\": " << r.considered
-    << ", \"nodes\": " << f.nodes << ", \"arcs\": " << f.arcs << ", \"new\": " << r.added
-    << ", \"continued\": " << r.continued << ", \"refound\": " << r.refound
-    << ", \"closures_accepted\": " << r.closuresAccepted
-    << ", \"closures_rejected\": " << r.closuresRejected
-    << ", \"closures_implausible\": " << r.closuresImplausible
-    << ", \"false_closures\": " << f.falseClosures << ", \"wrong_tracks\": " << f.wrongTracks
+    << ", \"orientation_error_deg\": " << f.orientationError_deg << ", ";
+  reportMembers(o, f.pipeline);
+  o << ", \"false_closures\": " << f.falseClosures << ", \"wrong_tracks\": " << f.wrongTracks
     << ", \"wrong_refinds\": " << f.wrongRefinds << ", \"loop_closures\": " << f.loopClosures
-    << ", \"route\": ";
-  if (!f.route.targetSet) {
-    o << "null";
-  } else if (!f.route.route.reachable) {
-    o << "{\"target\": " << f.route.target
-      << ", \"reachable\": false, \"why\": " << jsonString(f.pipeline.routeWhy) << "}";
-  } else {
-    const graph::Route& rt = f.route.route;
-    o << "{\"target\": " << f.route.target
-      << ", \"reachable\": true, \"length_deg\": " << rt.length_deg
-      << ", \"net_yaw_deg\": " << rt.net.dyaw_deg << ", \"net_pitch_deg\": " << rt.net.dpitch_deg
-      << ", \"true_yaw_deg\": " << f.route.trueYaw_deg
-      << ", \"true_pitch_deg\": " << f.route.truePitch_deg
-      << ", \"error_deg\": " << f.route.error_deg << ", \"hops\": " << rt.path.size() - 1
-      << ", \"settled\": " << rt.settled << "}";
-  }
-  o << ", \"ms\": {\"decode\": " << f.ms.decode_ms << ", \"features\": " << f.ms.features_ms
-    << ", \"persistence\": " << f.ms.persistence_ms << ", \"matching\": " << f.ms.matching_ms
-    << ", \"insertion\": " << f.ms.insertion_ms << ", \"route\": " << f.ms.route_ms << "}}";
+    << ", ";
+  routeMember(o, f.pipeline, false, [&](std::ostream& out) {
+    out << ", \"true_yaw_deg\": " << f.route.trueYaw_deg
+        << ", \"true_pitch_deg\": " << f.route.truePitch_deg
+        << ", \"error_deg\": " << f.route.error_deg;
+  });
+  o << ", ";
+  stageTimesMember(o, f.ms);
+  o << "}";
   return o.str();
 }
 

@@ -3,8 +3,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "app/report/json.h"
 #include "app/recording.h"
+#include "app/report/json.h"
+#include "app/stream/frame_json.h"
 
 namespace microsnap::app {
 
@@ -196,35 +197,18 @@ void StreamProcessor::requestTarget(int node) {
 std::string StreamProcessor::frameJson(const PipelineFrame& f) const {
   std::ostringstream o;
   o.precision(6);
-  const graph::FrameReport& r = f.report;
   const features::Bearing axis = features::bearingOf(f.cameraToWorld * cv::Vec3d(0, 0, 1));
   o << "{\"frame\": " << f.index
     << ", \"t\": " << 1e-9 * (static_cast<double>(f.t_ns) - static_cast<double>(hello_->origin_ns))
     << ", \"view_azimuth_deg\": " << features::radToDeg(axis.azimuth_rad)
     << ", \"view_elevation_deg\": " << features::radToDeg(axis.elevation_rad)
-    << ", \"gyro_gap\": " << (f.gyroGap ? "true" : "false") << ", \"raw\": " << r.raw
-    << ", \"persistent\": " << r.persistent << ", \"considered\": " << r.considered
-    << ", \"nodes\": " << f.nodes << ", \"arcs\": " << f.arcs << ", \"new\": " << r.added
-    << ", \"continued\": " << r.continued << ", \"refound\": " << r.refound
-    << ", \"closures_accepted\": " << r.closuresAccepted
-    << ", \"closures_rejected\": " << r.closuresRejected
-    << ", \"closures_implausible\": " << r.closuresImplausible
-    << ", \"arcs_across_gap\": " << r.arcsAcrossGap << ", \"route\": ";
-  if (f.target < 0) {
-    o << "null";
-  } else if (!f.route.reachable) {
-    o << "{\"target\": " << f.target
-      << ", \"reachable\": false, \"why\": " << jsonString(f.routeWhy) << "}";
-  } else {
-    o << "{\"target\": " << f.target
-      << ", \"reachable\": true, \"across_gap\": " << (f.routeAcrossGap ? "true" : "false")
-      << ", \"length_deg\": " << f.route.length_deg << ", \"net_yaw_deg\": " << f.route.net.dyaw_deg
-      << ", \"net_pitch_deg\": " << f.route.net.dpitch_deg
-      << ", \"hops\": " << f.route.path.size() - 1 << ", \"settled\": " << f.route.settled << "}";
-  }
-  o << ", \"ms\": {\"decode\": " << f.ms.decode_ms << ", \"features\": " << f.ms.features_ms
-    << ", \"persistence\": " << f.ms.persistence_ms << ", \"matching\": " << f.ms.matching_ms
-    << ", \"insertion\": " << f.ms.insertion_ms << ", \"route\": " << f.ms.route_ms << "}}";
+    << ", \"gyro_gap\": " << (f.gyroGap ? "true" : "false") << ", ";
+  reportMembers(o, f);
+  o << ", \"arcs_across_gap\": " << f.report.arcsAcrossGap << ", ";
+  routeMember(o, f, true);
+  o << ", ";
+  stageTimesMember(o, f.ms);
+  o << "}";
   return o.str();
 }
 

@@ -1,0 +1,43 @@
+#include "app/stream/frame_json.h"
+
+#include "app/report/json.h"
+
+namespace microsnap::app {
+
+void reportMembers(std::ostream& o, const PipelineFrame& f) {
+  const graph::FrameReport& r = f.report;
+  o << "\"raw\": " << r.raw << ", \"persistent\": " << r.persistent
+    << ", \"considered\": " << r.considered << ", \"nodes\": " << f.nodes
+    << ", \"arcs\": " << f.arcs << ", \"new\": " << r.added << ", \"continued\": " << r.continued
+    << ", \"refound\": " << r.refound << ", \"closures_accepted\": " << r.closuresAccepted
+    << ", \"closures_rejected\": " << r.closuresRejected
+    << ", \"closures_implausible\": " << r.closuresImplausible;
+}
+
+void routeMember(std::ostream& o, const PipelineFrame& f, bool across,
+                 const std::function<void(std::ostream&)>& truth) {
+  o << "\"route\": ";
+  if (f.target < 0) {
+    o << "null";
+    return;
+  }
+  o << "{\"target\": " << f.target;
+  if (!f.route.reachable) {
+    o << ", \"reachable\": false, \"why\": " << jsonString(f.routeWhy) << "}";
+    return;
+  }
+  o << ", \"reachable\": true";
+  if (across) o << ", \"across_gap\": " << (f.routeAcrossGap ? "true" : "false");
+  o << ", \"length_deg\": " << f.route.length_deg << ", \"net_yaw_deg\": " << f.route.net.dyaw_deg
+    << ", \"net_pitch_deg\": " << f.route.net.dpitch_deg;
+  if (truth) truth(o);
+  o << ", \"hops\": " << f.route.path.size() - 1 << ", \"settled\": " << f.route.settled << "}";
+}
+
+void stageTimesMember(std::ostream& o, const StageTimes& ms) {
+  o << "\"ms\": {\"decode\": " << ms.decode_ms << ", \"features\": " << ms.features_ms
+    << ", \"persistence\": " << ms.persistence_ms << ", \"matching\": " << ms.matching_ms
+    << ", \"insertion\": " << ms.insertion_ms << ", \"route\": " << ms.route_ms << "}";
+}
+
+}  // namespace microsnap::app

@@ -1,0 +1,26 @@
+// A processed frame's JSON members, written once for every mode's frame
+// lines (`microsnap live|replay` and `microsnap headless`, which adds the
+// script's truth beside them).
+#pragma once
+
+#include <functional>
+#include <ostream>
+
+#include "app/pipeline/pipeline.h"
+
+namespace microsnap::app {
+
+// "raw": ..., "persistent", "considered", "nodes", "arcs", "new", "continued",
+// "refound", "closures_accepted", "closures_rejected", "closures_implausible".
+void reportMembers(std::ostream& o, const PipelineFrame& f);
+
+// "route": null, or the route to the frame's target: reachable or why not,
+// length, net rotation, hops, settled.  `across` adds "across_gap";
+// `truth` (may be empty) writes members after the net rotation.
+void routeMember(std::ostream& o, const PipelineFrame& f, bool across,
+                 const std::function<void(std::ostream&)>& truth = {});
+
+// "ms": {"decode", "features", "persistence", "matching", "insertion", "route"}.
+void stageTimesMember(std::ostream& o, const StageTimes& ms);
+
+}  // namespace microsnap::app
