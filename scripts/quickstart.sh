@@ -77,9 +77,12 @@ echo "== AddressSanitizer + UBSan build, Clang ($(elapsed))"
 # takes 5.2, and the sanitized tests run as fast. -O1 -g1: the optimisation
 # AddressSanitizer's documentation recommends, and line tables (what a
 # sanitizer's stack trace needs) instead of full debug information.
+# The fuzz targets are built in this tree too (one Clang build instead of two):
+# the libraries they link get libFuzzer's coverage instrumentation besides the
+# sanitizers, which the tests run through unchanged.
 CXX=clang++ build "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMICROSNAP_WERROR=ON \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-  -DMICROSNAP_SANITIZE=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF
+  -DMICROSNAP_SANITIZE=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF -DMICROSNAP_BUILD_FUZZERS=ON
 echo "== the tests under the sanitizers ($(elapsed))"
 # The long headless experiments and the multi-process live round trip run the
 # same code as the in-process live, stream and session tests (which do run
@@ -90,18 +93,12 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 
 
 echo "== libFuzzer: 10 s per target from the seed corpus (tests/fuzz/) ($(elapsed))"
-# -O1 -g1 as the sanitizer build: a third of -O2's build time, for a short run.
-CXX=clang++ cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-  -DMICROSNAP_BUILD_FUZZERS=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF
-cmake --build "$root/build-fuzz" -j "$jobs" --target fuzz_datagram fuzz_stream fuzz_recording_csv \
-  fuzz_stream_items fuzz_replay
 for target in fuzz_datagram:datagram fuzz_stream:stream fuzz_recording_csv:recording_csv \
   fuzz_stream_items:stream_items fuzz_replay:replay; do
   name=${target%%:*} corpus=${target##*:}
   work=$(mktemp -d)  # new inputs go here; the seed corpus stays as committed
   status=0
-  "$root/build-fuzz/tests/fuzz/$name" -max_total_time=10 -timeout=10 -print_final_stats=1 "$work" \
+  "$root/build-asan/tests/fuzz/$name" -max_total_time=10 -timeout=10 -print_final_stats=1 "$work" \
     "$root/tests/fuzz/corpus/$corpus" >"$work.log" 2>&1 || status=$?
   grep -E '^stat::(number_of_executed_units|new_units_added)' "$work.log" |
     sed "s/^/[ figure   ] $name: /" || true
