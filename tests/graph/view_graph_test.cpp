@@ -6,7 +6,7 @@
 namespace microsnap::graph {
 namespace {
 
-features::Bearing deg(double az, double el) {
+features::Bearing bearingDeg(double az, double el) {
   return {features::degToRad(az), features::degToRad(el)};
 }
 
@@ -18,8 +18,8 @@ Descriptor unit(int i) {
 
 TEST(ViewGraph, ConnectAddsBothArcsWithTheInverseRotation) {
   ViewGraph g;
-  const Node a = g.addNode(unit(0), 1, deg(0, 0), 0, 0);
-  const Node b = g.addNode(unit(1), -1, deg(10, 5), 1, 1);
+  const Node a = g.addNode(unit(0), 1, bearingDeg(0, 0), 0, 0);
+  const Node b = g.addNode(unit(1), -1, bearingDeg(10, 5), 1, 1);
   EXPECT_TRUE(g.connect(a, b, {10, 5}));
   EXPECT_EQ(g.nodeCount(), 2);
   EXPECT_EQ(g.arcCount(), 2);
@@ -34,8 +34,8 @@ TEST(ViewGraph, ConnectAddsBothArcsWithTheInverseRotation) {
 
 TEST(ViewGraph, RepeatedArcsTakeTheCountWeightedMean) {
   ViewGraph g;
-  const Node a = g.addNode(unit(0), 1, deg(0, 0), 0, 0);
-  const Node b = g.addNode(unit(1), 1, deg(10, 0), 1, 1);
+  const Node a = g.addNode(unit(0), 1, bearingDeg(0, 0), 0, 0);
+  const Node b = g.addNode(unit(1), 1, bearingDeg(10, 0), 1, 1);
   g.connect(a, b, {10, 0});
   EXPECT_FALSE(g.connect(a, b, {12, 0}));
   g.connect(b, a, {-14, 3});  // the same pair seen the other way round
@@ -49,8 +49,8 @@ TEST(ViewGraph, RepeatedArcsTakeTheCountWeightedMean) {
 
 TEST(ViewGraph, BearingIsTheMeanDirectionOfItsObservations) {
   ViewGraph g;
-  const Node n = g.addNode(unit(0), 1, deg(179, 0), 3, 100);
-  g.observe(n, deg(-179, 2), 5, 200);  // across the seam
+  const Node n = g.addNode(unit(0), 1, bearingDeg(179, 0), 3, 100);
+  g.observe(n, bearingDeg(-179, 2), 5, 200);  // across the seam
   EXPECT_NEAR(std::abs(features::radToDeg(g.bearing(n).azimuth_rad)), 180.0, 1e-3);
   EXPECT_NEAR(features::radToDeg(g.bearing(n).elevation_rad), 1.0, 1e-2);
   EXPECT_EQ(g.observations(n), 2);
@@ -61,14 +61,14 @@ TEST(ViewGraph, BearingIsTheMeanDirectionOfItsObservations) {
 
 TEST(ViewGraph, HeuristicScaleBoundsEveryArc) {
   ViewGraph g;
-  const Node a = g.addNode(unit(0), 1, deg(0, 0), 0, 0);
-  const Node b = g.addNode(unit(1), 1, deg(10, 0), 0, 0);
-  const Node c = g.addNode(unit(2), 1, deg(20, 0), 0, 0);
+  const Node a = g.addNode(unit(0), 1, bearingDeg(0, 0), 0, 0);
+  const Node b = g.addNode(unit(1), 1, bearingDeg(10, 0), 0, 0);
+  const Node c = g.addNode(unit(2), 1, bearingDeg(20, 0), 0, 0);
   g.connect(a, b, {10, 0});
   EXPECT_DOUBLE_EQ(g.heuristicScale(), 1.0);
   g.connect(b, c, {5, 0});  // claims 5 degrees where the bearings say 10
   EXPECT_DOUBLE_EQ(g.heuristicScale(), 0.5);
-  g.observe(c, deg(40, 0), 1, 1);  // mean now 30 degrees: 5 / 20 from b
+  g.observe(c, bearingDeg(40, 0), 1, 1);  // mean now 30 degrees: 5 / 20 from b
   EXPECT_LE(g.heuristicScale(), 5.0 / 20.0 + 1e-9);
   for (Digraph::ArcIt arc(g.digraph()); arc != lemon::INVALID; ++arc) {
     const double between =
@@ -81,7 +81,7 @@ TEST(Rotation, WrapsYawAcrossTheSeam) {
   EXPECT_DOUBLE_EQ(wrap180(190), -170);
   EXPECT_DOUBLE_EQ(wrap180(-190), 170);
   EXPECT_DOUBLE_EQ(wrap180(180), -180);
-  const Rotation2 r = rotationBetween(deg(170, 0), deg(-170, 10));
+  const Rotation2 r = rotationBetween(bearingDeg(170, 0), bearingDeg(-170, 10));
   EXPECT_NEAR(r.dyaw_deg, 20, 1e-9);
   EXPECT_NEAR(r.dpitch_deg, 10, 1e-9);
 }
