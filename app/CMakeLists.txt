@@ -1,12 +1,8 @@
 # app/: executables, the virtual panorama camera, command-line options, and
 # the feature-quality measures shared by the bench command and the tests.
 
-# The EuRoC/ASL recording reader and writer, alone so a fuzz target can link just it.
-add_library(microsnap_recording STATIC recording.cpp)
-target_include_directories(microsnap_recording PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(microsnap_recording
-  PUBLIC opencv_core Eigen3::Eigen
-  PRIVATE microsnap_limits microsnap_warnings)
+# The EuRoC/ASL recording reader and writer (recording/README.md).
+add_subdirectory(recording)
 
 # What every mode runs on a stream's items: decode, the pipeline, the stream
 # processor.  Alone so a fuzz target can link it without the window or the commands.

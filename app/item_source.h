@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "app/pipeline.h"
-#include "app/recording.h"
+#include "app/recording/recording.h"
 #include "app/script.h"
 #include "app/scripted_camera.h"
 #include "app/stream_processor.h"

@@ -13,7 +13,7 @@
 #include <thread>
 
 #include "app/cli.h"
-#include "app/recording.h"
+#include "app/recording/recording.h"
 #include "app/script.h"
 #include "app/scripted_camera.h"
 #include "graph/orientation_tracker.h"

@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "app/json.h"
-#include "app/recording.h"
+#include "app/recording/recording.h"
 
 namespace microsnap::app {
 

@@ -11,7 +11,7 @@
 #include <memory>
 #include <string>
 
-#include "app/recording.h"
+#include "app/recording/recording.h"
 #include "net/stream.h"
 
 namespace microsnap::app {

@@ -11,7 +11,7 @@
 #include <limits>
 
 #include "app/item_source.h"
-#include "app/recording.h"
+#include "app/recording/recording.h"
 #include "app/stream_processor.h"
 #include "test_errors.h"
 #include "test_files.h"

@@ -1,7 +1,7 @@
 // EuRoC/ASL recordings: the bundled excerpt reads as its files say, a recording written by
 // RecordingWriter replays bit-exact, a writer killed at any byte leaves every complete line
 // readable, and each kind of bad line is skipped with a message naming file and line.
-#include "app/recording.h"
+#include "app/recording/recording.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

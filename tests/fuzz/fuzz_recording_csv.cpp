@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-#include "app/recording.h"
+#include "app/recording/recording.h"
 
 namespace {
 

@@ -14,7 +14,7 @@
 #include <fstream>
 #include <string>
 
-#include "app/recording.h"
+#include "app/recording/recording.h"
 #include "app/stream_processor.h"
 
 namespace {
