@@ -15,6 +15,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
+std::vector<std::string_view> splitFields(std::string_view line) {
+  std::vector<std::string_view> fields;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = line.find(',', start);
+    fields.push_back(trim(line.substr(start, comma - start)));
+    if (comma == std::string_view::npos) return fields;
+    start = comma + 1;
+  }
+}
+
 // Calls row(fields, line) for each data row; handles what every EuRoC csv shares: CRLF, blank
 // and comment lines, the header (the first line, a comment naming the columns), and a last line
 // without '\n', which a killed writer leaves and which must not be mistaken for a whole row.

@@ -1,5 +1,5 @@
 // What the recording's files share: text helpers for messages and numbers, the csv headers, the
-// one-day rule for timestamps and the rotation check.
+// one-day rule for timestamps, the rotation check and what a sensor.yaml may weigh.
 #pragma once
 
 #include <charconv>
@@ -11,10 +11,12 @@
 #include <optional>
 #include <string>
 #include <string_view>
-#include <vector>
 
 // A namespace of its own: these inline helpers must not meet another layer's of the same name.
 namespace microsnap::app::recording_detail {
+
+// What a sensor.yaml may weigh: far more than any sensor's.
+inline constexpr std::size_t kMaxYamlBytes = std::size_t{1} << 20;
 
 inline constexpr const char* kCameraHeader = "#timestamp [ns],filename";
 inline constexpr const char* kImuHeader =
@@ -37,17 +39,6 @@ inline std::string excerpt(std::string_view s, std::size_t kMax = 40) {
   }
   if (s.size() > kMax) out += "...";
   return out + "'";
-}
-
-inline std::vector<std::string_view> splitFields(std::string_view line) {
-  std::vector<std::string_view> fields;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    fields.push_back(trim(line.substr(start, comma - start)));
-    if (comma == std::string_view::npos) return fields;
-    start = comma + 1;
-  }
 }
 
 inline std::string at(const std::string& path, int line) {

@@ -14,10 +14,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// What a recording's files may weigh: text far larger than any sequence's, an
-// image far larger than a 4096x4096 PNG.
+// What a recording's files may weigh: a csv far larger than any sequence's, an
+// image far larger than a 4096x4096 PNG (and a sensor.yaml: internal.h).
 constexpr std::size_t kMaxCsvBytes = std::size_t{1} << 30;
-constexpr std::size_t kMaxYamlBytes = std::size_t{1} << 20;
 constexpr std::size_t kMaxImageBytes = std::size_t{64} << 20;
 
 }  // namespace

@@ -1,9 +1,10 @@
-// cam0/ and imu0/sensor.yaml: the flat YAML that EuRoC writes, and what its keys say.
+// cam0/ and imu0/sensor.yaml: what their keys say (T_BS, the camera, rate_hz, our stream origin).
 #include <algorithm>
 #include <map>
 
 #include "app/recording/internal.h"
 #include "app/recording/recording.h"
+#include "app/recording/yaml_reader.h"
 #include "net/limits.h"
 
 namespace microsnap::app {
@@ -12,131 +13,18 @@ using namespace recording_detail;
 
 namespace {
 
-// The flat subset of YAML that EuRoC sensor files use: "key: value" at the top, one level of
-// nested keys (stored as "parent.key"), and [flow, sequences] that may span lines.
-struct YamlValue {
-  std::string text;
-  int line = 0;
-};
-using YamlMap = std::map<std::string, YamlValue>;
-
-// The line without its comment: '#' at the start or after a blank, outside quoted scalars (a
-// quote opens one only where a value starts, so "cam0's" in plain text is just a letter).
-std::string_view stripComment(std::string_view line) {
-  char quote = 0;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    const bool afterBlank = i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t';
-    if (quote) {
-      if (c == quote) quote = 0;
-    } else if ((c == '"' || c == '\'') &&
-               (afterBlank || line[i - 1] == '[' || line[i - 1] == ',')) {
-      quote = c;
-    } else if (c == '#' && afterBlank) {
-      return line.substr(0, i);
-    }
-  }
-  return line;
-}
-
-std::string_view unquote(std::string_view s) {
-  if (s.size() >= 2 && (s.front() == '"' || s.front() == '\'') && s.back() == s.front()) {
-    return s.substr(1, s.size() - 2);
-  }
-  return s;
-}
-
-class YamlReader {
- public:
-  YamlReader(const std::string& path, std::vector<std::string>& problems)
-      : path_(path), problems_(problems) {}
-
-  YamlMap read(std::string_view text) {
-    int number = 0;
-    while (!text.empty()) {
-      const std::size_t eol = text.find('\n');
-      readLine(text.substr(0, eol), ++number);
-      text.remove_prefix(eol == std::string_view::npos ? text.size() : eol + 1);
-    }
-    if (open_) problem(open_->line, "'[' is not closed; " + excerpt(openKey_) + " ignored");
-    return std::move(map_);
-  }
-
- private:
-  void problem(int line, const std::string& what) {
-    problems_.push_back(at(path_, line) + ": " + what);
-  }
-
-  void readLine(std::string_view raw, int number) {
-    const std::string_view line = stripComment(raw);
-    const std::string_view content = trim(line);
-    const std::size_t indent = line.find_first_not_of(" \t");
-    if (open_ && indent == 0 && content.find(':') != std::string_view::npos) {  // a new key
-      problem(open_->line, "'[' is not closed before line " + std::to_string(number) + "; " +
-                               excerpt(openKey_) + " ignored");
-      open_.reset();
-    }
-    if (open_) return continueSequence(content);
-    if (content.empty() || content.front() == '%' || content == "---" || content == "...") return;
-    std::size_t colon = content.find(": ");
-    if (colon == std::string_view::npos && content.back() == ':') colon = content.size() - 1;
-    if (colon == std::string_view::npos || colon == 0) {
-      return problem(number, "expected 'key: value', got " + excerpt(content) + "; line ignored");
-    }
-    const std::string_view key = trim(content.substr(0, colon));
-    std::string_view value = trim(content.substr(colon + 1));
-    if (value.starts_with("!!") && value.find(' ') == std::string_view::npos) value = {};  // tag
-    value = unquote(value);
-    if (indent == 0) {
-      parent_ = value.empty() ? std::string(key) : std::string();
-      store(std::string(key), value, number);
-    } else if (parent_.empty()) {
-      problem(number, "unexpected indentation before " + excerpt(key) + "; line ignored");
-    } else {
-      store(parent_ + "." + std::string(key), value, number);
-    }
-  }
-
-  void store(const std::string& key, std::string_view value, int number) {
-    if (value.starts_with('[') && value.find(']') == std::string_view::npos) {
-      open_ = YamlValue{std::string(value), number};
-      openKey_ = key;
-      return;
-    }
-    if (map_.count(key)) problem(number, excerpt(key) + " repeated; the later value is used");
-    map_[key] = YamlValue{std::string(value), number};
-  }
-
-  void continueSequence(std::string_view content) {
-    open_->text += ' ';
-    open_->text += content;
-    if (content.find(']') == std::string_view::npos) return;
-    const YamlValue value = std::move(*open_);
-    open_.reset();
-    store(openKey_, value.text, value.line);
-  }
-
-  const std::string& path_;
-  std::vector<std::string>& problems_;
-  YamlMap map_;
-  std::string parent_;             // the top-level key whose nested keys follow, if any
-  std::optional<YamlValue> open_;  // a '[' sequence still waiting for its ']'
-  std::string openKey_;
-};
-
-// "[a, b, c]" as exactly `count` finite numbers, or why not.
-std::optional<std::vector<double>> numberList(std::string_view text, std::size_t count,
+// A list of exactly `count` finite numbers, or why not.
+std::optional<std::vector<double>> numberList(const YAML::Node& node, std::size_t count,
                                               std::string& why) {
-  text = trim(text);
-  if (text.size() < 2 || text.front() != '[' || text.back() != ']') {
-    why = "expected [" + std::to_string(count) + " numbers], got " + excerpt(text);
+  if (!node.IsSequence()) {
+    why = "expected [" + std::to_string(count) + " numbers], got " + excerpt(valueText(node));
     return std::nullopt;
   }
   std::vector<double> numbers;
-  for (const std::string_view field : splitFields(text.substr(1, text.size() - 2))) {
-    const std::optional<double> v = parseDouble(field);
+  for (const YAML::Node& item : node) {
+    const std::optional<double> v = item.IsScalar() ? parseDouble(item.Scalar()) : std::nullopt;
     if (!v) {
-      why = excerpt(field) + " is not a finite number";
+      why = excerpt(valueText(item)) + " is not a finite number";
       return std::nullopt;
     }
     numbers.push_back(*v);
@@ -164,17 +52,22 @@ struct YamlFile {
 
 // T_BS's rotation; the identity (with a problem) unless it is a proper rotation.
 cv::Matx33d rotationBS(const YamlFile& yaml) {
+  if (const YamlValue* t = yaml.find("T_BS"); t && !t->node.IsMap() && !t->node.IsNull()) {
+    yaml.problem(*t, "T_BS", "expected rows, cols and data under it; identity T_BS used");
+    return cv::Matx33d::eye();
+  }
   const YamlValue* data = yaml.find("T_BS.data");
   if (!data) return cv::Matx33d::eye();
   for (const char* dim : {"T_BS.rows", "T_BS.cols"}) {
     const YamlValue* v = yaml.find(dim);
-    if (v && v->text != "4") {
-      yaml.problem(*v, dim, "expected 4, got " + excerpt(v->text) + "; identity T_BS used");
+    if (v && valueText(v->node) != "4") {
+      yaml.problem(*v, dim,
+                   "expected 4, got " + excerpt(valueText(v->node)) + "; identity T_BS used");
       return cv::Matx33d::eye();
     }
   }
   std::string why;
-  const std::optional<std::vector<double>> m = numberList(data->text, 16, why);
+  const std::optional<std::vector<double>> m = numberList(data->node, 16, why);
   if (!m) {
     yaml.problem(*data, "T_BS.data", why + "; identity T_BS used");
     return cv::Matx33d::eye();
@@ -201,12 +94,12 @@ void readStreamOrigin(const YamlFile& yaml, CameraInfo& camera) {
     return;
   }
   std::string why;
-  const std::optional<std::int64_t> t = parseTimestamp(origin->text, why);
+  const std::optional<std::int64_t> t = parseTimestamp(valueText(origin->node), why);
   if (!t) {
     yaml.problem(*origin, "microsnap_origin_ns", why + "; ignored");
     return;
   }
-  const std::optional<std::vector<double>> q = numberList(start->text, 4, why);
+  const std::optional<std::vector<double>> q = numberList(start->node, 4, why);
   if (!q) {
     yaml.problem(*start, "microsnap_start_wxyz", why + "; ignored");
     return;
@@ -226,10 +119,11 @@ void readStreamOrigin(const YamlFile& yaml, CameraInfo& camera) {
 double rateHz(const YamlFile& yaml, double max_hz) {
   const YamlValue* v = yaml.find("rate_hz");
   if (!v) return 0;
-  const std::optional<double> rate = parseDouble(v->text);
+  const std::optional<double> rate = parseDouble(valueText(v->node));
   if (!rate || *rate <= 0 || *rate > max_hz) {
-    yaml.problem(*v, "rate_hz",
-                 excerpt(v->text) + " is not a rate in (0, " + seconds(max_hz) + "] Hz; ignored");
+    yaml.problem(
+        *v, "rate_hz",
+        excerpt(valueText(v->node)) + " is not a rate in (0, " + seconds(max_hz) + "] Hz; ignored");
     return 0;
   }
   return *rate;
@@ -241,7 +135,7 @@ std::vector<double> requiredList(const YamlFile& yaml, const std::string& key, s
   const YamlValue* v = yaml.find(key);
   if (!v) throw RecordingError(yaml.path + ": no '" + key + ": " + form + "'");
   std::string why;
-  const std::optional<std::vector<double>> list = numberList(v->text, count, why);
+  const std::optional<std::vector<double>> list = numberList(v->node, count, why);
   if (!list) throw RecordingError(at(yaml.path, v->line) + ": " + key + ": " + why);
   return *list;
 }
@@ -252,7 +146,7 @@ void readResolution(const YamlFile& yaml, CameraInfo& camera) {
   for (const double side : wh) {
     if (side < 1 || side > kMaxSide_px || side != std::floor(side)) {
       const YamlValue& v = *yaml.find("resolution");
-      throw RecordingError(at(yaml.path, v.line) + ": resolution " + excerpt(v.text) +
+      throw RecordingError(at(yaml.path, v.line) + ": resolution " + excerpt(valueText(v.node)) +
                            " is not two whole numbers in 1.." +
                            std::to_string(static_cast<int>(kMaxSide_px)));
     }
@@ -262,9 +156,10 @@ void readResolution(const YamlFile& yaml, CameraInfo& camera) {
 }
 
 void readIntrinsics(const YamlFile& yaml, CameraInfo& camera) {
-  if (const YamlValue* model = yaml.find("camera_model"); model && model->text != "pinhole") {
-    throw RecordingError(at(yaml.path, model->line) + ": camera_model " + excerpt(model->text) +
-                         " is not supported (pinhole only)");
+  if (const YamlValue* model = yaml.find("camera_model");
+      model && valueText(model->node) != "pinhole") {
+    throw RecordingError(at(yaml.path, model->line) + ": camera_model " +
+                         excerpt(valueText(model->node)) + " is not supported (pinhole only)");
   }
   const std::vector<double> k = requiredList(yaml, "intrinsics", 4, "[fu, fv, cu, cv]");
   if (const std::string why =
@@ -280,15 +175,16 @@ void readIntrinsics(const YamlFile& yaml, CameraInfo& camera) {
 
 void readDistortion(const YamlFile& yaml, CameraInfo& camera) {
   const YamlValue* model = yaml.find("distortion_model");
-  if (!model || model->text == "none") return;
-  if (model->text != "radial-tangential" && model->text != "radtan") {
-    yaml.problem(*model, "distortion_model", excerpt(model->text) + " is not supported; ignored");
+  if (!model || valueText(model->node) == "none") return;
+  if (const std::string name = valueText(model->node);
+      name != "radial-tangential" && name != "radtan") {
+    yaml.problem(*model, "distortion_model", excerpt(name) + " is not supported; ignored");
     return;
   }
   const YamlValue* coefficients = yaml.find("distortion_coefficients");
   std::string why = "missing";
   const std::optional<std::vector<double>> d =
-      coefficients ? numberList(coefficients->text, 4, why) : std::nullopt;
+      coefficients ? numberList(coefficients->node, 4, why) : std::nullopt;
   if (!d) {
     yaml.problem(coefficients ? *coefficients : *model, "distortion_coefficients",
                  why + "; distortion ignored");
@@ -310,7 +206,7 @@ void readDistortion(const YamlFile& yaml, CameraInfo& camera) {
 
 CameraInfo parseCameraYaml(std::string_view text, const std::string& path,
                            std::vector<std::string>& problems) {
-  const YamlMap map = YamlReader(path, problems).read(text);
+  const YamlMap map = readYaml(text, path, problems);
   const YamlFile yaml{map, path, problems};
   CameraInfo camera;
   readResolution(yaml, camera);
@@ -324,7 +220,15 @@ CameraInfo parseCameraYaml(std::string_view text, const std::string& path,
 
 ImuInfo parseImuYaml(std::string_view text, const std::string& path,
                      std::vector<std::string>& problems) {
-  const YamlMap map = YamlReader(path, problems).read(text);
+  YamlMap map;
+  try {
+    map = readYaml(text, path, problems);
+  } catch (const RecordingError& e) {
+    // The frames remain replayable, and the gyro with them.
+    problems.push_back(std::string(e.what()) +
+                       "; IMU assumed aligned with the body (identity T_BS)");
+    return ImuInfo{};
+  }
   const YamlFile yaml{map, path, problems};
   return ImuInfo{rateHz(yaml, net::kMaxGyroRate_hz), rotationBS(yaml)};
 }
