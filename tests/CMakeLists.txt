@@ -34,6 +34,7 @@ add_executable(microsnap_tests
   route_test.cpp
   script_test.cpp
   send_test.cpp
+  sensor_yaml_test.cpp
   ui_helpers_test.cpp
   ui_session_test.cpp
   view_graph_test.cpp
