@@ -66,7 +66,7 @@ TEST(SensorYaml, ImuFileThatCannotBeReadFallsBackToTheIdentity) {
   for (const std::string& bad :
        {repeated("[", 100'000), "T_BS: " + repeated("[", 3000) + repeated("]", 3000),
         std::string("rate_hz: 20\nb: c: d\n"), std::string("- 1\n- 2\n"),
-        std::string("rate_hz: 20\n---\nrate_hz: 30\n")}) {
+        std::string("rate_hz: 20\n---\nrate_hz: 30\n"), std::string(", 0.0\nrate_hz: 20\n")}) {
     std::vector<std::string> problems;
     const ImuInfo imu = parseImuYaml(bad, "imu.yaml", problems);
     EXPECT_EQ(imu.R_BS, cv::Matx33d::eye());
@@ -162,14 +162,20 @@ TEST(SensorYaml, TagsAreIgnoredAndBlockListsRead) {
 
 TEST(SensorYaml, OneDocumentWithAMapAtTheTop) {
   EXPECT_EQ(cameraRefusal(kMinimalCameraYaml + "---\nrate_hz: 5\n"),
-            "s.yaml:6: a second YAML document, where a sensor file holds one; not read");
+            "s.yaml:5: a second YAML document, where a sensor file holds one; not read");
   EXPECT_EQ(cameraRefusal("- 1\n- 2\n"),
             "s.yaml:1: a list at the top, where a sensor file has keys; "
             "not read");
   EXPECT_EQ(cameraRefusal("%YAML:1.0\n---\njust words\n"),
             "s.yaml:3: a single value at the top, where a sensor file has keys; not read");
-  // No content, or a null document, is no keys, as it always was.
-  EXPECT_EQ(cameraRefusal("# a comment\n~\n"), "s.yaml: no 'resolution: [width, height]'");
+  EXPECT_EQ(cameraRefusal("# a comment\n~\n"),
+            "s.yaml:2: no keys read (a null document, or text yaml-cpp could not parse)");
+  // What yaml-cpp 0.7.0 reads as endless empty documents (found by fuzz_recording_csv).
+  EXPECT_EQ(cameraRefusal(", 0.0\n"),
+            "s.yaml:1: no keys read (a null document, or text yaml-cpp could not parse)");
+  EXPECT_EQ(cameraRefusal(kMinimalCameraYaml + "---\n, 0.0\n"),
+            "s.yaml:5: a second YAML document, where a sensor file holds one; not read");
+  // No content is no keys, as it always was.
   EXPECT_EQ(cameraRefusal(""), "s.yaml: no 'resolution: [width, height]'");
   EXPECT_EQ(cameraRefusal("%YAML:1.0\n# nothing\n---\n"),
             "s.yaml: no 'resolution: [width, height]'");

@@ -2,10 +2,12 @@
 #include "app/recording/yaml_reader.h"
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 
 #include <algorithm>
 #include <cstring>
 #include <optional>
+#include <sstream>
 
 #include "app/recording/internal.h"
 #include "app/recording/recording.h"
@@ -156,16 +158,59 @@ std::string closeOpenSequences(std::string_view text, const std::string& path,
   return out;
 }
 
+// The first line with content that is not a directive, a document marker or a comment; 0 if none.
+int firstContentLine(std::string_view text) {
+  int number = 0;
+  for (std::size_t from = 0; from < text.size();) {
+    const std::size_t eol = std::min(text.find('\n', from), text.size());
+    const std::string_view content = trim(scanLine(text.substr(from, eol - from)).content);
+    ++number;
+    if (!content.empty() && !content.starts_with('%') && content != "---" && content != "...") {
+      return number;
+    }
+    from = eol + 1;
+  }
+  return 0;
+}
+
 std::string lineOf(const std::string& path, const YAML::Mark& mark) {
   return mark.line >= 0 ? at(path, mark.line + 1) : path;  // yaml-cpp counts lines from 0
 }
 
+// How many documents yaml-cpp finds, up to two, and where the second starts.
+struct DocumentCounter : YAML::EventHandler {
+  int documents = 0;
+  YAML::Mark second = YAML::Mark::null_mark();
+
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents == 2) second = mark;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 // The one document of the text, its top level a map (nullopt for an empty one), or RecordingError
 // naming the file and, where yaml-cpp gives one, the line.
 std::optional<YAML::Node> loadDocument(const std::string& text, const std::string& path) {
-  std::vector<YAML::Node> documents;
+  YAML::Node top;
+  DocumentCounter counter;
   try {
-    documents = YAML::LoadAll(text);
+    top = YAML::Load(text);
+    // Counted up to two, not loaded with YAML::LoadAll: on a line opening with ',' yaml-cpp 0.7.0
+    // returns empty documents without end, and LoadAll collects them until memory runs out.
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    while (counter.documents < 2 && parser.HandleNextDocument(counter)) {
+    }
   } catch (const YAML::DeepRecursion& e) {
     throw RecordingError(lineOf(path, e.mark) + ": nested deeper than yaml-cpp reads (" +
                          std::to_string(e.depth()) + " levels); not read");
@@ -175,13 +220,18 @@ std::optional<YAML::Node> loadDocument(const std::string& text, const std::strin
   } catch (const std::exception& e) {  // YAML::Exception, or an internal error of yaml-cpp's
     throw RecordingError(path + ": not read by yaml-cpp: " + e.what());
   }
-  if (documents.size() > 1) {
-    throw RecordingError(lineOf(path, documents[1].Mark()) +
+  if (top.IsNull()) {
+    // Also what yaml-cpp returns, without an exception, for some text it cannot parse.
+    const int content = firstContentLine(text);
+    if (!content) return std::nullopt;  // no text, only comments and directives: no keys
+    throw RecordingError(at(path, content) +
+                         ": no keys read (a null document, or text yaml-cpp could not parse)");
+  }
+  if (counter.documents > 1) {
+    throw RecordingError(lineOf(path, counter.second) +
                          ": a second YAML document, where a sensor file holds one; not read");
   }
-  const YAML::Node top = documents.empty() ? YAML::Node() : documents[0];
   if (top.IsMap()) return top;
-  if (top.IsNull()) return std::nullopt;  // no text, only comments, or "~": no keys
   throw RecordingError(lineOf(path, top.Mark()) + ": " +
                        (top.IsSequence() ? "a list" : "a single value") +
                        " at the top, where a sensor file has keys; not read");
