@@ -41,6 +41,16 @@ endif()
 # including a layer a target does not link fails to compile.
 function(microsnap_expose target folder)
   set(dir ${PROJECT_BINARY_DIR}/include/${target})
+  # A link left by an earlier layout on the way to the new one is removed (the
+  # link only: file(REMOVE) never follows it into the source tree).
+  set(path ${dir})
+  string(REPLACE "/" ";" parts ${folder})
+  foreach(part IN LISTS parts)
+    set(path ${path}/${part})
+    if(IS_SYMLINK ${path})
+      file(REMOVE ${path})
+    endif()
+  endforeach()
   get_filename_component(parent ${dir}/${folder} DIRECTORY)
   file(MAKE_DIRECTORY ${parent})
   file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${dir}/${folder} SYMBOLIC)

@@ -3,12 +3,8 @@
 #   recording, pipeline  <-  stream  <-  simulation  <-  cli options
 #   <-  send, window_session  <-  bench, cli commands  <-  microsnap, microsnap-send
 
-# The EuRoC/ASL recording reader and writer, alone so a fuzz target can link just it.
-add_library(microsnap_recording STATIC recording.cpp)
-microsnap_expose(microsnap_recording app)
-target_link_libraries(microsnap_recording
-  PUBLIC opencv_core Eigen3::Eigen
-  PRIVATE microsnap_limits microsnap_warnings)
+# The EuRoC/ASL recording reader and writer (recording/README.md).
+add_subdirectory(recording)
 
 foreach(folder report pipeline stream simulation send window_session bench cli)
   add_subdirectory(${folder})

@@ -9,7 +9,7 @@
 #include <thread>
 
 #include "app/pipeline/image_decode.h"
-#include "app/recording.h"
+#include "app/recording/recording.h"
 #include "app/send/capture_items.h"
 #include "app/simulation/script_items.h"
 #include "app/stream/pacer.h"

@@ -13,7 +13,7 @@
 
 #include "app/pipeline/pipeline.h"
 #include "app/pipeline/target_plan.h"
-#include "app/recording.h"
+#include "app/recording/recording.h"
 #include "app/stream/stream_processor.h"
 #include "net/stream.h"
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "app/recording.h"
+#include "app/recording/recording.h"
 #include "app/report/json.h"
 #include "app/stream/frame_json.h"
 
