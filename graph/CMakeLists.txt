@@ -2,7 +2,9 @@
 add_library(microsnap_graph STATIC
   bearing_index.cpp
   microsnapshot.cpp
+  microsnapshot_params.cpp
   orientation_tracker.cpp
+  param_table.cpp
   route.cpp
   view_graph.cpp)
 target_include_directories(microsnap_graph PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,11 +1,9 @@
 #include "graph/microsnapshot.h"
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <opencv2/core.hpp>
-#include <sstream>
 #include <stdexcept>
 
 #include "graph/orientation_tracker.h"
@@ -21,62 +19,7 @@ double elapsed_ms(std::chrono::steady_clock::time_point since) {
       .count();
 }
 
-template <typename T>
-void parseInto(const std::string& name, const std::string& value, T& out, double lo, double hi) {
-  double v = 0.0;
-  const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
-  if (ec != std::errc() || end != value.data() + value.size() || !std::isfinite(v) || v < lo ||
-      v > hi) {
-    std::ostringstream m;
-    m << "stage parameter " << name << ": '" << value << "' is not a number in [" << lo << ", "
-      << hi << "]";
-    throw std::invalid_argument(m.str());
-  }
-  if constexpr (std::is_integral_v<T>) {
-    if (v != std::floor(v))
-      throw std::invalid_argument("stage parameter " + name + ": '" + value +
-                                  "' is not a whole number");
-  }
-  out = static_cast<T>(v);
-}
-
 }  // namespace
-
-void MicrosnapshotParams::set(const std::string& name, const std::string& value) {
-  if (name == "persistenceFrames") return parseInto(name, value, persistenceFrames, 1, 100);
-  if (name == "persistenceGate_px") return parseInto(name, value, persistenceGate_px, 1, 1000);
-  if (name == "persistenceDistance") return parseInto(name, value, persistenceDistance, 0, 2);
-  if (name == "maxPerFrame") return parseInto(name, value, maxPerFrame, 1, 10000);
-  if (name == "matchDistance") return parseInto(name, value, matchDistance, 0, 2);
-  if (name == "matchRatio") return parseInto(name, value, matchRatio, 0, 1);
-  if (name == "connections") return parseInto(name, value, connections, 1, 1000);
-  if (name == "guardThreshold") return parseInto(name, value, guardThreshold, 0, 1);
-  if (name == "guardMinExpected") return parseInto(name, value, guardMinExpected, 0, 1000);
-  if (name == "guardRadius_px") return parseInto(name, value, guardRadius_px, 0, 1000);
-  if (name == "localMargin_deg") return parseInto(name, value, localMargin_deg, 0, 180);
-  if (name == "wideSlice") return parseInto(name, value, wideSlice, 0, 1e9);
-  if (name == "wideEvery") return parseInto(name, value, wideEvery, 1, 1e6);
-  if (name == "refindRadius_deg") return parseInto(name, value, refindRadius_deg, 0, 360);
-  if (name == "closureSlack_deg") return parseInto(name, value, closureSlack_deg, 0, 360);
-  if (name == "gyroDrift_deg_s") return parseInto(name, value, gyroDrift_deg_s, 0, 360);
-  if (name == "gapBridge_s") return parseInto(name, value, gapBridge_s, 0, 60);
-  if (name == "seed") return parseInto(name, value, seed, 0, 1.8e19);
-  throw std::invalid_argument("unknown stage parameter '" + name + "'");
-}
-
-std::string MicrosnapshotParams::toString() const {
-  std::ostringstream s;
-  s << "persistenceFrames=" << persistenceFrames << " persistenceGate_px=" << persistenceGate_px
-    << " persistenceDistance=" << persistenceDistance << " maxPerFrame=" << maxPerFrame
-    << " matchDistance=" << matchDistance << " matchRatio=" << matchRatio
-    << " connections=" << connections << " guardThreshold=" << guardThreshold
-    << " guardMinExpected=" << guardMinExpected << " guardRadius_px=" << guardRadius_px
-    << " localMargin_deg=" << localMargin_deg << " wideSlice=" << wideSlice
-    << " wideEvery=" << wideEvery << " refindRadius_deg=" << refindRadius_deg
-    << " closureSlack_deg=" << closureSlack_deg << " gyroDrift_deg_s=" << gyroDrift_deg_s
-    << " gapBridge_s=" << gapBridge_s << " seed=" << seed;
-  return s.str();
-}
 
 MicrosnapshotStage::MicrosnapshotStage(const features::PinholeCamera& camera,
                                        const MicrosnapshotParams& params)

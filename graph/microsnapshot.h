@@ -7,11 +7,13 @@
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "features/camera_model.h"
 #include "graph/bearing_index.h"
+#include "graph/param_table.h"
 #include "graph/route.h"
 #include "graph/view_graph.h"
 
@@ -39,10 +41,15 @@ struct MicrosnapshotParams {
                                       // gyro: the last nodes seen stand for the view
   std::uint64_t seed = 1;             // for the random choice of connections
 
-  // Sets a parameter by name from text; throws std::invalid_argument naming it.
+  // Sets a parameter by name from text (stageParamTable()'s rules); throws
+  // std::invalid_argument naming it.
   void set(const std::string& name, const std::string& value);
   [[nodiscard]] std::string toString() const;
 };
+
+// Every parameter of the stage: its range, unit, help and Settings slider
+// (graph/microsnapshot_params.cpp).  Defaults are the struct's.
+std::span<const ParamRow<MicrosnapshotParams>> stageParamTable();
 
 // What the stage is given per frame.
 struct FrameInput {
