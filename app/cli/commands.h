@@ -18,8 +18,8 @@ namespace microsnap::app {
 std::string bundledPanoramaPath();
 
 // U-SURF options shared by the commands: --threshold, --octaves, --layers,
-// --max-keypoints, --sample-step, with the configuration of our speed and
-// quality targets as defaults (threshold 1000, 3 octaves, 2 layers).
+// --max-keypoints, --sample-step, with the pipeline's U-SURF (PipelineParams::
+// usurf: threshold 1000, 3 octaves, 2 layers) as defaults, every keypoint kept.
 extern const std::set<std::string> kUsurfOptions;
 features::UsurfParams usurfParamsFrom(const Options& options);
 

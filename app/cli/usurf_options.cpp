@@ -1,4 +1,5 @@
 #include "app/cli/commands.h"
+#include "app/pipeline/pipeline.h"
 
 namespace microsnap::app {
 
@@ -14,12 +15,16 @@ const std::set<std::string> kUsurfOptions = {"threshold", "octaves", "layers", "
                                              "sample-step"};
 
 features::UsurfParams usurfParamsFrom(const Options& o) {
-  features::UsurfParams p;
-  p.hessianThreshold = o.real("threshold", 1000.0, 0.0, 1e9);
-  p.nOctaves = o.integer("octaves", 3, 1, 6);
-  p.nOctaveLayers = o.integer("layers", 2, 1, 8);
+  // The pipeline's U-SURF, every keypoint kept: these commands measure the detector.
+  const features::UsurfParams d = PipelineParams{}.usurf;
+  const graph::ParamInfo& threshold =
+      graph::findParam(pipelineParamTable(), "hessianThreshold")->info;
+  features::UsurfParams p = d;
+  p.hessianThreshold = o.real("threshold", d.hessianThreshold, threshold.min, threshold.max);
+  p.nOctaves = o.integer("octaves", d.nOctaves, 1, 6);
+  p.nOctaveLayers = o.integer("layers", d.nOctaveLayers, 1, 8);
   p.maxKeypoints = o.integer("max-keypoints", 0, 0, 1000000);
-  p.initSampleStep = o.integer("sample-step", 1, 1, 8);
+  p.initSampleStep = o.integer("sample-step", d.initSampleStep, 1, 8);
   return p;
 }
 

@@ -1,7 +1,7 @@
 # The processing every mode shares: decode, U-SURF, the stage, the target plan, the route.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
-add_library(microsnap_pipeline STATIC image_decode.cpp pipeline.cpp)
+add_library(microsnap_pipeline STATIC image_decode.cpp pipeline.cpp pipeline_params.cpp)
 target_include_directories(microsnap_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(microsnap_pipeline
   PUBLIC microsnap_graph microsnap_features microsnap_limits microsnap_report opencv_imgproc

@@ -25,50 +25,7 @@ std::string fmt(double v) {
   return b;
 }
 
-features::UsurfParams usurfParamsOf(const PipelineParams& params) {
-  features::UsurfParams up;
-  up.hessianThreshold = params.hessianThreshold;
-  up.nOctaveLayers = 2;
-  up.maxKeypoints = params.rawFeatures;
-  return up;
-}
-
 }  // namespace
-
-void PipelineParams::set(const std::string& name, const std::string& value) {
-  auto number = [&](double lo, double hi) {
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(value, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != value.size() || !std::isfinite(v) || v < lo || v > hi) {
-      throw std::invalid_argument("parameter " + name + ": '" + value + "' is not a number in [" +
-                                  fmt(lo) + ", " + fmt(hi) + "]");
-    }
-    return v;
-  };
-  if (name == "hessianThreshold") {
-    hessianThreshold = number(0, 1e9);
-  } else if (name == "rawFeatures") {
-    rawFeatures = static_cast<int>(number(1, 100000));
-  } else if (name == "priorNodes") {
-    priorNodes = static_cast<int>(number(0, 1e7));
-  } else if (name == "routeAlgorithm") {
-    if (value == "dijkstra") {
-      routeAlgorithm = graph::RouteAlgorithm::Dijkstra;
-    } else if (value == "astar") {
-      routeAlgorithm = graph::RouteAlgorithm::AStar;
-    } else {
-      throw std::invalid_argument("parameter routeAlgorithm: '" + value +
-                                  "' is neither dijkstra nor astar");
-    }
-  } else {
-    stage.set(name, value);
-  }
-}
 
 Pipeline::Pipeline(const features::PinholeCamera& camera, const PipelineParams& params,
                    const StreamOrigin& origin)
@@ -76,7 +33,7 @@ Pipeline::Pipeline(const features::PinholeCamera& camera, const PipelineParams& 
       params_(params),
       origin_(origin),
       tracker_(origin.start, origin.origin_ns),
-      usurf_(usurfParamsOf(params)),
+      usurf_(params.usurf),
       stage_(camera, params.stage) {
   // The stream's own numbers, bounded before anything is sized or divided by them.
   if (const std::string why = net::cameraProblem(camera.width, camera.height, camera.fx, camera.fy,

@@ -17,21 +17,33 @@
 #include "features/usurf.h"
 #include "graph/microsnapshot.h"
 #include "graph/orientation_tracker.h"
+#include "graph/param_table.h"
 #include "graph/route.h"
 
 namespace microsnap::app {
 
 // What runs besides the stage's own parameters (set by `param` lines too).
 struct PipelineParams {
-  double hessianThreshold = 1000.0;
-  int rawFeatures = 300;  // U-SURF keeps the strongest N per frame (thesis: 200-300 raw)
+  // U-SURF as our speed and quality targets were measured: threshold 1000, 3
+  // octaves of 2 layers (Bay's four filter sizes per octave), the strongest
+  // 300 per frame (thesis: 200-300 raw).
+  features::UsurfParams usurf{.hessianThreshold = 1000.0, .nOctaveLayers = 2, .maxKeypoints = 300};
   graph::RouteAlgorithm routeAlgorithm = graph::RouteAlgorithm::Dijkstra;
   graph::MicrosnapshotParams stage;
   int priorNodes = 0;  // benchmarks: random nodes added before the first frame
 
-  // Sets a pipeline or stage parameter by name; std::invalid_argument if unknown or bad.
+  // Sets a pipeline or stage parameter by name (pipelineParamTable()'s rules,
+  // then graph::stageParamTable()'s); std::invalid_argument if unknown or bad.
   void set(const std::string& name, const std::string& value);
 };
+
+// The pipeline's own parameters (app/pipeline/pipeline_params.cpp); the
+// stage's are graph::stageParamTable().  Defaults are the struct's.
+std::span<const graph::ParamRow<PipelineParams>> pipelineParamTable();
+// Every parameter set() takes, the pipeline's then the stage's, two lines
+// each (name, values, default; what it does): `microsnap help params`, and
+// the list in docs/HEADLESS.md.
+std::string parametersHelp();
 
 struct StageTimes {
   double render_ms = 0, decode_ms = 0, features_ms = 0, persistence_ms = 0, matching_ms = 0,

@@ -32,8 +32,8 @@ const fs::path& scratch() {
 }
 
 void write(const fs::path& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(),
-                                                                 static_cast<long>(bytes.size()));
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(bytes.data(), static_cast<long>(bytes.size()));
 }
 
 // The recording's items in time order, as RecordingItems hands them to replay.
@@ -50,8 +50,8 @@ void replay(const app::Recording& r, app::StreamProcessor& p) {
     if (!batch.readings.empty()) p.consume(std::move(batch));
     std::string error;
     if (auto bytes = r.readFrame(i, &error)) {
-      p.consume(net::FrameItem{static_cast<std::uint32_t>(i), r.frames()[i].t_ns,
-                               std::move(*bytes), r.frames()[i].file});
+      p.consume(net::FrameItem{static_cast<std::uint32_t>(i), r.frames()[i].t_ns, std::move(*bytes),
+                               r.frames()[i].file});
     }
   }
   p.consume(net::EndItem{"end of recording"});
@@ -76,7 +76,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const app::Recording r = app::Recording::open(root.string());
     app::PipelineParams params;
-    params.rawFeatures = 50;
+    params.usurf.maxKeypoints = 50;
     app::StreamProcessor processor(params, app::TargetPlan{}, {}, {});
     replay(r, processor);
   } catch (const app::RecordingError&) {

@@ -27,7 +27,10 @@ double aDouble(FuzzedDataProvider& in, double lo, double hi) {
       return in.ConsumeFloatingPoint<double>();  // any finite value
     case 1: {
       const double special[] = {std::numeric_limits<double>::quiet_NaN(),
-                                std::numeric_limits<double>::infinity(), -0.0, 4.9e-324, 1e300,
+                                std::numeric_limits<double>::infinity(),
+                                -0.0,
+                                4.9e-324,
+                                1e300,
                                 -1e300};
       return special[in.ConsumeIntegralInRange<int>(0, 5)];
     }
@@ -105,7 +108,7 @@ net::FrameItem frame(FuzzedDataProvider& in, const net::Hello* h, std::int64_t& 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   FuzzedDataProvider in(data, size);
   app::PipelineParams params;
-  params.rawFeatures = 50;
+  params.usurf.maxKeypoints = 50;
   app::StreamProcessor processor(params, app::TargetPlan{}, {}, {});
   std::int64_t clock_ns = 1'000'000'000;
   std::uint32_t frameId = 0;

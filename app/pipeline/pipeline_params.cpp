@@ -1,0 +1,51 @@
+// The pipeline's parameter table: U-SURF's threshold and keypoint count, the
+// route's algorithm, the benchmarks' prior nodes.  The stage's own are in
+// graph/microsnapshot_params.cpp; set() and the help read both.
+#include <array>
+#include <string_view>
+
+#include "app/pipeline/pipeline.h"
+
+namespace microsnap::app {
+
+namespace {
+
+using P = PipelineParams;
+using features::UsurfParams;
+using graph::row;
+
+constexpr std::string_view kRouteAlgorithms[] = {"dijkstra", "astar"};  // by RouteAlgorithm
+static_assert(static_cast<int>(graph::RouteAlgorithm::Dijkstra) == 0 &&
+              static_cast<int>(graph::RouteAlgorithm::AStar) == 1);
+
+constexpr std::array kPipelineParams = {
+    row<P, &P::usurf, &UsurfParams::hessianThreshold>(
+        {"hessianThreshold", graph::ParamType::Real, 0, 1e9, "",
+         "U-SURF's minimum det(H) of a keypoint (pixel values 0..255)"}),
+    row<P, &P::usurf, &UsurfParams::maxKeypoints>(
+        {"rawFeatures", graph::ParamType::Integer, 1, 100000, "features",
+         "U-SURF keeps the strongest N per frame (thesis: 200-300 raw)"}),
+    row<P, &P::routeAlgorithm>({"routeAlgorithm", graph::ParamType::Choice, 0, 1, "",
+                                "LEMON's Dijkstra or an exact A* (routes of the same length)",
+                                kRouteAlgorithms}),
+    row<P, &P::priorNodes>({"priorNodes", graph::ParamType::Integer, 0, 1e7, "nodes",
+                            "benchmarks: random nodes added before the first frame"}),
+};
+
+}  // namespace
+
+std::span<const graph::ParamRow<PipelineParams>> pipelineParamTable() {
+  return kPipelineParams;
+}
+
+void PipelineParams::set(const std::string& name, const std::string& value) {
+  if (!graph::setParam(pipelineParamTable(), *this, name, value)) stage.set(name, value);
+}
+
+std::string parametersHelp() {
+  return "Pipeline (app/pipeline/pipeline.h):\n" + graph::describeParams(pipelineParamTable()) +
+         "Microsnapshot stage (graph/microsnapshot.h):\n" +
+         graph::describeParams(graph::stageParamTable());
+}
+
+}  // namespace microsnap::app
