@@ -81,10 +81,14 @@ struct Thumbnails {
   }
 };
 
-// A parameter the Settings panel can change.
+// A parameter the Settings panel can change: a row of the stage's parameter
+// table, copied (the processing judges what is posted by the same row).
 struct Setting {
   std::string name, help;
-  double value = 0, defaultValue = 0, min = 0, max = 1;
+  std::string values;  // what the processing accepts, in words: "a number in [0, 360] deg"
+  double value = 0, defaultValue = 0;
+  double min = 0, max = 1;              // what the processing accepts (a typed value)
+  double sliderMin = 0, sliderMax = 1;  // where a drag goes, within [min, max]
   bool integer = false;
 };
 

@@ -44,9 +44,9 @@ namespace {
 // Open a recording folder or a script: a path, or picked in the browser.
 void openControls(Controls& c, UiState& ui) {
   ImGui::SetNextItemWidth(-60);
-  const bool enter = ImGui::InputTextWithHint("##open", "recording folder or .msnap script",
-                                              ui.openPath, sizeof ui.openPath,
-                                              ImGuiInputTextFlags_EnterReturnsTrue);
+  const bool enter =
+      ImGui::InputTextWithHint("##open", "recording folder or .msnap script", ui.openPath,
+                               sizeof ui.openPath, ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::SameLine();
   if ((ImGui::Button("Open") || enter) && ui.openPath[0] != 0) c.postOpen(ui.openPath);
   if (ImGui::Button(ui.browsing ? "Close browser" : "Browse ...")) {
@@ -58,8 +58,8 @@ void openControls(Controls& c, UiState& ui) {
   ImGui::BeginChild("browser", ImVec2(0, 120), true);
   std::optional<std::filesystem::path> go;
   if (ImGui::Selectable("..")) go = ui.folder.dir.parent_path();
-  if (!ui.folder.error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s",
-                                                   ui.folder.error.c_str());
+  if (!ui.folder.error.empty())
+    ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", ui.folder.error.c_str());
   using Kind = FolderListing::Entry::Kind;
   for (const FolderListing::Entry& e : ui.folder.entries) {
     const std::string label = e.kind == Kind::Recording ? "[recording] " + e.name
@@ -158,23 +158,26 @@ void settingsPanel(const ViewSnapshot& s, Controls& c) {
     double v = p.value;
     ImGui::PushID(p.name.c_str());
     ImGui::SetNextItemWidth(95);
+    // A drag stays within the slider's range; Ctrl+click types any value,
+    // which the processing accepts or refuses (settingsError) by the table.
     if (p.integer) {
       int i = static_cast<int>(std::lround(v));
-      changed = ImGui::DragInt(p.name.c_str(), &i, 0.2f, static_cast<int>(p.min),
-                               static_cast<int>(p.max));
+      changed = ImGui::DragInt(p.name.c_str(), &i, 0.2f, static_cast<int>(p.sliderMin),
+                               static_cast<int>(p.sliderMax));
       v = i;
     } else {
       float f = static_cast<float>(v);
-      changed = ImGui::DragFloat(p.name.c_str(), &f, static_cast<float>((p.max - p.min) / 500),
-                                 static_cast<float>(p.min), static_cast<float>(p.max), "%.3f");
+      changed = ImGui::DragFloat(
+          p.name.c_str(), &f, static_cast<float>((p.sliderMax - p.sliderMin) / 500),
+          static_cast<float>(p.sliderMin), static_cast<float>(p.sliderMax), "%.3f");
       v = f;
     }
     if (ImGui::IsItemHovered()) {
-      ImGui::SetTooltip("%s\ndefault %g", p.help.c_str(), p.defaultValue);
+      ImGui::SetTooltip("%s\n%s, default %g", p.help.c_str(), p.values.c_str(), p.defaultValue);
     }
     if (changed) {
       char text[32];
-      std::snprintf(text, sizeof text, "%.9g", std::clamp(v, p.min, p.max));
+      std::snprintf(text, sizeof text, "%.9g", v);
       c.postSetting(p.name, text);
     }
     ImGui::PopID();

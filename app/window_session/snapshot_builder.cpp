@@ -23,62 +23,6 @@ ui::FeatureState stateOf(graph::Association a) {
   return ui::FeatureState::Raw;
 }
 
-// The stage's parameters the Settings panel offers, with bounds for its sliders.
-struct SettingSpec {
-  const char* name;
-  double min, max;
-  bool integer;
-  const char* help;
-};
-constexpr SettingSpec kSettings[] = {
-    {"persistenceFrames", 1, 10, true, "frames in a row a feature must be seen"},
-    {"persistenceGate_px", 1, 50, false, "frame-to-frame search radius, px"},
-    {"persistenceDistance", 0.05, 1, false, "descriptor distance, frame to frame"},
-    {"maxPerFrame", 1, 200, true, "hard cap of persistent features per frame"},
-    {"matchDistance", 0.05, 1, false, "descriptor distance for the same feature in the graph"},
-    {"matchRatio", 0.5, 1, false, "best match must beat the second by this ratio"},
-    {"connections", 1, 20, true, "arcs per new feature to features that left the view"},
-    {"guardThreshold", 0, 1, false, "context agreement a re-found feature needs"},
-    {"guardMinExpected", 0, 20, true, "fewer expected neighbours: not enough context"},
-    {"guardRadius_px", 0.5, 10, false, "a neighbour is seen this close to a detection, px"},
-    {"refindRadius_deg", 0, 10, false, "how far a re-found node may sit from its bearing"},
-    {"gyroDrift_deg_s", 0, 10, false, "plus this per second since it was seen"},
-    {"closureSlack_deg", 0, 60, false, "plus this when it closes a loop"},
-    {"localMargin_deg", 0, 60, false, "nodes this far beyond the view are matched every frame"},
-    {"wideEvery", 1, 100, true, "a pass over the whole graph every this many frames"},
-    {"gapBridge_s", 0, 60, false, "a featureless view this long is crossed by the gyro, s"},
-};
-
-double valueOf(const graph::MicrosnapshotParams& p, const std::string& name) {
-  if (name == "persistenceFrames") return p.persistenceFrames;
-  if (name == "persistenceGate_px") return p.persistenceGate_px;
-  if (name == "persistenceDistance") return p.persistenceDistance;
-  if (name == "maxPerFrame") return p.maxPerFrame;
-  if (name == "matchDistance") return p.matchDistance;
-  if (name == "matchRatio") return p.matchRatio;
-  if (name == "connections") return p.connections;
-  if (name == "guardThreshold") return p.guardThreshold;
-  if (name == "guardMinExpected") return p.guardMinExpected;
-  if (name == "guardRadius_px") return p.guardRadius_px;
-  if (name == "refindRadius_deg") return p.refindRadius_deg;
-  if (name == "gyroDrift_deg_s") return p.gyroDrift_deg_s;
-  if (name == "closureSlack_deg") return p.closureSlack_deg;
-  if (name == "localMargin_deg") return p.localMargin_deg;
-  if (name == "wideEvery") return p.wideEvery;
-  if (name == "gapBridge_s") return p.gapBridge_s;
-  return 0;
-}
-
-std::vector<ui::Setting> settingsOf(const graph::MicrosnapshotParams& now) {
-  const graph::MicrosnapshotParams defaults;
-  std::vector<ui::Setting> out;
-  for (const SettingSpec& s : kSettings) {
-    out.push_back(
-        {s.name, s.help, valueOf(now, s.name), valueOf(defaults, s.name), s.min, s.max, s.integer});
-  }
-  return out;
-}
-
 void frameOf(const PipelineFrame& f, ui::ViewSnapshot& s) {
   const graph::FrameReport& r = f.report;
   s.raw = r.raw;
@@ -166,6 +110,19 @@ void push(std::deque<T>& d, T v) {
 }
 
 }  // namespace
+
+std::vector<ui::Setting> settingsOf(const graph::MicrosnapshotParams& now) {
+  const graph::MicrosnapshotParams defaults;
+  std::vector<ui::Setting> out;
+  for (const graph::ParamRow<graph::MicrosnapshotParams>& r : graph::stageParamTable()) {
+    const graph::ParamInfo& i = r.info;
+    if (!i.inSettings()) continue;
+    out.push_back({std::string(i.name), std::string(i.description), graph::valuesOf(i), r.get(now),
+                   r.get(defaults), i.min, i.max, i.sliderMin, i.sliderMax,
+                   i.type == graph::ParamType::Integer});
+  }
+  return out;
+}
 
 void SnapshotBuilder::reset(std::string source) {
   source_ = std::move(source);

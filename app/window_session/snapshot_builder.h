@@ -12,11 +12,15 @@
 #include <string>
 #include <vector>
 
-#include "app/stream/item_source.h"
 #include "app/pipeline/pipeline.h"
+#include "app/stream/item_source.h"
 #include "ui/snapshot.h"
 
 namespace microsnap::app {
+
+// The Settings panel's parameters: the rows of graph::stageParamTable() that
+// have a slider, with their values in `now`, defaults, ranges and help.
+std::vector<ui::Setting> settingsOf(const graph::MicrosnapshotParams& now);
 
 class SnapshotBuilder {
  public:
@@ -55,7 +59,7 @@ class SnapshotBuilder {
   using Clock = std::chrono::steady_clock;
   std::string source_;
   std::uint64_t sequence_ = 0, processed_ = 0;
-  std::shared_ptr<ui::ViewSnapshot> last_;  // what rerouted() copies
+  std::shared_ptr<ui::ViewSnapshot> last_;                     // what rerouted() copies
   std::vector<std::optional<features::Bearing>> trueBearing_;  // by node id, where first seen
   std::int64_t closuresAccepted_ = 0, closuresRejected_ = 0, closuresImplausible_ = 0;
   Clock::time_point lastFrame_ = Clock::now();
