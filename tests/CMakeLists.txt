@@ -58,6 +58,9 @@ set_tests_properties(cli.bench_prints_json PROPERTIES
 add_test(NAME cli.bad_option_is_named COMMAND microsnap bench features --views many)
 set_tests_properties(cli.bad_option_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "--views expects a whole number in 2..10000, got 'many'")
+add_test(NAME cli.help_lists_the_parameters COMMAND microsnap help params)
+set_tests_properties(cli.help_lists_the_parameters PROPERTIES
+  PASS_REGULAR_EXPRESSION "persistenceFrames +a whole number in \\[1, 100\\] frames \\(3\\)")
 add_test(NAME cli.missing_panorama_is_named
   COMMAND microsnap demo features --panorama ${CMAKE_CURRENT_BINARY_DIR}/no-such-file.jpg)
 set_tests_properties(cli.missing_panorama_is_named PROPERTIES

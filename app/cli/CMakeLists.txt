@@ -9,7 +9,7 @@ target_link_libraries(microsnap_options
   PRIVATE microsnap_warnings)
 
 add_library(microsnap_commands STATIC
-  headless_command.cpp live_command.cpp replay_command.cpp send_command.cpp)
+  headless_command.cpp live_command.cpp replay_command.cpp send_command.cpp usage.cpp)
 set_target_properties(microsnap_commands PROPERTIES UNITY_BUILD ${MICROSNAP_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
 target_include_directories(microsnap_commands PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(microsnap_commands PRIVATE

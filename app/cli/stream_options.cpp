@@ -14,7 +14,7 @@ const std::set<std::string> kStreamOptions = {"params-from", "param", "seed", "t
 
 const char* const kStreamOptionsHelp =
     R"(  --params-from SCRIPT  take the seed and `param` lines of a headless script
-  --param N=V[,N=V...]  set pipeline parameters (docs/HEADLESS.md lists them)
+  --param N=V[,N=V...]  set parameters by name (`microsnap help params` lists them)
   --seed N              the stage's random seed (1)
   --target AZ,EL        route to the node nearest this bearing, degrees (world frame:
                         the sender's start orientation)
