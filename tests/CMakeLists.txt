@@ -25,6 +25,7 @@ add_executable(microsnap_tests
   net_session_test.cpp
   net_stream_test.cpp
   orientation_tracker_test.cpp
+  param_table_test.cpp
   pipeline_bounds_test.cpp
   reassembler_test.cpp
   redraw_pacer_test.cpp
@@ -43,7 +44,8 @@ target_link_libraries(microsnap_tests PRIVATE microsnap_app microsnap_net GTest:
 target_compile_definitions(microsnap_tests PRIVATE
   MICROSNAP_TEST_PANORAMA="${PROJECT_SOURCE_DIR}/assets/pannellum/examplepano_4096x2048.jpg"
   MICROSNAP_TEST_EUROC="${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt"
-  MICROSNAP_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
+  MICROSNAP_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts"
+  MICROSNAP_TEST_DOCS="${PROJECT_SOURCE_DIR}/docs")
 set_target_properties(microsnap_tests PROPERTIES UNITY_BUILD ${MICROSNAP_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
 gtest_discover_tests(microsnap_tests DISCOVERY_TIMEOUT 60)
 
