@@ -20,7 +20,8 @@ function(microsnap_layer_tests layer)
   target_compile_definitions(${target} PRIVATE
     MICROSNAP_TEST_PANORAMA="${PROJECT_SOURCE_DIR}/assets/pannellum/examplepano_4096x2048.jpg"
     MICROSNAP_TEST_EUROC="${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt"
-    MICROSNAP_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
+    MICROSNAP_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts"
+    MICROSNAP_TEST_DOCS="${PROJECT_SOURCE_DIR}/docs")
   set_target_properties(${target} PROPERTIES UNITY_BUILD ${MICROSNAP_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60)
 endfunction()
@@ -42,6 +43,9 @@ set_tests_properties(cli.bench_prints_json PROPERTIES
 add_test(NAME cli.bad_option_is_named COMMAND microsnap bench features --views many)
 set_tests_properties(cli.bad_option_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "--views expects a whole number in 2..10000, got 'many'")
+add_test(NAME cli.help_lists_the_parameters COMMAND microsnap help params)
+set_tests_properties(cli.help_lists_the_parameters PROPERTIES
+  PASS_REGULAR_EXPRESSION "persistenceFrames +a whole number in \\[1, 100\\] frames \\(3\\)")
 add_test(NAME cli.missing_panorama_is_named
   COMMAND microsnap demo features --panorama ${CMAKE_CURRENT_BINARY_DIR}/no-such-file.jpg)
 set_tests_properties(cli.missing_panorama_is_named PROPERTIES
