@@ -24,3 +24,7 @@ target_link_libraries(microsnap PRIVATE microsnap_commands microsnap_bench micro
 
 add_executable(microsnap-send send_main.cpp)
 target_link_libraries(microsnap-send PRIVATE microsnap_commands microsnap_warnings)
+
+# Where the README says they are: build/app/microsnap, build/app/microsnap-send.
+set_target_properties(microsnap microsnap-send PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/app)
