@@ -10,8 +10,8 @@
 #include <set>
 #include <thread>
 
-#include "app/simulation/experiment.h"
 #include "app/send/send.h"
+#include "app/simulation/experiment.h"
 #include "app/stream/stream_processor.h"
 #include "app/window_session/ui_session.h"
 #include "net/handoff_queue.h"
@@ -22,7 +22,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-const std::string kScript = std::string(MICROSNAP_TEST_SCRIPTS) + "/two-targets.msnap";
+const std::string kTwoTargets = std::string(MICROSNAP_TEST_SCRIPTS) + "/two-targets.msnap";
 
 // A frame's route, as every mode reports it.
 struct RouteAt {
@@ -56,15 +56,16 @@ RouteAt routeAt(const PipelineFrame& f) {
 
 std::vector<RouteAt> headlessRoutes(std::string& digest) {
   std::vector<RouteAt> routes;
-  const ExperimentSummary s = runExperiment(
-      loadScript(kScript), [&](const FrameRecord& f) { routes.push_back(routeAt(f.pipeline)); });
+  const ExperimentSummary s = runExperiment(loadScript(kTwoTargets), [&](const FrameRecord& f) {
+    routes.push_back(routeAt(f.pipeline));
+  });
   digest = s.graphDigest;
   return routes;
 }
 
 std::vector<RouteAt> windowRoutes() {
   UiSource source;
-  source.path = kScript;
+  source.path = kTwoTargets;
   ui::SnapshotSlot slot;
   ui::Controls controls;
   controls.speed = 0;
@@ -105,13 +106,13 @@ TEST(OneStreamPath, AScriptRoutesAlikeHeadlessInTheWindowAndLiveOverLoopback) {
   config.port = 0;
   net::Receiver receiver(config, queue);
   receiver.start();
-  const HeadlessScript script = loadScript(kScript);
+  const HeadlessScript script = loadScript(kTwoTargets);
   StreamProcessor processor(pipelineParamsOf(script), targetPlanOf(script), {}, {});
   std::vector<RouteAt> live;
   processor.setFrameHook(
       [&](const Pipeline&, const PipelineFrame& f) { live.push_back(routeAt(f)); });
   SendConfig send;
-  send.location = kScript;
+  send.location = kTwoTargets;
   send.port = receiver.port();
   send.speed = 1;  // real time: 4 s; a loopback socket need lose nothing
   std::thread sender([&] { runSend(send); });
