@@ -9,12 +9,17 @@
 //    consistent on this graph (c * |b_u - b_v| <= length(u, v) on every arc, so
 //    by the triangle inequality it never overestimates).  Where arc values and
 //    bearing estimates disagree, c shrinks and A* falls back towards Dijkstra;
-//    it stays exact either way.
+//    it stays exact either way.  Written once, over any LEMON digraph and its
+//    maps (graph/astar.h), and run on the ViewGraph and on a RouteSnapshot.
 #pragma once
 
+#include <lemon/static_graph.h>
+
 #include <cstdint>
+#include <limits>
 #include <vector>
 
+#include "graph/lemon_cxx20.h"
 #include "graph/view_graph.h"
 
 namespace microsnap::graph {
@@ -38,55 +43,74 @@ struct Route {
 
 enum class RouteAlgorithm { Dijkstra, AStar };
 
-// A read-only copy of the graph laid out for searching (compressed sparse
-// rows: each node's arcs side by side with their lengths and rotations, and
-// the bearings in degrees).  On a large graph that changes little, searching
-// the copy is several times faster than walking ListDigraph's arc lists.
+// Per-node state of a search, one record per node so that a relaxation
+// touches one cache line.  Records are stamped with the query that wrote them
+// and reset on first use, so a query costs what it explores, not the graph size.
+class SearchState {
+ public:
+  struct Label {
+    double dist;
+    int predArc;          // arc id, -1 for a source
+    std::uint32_t stamp;  // the rest is valid when stamp is the current query's
+    bool closed;
+  };
+
+  // Starts a query on a graph whose node ids are below `nodes`.
+  void begin(std::size_t nodes);
+  // The label of node `id` in this query (unreached when first asked for).
+  Label& at(int id) {
+    Label& l = labels_[id];
+    if (l.stamp != query_) l = Label{std::numeric_limits<double>::infinity(), -1, query_, false};
+    return l;
+  }
+  [[nodiscard]] bool closed(int id) const {
+    return labels_[id].stamp == query_ && labels_[id].closed;
+  }
+
+ private:
+  std::vector<Label> labels_;
+  std::uint32_t query_ = 0;
+};
+
+// A read-only copy of the graph laid out for searching: a lemon::StaticDigraph
+// (each node's arcs side by side, compressed sparse rows) with the arc lengths,
+// arc rotations and node bearings in maps beside it, all vectors by id.  Node
+// ids are the ViewGraph's.  On a large graph that changes little, searching the
+// copy is faster than walking ListDigraph's arc lists; it is searched by the
+// same A* (graph/astar.h).
 class RouteSnapshot {
  public:
+  using Digraph = lemon::StaticDigraph;
+
   explicit RouteSnapshot(const ViewGraph& graph);
 
-  [[nodiscard]] int nodeCount() const { return static_cast<int>(firstArc_.size()) - 1; }
+  [[nodiscard]] const Digraph& digraph() const { return g_; }
+  [[nodiscard]] int nodeCount() const { return g_.nodeNum(); }
+  [[nodiscard]] const Digraph::ArcMap<double>& lengthMap() const { return length_; }
+  [[nodiscard]] const Digraph::ArcMap<Rotation2>& rotationMap() const { return rotation_; }
+  [[nodiscard]] const Digraph::NodeMap<features::Bearing>& bearingMap() const { return bearing_; }
   [[nodiscard]] double heuristicScale() const { return heuristicScale_; }
 
  private:
-  friend class RoutePlanner;
-  std::vector<int> firstArc_;  // arcs of node i: [firstArc_[i], firstArc_[i + 1])
-  std::vector<int> target_;
-  std::vector<double> length_;
-  std::vector<Rotation2> rotation_;
-  struct Place {
-    double azimuth_deg, elevation_deg;
-  };
-  std::vector<Place> place_;  // one read per neighbour for the heuristic
+  Digraph g_;  // before the maps, which it notifies when built
+  Digraph::ArcMap<double> length_;
+  Digraph::ArcMap<Rotation2> rotation_;
+  Digraph::NodeMap<features::Bearing> bearing_;
   double heuristicScale_ = 1.0;
 };
 
-// Reusable search state; one per thread.  Scratch arrays grow with the graph
-// and are reset lazily, so a query costs what it explores, not the graph size.
+// Reusable search state; one per thread.
 class RoutePlanner {
  public:
   Route find(const ViewGraph& graph, const std::vector<RouteSource>& sources, Node target,
              RouteAlgorithm algorithm);
-  // A* on a snapshot; sources and target by node id.  The same routes as on the graph.
-  Route find(const RouteSnapshot& snapshot, const std::vector<RouteSource>& sources, int targetId,
-             const ViewGraph& graph);
+  // A* on a snapshot; the target by node id, sources the graph's nodes (those
+  // added after the snapshot are not in it and are left out).  The same routes
+  // as A* on the graph.
+  Route find(const RouteSnapshot& snapshot, const std::vector<RouteSource>& sources, int targetId);
 
  private:
-  Route dijkstra(const ViewGraph& graph, const std::vector<RouteSource>& sources, Node target);
-  Route aStar(const ViewGraph& graph, const std::vector<RouteSource>& sources, Node target);
-
-  void beginQuery(std::size_t nodes);
-
-  // Per-node search state in one place, so a relaxation touches one cache line.
-  struct State {
-    double dist;
-    int predArc;          // arc id, -1 for a source
-    std::uint32_t stamp;  // the rest is valid when stamp == query_
-    bool closed;
-  };
-  std::vector<State> state_;
-  std::uint32_t query_ = 0;
+  SearchState state_;
 };
 
 // Net rotation and length of a path given by its arcs' rotations (for checks).

@@ -63,8 +63,10 @@ class ViewGraph {
 
   [[nodiscard]] const Rotation2& rotation(Arc a) const { return rotation_[a]; }
   [[nodiscard]] int count(Arc a) const { return count_[a]; }
-  // Arc lengths in degrees, the length map routing runs on.
+  // The maps routing reads: arc lengths in degrees, arc rotations, node bearings.
   [[nodiscard]] const Digraph::ArcMap<double>& lengthMap() const { return length_; }
+  [[nodiscard]] const Digraph::ArcMap<Rotation2>& rotationMap() const { return rotation_; }
+  [[nodiscard]] const Digraph::NodeMap<features::Bearing>& bearingMap() const { return bearing_; }
 
   // Lowest ratio, over all arcs, of the arc's length to the distance between
   // its nodes' bearing estimates (capped at 1): scaling the bearing distance by

@@ -104,7 +104,7 @@ TEST(Route, AStarIsExactAndDoesLessWork) {
       const Node to = g.nodeFromId(pick(rng));
       const Route d = planner.find(g, from, to, RouteAlgorithm::Dijkstra);
       const Route a = planner.find(g, from, to, RouteAlgorithm::AStar);
-      const Route s = planner.find(snapshot, from, g.id(to), g);
+      const Route s = planner.find(snapshot, from, g.id(to));
       ASSERT_EQ(d.reachable, a.reachable);
       ASSERT_EQ(d.reachable, s.reachable);
       if (!d.reachable) continue;

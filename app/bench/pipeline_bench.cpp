@@ -159,7 +159,7 @@ int runRouteBench(const std::vector<std::string>& args) {
     const graph::Route d = timed(graph::RouteAlgorithm::Dijkstra, dijkstraMs);
     const graph::Route a = timed(graph::RouteAlgorithm::AStar, aStarMs);
     const auto ts = std::chrono::steady_clock::now();
-    const graph::Route s = planner.find(snapshot, from, g.id(to), g);
+    const graph::Route s = planner.find(snapshot, from, g.id(to));
     snapshotMs.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - ts).count());
     if (s.reachable != d.reachable || std::abs(s.length_deg - d.length_deg) > 1e-6) ++mismatches;
