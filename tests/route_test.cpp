@@ -1,4 +1,5 @@
-// Routes: LEMON's Dijkstra and our A* agree, and both find the true shortest path.
+// Routes: LEMON's Dijkstra and our A* agree, and both find the true shortest path;
+// A* on a snapshot gives the very routes of A* on the graph.
 #include "graph/route.h"
 
 #include <gtest/gtest.h>
@@ -127,6 +128,93 @@ TEST(Route, AStarIsExactAndDoesLessWork) {
       EXPECT_LT(aStarWork, dijkstraWork / 2);
     }
   }
+}
+
+// Nodes 10 degrees apart on a grid, each joined to its four neighbours by the
+// exact rotation: many routes of equal length and equal priority, so routes
+// agree only where ties are broken the same way.
+void gridGraph(ViewGraph& g, int columns, int rows) {
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < columns; ++c) g.addNode(Descriptor{}, 1, deg(c * 10.0, r * 10.0), 0, 0);
+  }
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < columns; ++c) {
+      const Node n = g.nodeFromId(r * columns + c);
+      if (c + 1 < columns) g.connect(n, g.nodeFromId(r * columns + c + 1), {10, 0});
+      if (r + 1 < rows) g.connect(n, g.nodeFromId((r + 1) * columns + c), {0, 10});
+    }
+  }
+}
+
+// From a few sets of visible nodes to every node: the snapshot's route is the
+// graph's, bit for bit, work included.
+void expectSnapshotRoutesAreTheGraphs(const ViewGraph& g, std::uint64_t seed) {
+  const RouteSnapshot snapshot(g);
+  ASSERT_EQ(snapshot.nodeCount(), g.nodeCount());
+  RoutePlanner planner;
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> pick(0, g.nodeCount() - 1), count(1, 3);
+  std::uniform_real_distribution<double> offset(-20, 20);
+  int reachable = 0, notJoined = 0;
+  for (int set = 0; set < 6; ++set) {
+    std::vector<RouteSource> from;
+    for (int n = count(rng); n > 0; --n) {
+      from.push_back({g.nodeFromId(pick(rng)), {offset(rng), offset(rng)}});
+    }
+    for (int target = 0; target < g.nodeCount(); ++target) {
+      const Route live = planner.find(g, from, g.nodeFromId(target), RouteAlgorithm::AStar);
+      const Route copy = planner.find(snapshot, from, target);
+      ASSERT_EQ(copy.reachable, live.reachable) << "set " << set << " target " << target;
+      EXPECT_EQ(copy.why, live.why);
+      EXPECT_EQ(copy.path, live.path) << "set " << set << " target " << target;
+      EXPECT_EQ(copy.settled, live.settled);
+      EXPECT_EQ(copy.length_deg, live.length_deg);
+      EXPECT_EQ(copy.net.dyaw_deg, live.net.dyaw_deg);
+      EXPECT_EQ(copy.net.dpitch_deg, live.net.dpitch_deg);
+      reachable += live.reachable;
+      notJoined += live.why == Route::Unreachable::NotJoined;
+    }
+  }
+  std::printf("[ figure   ] %d nodes: %d routes, %d not joined\n", g.nodeCount(), reachable,
+              notJoined);
+}
+
+TEST(RouteSnapshot, GivesTheGraphsRoutesOnRandomGraphs) {
+  {
+    ViewGraph g;  // consistent arcs: A* far ahead of Dijkstra
+    randomGraph(g, 600, 7, 0, 0, 11);
+    expectSnapshotRoutesAreTheGraphs(g, 1);
+  }
+  {
+    ViewGraph g;  // noisy arcs: the heuristic scale drops
+    randomGraph(g, 600, 5, 1, 0.02, 12);
+    expectSnapshotRoutesAreTheGraphs(g, 2);
+  }
+  {
+    ViewGraph g;  // two nearest only: islands, so targets that are not joined
+    randomGraph(g, 600, 2, 0, 0, 13);
+    expectSnapshotRoutesAreTheGraphs(g, 3);
+  }
+}
+
+TEST(RouteSnapshot, GivesTheGraphsRoutesWhereManyTie) {
+  ViewGraph g;
+  gridGraph(g, 24, 8);
+  expectSnapshotRoutesAreTheGraphs(g, 4);
+}
+
+TEST(RouteSnapshot, LeavesOutNodesAddedAfterIt) {
+  ViewGraph g;
+  gridGraph(g, 6, 2);
+  const RouteSnapshot snapshot(g);
+  const Node late = g.addNode(Descriptor{}, 1, deg(0, -10), 0, 0);
+  g.connect(late, g.nodeFromId(0), {0, 10});
+  RoutePlanner planner;
+  const Route r = planner.find(snapshot, {{late, {}}, {g.nodeFromId(1), {1, 0}}}, 5);
+  ASSERT_TRUE(r.reachable);
+  EXPECT_EQ(r.path, (std::vector<int>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(planner.find(snapshot, {{late, {}}}, 5).why, Route::Unreachable::NothingInView);
+  EXPECT_EQ(planner.find(snapshot, {{late, {}}}, g.id(late)).why, Route::Unreachable::NoTarget);
 }
 
 }  // namespace
