@@ -22,10 +22,24 @@ namespace microsnap::graph {
 // The route's sources by node id, each with its offset from the optical axis.
 using SourceOffsets = std::unordered_map<int, Rotation2>;
 
+// A read map (LEMON's concept: Key, Value, operator[]) that shows a map of
+// features::Bearing in degrees, converting on each read.
+template <typename M>
+class BearingDegMap {
+ public:
+  using Key = typename M::Key;
+  using Value = BearingDeg;
+  explicit BearingDegMap(const M& radians) : radians_(radians) {}
+  Value operator[](const Key& k) const { return degreesOf(radians_[k]); }
+
+ private:
+  const M& radians_;
+};
+
 // What a route search reads of a graph: its structure and, beside it, the arc
 // lengths in degrees (LEN: Arc -> double), the arcs' rotations (ROT: Arc ->
-// Rotation2), the nodes' bearings (BEARING: Node -> features::Bearing) and the
-// scale that keeps the bearing heuristic consistent on this graph.
+// Rotation2), the nodes' bearings (BEARING: Node -> BearingDeg) and the scale
+// that keeps the bearing heuristic consistent on this graph.
 template <typename GR, typename LEN, typename ROT, typename BEARING>
 struct RouteMaps {
   using Digraph = GR;
@@ -69,15 +83,13 @@ Route aStar(const RouteMaps<GR, LEN, ROT, BEARING>& m, const SourceOffsets& sour
   state.begin(static_cast<std::size_t>(g.maxNodeId() + 1));
   // h(v) = c * bearing distance to the goal, in degrees.
   const double c = m.heuristicScale;
-  const features::Bearing& goal = m.bearing[target];
-  const double goalAz = features::radToDeg(goal.azimuth_rad);
-  const double goalEl = features::radToDeg(goal.elevation_rad);
+  const BearingDeg goal = m.bearing[target];
   auto h = [&](Node v) {
-    const features::Bearing& b = m.bearing[v];
-    double dy = features::radToDeg(b.azimuth_rad) - goalAz;  // in (-360, 360)
+    const BearingDeg b = m.bearing[v];
+    double dy = b.azimuth_deg - goal.azimuth_deg;  // in (-360, 360)
     if (dy >= 180.0) dy -= 360.0;
     if (dy < -180.0) dy += 360.0;
-    const double dp = features::radToDeg(b.elevation_rad) - goalEl;
+    const double dp = b.elevation_deg - goal.elevation_deg;
     return c * std::sqrt(dy * dy + dp * dp);
   };
 

@@ -28,6 +28,7 @@ MICROSNAP_LEMON_VECTOR_MAP(std::array<float, 64>);
 MICROSNAP_LEMON_VECTOR_MAP(cv::Vec3d);
 MICROSNAP_LEMON_VECTOR_MAP(microsnap::features::Bearing);
 MICROSNAP_LEMON_VECTOR_MAP(microsnap::graph::Rotation2);
+MICROSNAP_LEMON_VECTOR_MAP(microsnap::graph::BearingDeg);
 MICROSNAP_LEMON_VECTOR_MAP(ListDigraphBase::Node);
 MICROSNAP_LEMON_VECTOR_MAP(ListDigraphBase::Arc);
 }  // namespace lemon

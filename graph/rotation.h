@@ -37,6 +37,17 @@ inline Rotation2 rotationBetween(const features::Bearing& a, const features::Bea
           features::radToDeg(b.elevation_rad - a.elevation_rad)};
 }
 
+// A bearing in degrees, for code that reads many bearings and should not
+// convert each time (the route heuristic).
+struct BearingDeg {
+  double azimuth_deg = 0.0;
+  double elevation_deg = 0.0;
+};
+
+inline BearingDeg degreesOf(const features::Bearing& b) {
+  return {features::radToDeg(b.azimuth_rad), features::radToDeg(b.elevation_rad)};
+}
+
 // The same metric on bearings (a flat cylinder: wrapped yaw, pitch), degrees.
 inline double bearingDistance_deg(const features::Bearing& a, const features::Bearing& b) {
   return rotationBetween(a, b).length_deg();

@@ -61,11 +61,11 @@ Route RoutePlanner::find(const ViewGraph& graph, const std::vector<RouteSource>&
   if (target == lemon::INVALID) return noTarget();
   if (sources.empty()) return Route{};  // nothing in view
   const SourceOffsets offsets = offsetsById(sources);
-  Route r = algorithm == RouteAlgorithm::Dijkstra
-                ? dijkstra(graph, offsets, target)
-                : aStar(RouteMaps(graph.digraph(), graph.lengthMap(), graph.rotationMap(),
-                                  graph.bearingMap(), graph.heuristicScale()),
-                        offsets, target, state_);
+  const BearingDegMap bearing(graph.bearingMap());
+  const RouteMaps maps(graph.digraph(), graph.lengthMap(), graph.rotationMap(), bearing,
+                       graph.heuristicScale());
+  Route r = algorithm == RouteAlgorithm::Dijkstra ? dijkstra(graph, offsets, target)
+                                                  : aStar(maps, offsets, target, state_);
   if (!r.reachable) r.why = Route::Unreachable::NotJoined;
   return r;
 }
@@ -90,7 +90,7 @@ RouteSnapshot::RouteSnapshot(const ViewGraph& graph)
   int index = 0;
   for (int id = 0; id < n; ++id) {
     const Node u = graph.nodeFromId(id);
-    bearing_[Digraph::node(id)] = graph.bearing(u);
+    bearing_[Digraph::node(id)] = degreesOf(graph.bearing(u));
     for (lemon::ListDigraph::OutArcIt a(from, u); a != lemon::INVALID; ++a, ++index) {
       length_[Digraph::arc(index)] = graph.lengthMap()[a];
       rotation_[Digraph::arc(index)] = graph.rotation(a);
@@ -104,9 +104,9 @@ Route RoutePlanner::find(const RouteSnapshot& snapshot, const std::vector<RouteS
   SourceOffsets offsets = offsetsById(sources);
   std::erase_if(offsets, [&](const auto& s) { return s.first >= snapshot.nodeCount(); });
   if (offsets.empty()) return Route{};  // nothing in view that the snapshot holds
-  Route r = aStar(RouteMaps(snapshot.digraph(), snapshot.lengthMap(), snapshot.rotationMap(),
-                            snapshot.bearingMap(), snapshot.heuristicScale()),
-                  offsets, RouteSnapshot::Digraph::node(targetId), state_);
+  const RouteMaps maps(snapshot.digraph(), snapshot.lengthMap(), snapshot.rotationMap(),
+                       snapshot.bearingMap(), snapshot.heuristicScale());
+  Route r = aStar(maps, offsets, RouteSnapshot::Digraph::node(targetId), state_);
   if (!r.reachable) r.why = Route::Unreachable::NotJoined;
   return r;
 }

@@ -88,14 +88,15 @@ class RouteSnapshot {
   [[nodiscard]] int nodeCount() const { return g_.nodeNum(); }
   [[nodiscard]] const Digraph::ArcMap<double>& lengthMap() const { return length_; }
   [[nodiscard]] const Digraph::ArcMap<Rotation2>& rotationMap() const { return rotation_; }
-  [[nodiscard]] const Digraph::NodeMap<features::Bearing>& bearingMap() const { return bearing_; }
+  // Bearings in degrees, converted once here rather than on each read.
+  [[nodiscard]] const Digraph::NodeMap<BearingDeg>& bearingMap() const { return bearing_; }
   [[nodiscard]] double heuristicScale() const { return heuristicScale_; }
 
  private:
   Digraph g_;  // before the maps, which it notifies when built
   Digraph::ArcMap<double> length_;
   Digraph::ArcMap<Rotation2> rotation_;
-  Digraph::NodeMap<features::Bearing> bearing_;
+  Digraph::NodeMap<BearingDeg> bearing_;
   double heuristicScale_ = 1.0;
 };
 
