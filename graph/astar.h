@@ -1,8 +1,9 @@
 // A* from the current view to a target, written once over the graph type, in
-// LEMON's style: any digraph GR (its Node, Arc, OutArcIt, id and fromId) and
-// maps beside it keyed by GR's arcs and nodes.  route.cpp runs it on the
-// ViewGraph's ListDigraph and on a RouteSnapshot's StaticDigraph; see route.h
-// for the heuristic and why it stays exact.
+// LEMON's style: any digraph GR (its Node, Arc, OutArcIt, source, target, id,
+// nodeFromId, arcFromId, maxNodeId) and maps beside it keyed by GR's arcs and
+// nodes.  route.cpp runs it on the ViewGraph's ListDigraph and on a
+// RouteSnapshot's StaticDigraph; see route.h for the heuristic and why it
+// stays exact.
 #pragma once
 
 #include <lemon/core.h>
