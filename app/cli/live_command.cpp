@@ -16,8 +16,8 @@
 #include <thread>
 
 #include "app/cli/commands.h"
-#include "app/report/json.h"
 #include "app/cli/stream_options.h"
+#include "app/report/json.h"
 #include "app/stream/stream_processor.h"
 #include "app/stream/stream_recorder.h"
 #include "app/window_session/ui_session.h"
@@ -38,7 +38,7 @@ extern "C" void onSignal(int) {
 class Recorder {
  public:
   Recorder(std::string dir, net::HandoffQueue& queue) : dir_(std::move(dir)), queue_(queue) {
-    thread_ = std::thread([this] { run(); });
+    thread_ = std::jthread([this] { run(); });
   }
   ~Recorder() { join(); }
   void join() {
@@ -108,7 +108,7 @@ class Recorder {
   net::HandoffQueue& queue_;
   std::unique_ptr<StreamRecorder> writer_;
   std::string error_;
-  std::thread thread_;
+  std::jthread thread_;  // joined by join() once the stream has ended
 };
 
 void announce(const net::HelloItem& h) {

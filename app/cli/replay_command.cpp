@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <stop_token>
 #include <thread>
 
 #include "app/cli/commands.h"
@@ -32,21 +33,24 @@ class Reader {
  public:
   Reader(RecordingItems& items, double speed, net::HandoffQueue& queue)
       : items_(items), speed_(speed), queue_(queue) {
-    thread_ = std::thread([this] { run(); });
+    thread_ = std::jthread([this](std::stop_token stop) { run(stop); });
   }
   ~Reader() { join(); }
-  // After join() the items' problems() are complete.
+  // Stops the reader (if the consumer stopped early) and waits for it; after
+  // join() the items' problems() are complete.
   void join() {
-    queue_.close();  // unblocks a push if the consumer stopped early
+    thread_.request_stop();
     if (thread_.joinable()) thread_.join();
   }
 
  private:
-  void run() {
+  void run(std::stop_token stop) {
+    // A stop also closes the queue: a push waiting for room returns at once.
+    const std::stop_callback unblock(stop, [this] { queue_.close(); });
     Pacer pacer(speed_);
     while (auto item = items_.next()) {
       if (const auto* f = std::get_if<net::FrameItem>(&*item)) {
-        pacer.waitFor(items_.secondsOf(f->capture_ns), [this] { return queue_.closed(); });
+        pacer.waitFor(items_.secondsOf(f->capture_ns), [&] { return stop.stop_requested(); });
       }
       if (!queue_.push(std::move(*item))) return;
     }
@@ -55,7 +59,7 @@ class Reader {
   RecordingItems& items_;
   double speed_;
   net::HandoffQueue& queue_;
-  std::thread thread_;
+  std::jthread thread_;
 };
 
 // "[########............] 48/95 frames  2.4/4.7 s  312 nodes"

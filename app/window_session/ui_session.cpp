@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
+#include <stop_token>
 #include <thread>
 
 #include "app/simulation/experiment.h"
@@ -241,18 +242,31 @@ void runStreamSession(StreamProcessor& processor, net::HandoffQueue& queue, ui::
   processor.setFrameHook({});
 }
 
+namespace {
+
+// The window on this (the main) thread and `session` on a processing thread,
+// a std::jthread: when the window closes, or throws, the thread is stopped,
+// which sets controls.quit (what every session watches), and joined.
+int runWindowOver(ui::SnapshotSlot& slot, ui::Controls& controls, const ui::WindowOptions& window,
+                  const std::function<void()>& session) {
+  std::jthread processing([&](std::stop_token stop) {
+    const std::stop_callback quit(stop, [&] { controls.quit = true; });
+    session();
+  });
+  return ui::runWindow(slot, controls, window);
+}
+
+}  // namespace
+
 int runStreamWithUi(StreamProcessor& processor, net::HandoffQueue& queue,
                     const std::string& sourceName,
                     const std::function<std::vector<std::string>()>& sourceLines,
                     const ui::WindowOptions& window, const std::atomic<bool>* stop) {
   ui::SnapshotSlot slot;
   ui::Controls controls;
-  std::thread processing(
-      [&] { runStreamSession(processor, queue, slot, controls, sourceName, sourceLines, stop); });
-  const int code = ui::runWindow(slot, controls, window);
-  controls.quit = true;
-  processing.join();
-  return code;
+  return runWindowOver(slot, controls, window, [&] {
+    runStreamSession(processor, queue, slot, controls, sourceName, sourceLines, stop);
+  });
 }
 
 void runSession(const UiSource& source, ui::SnapshotSlot& slot, ui::Controls& controls,
@@ -265,7 +279,7 @@ int runWithUi(const UiSource& source, const ui::WindowOptions& window) {
   ui::Controls controls;
   controls.speed = source.speed;
   std::string error;
-  std::thread processing([&] {
+  const int code = runWindowOver(slot, controls, window, [&] {
     try {
       runSession(source, slot, controls);
     } catch (const std::exception& e) {
@@ -274,9 +288,6 @@ int runWithUi(const UiSource& source, const ui::WindowOptions& window) {
     }
     controls.finished = true;
   });
-  const int code = ui::runWindow(slot, controls, window);
-  controls.quit = true;
-  processing.join();
   if (!error.empty()) throw std::runtime_error(error);
   return code;
 }
