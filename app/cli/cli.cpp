@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace microsnap::app {
@@ -59,6 +60,20 @@ double Options::real(const std::string& name, double fallback, double min, doubl
     throw UsageError(m.str());
   }
   return v;
+}
+
+std::optional<std::pair<double, double>> Options::bearing(const std::string& name) const {
+  if (!has(name)) return std::nullopt;
+  const std::string s = text(name, "");
+  double az = 0, el = 0;
+  char comma = 0, extra = 0;
+  if (s.size() > 64 || std::sscanf(s.c_str(), "%lf%c%lf%c", &az, &comma, &el, &extra) != 3 ||
+      comma != ',' || !(az >= -360 && az <= 360) || !(el >= -90 && el <= 90)) {
+    throw UsageError("--" + name +
+                     " expects AZ,EL in degrees (azimuth -360..360, elevation -90..90), got '" +
+                     s.substr(0, 64) + (s.size() > 64 ? "...'" : "'"));
+  }
+  return std::make_pair(az, el);
 }
 
 }  // namespace microsnap::app

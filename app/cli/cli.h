@@ -4,9 +4,11 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace microsnap::app {
@@ -28,6 +30,9 @@ class Options {
   // Whole numbers and finite reals within [min, max]; anything else is a UsageError.
   [[nodiscard]] int integer(const std::string& name, int fallback, int min, int max) const;
   [[nodiscard]] double real(const std::string& name, double fallback, double min, double max) const;
+  // A bearing "AZ,EL" in degrees, azimuth in [-360, 360], elevation in [-90, 90];
+  // nullopt when not given, a UsageError naming the option for anything else.
+  [[nodiscard]] std::optional<std::pair<double, double>> bearing(const std::string& name) const;
 
  private:
   std::string command_;

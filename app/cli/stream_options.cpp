@@ -48,18 +48,8 @@ TargetPlan targetFrom(const Options& o) {
   if (o.has("target") && o.has("target-node")) {
     throw UsageError("give --target or --target-node, not both");
   }
-  if (o.has("target")) {
-    const std::string s = o.text("target", "");
-    double az = 0, el = 0;
-    char comma = 0, extra = 0;
-    if (std::sscanf(s.c_str(), "%lf%c%lf%c", &az, &comma, &el, &extra) != 3 || comma != ',' ||
-        !(az >= -360 && az <= 360) || !(el >= -90 && el <= 90)) {
-      throw UsageError(
-          "--target expects AZ,EL in degrees (azimuth -360..360, elevation -90..90), "
-          "got '" +
-          s + "'");
-    }
-    return TargetPlan::bearing({features::degToRad(az), features::degToRad(el)});
+  if (const auto b = o.bearing("target")) {
+    return TargetPlan::bearing({features::degToRad(b->first), features::degToRad(b->second)});
   }
   if (o.has("target-node")) return TargetPlan::node(o.integer("target-node", -1, 0, 100000000));
   return {};
@@ -74,15 +64,9 @@ ui::WindowOptions windowOptionsFrom(const Options& o) {
   w.statePath = o.text("state", "");
   const int after = o.integer("after-frames", 60, 1, 10000000);
   if (!w.screenshotPath.empty()) w.screenshotAfterFrames = after;
-  if (o.has("click-bearing")) {
-    const std::string s = o.text("click-bearing", "");
-    float az = 0, el = 0;
-    char comma = 0, extra = 0;
-    if (std::sscanf(s.c_str(), "%f%c%f%c", &az, &comma, &el, &extra) != 3 || comma != ',' ||
-        !(az >= -360 && az <= 360) || !(el >= -90 && el <= 90)) {
-      throw UsageError("--click-bearing expects AZ,EL in degrees, got '" + s + "'");
-    }
-    w.clickBearing_deg = std::make_pair(az, el);
+  if (const auto b = o.bearing("click-bearing")) {
+    w.clickBearing_deg =
+        std::make_pair(static_cast<float>(b->first), static_cast<float>(b->second));
     // Click halfway, so the route has frames to update in before the screenshot.
     w.clickAfterFrames = std::max<std::int64_t>(1, after / 2);
     w.settleFrames = std::max<std::int64_t>(1, after / 4);

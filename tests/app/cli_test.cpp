@@ -16,6 +16,21 @@ std::string usageError(const std::vector<std::string>& args) {
   });
 }
 
+TEST(Options, ABearingIsTwoDegreesInRangeAndAnythingElseIsNamed) {
+  const Options given("cmd", {"--target", "-12.5,5"}, {"target"});
+  EXPECT_EQ(given.bearing("target"), std::make_pair(-12.5, 5.0));
+  EXPECT_EQ(Options("cmd", {}, {"target"}).bearing("target"), std::nullopt);
+  for (const std::string& bad :
+       std::vector<std::string>{"nan,0", "0,nan", "inf,0", "1e999,0", "361,0", "0,-90.5", "1,2,3",
+                                "10", "", "a,b", "1;2", std::string(10000, '1') + ",0"}) {
+    const std::string why = test::messageOf<UsageError>([&] {
+      (void)Options("cmd", {"--click-bearing", bad}, {"click-bearing"}).bearing("click-bearing");
+    });
+    EXPECT_NE(why.find("--click-bearing expects AZ,EL in degrees"), std::string::npos) << bad;
+    EXPECT_LT(why.size(), 200u) << "a huge value is not echoed whole";
+  }
+}
+
 TEST(Options, ParsesValuesAndFlags) {
   const Options o("cmd", {"--views", "12", "--fast", "--step", "-2.5"}, {"views", "step"},
                   {"fast"});
