@@ -77,9 +77,10 @@ echo "== AddressSanitizer + UBSan build, Clang ($(elapsed))"
 # takes 5.2, and the sanitized tests run as fast. -O1 -g1: the optimisation
 # AddressSanitizer's documentation recommends, and line tables (what a
 # sanitizer's stack trace needs) instead of full debug information.
-# The fuzz targets are built in this tree too (one Clang build instead of two):
-# the libraries they link get libFuzzer's coverage instrumentation besides the
-# sanitizers, which the tests run through unchanged.
+# The fuzz targets are built in this tree too (one Clang build instead of two).
+# Only the parsing libraries get libFuzzer's coverage instrumentation besides
+# the sanitizers (tests/fuzz/CMakeLists.txt); features/ and graph/, where the
+# sanitized tests spend their time, do not, which halves that time.
 CXX=clang++ build "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMICROSNAP_WERROR=ON \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DMICROSNAP_SANITIZE=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF -DMICROSNAP_BUILD_FUZZERS=ON

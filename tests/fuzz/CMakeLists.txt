@@ -9,10 +9,18 @@ endif()
 
 set(MICROSNAP_FUZZ_SANITIZERS address,undefined)
 
+# The libraries that parse what comes from outside (datagrams, recordings, stream items) and
+# the glue that takes it to the stage get libFuzzer's coverage instrumentation, since the code
+# under test lives there. features/ and graph/ are not instrumented: they compute on images
+# that were already checked, the fuzzers' feedback gains little inside them, and the sanitized
+# tests that share this tree spend most of their time there.
+set(MICROSNAP_FUZZ_COVERED microsnap_net microsnap_recording microsnap_stream microsnap_pipeline
+    microsnap_limits)
+
 # microsnap_add_fuzzer(NAME SOURCE LIBS...): a libFuzzer target with ASan and UBSan that links
-# only LIBS. Our own libraries among LIBS get coverage instrumentation too, since the code under
-# test lives there; the sanitizer runtimes come with them, so whatever else links them (the test
-# suite, in a fuzz build) still links.
+# only LIBS; those in MICROSNAP_FUZZ_COVERED get coverage instrumentation. The sanitizer
+# runtimes come with them, so whatever else links them (the test suite, in a fuzz build)
+# still links.
 function(microsnap_add_fuzzer name source)
   add_executable(${name} ${source})
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer,${MICROSNAP_FUZZ_SANITIZERS}
@@ -25,7 +33,8 @@ function(microsnap_add_fuzzer name source)
     endif()
     get_target_property(type ${lib} TYPE)
     get_target_property(imported ${lib} IMPORTED)
-    if(imported OR NOT type MATCHES "^(STATIC|SHARED|OBJECT)_LIBRARY$")
+    if(imported OR NOT type MATCHES "^(STATIC|SHARED|OBJECT)_LIBRARY$"
+       OR NOT lib IN_LIST MICROSNAP_FUZZ_COVERED)
       continue()
     endif()
     target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,${MICROSNAP_FUZZ_SANITIZERS}
