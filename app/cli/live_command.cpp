@@ -8,7 +8,6 @@
 
 #include <atomic>
 #include <csignal>
-#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -33,11 +32,13 @@ extern "C" void onSignal(int) {
   gStop = true;
 }
 
-// Writes what the receiver hands it until the stream ends.  A failing disk
-// stops the recording (said once), never the live run.
+// Writes what the receiver hands it, on its own thread, until the stream
+// ends; what is recorded follows the processing's session rule
+// (SessionRecorder).  A failing disk stops the recording (said once), never
+// the live run.
 class Recorder {
  public:
-  Recorder(std::string dir, net::HandoffQueue& queue) : dir_(std::move(dir)), queue_(queue) {
+  Recorder(std::string dir, net::HandoffQueue& queue) : recording_(std::move(dir)), queue_(queue) {
     thread_ = std::jthread([this] { run(); });
   }
   ~Recorder() { join(); }
@@ -45,9 +46,9 @@ class Recorder {
     if (thread_.joinable()) thread_.join();
   }
   [[nodiscard]] std::string json() const {
-    return "{\"dir\": " + jsonString(dir_) +
-           ", \"frames\": " + std::to_string(writer_ ? writer_->frames() : 0) +
-           ", \"gyro\": " + std::to_string(writer_ ? writer_->gyro() : 0) +
+    return "{\"dir\": " + jsonString(recording_.dir()) +
+           ", \"frames\": " + std::to_string(recording_.frames()) +
+           ", \"gyro\": " + std::to_string(recording_.gyro()) +
            ", \"dropped_frames\": " + std::to_string(queue_.droppedFrames()) +
            ", \"error\": " + (error_.empty() ? "null" : jsonString(error_)) + "}";
   }
@@ -57,56 +58,28 @@ class Recorder {
     while (true) {
       auto item = queue_.pop(std::chrono::milliseconds(200));
       if (!item) {
-        if (queue_.closed()) return;
+        if (queue_.closed()) break;
         continue;
       }
       if (std::holds_alternative<net::EndItem>(*item)) break;
       if (!error_.empty()) continue;
       try {
-        write(*item);
+        recording_.take(*item);
       } catch (const std::exception& e) {
         error_ = e.what();
         std::cerr << "error: recording stopped: " << error_ << "\n";
       }
     }
-    if (writer_) writer_->close();
+    try {
+      recording_.close();
+    } catch (const std::exception& e) {
+      if (error_.empty()) error_ = e.what();
+      std::cerr << "error: recording not closed: " << e.what() << "\n";
+    }
   }
 
-  // As the processing maps: the recording's camera is the hello in force at
-  // the first frame (a hello with no frame after it, as a forged one, leaves
-  // no trace); a later session with another camera is not recorded into it;
-  // gyro before the first frame waits for it (at most kEarlyGyro items).
-  void write(const net::StreamItem& item) {
-    if (const auto* h = std::get_if<net::HelloItem>(&item)) {
-      if (!writer_) {
-        if (hello_ && !net::sameCamera(*hello_, h->hello)) early_.clear();
-        hello_ = h->hello;
-      } else if (h->replacesSession) {
-        otherCamera_ = !net::sameCamera(*hello_, h->hello);
-      }
-      return;
-    }
-    if (otherCamera_ || !hello_) return;
-    if (!writer_) {
-      if (!std::holds_alternative<net::FrameItem>(item)) {
-        early_.push_back(item);
-        if (early_.size() > kEarlyGyro) early_.pop_front();
-        return;
-      }
-      writer_ = std::make_unique<StreamRecorder>(dir_, *hello_);
-      for (const net::StreamItem& g : early_) writer_->take(g);
-      early_.clear();
-    }
-    writer_->take(item);
-  }
-
-  static constexpr std::size_t kEarlyGyro = 4096;  // gyro items kept before the first frame
-  std::optional<net::Hello> hello_;
-  std::deque<net::StreamItem> early_;
-  bool otherCamera_ = false;
-  std::string dir_;
+  SessionRecorder recording_;
   net::HandoffQueue& queue_;
-  std::unique_ptr<StreamRecorder> writer_;
   std::string error_;
   std::jthread thread_;  // joined by join() once the stream has ended
 };

@@ -35,32 +35,38 @@ Pipeline::Pipeline(const features::PinholeCamera& camera, const PipelineParams& 
       tracker_(origin.start, origin.origin_ns),
       usurf_(params.usurf),
       stage_(camera, params.stage) {
-  // The stream's own numbers, bounded before anything is sized or divided by them.
+  if (const std::string why = problemWith(camera, origin); !why.empty()) {
+    throw std::invalid_argument(why);
+  }
+  stage_.addPriorNodes(params_.priorNodes, params_.stage.seed + 7);
+}
+
+std::string Pipeline::problemWith(const features::PinholeCamera& camera,
+                                  const StreamOrigin& origin,
+                                  const std::array<double, 4>* distortion) {
   if (const std::string why = net::cameraProblem(camera.width, camera.height, camera.fx, camera.fy,
-                                                 camera.cx, camera.cy);
+                                                 camera.cx, camera.cy, distortion);
       !why.empty()) {
-    throw std::invalid_argument("camera: " + why);
+    return "camera: " + why;
   }
   if (origin.frameRate_hz != 0) {
     if (const std::string why = net::rateProblem(origin.frameRate_hz, net::kMaxFrameRate_hz);
         !why.empty()) {
-      throw std::invalid_argument("frame " + why);
+      return "frame " + why;
     }
   }
   if (origin.gyroRate_hz != 0) {
     if (const std::string why = net::rateProblem(origin.gyroRate_hz, net::kMaxGyroRate_hz);
         !why.empty()) {
-      throw std::invalid_argument("gyro " + why);
+      return "gyro " + why;
     }
   }
-  stage_.addPriorNodes(params_.priorNodes, params_.stage.seed + 7);
+  return {};
 }
 
 void Pipeline::setLensDistortion(const std::array<double, 4>& k1k2p1p2) {
-  if (const std::string why = net::cameraProblem(camera_.width, camera_.height, camera_.fx,
-                                                 camera_.fy, camera_.cx, camera_.cy, &k1k2p1p2);
-      !why.empty()) {
-    throw std::invalid_argument("camera: " + why);
+  if (const std::string why = problemWith(camera_, origin_, &k1k2p1p2); !why.empty()) {
+    throw std::invalid_argument(why);
   }
   // Undistorting onto the same K keeps the pinhole model the stage uses; the
   // maps are computed once, each frame costs one remap.

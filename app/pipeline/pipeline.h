@@ -98,8 +98,14 @@ struct PipelineResult {
 
 class Pipeline {
  public:
+  // Throws std::invalid_argument with problemWith's cause.
   Pipeline(const features::PinholeCamera& camera, const PipelineParams& params,
            const StreamOrigin& origin);
+  // Why a stream's camera (with its lens distortion, when it has one) or
+  // rates cannot be mapped, or empty: the stream's own numbers, bounded
+  // before anything is sized or divided by them.
+  static std::string problemWith(const features::PinholeCamera& camera, const StreamOrigin& origin,
+                                 const std::array<double, 4>* distortion = nullptr);
 
   // Radial-tangential lens distortion (k1 k2 p1 p2): frames are undistorted
   // onto the same pinhole camera before features are found.

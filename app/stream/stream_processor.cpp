@@ -63,7 +63,7 @@ bool StreamProcessor::consume(net::StreamItem&& item) {
       ++counts_.beforeHello;
       return true;
     }
-    if (otherCamera_) {
+    if (rule_.item() == SessionRule::Item::OtherCamera) {
       ++counts_.otherCamera;
       return true;
     }
@@ -81,57 +81,57 @@ bool StreamProcessor::consume(net::StreamItem&& item) {
 void StreamProcessor::onHello(const net::HelloItem& item) {
   ++counts_.hellos;
   const net::Hello& h = item.hello;
-  if (pipeline_ && item.replacesSession) {
-    if (continueWith(item)) return;
-  } else if (pipeline_) {
-    // The graph is in the first hello's camera and world frame; a sender that
-    // changes camera mid-stream gets its frames checked against the first.
-    if (warning_) warning_("the sender's hello changed mid-stream; keeping the first camera");
-    return;
+  const SessionRule::Decision d = rule_.onHello(item, counts_.frames > 0);
+  auto warn = [&](const std::string& what) {
+    if (warning_) warning_(what);
+  };
+  const std::string session = "session " + std::to_string(item.session) + " of '" + h.name +
+                              "' (" + item.sender + ")";
+  switch (d.verdict) {
+    case SessionRule::Hello::Ignored:
+      // The graph is in the first hello's camera and world frame; a sender that
+      // changes camera mid-stream gets its frames checked against the first.
+      warn("the sender's hello changed mid-stream; keeping the first camera");
+      return;
+    case SessionRule::Hello::Refused:
+      ++counts_.badHellos;  // the frames that follow wait for a usable hello, or stay out
+      warn("hello from " + item.sender + " refused: " + d.why +
+           (pipeline_ ? "; its frames and gyro are not mapped" : ""));
+      return;
+    case SessionRule::Hello::Continue:
+      ++counts_.sessions;
+      warn("sender '" + h.name + "' (" + item.sender + ") started session " +
+           std::to_string(item.session) + ": the map continues");
+      return;
+    case SessionRule::Hello::OtherCamera:
+      ++counts_.sessions;
+      warn(session + " has another camera (" + std::to_string(h.width) + "x" +
+           std::to_string(h.height) + "): its frames and gyro are not mapped; the map keeps " +
+           std::to_string(hello_->width) + "x" + std::to_string(hello_->height));
+      return;
+    case SessionRule::Hello::Restart:
+      ++counts_.sessions;  // nothing mapped yet: the map is made anew for the new camera
+      pipeline_.reset();
+      hello_.reset();
+      break;
+    case SessionRule::Hello::Start:
+      break;
   }
   try {
     auto pipeline = std::make_unique<Pipeline>(cameraOf(h), params_, originOf(h));
     if (h.radtan) pipeline->setLensDistortion(h.distortion);
     pipeline_ = std::move(pipeline);
   } catch (const std::invalid_argument& e) {
-    ++counts_.badHellos;  // no camera yet: the frames that follow wait for a usable hello
-    if (warning_) warning_("hello from " + item.sender + " refused: " + e.what());
+    ++counts_.badHellos;  // helloProblem let it through; the stage refused it
+    warn("hello from " + item.sender + " refused: " + e.what());
     return;
   }
   hello_ = h;
   pipeline_->setTargetPlan(targets_);
-  if (h.gyroRate_hz <= 0 && warning_) {
-    warning_("sender '" + h.name + "' (" + item.sender +
-             ") has no gyroscope: the orientation stays at its start, bearings are image-only");
+  if (h.gyroRate_hz <= 0) {
+    warn("sender '" + h.name + "' (" + item.sender +
+         ") has no gyroscope: the orientation stays at its start, bearings are image-only");
   }
-}
-
-// A new sender's session, after the previous one fell silent (its times
-// continue the stream's clock).  With the same camera the map goes on.  With
-// another one, a map that holds nothing yet is made anew for it (a forged
-// hello before the real sender costs nothing); a map that holds frames keeps
-// them, and the new session's frames and gyro stay out of it (counted), since
-// bearings from another camera would be wrong in it.  False: make the map anew.
-bool StreamProcessor::continueWith(const net::HelloItem& item) {
-  ++counts_.sessions;
-  otherCamera_ = !net::sameCamera(*hello_, item.hello);
-  if (otherCamera_ && counts_.frames == 0) {
-    pipeline_.reset();
-    hello_.reset();
-    otherCamera_ = false;
-    return false;
-  }
-  if (warning_) {
-    const net::Hello& h = item.hello;
-    warning_(otherCamera_ ? "session " + std::to_string(item.session) + " of '" + h.name + "' (" +
-                                item.sender + ") has another camera (" + std::to_string(h.width) +
-                                "x" + std::to_string(h.height) +
-                                "): its frames and gyro are not mapped; the map keeps " +
-                                std::to_string(hello_->width) + "x" + std::to_string(hello_->height)
-                          : "sender '" + h.name + "' (" + item.sender + ") started session " +
-                                std::to_string(item.session) + ": the map continues");
-  }
-  return true;
 }
 
 void StreamProcessor::onFrame(const net::FrameItem& item) {
@@ -139,7 +139,7 @@ void StreamProcessor::onFrame(const net::FrameItem& item) {
     ++counts_.beforeHello;
     return;
   }
-  if (otherCamera_) {
+  if (rule_.item() == SessionRule::Item::OtherCamera) {
     ++counts_.otherCamera;
     return;
   }

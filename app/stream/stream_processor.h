@@ -11,6 +11,7 @@
 
 #include "app/pipeline/pipeline.h"
 #include "app/pipeline/target_plan.h"
+#include "app/stream/session_rule.h"
 #include "features/camera_model.h"
 #include "net/stream.h"
 
@@ -75,13 +76,14 @@ class StreamProcessor {
   [[nodiscard]] const StreamCounts& counts() const { return counts_; }
   [[nodiscard]] const Pipeline* pipeline() const { return pipeline_.get(); }
   [[nodiscard]] const std::optional<net::Hello>& hello() const { return hello_; }
+  // The rule the items are mapped by (a recording of the stream keeps to it).
+  [[nodiscard]] const SessionRule& session() const { return rule_; }
   [[nodiscard]] const std::string& endReason() const { return endReason_; }
   // The run so far as JSON members (no braces): counts, graph, digest.
   [[nodiscard]] std::string summaryMembers() const;
 
  private:
   void onHello(const net::HelloItem& h);
-  bool continueWith(const net::HelloItem& h);
   void onFrame(const net::FrameItem& f);
   std::string frameJson(const PipelineFrame& f) const;
 
@@ -96,7 +98,7 @@ class StreamProcessor {
   std::string endReason_;
   StageTimes timeSums_;
   int warnings_ = 0;
-  bool otherCamera_ = false;  // the current session's camera is not the map's
+  SessionRule rule_;  // which hello the items are mapped under
 };
 
 }  // namespace microsnap::app

@@ -56,4 +56,26 @@ void StreamRecorder::take(const net::StreamItem& item) {
   }
 }
 
+void SessionRecorder::take(const net::StreamItem& item) {
+  if (const auto* h = std::get_if<net::HelloItem>(&item)) {
+    const SessionRule::Hello verdict = rule_.onHello(*h, frames() > 0).verdict;
+    if (verdict == SessionRule::Hello::Restart) early_.clear();  // the old camera's gyro
+    return;
+  }
+  if (std::holds_alternative<net::EndItem>(item) || rule_.item() != SessionRule::Item::Take) {
+    return;
+  }
+  if (!writer_) {
+    if (!std::holds_alternative<net::FrameItem>(item)) {
+      early_.push_back(item);
+      if (early_.size() > kEarlyGyro) early_.pop_front();
+      return;
+    }
+    writer_ = std::make_unique<StreamRecorder>(dir_, *rule_.hello());
+    for (const net::StreamItem& g : early_) writer_->take(g);
+    early_.clear();
+  }
+  writer_->take(item);
+}
+
 }  // namespace microsnap::app

@@ -7,11 +7,13 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <deque>
 #include <limits>
 #include <memory>
 #include <string>
 
 #include "app/recording/recording.h"
+#include "app/stream/session_rule.h"
 #include "net/stream.h"
 
 namespace microsnap::app {
@@ -47,6 +49,34 @@ class StreamRecorder {
   RecordingWriter writer_;
   bool hasGyro_;
   std::int64_t gyroFrom_ns_;
+};
+
+// A whole stream into a recording, by the processing's SessionRule: the
+// recording's camera is the hello in force at its first frame (a hello with
+// no frame after it, as a forged one, leaves no trace), a later session with
+// another camera is not recorded into it, and gyro before the first frame
+// waits for it (the newest kEarlyGyro items).  `microsnap live --record`.
+class SessionRecorder {
+ public:
+  // Nothing is written before the first frame.
+  explicit SessionRecorder(std::string dir) : dir_(std::move(dir)) {}
+
+  // Throws RecordingError when writing fails (then nothing more is written).
+  void take(const net::StreamItem& item);
+  void close() {
+    if (writer_) writer_->close();
+  }
+
+  [[nodiscard]] const std::string& dir() const { return dir_; }
+  [[nodiscard]] int frames() const { return writer_ ? writer_->frames() : 0; }
+  [[nodiscard]] std::int64_t gyro() const { return writer_ ? writer_->gyro() : 0; }
+  static constexpr std::size_t kEarlyGyro = 4096;
+
+ private:
+  std::string dir_;
+  SessionRule rule_;
+  std::deque<net::StreamItem> early_;
+  std::unique_ptr<StreamRecorder> writer_;
 };
 
 }  // namespace microsnap::app

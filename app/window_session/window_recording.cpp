@@ -62,6 +62,12 @@ void WindowRecording::start(const StreamProcessor& p) {
 
 void WindowRecording::take(const StreamProcessor& processor, const net::StreamItem& item) {
   poll(processor);
+  // What the processing maps, by its session rule: a session of another
+  // camera is not recorded into a recording of the map's.
+  if (!std::holds_alternative<net::HelloItem>(item) &&
+      processor.session().item() != SessionRule::Item::Take) {
+    return;
+  }
   if (const auto* g = std::get_if<net::GyroItem>(&item)) {
     recent_.insert(recent_.end(), g->readings.begin(), g->readings.end());
     // A stream of gyro without frames must not grow this without bound.
