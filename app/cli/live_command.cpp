@@ -17,6 +17,7 @@
 #include "app/cli/commands.h"
 #include "app/cli/stream_options.h"
 #include "app/report/json.h"
+#include "app/stream/queue_items.h"
 #include "app/stream/stream_processor.h"
 #include "app/stream/stream_recorder.h"
 #include "app/window_session/ui_session.h"
@@ -232,9 +233,11 @@ int runLive(const std::vector<std::string>& args) {
   } else {
     const auto started = std::chrono::steady_clock::now();
     bool announced = false;
+    QueueItems items(queue, "live " + receiver.boundEndpoint(), {}, std::chrono::milliseconds(100));
     while (!gStop) {
-      auto item = queue.pop(std::chrono::milliseconds(100));
+      auto item = items.next();
       if (!item) {  // the queue is empty: everything that arrived is processed
+        if (!items.waiting()) break;
         if (idle_s > 0 && secondsWithoutAcceptedDatagram(receiver, started) >= idle_s) {
           std::cerr << "no datagram accepted for " << idle_s << " s: stopping\n";
           break;

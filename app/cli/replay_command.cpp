@@ -9,14 +9,13 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
-#include <stop_token>
-#include <thread>
 
 #include "app/cli/commands.h"
 #include "app/cli/stream_options.h"
 #include "app/report/json.h"
 #include "app/stream/item_source.h"
-#include "app/stream/pacer.h"
+#include "app/stream/queue_items.h"
+#include "app/stream/source_thread.h"
 #include "app/stream/stream_processor.h"
 #include "app/window_session/ui_session.h"
 #include "net/handoff_queue.h"
@@ -26,41 +25,6 @@ namespace microsnap::app {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// Hands the recording's items to `queue` from its own thread, paced by their
-// timestamps (or as fast as the consumer takes them).
-class Reader {
- public:
-  Reader(RecordingItems& items, double speed, net::HandoffQueue& queue)
-      : items_(items), speed_(speed), queue_(queue) {
-    thread_ = std::jthread([this](std::stop_token stop) { run(stop); });
-  }
-  ~Reader() { join(); }
-  // Stops the reader (if the consumer stopped early) and waits for it; after
-  // join() the items' problems() are complete.
-  void join() {
-    thread_.request_stop();
-    if (thread_.joinable()) thread_.join();
-  }
-
- private:
-  void run(std::stop_token stop) {
-    // A stop also closes the queue: a push waiting for room returns at once.
-    const std::stop_callback unblock(stop, [this] { queue_.close(); });
-    Pacer pacer(speed_);
-    while (auto item = items_.next()) {
-      if (const auto* f = std::get_if<net::FrameItem>(&*item)) {
-        pacer.waitFor(items_.secondsOf(f->capture_ns), [&] { return stop.stop_requested(); });
-      }
-      if (!queue_.push(std::move(*item))) return;
-    }
-  }
-
-  RecordingItems& items_;
-  double speed_;
-  net::HandoffQueue& queue_;
-  std::jthread thread_;
-};
 
 // "[########............] 48/95 frames  2.4/4.7 s  312 nodes"
 void drawProgress(std::int64_t done, std::size_t total, double t_s, double total_s, int nodes) {
@@ -140,9 +104,10 @@ int runReplay(const std::vector<std::string>& args) {
       });
   const auto wallStart = Clock::now();
   {
-    Reader reader(items, speed, queue);
+    SourceThread reader(items, speed, queue);
+    QueueItems stream(queue, items.name(), {}, std::chrono::hours(1));
     auto lastDraw = Clock::now() - std::chrono::seconds(1);
-    while (auto item = queue.pop(std::chrono::hours(1))) {
+    while (auto item = stream.next()) {
       const bool frame = std::holds_alternative<net::FrameItem>(*item);
       const std::int64_t t_ns = frame ? std::get<net::FrameItem>(*item).capture_ns : 0;
       if (!processor.consume(std::move(*item))) break;
@@ -153,7 +118,7 @@ int runReplay(const std::vector<std::string>& args) {
         lastDraw = Clock::now();
       }
     }
-    reader.join();
+    reader.stop();
   }
   if (progress) {
     const auto* p = processor.pipeline();

@@ -33,12 +33,18 @@ class ItemSource {
   // (one batch) and the frame; one EndItem last; nullopt after that.  Frames
   // that cannot be read are skipped and said in problems().
   virtual std::optional<net::StreamItem> next() = 0;
-  // Back to before the hello, as if just opened (a seek replays from here).
+  // Whether a nullopt from next() means only that nothing has arrived yet (a
+  // live stream that has not ended): then ask again.  Else it is the end.
+  [[nodiscard]] virtual bool waiting() const { return false; }
+  // Back to before the hello, as if just opened (a seek replays from here);
+  // a source that cannot (a live stream) says so in canRewind.
   virtual void rewind() = 0;
+  [[nodiscard]] virtual bool canRewind() const { return true; }
 
   // What the source is, for the window's Source panel: "replay DIR".
   [[nodiscard]] virtual std::string name() const = 0;
-  // Frames the source lists, and how many of them next() has passed so far.
+  // Frames the source lists (0: not known, a live stream), and how many
+  // frames next() has passed so far.
   [[nodiscard]] virtual std::size_t frames() const = 0;
   [[nodiscard]] virtual std::size_t position() const = 0;
   // A frame's time on the source's clock, in seconds after its first frame.

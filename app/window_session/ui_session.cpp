@@ -12,6 +12,7 @@
 
 #include "app/simulation/experiment.h"
 #include "app/stream/pacer.h"
+#include "app/stream/queue_items.h"
 #include "app/window_session/snapshot_builder.h"
 #include "app/window_session/window_recording.h"
 #include "graph/orientation_tracker.h"
@@ -30,12 +31,15 @@ void publishRerouted(StreamProcessor& processor, SnapshotBuilder& builder, ui::S
   }
 }
 
-// A script or a recording in the window: its items through one
-// StreamProcessor, paced by a Pacer on the window's controls; another source can be opened, and a
-// seek replays the source from its start as fast as it can up to the chosen
-// frame (so the map there is the one playing through would have made).
+// Any source in the window (a script, a recording, a live stream): its items
+// through one StreamProcessor, paced by a Pacer on the window's controls
+// (a live stream's only by pause and step: its frames come when they come).
+// Another source can be opened, and a seek replays the source from its start
+// as fast as it can up to the chosen frame (so the map there is the one
+// playing through would have made); a live stream can do neither.
 class Session {
  public:
+  // A script or a recording, opened from its path.
   Session(const UiSource& initial, ui::SnapshotSlot& slot, ui::Controls& c,
           StreamProcessor::FrameHook observe)
       : initial_(initial),
@@ -43,15 +47,36 @@ class Session {
         c_(c),
         observe_(std::move(observe)),
         recording_(c, initial.recordFolder) {}
+  // A live stream, into the caller's processor (which keeps its counts for
+  // the run's summary); `stop` (may be null): a signal, which closes the
+  // window too.
+  Session(ItemSource& live, StreamProcessor& processor, ui::SnapshotSlot& slot, ui::Controls& c,
+          const std::atomic<bool>* stop)
+      : slot_(slot),
+        c_(c),
+        recording_(c, ""),
+        items_(&live),
+        processor_(&processor),
+        stop_(stop) {}
+  ~Session() {
+    if (processor_) processor_->setFrameHook({});  // it captures this
+  }
 
   void run() {
-    open(initial_.path, true);
+    if (items_) {
+      restart();
+    } else {
+      open(initial_.path, true);
+    }
     std::optional<net::StreamItem> pending;
     bool ended = false;
-    while (!c_.quit) {
+    while (!c_.quit && !(stop_ && *stop_)) {
       recording_.poll(*processor_);
       if (std::string path; c_.takeOpen(path)) {
         try {
+          if (!items_->canRewind()) {
+            throw std::runtime_error("a live stream's window cannot open another source");
+          }
           open(path, false);
           pending.reset();
           ended = false;
@@ -59,7 +84,7 @@ class Session {
           recording_.say("cannot open " + path + ": " + e.what(), true);
         }
       }
-      if (const double to = c_.seekTo.exchange(-1); to >= 0) {
+      if (const double to = c_.seekTo.exchange(-1); to >= 0 && items_->canRewind()) {
         seek(to, pending);
         ended = false;
       }
@@ -70,7 +95,9 @@ class Session {
       }
       if (!pending) pending = items_->next();
       if (!pending) {
+        if (items_->waiting()) continue;  // a live stream: nothing yet (next() waited a little)
         ended = true;
+        recording_.stop("recorded");  // the stream is over: so is its recording
         c_.finished = true;
         continue;
       }
@@ -79,7 +106,7 @@ class Session {
         if (catchingUp) pacer_->resync();
         if (!catchingUp && !pacer_->waitFor(items_->secondsOf(f->capture_ns), [&] {
               return c_.quit || c_.sourceRequest() || recording_.changeWanted() ||
-                     c_.targetRequested();
+                     c_.targetRequested() || (stop_ && *stop_);
             })) {
           continue;  // quit, or a request to take first; the frame waits
         }
@@ -90,6 +117,9 @@ class Session {
       pending.reset();
       recording_.canRecord(processor_->hello().has_value());
     }
+    recording_.stop("recorded");
+    c_.finished = true;
+    if (stop_ && *stop_) c_.quit = true;  // Ctrl-C: the window closes too
   }
 
  private:
@@ -99,22 +129,25 @@ class Session {
     recording_.stop("recording stopped by opening another source:");
     params_ = items->params().value_or(initial_.params);
     targets_ = items->targets().value_or(first ? initial_.targets : TargetPlan{});
-    items_ = std::move(items);
+    ownedItems_ = std::move(items);
+    items_ = ownedItems_.get();
+    items_->rewind();
+    ownedProcessor_ = std::make_unique<StreamProcessor>(
+        params_, targets_, StreamProcessor::LineSink{},
+        [this](const std::string& w) { recording_.say(w, true); });
+    processor_ = ownedProcessor_.get();
     restart();
     if (!first) recording_.say("opened " + path, false);
     c_.finished = false;
   }
 
-  // A fresh map on the source, from its start.
+  // The source from its start, into the processor.
   void restart() {
-    items_->rewind();
-    processor_ = std::make_unique<StreamProcessor>(
-        params_, targets_, StreamProcessor::LineSink{},
-        [this](const std::string& w) { recording_.say(w, true); });
     builder_.reset(items_->name());
+    const bool live = items_->live();
     pacer_ = std::make_unique<Pacer>(
-        [this] {
-          return Pacer::State{c_.speed, c_.paused};
+        [this, live] {
+          return Pacer::State{live ? 0.0 : c_.speed.load(), c_.paused};
         },
         [this] {
           if (c_.steps <= 0) return false;
@@ -125,18 +158,32 @@ class Session {
     catchUpTo_ = 0;
     processor_->setFrameHook([this](const Pipeline& p, const PipelineFrame& f) {
       recording_.frameDone(f);
-      std::vector<std::string> lines = {std::to_string(items_->position()) + " of " +
-                                        std::to_string(items_->frames()) + " frames"};
+      const std::size_t frames = items_->frames();
+      std::vector<std::string> lines;
+      if (frames > 0) {
+        lines.push_back(std::to_string(items_->position()) + " of " + std::to_string(frames) +
+                        " frames");
+      }
       for (std::string& l : items_->status()) lines.push_back(std::move(l));
       const double progress =
-          static_cast<double>(items_->position()) / std::max<double>(1, items_->frames());
+          frames > 0 ? static_cast<double>(items_->position()) / static_cast<double>(frames) : -1;
       auto s = builder_.build(p, f, f.image, items_->secondsOf(f.t_ns), progress, lines,
                               items_->truthAt(f.t_ns));
-      s->sourceFrames = items_->frames();
+      s->sourceFrames = frames;
       s->sourcePosition = items_->position();
       slot_.publish(std::move(s));
       if (observe_) observe_(p, f);
     });
+  }
+
+  // A fresh map on the source, from its start (a seek back).
+  void rebuild() {
+    items_->rewind();
+    ownedProcessor_ = std::make_unique<StreamProcessor>(
+        params_, targets_, StreamProcessor::LineSink{},
+        [this](const std::string& w) { recording_.say(w, true); });
+    processor_ = ownedProcessor_.get();
+    restart();
   }
 
   // To frame index round(to * frames): the frames up to it are processed unpaced.
@@ -147,7 +194,7 @@ class Session {
     c_.finished = false;
     if (k + 1 < items_->position()) {
       pending.reset();
-      restart();
+      rebuild();
     }
     catchUpTo_ = k + 1;
   }
@@ -173,18 +220,21 @@ class Session {
     }
   }
 
-  const UiSource& initial_;
+  UiSource initial_;
   ui::SnapshotSlot& slot_;
   ui::Controls& c_;
   StreamProcessor::FrameHook observe_;
   WindowRecording recording_;
   PipelineParams params_;
   TargetPlan targets_;
-  std::unique_ptr<ItemSource> items_;
-  std::unique_ptr<StreamProcessor> processor_;
+  std::unique_ptr<ItemSource> ownedItems_;  // an opened source's; a live one is the caller's
+  ItemSource* items_ = nullptr;
+  std::unique_ptr<StreamProcessor> ownedProcessor_;  // likewise
+  StreamProcessor* processor_ = nullptr;
   SnapshotBuilder builder_{""};
   std::unique_ptr<Pacer> pacer_;
   std::size_t catchUpTo_ = 0;  // frames up to this position (1-based) are processed unpaced
+  const std::atomic<bool>* stop_ = nullptr;
 };
 
 }  // namespace
@@ -193,53 +243,8 @@ void runStreamSession(StreamProcessor& processor, net::HandoffQueue& queue, ui::
                       ui::Controls& controls, const std::string& sourceName,
                       const std::function<std::vector<std::string>()>& sourceLines,
                       const std::atomic<bool>* stop) {
-  SnapshotBuilder builder(sourceName);
-  bool frameDone = false;
-  std::optional<WindowRecording> recording;
-  recording.emplace(controls, "");
-  processor.setFrameHook([&](const Pipeline& p, const PipelineFrame& f) {
-    recording->frameDone(f);
-    const double t_s =
-        processor.hello() ? 1e-9 * static_cast<double>(f.t_ns - processor.hello()->origin_ns) : 0;
-    slot.publish(builder.build(p, f, f.image, t_s, -1, sourceLines()));
-    frameDone = true;
-  });
-  bool ended = false;  // the sender's bye: the map stays, and clicks still route in it
-  while (!controls.quit && !(stop && *stop)) {
-    if (int node = -1; controls.takeTarget(node)) {
-      processor.requestTarget(node);
-      publishRerouted(processor, builder, slot);
-    }
-    for (const auto& [name, value] : controls.takeSettings()) {
-      try {
-        processor.setStageParam(name, value);
-      } catch (const std::invalid_argument& e) {
-        builder.settingsError = e.what();
-      }
-    }
-    if (recording) recording->poll(processor);
-    if (ended || (controls.paused && controls.steps <= 0)) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      continue;
-    }
-    // A short wait: a click while no frame comes is taken within it.
-    auto item = queue.pop(std::chrono::milliseconds(20));
-    if (!item) continue;
-    frameDone = false;
-    recording->take(processor, *item);
-    if (!processor.consume(std::move(*item))) {
-      ended = true;
-      recording.reset();  // closes a recording still running
-      controls.finished = true;
-      continue;
-    }
-    recording->canRecord(processor.hello().has_value());
-    if (frameDone && controls.paused && controls.steps > 0) --controls.steps;
-  }
-  recording.reset();
-  controls.finished = true;
-  if (stop && *stop) controls.quit = true;  // Ctrl-C: the window closes too
-  processor.setFrameHook({});
+  QueueItems items(queue, sourceName, sourceLines);
+  Session(items, processor, slot, controls, stop).run();
 }
 
 namespace {

@@ -39,15 +39,16 @@ int runWithUi(const UiSource& source, const ui::WindowOptions& window);
 void runSession(const UiSource& source, ui::SnapshotSlot& slot, ui::Controls& controls,
                 const StreamProcessor::FrameHook& observe = {});
 
-// Live: the window over a running stream.  A processing thread takes the
-// queue's items through `processor` (pausing stops taking them: the queue then
-// drops, and counts, what arrives) and publishes a snapshot per frame, with
-// `sourceLines()` (the receiver's counts) in the Source panel.  `stop` (a
-// signal's flag; may be null) closes the window when set.
-// runStreamWithUi's processing side without a window (the tests drive it):
-// runs until controls.quit (or `stop`), publishing a snapshot per frame and,
-// for a target request, at once one with the last frame's route to it, also
-// after the stream has ended (controls.finished).
+// Live: the window over a running stream, run by the same session as a
+// script or a recording, its source the queue's items (QueueItems) and its
+// processor the caller's (which keeps the run's counts).  Pausing stops
+// taking frames (the queue then drops, and counts, what arrives); a live
+// stream cannot seek or open another source.  `sourceLines()` (the receiver's
+// counts) go in the Source panel; `stop` (a signal's flag; may be null) ends
+// the session and closes the window.  runStreamSession is its processing side
+// without a window (the tests drive it): until controls.quit (or `stop`), a
+// snapshot per frame and, for a target request, at once one with the last
+// frame's route to it, also after the stream has ended (controls.finished).
 void runStreamSession(StreamProcessor& processor, net::HandoffQueue& queue, ui::SnapshotSlot& slot,
                       ui::Controls& controls, const std::string& sourceName,
                       const std::function<std::vector<std::string>()>& sourceLines,
@@ -56,6 +57,5 @@ int runStreamWithUi(StreamProcessor& processor, net::HandoffQueue& queue,
                     const std::string& sourceName,
                     const std::function<std::vector<std::string>()>& sourceLines,
                     const ui::WindowOptions& window, const std::atomic<bool>* stop = nullptr);
-
 
 }  // namespace microsnap::app
