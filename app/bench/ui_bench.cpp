@@ -96,10 +96,10 @@ Timed timedSession(const UiSource& source, const ui::WindowOptions* window) {
   controls.speed = source.speed;
   Timed timed;
   std::string error;
-  std::thread processing([&] {
+  runWindowOver(slot, controls, window, [&] {
     const auto t0 = std::chrono::steady_clock::now();
     const double cpu0 = threadCpuSeconds();
-    std::thread watcher([&] {
+    std::jthread watcher([&] {
       while (!controls.finished && !controls.quit) {
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
       }
@@ -113,10 +113,7 @@ Timed timedSession(const UiSource& source, const ui::WindowOptions* window) {
       controls.quit = true;
     }
     timed.cpu_s = threadCpuSeconds() - cpu0;
-    watcher.join();
   });
-  if (window) ui::runWindow(slot, controls, *window);
-  processing.join();
   if (!error.empty()) throw std::runtime_error(error);
   return timed;
 }

@@ -247,21 +247,18 @@ void runStreamSession(StreamProcessor& processor, net::HandoffQueue& queue, ui::
   Session(items, processor, slot, controls, stop).run();
 }
 
-namespace {
-
-// The window on this (the main) thread and `session` on a processing thread,
-// a std::jthread: when the window closes, or throws, the thread is stopped,
-// which sets controls.quit (what every session watches), and joined.
-int runWindowOver(ui::SnapshotSlot& slot, ui::Controls& controls, const ui::WindowOptions& window,
+int runWindowOver(ui::SnapshotSlot& slot, ui::Controls& controls, const ui::WindowOptions* window,
                   const std::function<void()>& session) {
   std::jthread processing([&](std::stop_token stop) {
     const std::stop_callback quit(stop, [&] { controls.quit = true; });
     session();
   });
-  return ui::runWindow(slot, controls, window);
+  if (!window) {
+    processing.join();  // to its end: no stop is asked
+    return 0;
+  }
+  return ui::runWindow(slot, controls, *window);  // then the jthread is stopped and joined
 }
-
-}  // namespace
 
 int runStreamWithUi(StreamProcessor& processor, net::HandoffQueue& queue,
                     const std::string& sourceName,
@@ -269,7 +266,7 @@ int runStreamWithUi(StreamProcessor& processor, net::HandoffQueue& queue,
                     const ui::WindowOptions& window, const std::atomic<bool>* stop) {
   ui::SnapshotSlot slot;
   ui::Controls controls;
-  return runWindowOver(slot, controls, window, [&] {
+  return runWindowOver(slot, controls, &window, [&] {
     runStreamSession(processor, queue, slot, controls, sourceName, sourceLines, stop);
   });
 }
@@ -284,7 +281,7 @@ int runWithUi(const UiSource& source, const ui::WindowOptions& window) {
   ui::Controls controls;
   controls.speed = source.speed;
   std::string error;
-  const int code = runWindowOver(slot, controls, window, [&] {
+  const int code = runWindowOver(slot, controls, &window, [&] {
     try {
       runSession(source, slot, controls);
     } catch (const std::exception& e) {

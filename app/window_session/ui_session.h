@@ -27,6 +27,14 @@ struct UiSource {
   std::string recordFolder;  // where the Record button's recordings go; empty: the working folder
 };
 
+// The one way a window's processing runs: `session` on a std::jthread, the
+// window (when `window` is set) on this, the main, thread.  When the window
+// closes, or throws, the thread is stopped, which sets controls.quit (what
+// every session watches), and joined.  Without a window the call returns once
+// `session` has (0); else the window's exit code.
+int runWindowOver(ui::SnapshotSlot& slot, ui::Controls& controls, const ui::WindowOptions* window,
+                  const std::function<void()>& session);
+
 // Opens the window on this (the main) thread and processes on another until
 // the window closes or its scripted screenshot is taken.  Returns the
 // window's exit code; throws what opening the source throws.
