@@ -20,7 +20,7 @@ jobs=$(nproc 2>/dev/null || echo 2)
 
 packages=(g++ cmake make pkg-config libopencv-dev liblemon-dev libeigen3-dev libgtest-dev
   libbenchmark-dev libboost-dev libssl-dev libimgui-dev libglfw3-dev libgl-dev libgl1-mesa-dri
-  libturbojpeg0-dev nlohmann-json3-dev libyaml-cpp-dev xvfb xauth)
+  libturbojpeg0-dev nlohmann-json3-dev libyaml-cpp-dev libcli11-dev xvfb xauth)
 fuzz_packages=(clang libclang-rt-14-dev)  # libFuzzer: the test command runs a short fuzz
 
 install_missing() {

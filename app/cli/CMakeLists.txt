@@ -1,12 +1,13 @@
 # Command-line options (a library the sender and the commands share), the
 # commands, and the two executables.
+find_package(CLI11 2 REQUIRED CONFIG)  # Debian: libcli11-dev (header-only)
 add_library(microsnap_options STATIC cli.cpp stream_options.cpp usurf_options.cpp)
 microsnap_expose(microsnap_options app/cli)
 target_compile_definitions(microsnap_options PRIVATE
   MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 target_link_libraries(microsnap_options
   PUBLIC microsnap_simulation microsnap_stream microsnap_ui
-  PRIVATE microsnap_warnings)
+  PRIVATE CLI11::CLI11 microsnap_warnings)
 
 add_library(microsnap_commands STATIC
   headless_command.cpp live_command.cpp replay_command.cpp send_command.cpp usage.cpp)

@@ -1,5 +1,6 @@
 #include "app/cli/cli.h"
 
+#include <CLI/CLI.hpp>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -7,23 +8,66 @@
 
 namespace microsnap::app {
 
+// The words are split into options by CLI11 (so "--name=value" works as well
+// as "--name value", and a negative number is a value); the messages are
+// ours, naming the command and the option.
 Options::Options(std::string command, const std::vector<std::string>& args,
                  const std::set<std::string>& valueOptions, const std::set<std::string>& flags)
     : command_(std::move(command)) {
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a.rfind("--", 0) != 0) {
-      throw UsageError(command_ + ": unexpected argument '" + a + "'");
+  for (const std::string& a : args) {
+    if (a == "--") throw UsageError(command_ + ": unexpected argument '--'");
+    const std::size_t eq = a.find('=');
+    if (a.rfind("--", 0) == 0 && eq != std::string::npos && flags.contains(a.substr(2, eq - 2))) {
+      throw UsageError(command_ + ": " + a.substr(0, eq) + " takes no value");
     }
-    const std::string name = a.substr(2);
-    if (flags.contains(name)) {
-      flags_.insert(name);
-    } else if (valueOptions.contains(name)) {
-      if (i + 1 >= args.size()) throw UsageError(command_ + ": " + a + " needs a value");
-      values_[name] = args[++i];
-    } else {
-      throw UsageError(command_ + ": unknown option '" + a + "'");
+  }
+  CLI::App app(command_);
+  app.set_help_flag();  // no --help of CLI11's: `microsnap help` tells the commands
+  std::map<std::string, std::string> values;
+  for (const std::string& name : valueOptions) {
+    app.add_option("--" + name, values[name]);
+  }
+  for (const std::string& name : flags) app.add_flag("--" + name);
+  std::vector<std::string> reversed(args.rbegin(), args.rend());  // as CLI11 takes them
+  try {
+    app.parse(reversed);
+  } catch (const CLI::ExtrasError&) {
+    const std::vector<std::string> extras = app.remaining();
+    const std::string first = extras.empty() ? std::string() : extras.front();
+    if (first.rfind("--", 0) == 0) {
+      throw UsageError(command_ + ": unknown option '" + first.substr(0, first.find('=')) + "'");
     }
+    throw UsageError(command_ + ": unexpected argument '" + first + "'");
+  } catch (const CLI::ParseError& e) {
+    // A value option given without its value, or given twice.
+    for (const std::string& name : valueOptions) {
+      if (app.count("--" + name) > 1) {
+        throw UsageError(command_ + ": --" + name + " is given more than once");
+      }
+    }
+    for (const std::string& a : args) {
+      const std::string name = a.rfind("--", 0) == 0 ? a.substr(2, a.find('=') - 2) : "";
+      if (valueOptions.contains(name) && app.count(a.substr(0, a.find('='))) == 0) {
+        throw UsageError(command_ + ": --" + name + " needs a value");
+      }
+    }
+    throw UsageError(command_ + ": " + e.what());
+  }
+  for (const std::string& name : valueOptions) {
+    if (app.count("--" + name) == 0) continue;
+    // "--record --quiet": the next option is not a value.
+    const std::string& v = values[name];
+    const std::string next = v.rfind("--", 0) == 0 ? v.substr(2, v.find('=') - 2) : "";
+    if (valueOptions.contains(next) || flags.contains(next)) {
+      throw UsageError(command_ + ": --" + name + " needs a value");
+    }
+    values_[name] = v;
+  }
+  for (const std::string& name : flags) {
+    if (app.count("--" + name) > 1) {
+      throw UsageError(command_ + ": --" + name + " is given more than once");
+    }
+    if (app.count("--" + name) > 0) flags_.insert(name);
   }
 }
 

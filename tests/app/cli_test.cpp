@@ -40,6 +40,24 @@ TEST(Options, ParsesValuesAndFlags) {
   EXPECT_EQ(o.text("missing", "x"), "x");
 }
 
+TEST(Options, TakesNameEqualsValueAndNegativeNumbers) {
+  const Options o("cmd", {"--views=12", "--step", "-2.5", "--target=-30,-5"},
+                  {"views", "step", "target"});
+  EXPECT_EQ(o.integer("views", 1, 1, 100), 12);
+  EXPECT_DOUBLE_EQ(o.real("step", 1.0, -10.0, 10.0), -2.5);
+  EXPECT_EQ(o.bearing("target"), std::make_pair(-30.0, -5.0));
+}
+
+TEST(Options, NamesAnOptionGivenTwiceOrOddlyWritten) {
+  EXPECT_EQ(usageError({"--views", "2", "--views", "3"}), "cmd: --views is given more than once");
+  EXPECT_EQ(usageError({"--fast", "--fast"}), "cmd: --fast is given more than once");
+  EXPECT_EQ(usageError({"--colour=red"}), "cmd: unknown option '--colour'");
+  EXPECT_EQ(usageError({"-v", "2"}), "cmd: unexpected argument '-v'");
+  EXPECT_EQ(usageError({"--"}), "cmd: unexpected argument '--'");
+  EXPECT_EQ(usageError({"--views", "--fast"}), "cmd: --views needs a value");
+  EXPECT_EQ(usageError({"--fast=yes"}), "cmd: --fast takes no value");
+}
+
 TEST(Options, NamesWhatIsWrong) {
   EXPECT_EQ(usageError({"--colour", "red"}), "cmd: unknown option '--colour'");
   EXPECT_EQ(usageError({"stray"}), "cmd: unexpected argument 'stray'");
