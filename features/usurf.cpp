@@ -34,14 +34,17 @@ bool stronger(const cv::KeyPoint& a, const cv::KeyPoint& b) {
 void UsurfParams::validate() const {
   require(std::isfinite(hessianThreshold) && hessianThreshold >= 0.0,
           "hessianThreshold must be a finite number >= 0, got " + std::to_string(hessianThreshold));
-  require(nOctaves >= 1 && nOctaves <= 6,
-          "nOctaves must be in 1..6, got " + std::to_string(nOctaves));
-  require(nOctaveLayers >= 1 && nOctaveLayers <= 8,
-          "nOctaveLayers must be in 1..8, got " + std::to_string(nOctaveLayers));
+  require(nOctaves >= 1 && nOctaves <= kMaxOctaves, "nOctaves must be in 1.." +
+                                                        std::to_string(kMaxOctaves) + ", got " +
+                                                        std::to_string(nOctaves));
+  require(nOctaveLayers >= 1 && nOctaveLayers <= kMaxOctaveLayers,
+          "nOctaveLayers must be in 1.." + std::to_string(kMaxOctaveLayers) + ", got " +
+              std::to_string(nOctaveLayers));
   require(maxKeypoints >= 0,
           "maxKeypoints must be >= 0 (0 keeps all), got " + std::to_string(maxKeypoints));
-  require(initSampleStep >= 1 && initSampleStep <= 8,
-          "initSampleStep must be in 1..8, got " + std::to_string(initSampleStep));
+  require(initSampleStep >= 1 && initSampleStep <= kMaxSampleStep,
+          "initSampleStep must be in 1.." + std::to_string(kMaxSampleStep) + ", got " +
+              std::to_string(initSampleStep));
 }
 
 std::string UsurfParams::toString() const {

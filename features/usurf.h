@@ -17,11 +17,16 @@ namespace microsnap::features {
 // purpose).  nOctaveLayers = 2 gives Bay's four filter sizes per octave.
 struct UsurfParams {
   double hessianThreshold = 100.0;  // minimum det(H) of a keypoint (pixel values 0..255)
-  int nOctaves = 3;                 // 1..6
-  int nOctaveLayers = 3;            // 1..8; filter sizes per octave = nOctaveLayers + 2
+  int nOctaves = 3;                 // 1..kMaxOctaves
+  int nOctaveLayers = 3;            // 1..kMaxOctaveLayers; filter sizes per octave = layers + 2
   bool extended = false;            // 128-d instead of 64-d descriptors
   int maxKeypoints = 0;             // keep only the strongest N by response; 0 keeps all
-  int initSampleStep = 1;           // sampling step of the first octave: 1..8
+  int initSampleStep = 1;           // sampling step of the first octave: 1..kMaxSampleStep
+
+  // The ranges validate() holds the integers to (each from 1).
+  static constexpr int kMaxOctaves = 6;
+  static constexpr int kMaxOctaveLayers = 8;
+  static constexpr int kMaxSampleStep = 8;
 
   // Throws std::invalid_argument naming the first parameter out of range.
   void validate() const;

@@ -19,9 +19,11 @@ std::string bundledPanoramaPath();
 
 // U-SURF options shared by the commands: --threshold, --octaves, --layers,
 // --max-keypoints, --sample-step, with the pipeline's U-SURF (PipelineParams::
-// usurf: threshold 1000, 3 octaves, 2 layers) as defaults, every keypoint kept.
+// usurf) as defaults, every keypoint kept.
 extern const std::set<std::string> kUsurfOptions;
 features::UsurfParams usurfParamsFrom(const Options& options);
+// The help's lines for those options, the pipeline's U-SURF as their defaults.
+std::string usurfOptionsHelp();
 
 // microsnap demo features: renders views of a panorama, extracts U-SURF, prints
 // features and time per view, writes an annotated PNG.

@@ -1,5 +1,6 @@
 #include "app/cli/usage.h"
 
+#include "app/cli/commands.h"
 #include "app/cli/stream_options.h"
 #include "app/pipeline/pipeline.h"
 
@@ -75,12 +76,7 @@ Options of demo features and bench features:
   --views N             number of views (demo 8, bench 40)
   --step DEG            yaw between views (9)
   --pitch DEG           pitch of every view (0)
-  --threshold T         hessianThreshold (1000)
-  --octaves N           nOctaves (3)
-  --layers N            nOctaveLayers (2: filter sizes 9, 15, 21, 27 in octave 1)
-  --max-keypoints N     keep the N strongest (0: all)
-  --sample-step N       sampling step of the first octave (1)
-demo features only:
+%USURF%demo features only:
   --out FILE            annotated PNG (microsnap-features.png)
 bench features only:
   --orb-features N      ORB's nfeatures (500)
@@ -101,6 +97,8 @@ std::string usage(bool parameters) {
   std::string u = kCommands;
   const std::string mark = "%STREAM%";
   u.replace(u.find(mark), mark.size(), kStreamOptionsHelp);
+  const std::string usurf = "%USURF%";
+  u.replace(u.find(usurf), usurf.size(), usurfOptionsHelp());
   if (parameters) u += kParameters + parametersHelp();
   return u;
 }

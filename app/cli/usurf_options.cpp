@@ -1,3 +1,5 @@
+#include <sstream>
+
 #include "app/cli/commands.h"
 #include "app/pipeline/pipeline.h"
 
@@ -21,11 +23,29 @@ features::UsurfParams usurfParamsFrom(const Options& o) {
       graph::findParam(pipelineParamTable(), "hessianThreshold")->info;
   features::UsurfParams p = d;
   p.hessianThreshold = o.real("threshold", d.hessianThreshold, threshold.min, threshold.max);
-  p.nOctaves = o.integer("octaves", d.nOctaves, 1, 6);
-  p.nOctaveLayers = o.integer("layers", d.nOctaveLayers, 1, 8);
+  using U = features::UsurfParams;
+  p.nOctaves = o.integer("octaves", d.nOctaves, 1, U::kMaxOctaves);
+  p.nOctaveLayers = o.integer("layers", d.nOctaveLayers, 1, U::kMaxOctaveLayers);
   p.maxKeypoints = o.integer("max-keypoints", 0, 0, 1000000);
-  p.initSampleStep = o.integer("sample-step", d.initSampleStep, 1, 8);
+  p.initSampleStep = o.integer("sample-step", d.initSampleStep, 1, U::kMaxSampleStep);
   return p;
+}
+
+// The help's lines for these options, with the pipeline's U-SURF as defaults.
+std::string usurfOptionsHelp() {
+  using U = features::UsurfParams;
+  const U d = PipelineParams{}.usurf;
+  std::ostringstream o;
+  o << "  --threshold T         hessianThreshold (" << d.hessianThreshold << ")\n"
+    << "  --octaves N           nOctaves, 1.." << U::kMaxOctaves << " (" << d.nOctaves << ")\n"
+    << "  --layers N            nOctaveLayers, 1.." << U::kMaxOctaveLayers << " ("
+    << d.nOctaveLayers << ": filter sizes";
+  for (int i = 0; i < d.nOctaveLayers + 2; ++i) o << (i ? ", " : " ") << 9 + 6 * i;
+  o << " in octave 1)\n"
+    << "  --max-keypoints N     keep the N strongest (0: all)\n"
+    << "  --sample-step N       sampling step of the first octave, 1.." << U::kMaxSampleStep
+    << " (" << d.initSampleStep << ")\n";
+  return o.str();
 }
 
 }  // namespace microsnap::app

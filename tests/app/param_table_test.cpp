@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "app/cli/cli.h"
+#include "app/cli/commands.h"
 #include "app/cli/stream_options.h"
 #include "app/cli/usage.h"
 #include "app/pipeline/pipeline.h"
@@ -233,6 +234,34 @@ TEST(ParamTable, SettingsPanelShowsTableRowsWithTheirBounds) {
     EXPECT_EQ(shown.contains(std::string(r.info.name)), r.info.inSettings()) << r.info.name;
   }
   EXPECT_EQ(settings.size(), 16U);  // all but wideSlice and seed
+}
+
+// The detector commands' U-SURF options say the pipeline's values and the
+// ranges UsurfParams holds them to, not numbers of their own.
+TEST(ParamTable, HelpGivesTheUsurfOptionsThePipelinesDefaults) {
+  using U = features::UsurfParams;
+  const U d = PipelineParams{}.usurf;
+  const std::string help = usage(false);
+  std::ostringstream threshold;
+  threshold << "hessianThreshold (" << d.hessianThreshold << ")";
+  EXPECT_NE(help.find(threshold.str()), std::string::npos) << help;
+  EXPECT_NE(help.find("nOctaves, 1.." + std::to_string(U::kMaxOctaves) + " (" +
+                      std::to_string(d.nOctaves) + ")"),
+            std::string::npos);
+  EXPECT_NE(help.find("nOctaveLayers, 1.." + std::to_string(U::kMaxOctaveLayers) + " (" +
+                      std::to_string(d.nOctaveLayers) + ": filter sizes 9, 15"),
+            std::string::npos);
+  EXPECT_NE(help.find("first octave, 1.." + std::to_string(U::kMaxSampleStep) + " (" +
+                      std::to_string(d.initSampleStep) + ")"),
+            std::string::npos);
+  const std::string tooMany = test::messageOf<UsageError>([&] {
+    (void)usurfParamsFrom(
+        Options("cmd", {"--octaves", std::to_string(U::kMaxOctaves + 1)}, kUsurfOptions));
+  });
+  EXPECT_NE(tooMany.find("--octaves expects a whole number in 1.." +
+                         std::to_string(U::kMaxOctaves)),
+            std::string::npos)
+      << tooMany;
 }
 
 TEST(ParamTable, HelpListsEveryRow) {
