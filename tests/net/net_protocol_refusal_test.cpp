@@ -1,24 +1,16 @@
-// The datagram format: what encode() writes, decode() gives back unchanged,
-// and every way a datagram can be wrong is refused with its own cause.
+// The datagram format: every way a datagram can be wrong is refused with its own cause.
 #include <gtest/gtest.h>
-#include <sys/stat.h>
 
 #include <algorithm>
-#include <cmath>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <iostream>
+#include <cstdint>
 #include <limits>
-#include <random>
-#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "net/limits.h"
 #include "net/protocol.h"
-#include "test_errors.h"
-#include "test_streams.h"
+#include "net_protocol_test_support.h"
 
 namespace microsnap::net {
 namespace {
@@ -28,119 +20,17 @@ using Bytes = std::vector<std::uint8_t>;
 constexpr std::size_t kCrcOffset = 28;            // the header's CRC-32 field
 constexpr std::size_t kPayloadLengthOffset = 24;  // the header's payload length field
 
-Key keyOf(const std::string& text) {
-  return Key{Bytes(text.begin(), text.end())};
-}
+using protocol_test_support::keyOf;
+using protocol_test_support::kKey;
+using protocol_test_support::kNoKey;
+using protocol_test_support::sampleFragment;
+using protocol_test_support::sampleGyro;
+using protocol_test_support::sampleHeader;
+using protocol_test_support::sampleHello;
+using protocol_test_support::samples;
+using protocol_test_support::Samples;
 
-const Key kNoKey{};
-const Key kKey = keyOf("correct horse battery staple");
 const Key kOtherKey = keyOf("another key of another length!!");
-
-Header sampleHeader() {
-  Header h;
-  h.session = 0xA1B2C3D4;
-  h.sequence = 77;
-  h.sent_ns = 1'234'567'890'123;
-  return h;
-}
-
-Hello sampleHello() {
-  Hello h;
-  h.width = 640;
-  h.height = 480;
-  h.fx = 525.5;
-  h.fy = 526.25;
-  h.cx = 319.5;
-  h.cy = 239.5;
-  h.radtan = true;
-  h.distortion = {-0.28, 0.07, 1e-4, -2e-4};
-  h.frameRate_hz = 30;
-  h.gyroRate_hz = 200;
-  h.origin_ns = 987'654'321;
-  const double half = 0.3;  // a rotation of 0.6 rad about (1, 2, 2) / 3
-  h.start = {std::cos(half), std::sin(half) / 3, 2 * std::sin(half) / 3, 2 * std::sin(half) / 3};
-  h.name = "handheld \xC3\xA9";
-  h.wall_ns = 1'765'000'000'123'456'789;
-  h.sessionStartWall_ns = h.wall_ns - 42'000'000'000;
-  return h;
-}
-
-GyroBatch sampleGyro(std::size_t readings) {
-  GyroBatch g;
-  g.firstIndex = 4000;
-  for (std::size_t i = 0; i < readings; ++i) {
-    const double x = static_cast<double>(i);
-    g.readings.push_back({static_cast<std::int64_t>(1'000'000 + 5'000'000 * i),
-                          {0.01 * x, -0.5 + 0.001 * x, std::sqrt(x + 2.0)}});
-  }
-  return g;
-}
-
-// A fragment whose data lives in `storage`.
-Fragment sampleFragment(const Bytes& storage) {
-  Fragment f;
-  f.frameId = 12;
-  f.index = 1;
-  f.count = 3;
-  f.totalBytes = static_cast<std::uint32_t>(2 * kMaxFragmentData + 10);
-  f.frameCrc = 0xDEADBEEF;
-  f.offset = static_cast<std::uint32_t>(kMaxFragmentData);
-  f.capture_ns = 42'000'000;
-  f.data = storage;
-  return f;
-}
-
-using test::randomBytes;
-
-bool bitwiseSameReading(const GyroReading& a, const GyroReading& b) {
-  return a.t_ns == b.t_ns &&
-         std::memcmp(a.rate_rad_s.data(), b.rate_rad_s.data(), sizeof(a.rate_rad_s)) == 0;
-}
-
-bool samePayload(const Payload& a, const Payload& b) {
-  if (a.index() != b.index()) return false;
-  if (const auto* h = std::get_if<Hello>(&a)) return *h == std::get<Hello>(b);
-  if (const auto* f = std::get_if<Fragment>(&a)) {
-    const auto& g = std::get<Fragment>(b);
-    return f->frameId == g.frameId && f->index == g.index && f->count == g.count &&
-           f->totalBytes == g.totalBytes && f->frameCrc == g.frameCrc && f->offset == g.offset &&
-           f->capture_ns == g.capture_ns &&
-           std::equal(f->data.begin(), f->data.end(), g.data.begin(), g.data.end());
-  }
-  if (const auto* x = std::get_if<GyroBatch>(&a)) {
-    const auto& y = std::get<GyroBatch>(b);
-    return x->firstIndex == y.firstIndex &&
-           std::equal(x->readings.begin(), x->readings.end(), y.readings.begin(), y.readings.end(),
-                      bitwiseSameReading);
-  }
-  const auto& x = std::get<Bye>(a);
-  const auto& y = std::get<Bye>(b);
-  return x.framesSent == y.framesSent && x.gyroSent == y.gyroSent;
-}
-
-bool sameHeader(const Header& a, const Header& b) {
-  return a.type == b.type && a.session == b.session && a.sequence == b.sequence &&
-         a.sent_ns == b.sent_ns;
-}
-
-MessageType typeOf(const Payload& p) {
-  static constexpr MessageType kTypes[] = {MessageType::Hello, MessageType::Fragment,
-                                           MessageType::Gyro, MessageType::Bye};
-  return kTypes[p.index()];
-}
-
-// One message of each type; the fragment's data lives in the returned storage.
-struct Samples {
-  Bytes fragmentData;
-  std::vector<Payload> payloads;
-};
-Samples samples() {
-  Samples s;
-  std::mt19937 rng(7);
-  s.fragmentData = randomBytes(rng, 300);
-  s.payloads = {sampleHello(), sampleFragment(s.fragmentData), sampleGyro(5), Bye{61, 1234}};
-  return s;
-}
 
 void putLe32(Bytes& d, std::size_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) d[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
@@ -172,111 +62,6 @@ Reject rejectOf(const Bytes& datagram, const Key& key) {
 
 std::string causes(Reject r) {
   return rejectName(r);
-}
-
-TEST(NetProtocol, EveryMessageTypeRoundTripsWithAndWithoutKey) {
-  const Samples s = samples();
-  for (const Payload& p : s.payloads) {
-    for (const Key* key : {&kNoKey, &kKey}) {
-      const Bytes d = encode(sampleHeader(), p, *key);
-      SCOPED_TRACE(std::string("type ") + std::to_string(p.index()) +
-                   (key->empty() ? " no key" : " key"));
-      ASSERT_LE(d.size(), kMaxDatagramBytes);
-      const Decoded back = decode(d, *key);
-      ASSERT_TRUE(back.message) << rejectName(back.reject);
-      EXPECT_FALSE(back.unverified);
-      Header want = sampleHeader();
-      want.type = typeOf(p);
-      EXPECT_TRUE(sameHeader(back.message->header, want));
-      EXPECT_EQ(back.message->header.flags, key->empty() ? 0 : kFlagAuthenticated);
-      EXPECT_TRUE(samePayload(back.message->payload, p));
-    }
-  }
-}
-
-TEST(NetProtocol, TaggedDatagramWithoutKeyIsAcceptedButUnverified) {
-  const Samples s = samples();
-  for (const Payload& p : s.payloads) {
-    const Bytes plain = encode(sampleHeader(), p, kNoKey);
-    const Bytes tagged = encode(sampleHeader(), p, kKey);
-    EXPECT_EQ(tagged.size(), plain.size() + kTagBytes);
-    const Decoded back = decode(tagged, kNoKey);
-    ASSERT_TRUE(back.message) << rejectName(back.reject);
-    EXPECT_TRUE(back.unverified);
-    EXPECT_TRUE(samePayload(back.message->payload, p));
-  }
-}
-
-TEST(NetProtocol, FragmentDataPointsIntoTheDatagram) {
-  const Samples s = samples();
-  const Bytes d = encode(sampleHeader(), s.payloads[1], kNoKey);
-  const Decoded back = decode(d, kNoKey);
-  ASSERT_TRUE(back.message);
-  const auto& f = std::get<Fragment>(back.message->payload);
-  EXPECT_GE(f.data.data(), d.data());
-  EXPECT_LE(f.data.data() + f.data.size(), d.data() + d.size());
-}
-
-TEST(NetProtocol, LargestMessagesFitAndOneMoreIsRefusedByTheEncoder) {
-  Bytes full(kMaxFragmentData, 0xAB);
-  Fragment f = sampleFragment(full);
-  EXPECT_EQ(encode(sampleHeader(), f, kKey).size(), kMaxDatagramBytes);
-  Bytes over(kMaxFragmentData + 1, 0xAB);
-  f.data = over;
-  EXPECT_THROW(encode(sampleHeader(), f, kKey), std::invalid_argument);
-
-  EXPECT_LE(encode(sampleHeader(), sampleGyro(kMaxGyroPerBatch), kKey).size(), kMaxDatagramBytes);
-  EXPECT_THROW(encode(sampleHeader(), sampleGyro(kMaxGyroPerBatch + 1), kKey),
-               std::invalid_argument);
-  EXPECT_THROW(encode(sampleHeader(), sampleGyro(0), kKey), std::invalid_argument);
-
-  Hello h = sampleHello();
-  h.name.assign(kMaxNameBytes, 'n');
-  const Decoded back = decode(encode(sampleHeader(), h, kKey), kKey);
-  ASSERT_TRUE(back.message);
-  EXPECT_EQ(std::get<Hello>(back.message->payload).name, h.name);
-  h.name.push_back('n');
-  EXPECT_THROW(encode(sampleHeader(), h, kKey), std::invalid_argument);
-}
-
-TEST(NetProtocol, FragmentsOfAFrameCoverItExactlyAndDecode) {
-  std::mt19937 rng(11);
-  for (std::size_t size :
-       {std::size_t{1}, kMaxFragmentData, kMaxFragmentData + 1, std::size_t{110'000}}) {
-    const Bytes jpeg = randomBytes(rng, size);
-    const auto parts = fragment(jpeg, 9, 123);
-    ASSERT_EQ(parts.size(), (size + kMaxFragmentData - 1) / kMaxFragmentData);
-    Bytes joined;
-    for (std::size_t i = 0; i < parts.size(); ++i) {
-      const Fragment& f = parts[i];
-      EXPECT_EQ(f.index, i);
-      EXPECT_EQ(f.count, parts.size());
-      EXPECT_EQ(f.offset, joined.size());
-      EXPECT_EQ(f.totalBytes, size);
-      EXPECT_EQ(f.frameCrc, crc32(jpeg));
-      const Bytes d = encode(sampleHeader(), f, kKey);
-      const Decoded back = decode(d, kKey);
-      ASSERT_TRUE(back.message) << rejectName(back.reject);
-      const auto& g = std::get<Fragment>(back.message->payload);
-      joined.insert(joined.end(), g.data.begin(), g.data.end());
-    }
-    EXPECT_EQ(joined, jpeg);
-  }
-  EXPECT_THROW(fragment({}, 0, 0), std::invalid_argument);
-  EXPECT_THROW(fragment(Bytes(kMaxFrameBytes + 1), 0, 0), std::invalid_argument);
-}
-
-TEST(NetProtocol, Crc32MatchesTheStandardCheckValueAndChains) {
-  const std::string check = "123456789";
-  const Bytes bytes(check.begin(), check.end());
-  EXPECT_EQ(crc32(bytes), 0xCBF43926u);
-  EXPECT_EQ(crc32({}), 0u);
-  std::mt19937 rng(3);
-  const Bytes data = randomBytes(rng, 1000);
-  for (std::size_t split : {0, 1, 17, 999, 1000}) {
-    const std::span<const std::uint8_t> all(data);
-    EXPECT_EQ(crc32(all.subspan(split), crc32(all.first(split))), crc32(all)) << split;
-  }
 }
 
 TEST(NetProtocol, EveryShorterLengthIsTruncated) {
@@ -637,179 +422,6 @@ TEST(NetProtocol, HelloAndByeWithWrongSizesAreMalformed) {
   EXPECT_EQ(causes(rejectOf(withPayload(bye, byePayload), kNoKey)), "malformed") << "long bye";
   byePayload.resize(7);
   EXPECT_EQ(causes(rejectOf(withPayload(bye, byePayload), kNoKey)), "malformed") << "short bye";
-}
-
-class KeyFile : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("microsnap_key_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& content) {
-    const auto path = dir_ / name;
-    std::ofstream(path, std::ios::binary) << content;
-    return path.string();
-  }
-  std::filesystem::path dir_;
-};
-
-std::string messageOf(const std::string& path) {
-  return test::messageOf<std::runtime_error>([&] { loadKeyFile(path); });
-}
-
-TEST_F(KeyFile, MissingFileIsNamed) {
-  const std::string path = (dir_ / "no-such.key").string();
-  const std::string message = messageOf(path);
-  EXPECT_NE(message.find(path), std::string::npos) << message;
-}
-
-TEST_F(KeyFile, ShortKeyIsNamedWithItsLength) {
-  const std::string path = write("short.key", std::string(15, 'k') + "\n");
-  const std::string message = messageOf(path);
-  EXPECT_NE(message.find(path), std::string::npos) << message;
-  EXPECT_NE(message.find("15"), std::string::npos) << message;
-  EXPECT_NE(messageOf(write("empty.key", "")).find("empty.key"), std::string::npos);
-}
-
-TEST_F(KeyFile, OneTrailingNewlineIsNotPartOfTheKey) {
-  const std::string secret = "0123456789abcdef";
-  EXPECT_EQ(loadKeyFile(write("lf.key", secret + "\n")).bytes, Bytes(secret.begin(), secret.end()));
-  EXPECT_EQ(loadKeyFile(write("crlf.key", secret + "\r\n")).bytes,
-            Bytes(secret.begin(), secret.end()));
-  std::string binary(20, '\0');
-  binary[3] = '\n';
-  binary[19] = '\xFF';
-  EXPECT_EQ(loadKeyFile(write("binary.key", binary)).bytes, Bytes(binary.begin(), binary.end()));
-}
-
-// What a key file must be (issue 11, item 15): a small regular file.  Anything
-// else is refused at once with the file named, never read without end (a
-// device), blocked on (a FIFO without a writer) or slurped whole (100 MB).
-std::string keyFileMessage(const std::string& path) {
-  const std::string message = messageOf(path);
-  EXPECT_NE(message.find(path), std::string::npos) << message;
-  return message;
-}
-
-TEST_F(KeyFile, ADirectoryIsNamed) {
-  const std::string path = (dir_ / "keys").string();
-  std::filesystem::create_directories(path);
-  EXPECT_NE(keyFileMessage(path).find("directory"), std::string::npos);
-}
-
-TEST_F(KeyFile, ADeviceIsNotAKeyFile) {
-  EXPECT_NE(keyFileMessage("/dev/zero").find("not a regular file"), std::string::npos);
-  EXPECT_NE(keyFileMessage("/dev/null").find("not a regular file"), std::string::npos);
-}
-
-TEST_F(KeyFile, AFifoIsRefusedWithoutWaitingForAWriter) {
-  const std::string path = (dir_ / "key.fifo").string();
-  ASSERT_EQ(mkfifo(path.c_str(), 0600), 0);
-  EXPECT_NE(keyFileMessage(path).find("not a regular file"), std::string::npos);
-}
-
-TEST_F(KeyFile, AHundredMegabyteFileIsTooLarge) {
-  const std::string path = write("big.key", "");
-  std::filesystem::resize_file(path, 100'000'000);  // sparse: costs no disk
-  const std::string message = keyFileMessage(path);
-  EXPECT_NE(message.find("100000000 bytes"), std::string::npos) << message;
-  EXPECT_NE(message.find("4096"), std::string::npos) << message;
-  const std::string largest = write("largest.key", std::string(kMaxKeyFileBytes, 'k'));
-  EXPECT_EQ(loadKeyFile(largest).bytes.size(), kMaxKeyFileBytes);
-}
-
-// What an accepted message must satisfy whatever the bytes were.
-void expectConsistent(const Message& m, const Bytes& datagram) {
-  ASSERT_EQ(m.header.type, typeOf(m.payload));
-  if (const auto* f = std::get_if<Fragment>(&m.payload)) {
-    EXPECT_LT(f->index, f->count);
-    EXPECT_LE(f->totalBytes, kMaxFrameBytes);
-    EXPECT_FALSE(f->data.empty());
-    EXPECT_LE(std::uint64_t{f->offset} + f->data.size(), f->totalBytes);
-    EXPECT_GE(f->data.data(), datagram.data());
-    EXPECT_LE(f->data.data() + f->data.size(), datagram.data() + datagram.size());
-  } else if (const auto* g = std::get_if<GyroBatch>(&m.payload)) {
-    ASSERT_FALSE(g->readings.empty());
-    EXPECT_LE(g->readings.size(), kMaxGyroPerBatch);
-    for (std::size_t i = 0; i < g->readings.size(); ++i) {
-      for (double v : g->readings[i].rate_rad_s) EXPECT_TRUE(std::isfinite(v));
-      if (i > 0) {
-        EXPECT_GT(g->readings[i].t_ns, g->readings[i - 1].t_ns);
-      }
-    }
-  } else if (const auto* h = std::get_if<Hello>(&m.payload)) {
-    EXPECT_GT(h->width, 0);
-    EXPECT_LE(h->name.size(), kMaxNameBytes);
-    double norm2 = 0;
-    for (double q : h->start) norm2 += q * q;
-    const double norm = std::sqrt(norm2);
-    EXPECT_NEAR(norm, 1.0, 1e-6);
-  }
-}
-
-// A few bytes changed, sometimes a few added or taken away.
-Bytes mutated(const Bytes& original, std::mt19937& rng) {
-  Bytes m = original;
-  std::uniform_int_distribution<int> changes(1, 8), byte(0, 255), kind(0, 9);
-  const int k = kind(rng);
-  if (k == 0) m.resize(std::uniform_int_distribution<std::size_t>(0, m.size() - 1)(rng));
-  if (k == 1) m.push_back(static_cast<std::uint8_t>(byte(rng)));
-  for (int n = changes(rng); n > 0 && !m.empty(); --n) {
-    const std::size_t at = std::uniform_int_distribution<std::size_t>(0, m.size() - 1)(rng);
-    m[at] = static_cast<std::uint8_t>(m[at] ^ std::uniform_int_distribution<int>(1, 255)(rng));
-  }
-  return m;
-}
-
-TEST(NetProtocol, HundredThousandRandomDatagramsAreAcceptedConsistentlyOrRefused) {
-  std::mt19937 rng(20240601);
-  int acceptedRandom = 0;
-  for (int i = 0; i < 50'000; ++i) {
-    const Bytes d = randomBytes(rng, std::uniform_int_distribution<std::size_t>(0, 2000)(rng));
-    const Decoded back = decode(d, i % 2 ? kKey : kNoKey);
-    if (back.message) {
-      ++acceptedRandom;
-      expectConsistent(*back.message, d);
-    } else {
-      ASSERT_LT(back.reject, Reject::kCount);
-    }
-  }
-  const Samples s = samples();
-  struct Original {
-    Bytes datagram;
-    const Key* key;
-  };
-  std::vector<Original> originals;
-  for (const Payload& p : s.payloads) {
-    originals.push_back({encode(sampleHeader(), p, kNoKey), &kNoKey});
-    originals.push_back({encode(sampleHeader(), p, kKey), &kKey});
-    originals.push_back({encode(sampleHeader(), p, kKey), &kNoKey});  // tag unchecked
-  }
-  int acceptedMutants = 0, acceptedKeyedMutants = 0;
-  for (int i = 0; i < 50'000; ++i) {
-    const Original& o = originals[static_cast<std::size_t>(i) % originals.size()];
-    const Bytes d = mutated(o.datagram, rng);
-    const Decoded back = decode(d, *o.key);
-    if (!back.message) {
-      ASSERT_LT(back.reject, Reject::kCount);
-      continue;
-    }
-    ++acceptedMutants;
-    acceptedKeyedMutants += o.key->empty() ? 0 : 1;
-    expectConsistent(*back.message, d);
-    // Only the unchecked tag can change unseen: the message itself is the original's.
-    const Decoded want = decode(o.datagram, *o.key);
-    EXPECT_TRUE(sameHeader(back.message->header, want.message->header));
-    EXPECT_TRUE(samePayload(back.message->payload, want.message->payload));
-  }
-  EXPECT_EQ(acceptedRandom, 0);
-  EXPECT_EQ(acceptedKeyedMutants, 0);
-  std::cout << "random datagrams accepted: " << acceptedRandom
-            << "; mutants accepted: " << acceptedMutants
-            << " (all with only an unchecked tag changed)\n";
 }
 
 }  // namespace
