@@ -1,7 +1,7 @@
 // The receiver and sender over real UDP sockets.  Loopback may drop datagrams
 // on a busy machine, so these tests assert only what holds under loss: what is
 // handed on is exactly what was sent, in order, and the counts account for
-// every frame; exact counts are the in-process tests' (net_stream_test.cpp).
+// every frame; exact counts are the in-process tests' (net_stream_*_test.cpp).
 // Also: IPv6 and IPv4 senders on the default dual-stack socket, a receiver
 // held up past the reassembly timeout, and stop() at any moment.
 #include <arpa/inet.h>
