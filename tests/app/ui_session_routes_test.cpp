@@ -1,0 +1,229 @@
+// The window's session routing: a click while paused, after the end or after a live stream ends.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app/simulation/experiment.h"
+#include "app/simulation/script_items.h"
+#include "app/simulation/scripted_camera.h"
+#include "app/stream/stream_processor.h"
+#include "app/window_session/ui_session.h"
+#include "net/handoff_queue.h"
+#include "ui_session_test_support.h"
+
+namespace microsnap::app {
+namespace {
+
+using namespace std::chrono_literals;
+
+using ui_session_test_support::kEuroc;
+using ui_session_test_support::kScript;
+using ui_session_test_support::scriptSource;
+using ui_session_test_support::Session;
+
+// The frame index a paused session stops at after seeking to `fraction`:
+// the last the script's link delivers (its drops are seeded) at or before it.
+graph::FrameIndex lastDeliveredUpTo(double fraction) {
+  const HeadlessScript script = loadScript(kScript);
+  ScriptedCamera world(script);
+  const auto k = static_cast<graph::FrameIndex>(std::llround(fraction * world.frames()));
+  graph::FrameIndex last = -1;
+  while (auto step = world.next()) {
+    if (!step->dropped && step->k <= k) last = step->k;
+  }
+  return last;
+}
+
+// Waits for a snapshot newer than `than` and returns it (nullptr on timeout).
+std::shared_ptr<const ui::ViewSnapshot> nextSnapshot(Session& s, const ui::ViewSnapshot& than) {
+  std::shared_ptr<const ui::ViewSnapshot> next;
+  const bool came = s.waitUntil([&] {
+    next = s.slot.latest();
+    return next && next->sequence != than.sequence;
+  });
+  return came ? next : nullptr;
+}
+
+// `after` is `before` with another route: the same frame, nothing counted
+// again, no history entry more, and a route from a node in view to `target`.
+void expectOnlyTheRouteChanged(const ui::ViewSnapshot& before, const ui::ViewSnapshot& after,
+                               int target) {
+  EXPECT_EQ(after.sequence, before.sequence + 1);
+  EXPECT_EQ(after.frame, before.frame) << "no frame was processed for the route";
+  EXPECT_EQ(after.processed, before.processed);
+  EXPECT_EQ(after.closuresAccepted, before.closuresAccepted);
+  EXPECT_EQ(after.closuresRejected, before.closuresRejected);
+  EXPECT_EQ(after.closuresImplausible, before.closuresImplausible);
+  EXPECT_EQ(after.routeLength_deg.size(), before.routeLength_deg.size());
+  EXPECT_EQ(after.framesPerSecond.size(), before.framesPerSecond.size());
+  EXPECT_EQ(after.nodes.size(), before.nodes.size());
+  EXPECT_EQ(after.arcs.size(), before.arcs.size());
+  EXPECT_EQ(after.features.size(), before.features.size());
+  EXPECT_EQ(after.inView, before.inView);
+  EXPECT_TRUE(after.route.targetSet);
+  EXPECT_EQ(after.route.target, target);
+  ASSERT_TRUE(after.route.reachable) << "node " << target;
+  ASSERT_FALSE(after.route.path.empty());
+  EXPECT_EQ(after.route.path.back(), target);
+  EXPECT_TRUE(
+      std::binary_search(after.inView.begin(), after.inView.end(), after.route.path.front()))
+      << "the route starts from a node the frame observed";
+  ASSERT_FALSE(after.routeLength_deg.empty());
+  EXPECT_FLOAT_EQ(after.routeLength_deg.back(), static_cast<float>(after.route.length_deg))
+      << "the plot's last value is this route's";
+}
+
+TEST(UiSession, AClickWhilePausedRoutesAtOnceWithoutAnotherFrame) {
+  Session s(scriptSource(), /*paused=*/true);
+  const graph::FrameIndex last = lastDeliveredUpTo(0.5);
+  s.controls.seekTo = 0.5;
+  ASSERT_TRUE(s.waitUntil([&] {  // published, and seen by the frame hook (after publishing)
+    const auto snap = s.slot.latest();
+    const auto frames = s.frames();
+    return snap && snap->frame == last && !frames.empty() && frames.back().index == last;
+  }));
+  const auto before = s.slot.latest();
+  ASSERT_FALSE(before->route.targetSet) << "the script sets no target";
+  const std::size_t framesBefore = s.frames().size();
+  const int target = 0;  // seen at the start, out of view by now
+  s.controls.requestedTarget = target;
+  const auto after = nextSnapshot(s, *before);
+  ASSERT_TRUE(after) << "no snapshot with the route while paused";
+  expectOnlyTheRouteChanged(*before, *after, target);
+  EXPECT_GE(after->route.path.size(), 2u) << "node 0 is out of view: the route has hops";
+  EXPECT_EQ(s.frames().size(), framesBefore) << "paused: no frame was processed";
+  EXPECT_FALSE(s.controls.finished);
+}
+
+TEST(UiSession, AfterTheEndEveryClickStillRoutes) {
+  Session s(scriptSource());
+  ASSERT_TRUE(s.waitFinished());
+  const std::size_t frames = s.frames().size();
+  auto before = s.slot.latest();
+  for (const int target : {0, 5}) {
+    s.controls.requestedTarget = target;
+    const auto after = nextSnapshot(s, *before);
+    ASSERT_TRUE(after) << "no snapshot with the route to " << target << " after the end";
+    expectOnlyTheRouteChanged(*before, *after, target);
+    before = after;
+  }
+  EXPECT_EQ(s.frames().size(), frames);
+}
+
+TEST(UiSession, AScriptsSnapshotsCarryItsTruthARecordingsNone) {
+  std::map<int, FrameRecord> headless;  // by frame
+  runExperiment(loadScript(kScript), [&](const FrameRecord& f) {
+    FrameRecord& r = headless[f.frame];
+    r.trueYaw_deg = f.trueYaw_deg;
+    r.yawTurned_deg = f.yawTurned_deg;
+  });
+  Session s(scriptSource());
+  ASSERT_TRUE(s.waitFinished());
+  auto snap = s.slot.latest();
+  ASSERT_TRUE(snap->truth);
+  ASSERT_TRUE(headless.contains(static_cast<int>(snap->frame)));
+  const FrameRecord& truth = headless[static_cast<int>(snap->frame)];
+  EXPECT_GT(truth.yawTurned_deg, 60.0) << "the last frame, well into the turn";
+  EXPECT_NEAR(snap->truth->viewAzimuth_deg, truth.trueYaw_deg, 1e-6);
+  EXPECT_NEAR(snap->truth->viewElevation_deg, -5.0, 1e-6) << "the script pitches down 5 deg";
+  EXPECT_NEAR(snap->truth->yawTurned_deg, truth.yawTurned_deg, 1e-6);
+  EXPECT_FALSE(snap->truth->targetKnown) << "no target";
+  // A target's true bearing is where the node was first seen: near its estimate.
+  s.controls.requestedTarget = 0;
+  snap = nextSnapshot(s, *snap);
+  ASSERT_TRUE(snap && snap->truth && snap->truth->targetKnown);
+  EXPECT_NEAR(snap->truth->targetAzimuth_deg, snap->nodes[0].azimuth_deg, 1.0);
+  EXPECT_NEAR(snap->truth->targetElevation_deg, snap->nodes[0].elevation_deg, 1.0);
+  // A recording has no truth.
+  s.controls.postOpen(kEuroc);
+  ASSERT_TRUE(s.waitUntil([&] {
+    const auto r = s.slot.latest();
+    return s.controls.finished && r && r->source.find("replay") != std::string::npos;
+  }));
+  EXPECT_FALSE(s.slot.latest()->truth);
+}
+
+TEST(UiSession, AfterALiveStreamEndsAClickStillRoutes) {
+  ScriptItems items(kScript);
+  net::HandoffQueue queue(4, net::HandoffQueue::Policy::Block);
+  std::thread feeder([&] {
+    while (auto item = items.next()) queue.push(std::move(*item));
+  });
+  StreamProcessor processor(*items.params(), {}, {}, {});
+  ui::SnapshotSlot slot;
+  ui::Controls controls;
+  std::thread processing([&] {
+    runStreamSession(processor, queue, slot, controls, "live test",
+                     [] { return std::vector<std::string>{}; });
+  });
+  const auto until = std::chrono::steady_clock::now() + 60s;
+  auto waitFor = [&](auto done) {
+    while (!done()) {
+      if (std::chrono::steady_clock::now() > until) return false;
+      std::this_thread::sleep_for(5ms);
+    }
+    return true;
+  };
+  const bool ended = waitFor([&] { return controls.finished.load(); });
+  feeder.join();
+  std::shared_ptr<const ui::ViewSnapshot> before = slot.latest(), after;
+  if (ended && before) {
+    controls.requestedTarget = 0;
+    waitFor([&] {
+      after = slot.latest();
+      return after->sequence != before->sequence;
+    });
+  }
+  controls.quit = true;
+  processing.join();
+  ASSERT_TRUE(ended) << "the stream did not end";
+  ASSERT_TRUE(before);
+  ASSERT_TRUE(after && after->sequence != before->sequence) << "no route after the stream ended";
+  expectOnlyTheRouteChanged(*before, *after, 0);
+}
+
+}  // namespace
+}  // namespace microsnap::app
+
+namespace microsnap::app {
+namespace {
+
+// Across a featureless stretch the window says the route comes from the last
+// nodes seen, by the gyro; without the bridge it says why there is no route.
+TEST(UiSession, AFeaturelessViewIsSaidInTheRoute) {
+  for (const bool bridged : {true, false}) {
+    UiSource source;
+    source.path = std::string(MICROSNAP_TEST_SCRIPTS) + "/featureless-short.msnap";
+    Session s(source, /*paused=*/true);  // the setting below applies before the first frame
+    std::mutex m;
+    int inGap = 0, saidAcross = 0, saidWhy = 0;
+    s.onFrame = [&](const PipelineFrame& f) {
+      const auto snap = s.slot.latest();  // this frame's, published before the hook
+      const double t_s = 1e-9 * static_cast<double>(f.t_ns - kScriptEpoch_ns);
+      if (t_s < 0.85 || t_s >= 1.2 || !snap) return;  // well inside `featureless 0.8 1.2`
+      std::lock_guard lock(m);
+      ++inGap;
+      if (snap->route.reachable && snap->route.acrossGap) ++saidAcross;
+      if (!snap->route.reachable && snap->route.why.find("no node in view") != std::string::npos)
+        ++saidWhy;
+    };
+    if (!bridged) s.controls.postSetting("gapBridge_s", "0");
+    s.controls.paused = false;
+    ASSERT_TRUE(s.waitFinished());
+    std::lock_guard lock(m);
+    EXPECT_GE(inGap, 7);
+    EXPECT_EQ(saidAcross, bridged ? inGap : 0) << "bridged " << bridged;
+    EXPECT_EQ(saidWhy, bridged ? 0 : inGap) << "bridged " << bridged;
+  }
+}
+
+}  // namespace
+}  // namespace microsnap::app
