@@ -20,7 +20,7 @@
 namespace microsnap::app {
 namespace {
 
-const std::string kScript = std::string(MICROSNAP_TEST_SCRIPTS) + "/live-pivot-320.msnap";
+const std::string kLivePivotScript = std::string(MICROSNAP_TEST_SCRIPTS) + "/live-pivot-320.msnap";
 
 // The text after `"key": ` up to the next comma or brace.
 std::string valueOf(const std::string& line, const std::string& key) {
@@ -47,7 +47,7 @@ std::vector<std::string> routesOf(const std::vector<std::string>& lines) {
 // live must then build exactly the headless graph.  (Over a real socket loss
 // is possible; live_roundtrip.sh checks there what holds under loss.)
 TEST(LivePipeline, StreamBuildsTheHeadlessGraphAndRoutes) {
-  const HeadlessScript script = loadScript(kScript);
+  const HeadlessScript script = loadScript(kLivePivotScript);
   std::vector<std::string> headlessLines;
   const ExperimentSummary headless =
       runExperiment(script, [&](const FrameRecord& f) { headlessLines.push_back(frameJson(f)); });
@@ -69,7 +69,7 @@ TEST(LivePipeline, StreamBuildsTheHeadlessGraphAndRoutes) {
 
   SendConfig send;
   send.source = SendConfig::Source::Script;
-  send.location = kScript;
+  send.location = kLivePivotScript;
   send.speed = 100;  // the queue paces it
   SendReport sent;
   std::thread sender([&] { sent = runSend(send, &tapped); });
