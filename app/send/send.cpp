@@ -2,11 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <iostream>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
-#include <thread>
 
 #include "app/pipeline/image_decode.h"
 #include "app/recording/recording.h"
