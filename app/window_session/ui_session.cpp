@@ -131,12 +131,7 @@ class Session {
     targets_ = items->targets().value_or(first ? initial_.targets : TargetPlan{});
     ownedItems_ = std::move(items);
     items_ = ownedItems_.get();
-    items_->rewind();
-    ownedProcessor_ = std::make_unique<StreamProcessor>(
-        params_, targets_, StreamProcessor::LineSink{},
-        [this](const std::string& w) { recording_.say(w, true); });
-    processor_ = ownedProcessor_.get();
-    restart();
+    rebuild();
     if (!first) recording_.say("opened " + path, false);
     c_.finished = false;
   }
@@ -176,7 +171,7 @@ class Session {
     });
   }
 
-  // A fresh map on the source, from its start (a seek back).
+  // A fresh map on the source, from its start (an opened source, a seek back).
   void rebuild() {
     items_->rewind();
     ownedProcessor_ = std::make_unique<StreamProcessor>(
