@@ -14,6 +14,8 @@ target_link_libraries(microsnap_limits PRIVATE microsnap_warnings)
 add_library(microsnap_net STATIC
   address.cpp
   handoff_queue.cpp
+  link_model.cpp
+  link_relay.cpp
   protocol.cpp
   reassembler.cpp
   replay_window.cpp
