@@ -37,6 +37,10 @@ add_test(NAME cli.demo_writes_png
   COMMAND microsnap demo features --views 2 --out ${CMAKE_CURRENT_BINARY_DIR}/demo.png)
 set_tests_properties(cli.demo_writes_png PROPERTIES
   PASS_REGULAR_EXPRESSION "wrote .*demo.png \\(1280x480")
+add_test(NAME cli.bench_net_refuses_a_link_no_network_is
+  COMMAND sh -c "$<TARGET_FILE:microsnap> bench net --seconds 1 --link loss=95%; test $? -eq 2")
+set_tests_properties(cli.bench_net_refuses_a_link_no_network_is PROPERTIES
+  PASS_REGULAR_EXPRESSION "--link: link spec: loss must be in 0..90%, got '95%'")
 add_test(NAME cli.bench_prints_json COMMAND microsnap bench features --views 3)
 set_tests_properties(cli.bench_prints_json PROPERTIES
   PASS_REGULAR_EXPRESSION "^{\"panorama\": .*\"usurf\": {.*\"repeatability\": [0-9.]+.*\"orb\": {")

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <iostream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -19,6 +20,7 @@
 
 #include "app/cli/cli.h"
 #include "net/handoff_queue.h"
+#include "net/link_relay.h"
 #include "net/receiver.h"
 #include "net/sender.h"
 
@@ -63,13 +65,17 @@ std::vector<Bytes> makeJpegs(int count, int quality) {
   return out;
 }
 
-// What processing saw: frames, gyro, and the longest wait between two frames.
+// What processing saw: frames, gyro, the longest wait between two frames,
+// and each frame's latency from its capture (on the sender's clock, which
+// here is this process's) to the moment processing took it.
 struct Consumed {
   std::uint64_t frames = 0, gyroReadings = 0;
   double maxGap_ms = 0;
+  std::vector<double> latency_ms;
 };
 
-Consumed consume(net::HandoffQueue& queue, const std::atomic<bool>& stopped) {
+Consumed consume(net::HandoffQueue& queue, const std::atomic<bool>& stopped,
+                 Clock::time_point streamStart) {
   Consumed c;
   std::optional<Clock::time_point> last;
   for (;;) {
@@ -80,11 +86,12 @@ Consumed consume(net::HandoffQueue& queue, const std::atomic<bool>& stopped) {
     }
     if (std::holds_alternative<net::EndItem>(*item)) break;
     if (const auto* g = std::get_if<net::GyroItem>(&*item)) c.gyroReadings += g->readings.size();
-    if (std::holds_alternative<net::FrameItem>(*item)) {
+    if (const auto* f = std::get_if<net::FrameItem>(&*item)) {
       const auto now = Clock::now();
       if (last) c.maxGap_ms = std::max(c.maxGap_ms, millisecondsBetween(*last, now));
       last = now;
       ++c.frames;
+      c.latency_ms.push_back(millisecondsBetween(streamStart, now) - 1e-6 * static_cast<double>(f->capture_ns));
     }
   }
   return c;
@@ -146,9 +153,8 @@ struct StreamSent {
 
 // The camera: a frame every 1/frameRate s, the gyro readings due by then
 // before it, a hello once a second, a bye at the end.
-StreamSent sendStream(net::Sender& sender, const NetBenchParams& p,
-                      const std::vector<Bytes>& jpegs) {
-  const auto start = Clock::now();
+StreamSent sendStream(net::Sender& sender, const NetBenchParams& p, const std::vector<Bytes>& jpegs,
+                      Clock::time_point start) {
   const auto framePeriod = std::chrono::duration<double>(1.0 / p.frameRate_hz);
   const auto frames = static_cast<std::uint64_t>(p.seconds * p.frameRate_hz);
   std::uint64_t gyroSent = 0;
@@ -185,18 +191,31 @@ struct PhaseResult {
   Consumed consumed;
   std::uint64_t floodSent = 0;
   double floodWall_s = 0;
+  std::uint64_t bytesSent = 0;  // by the stream's sender
+  std::optional<net::LinkModel::Counts> link;
+  std::uint64_t linkBytesDelivered = 0;
 };
 
 // Waits (at most a few seconds) for the receiver to have the bye and every
 // datagram it could still get: loopback delivers in order, so that is soon.
+// A lossy link may have lost the bye: then 200 ms without a datagram will do.
 void settle(const net::Receiver& receiver) {
   const auto deadline = Clock::now() + std::chrono::seconds(5);
-  while (!receiver.stats().bye && Clock::now() < deadline) {
+  std::uint64_t seen = receiver.stats().datagrams;
+  auto lastChange = Clock::now();
+  while (!receiver.stats().bye && Clock::now() < deadline &&
+         Clock::now() - lastChange < std::chrono::milliseconds(200)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    if (const std::uint64_t now = receiver.stats().datagrams; now != seen) {
+      seen = now;
+      lastChange = Clock::now();
+    }
   }
 }
 
-PhaseResult runPhase(const NetBenchParams& p, const std::vector<Bytes>& jpegs, bool flooded) {
+// `link` (may be null): the stream goes through an in-process LinkRelay.
+PhaseResult runPhase(const NetBenchParams& p, const std::vector<Bytes>& jpegs, bool flooded,
+                     const net::LinkSpec* link = nullptr) {
   net::HandoffQueue queue(p.queueFrames, net::HandoffQueue::Policy::NewestWins);
   net::ReceiverConfig config;
   config.bindAddress = "127.0.0.1";
@@ -205,18 +224,32 @@ PhaseResult runPhase(const NetBenchParams& p, const std::vector<Bytes>& jpegs, b
   receiver.start();
   std::atomic<bool> stopped{false}, floodStop{false};
   PhaseResult r;
-  std::thread consumer([&] { r.consumed = consume(queue, stopped); });
+  const auto streamStart = Clock::now() + std::chrono::milliseconds(20);
+  std::thread consumer([&] { r.consumed = consume(queue, stopped, streamStart); });
   std::thread flooder;
   const auto floodStart = Clock::now();
   if (flooded) {
     flooder = std::thread([&] { r.floodSent = flood(receiver.port(), p.floodRate_hz, floodStop); });
   }
   net::Sender sender("127.0.0.1", receiver.port(), {});
-  r.sent = sendStream(sender, p, jpegs);
+  std::optional<net::Sender> onward;  // the relay's side of the link
+  std::optional<net::LinkRelay> relay;
+  if (link) {
+    onward.emplace("127.0.0.1", receiver.port(), net::Key{});
+    relay.emplace(*link, [&](const Bytes& d) { onward->raw(d); });
+    sender.setTap([&](Bytes d) { relay->send(std::move(d)); });
+  }
+  r.sent = sendStream(sender, p, jpegs, streamStart);
+  r.bytesSent = sender.stats().bytes;
+  if (relay) relay->flush();
   floodStop = true;
   if (flooder.joinable()) flooder.join();
   r.floodWall_s = secondsBetween(floodStart, Clock::now());
   settle(receiver);
+  if (relay) {
+    r.link = relay->counts();
+    r.linkBytesDelivered = relay->bytesDelivered();
+  }
   receiver.stop();
   stopped = true;
   consumer.join();
@@ -266,20 +299,76 @@ std::string phaseJson(const PhaseResult& r, bool flooded) {
   return o.str();
 }
 
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
+  return v[i];
+}
+
+// A phase through the lossy link: frames delivered, their latency (and what
+// the link added to the clean run's), and the bytes it cost.
+std::string linkPhaseJson(const PhaseResult& r, const PhaseResult& clean, double jpegBytes) {
+  const net::ReceiverStats& s = r.stats;
+  const double median = percentile(r.consumed.latency_ms, 0.5);
+  const double cleanMedian = percentile(clean.consumed.latency_ms, 0.5);
+  const double payload =
+      static_cast<double>(r.sent.frames) * jpegBytes +
+      static_cast<double>(r.sent.gyroReadings) * static_cast<double>(net::kGyroSampleBytes);
+  std::ostringstream o;
+  o.precision(4);
+  o << "{\"frames_sent\": " << r.sent.frames << ", \"frames_complete\": " << s.framesComplete
+    << ", \"delivered\": "
+    << ratio(static_cast<double>(std::min<std::uint64_t>(s.framesComplete, r.sent.frames)),
+             static_cast<double>(r.sent.frames))
+    << ", \"frames_consumed\": " << r.consumed.frames
+    << ", \"gyro_delivered\": "
+    << ratio(static_cast<double>(std::min<std::uint64_t>(s.gyroReadings, r.sent.gyroReadings)),
+             static_cast<double>(r.sent.gyroReadings))
+    << ", \"latency_ms\": {\"median\": " << median
+    << ", \"p95\": " << percentile(r.consumed.latency_ms, 0.95) << "}"
+    << ", \"added_latency_ms\": {\"median\": " << median - cleanMedian << ", \"p95\": "
+    << percentile(r.consumed.latency_ms, 0.95) - percentile(clean.consumed.latency_ms, 0.95)
+    << "}, \"datagrams_sent\": " << r.sent.datagrams;
+  if (r.link) {
+    o << ", \"datagrams_lost\": " << r.link->lost << ", \"loss_bursts\": " << r.link->bursts
+      << ", \"datagrams_duplicated\": " << r.link->duplicated
+      << ", \"bytes_on_air\": " << r.linkBytesDelivered;
+  }
+  o << ", \"bytes_sent\": " << r.bytesSent
+    << ", \"overhead\": " << ratio(static_cast<double>(r.bytesSent), payload) - 1 << "}";
+  return o.str();
+}
+
 double meanBytes(const std::vector<Bytes>& jpegs) {
   double sum = 0;
   for (const Bytes& j : jpegs) sum += static_cast<double>(j.size());
   return jpegs.empty() ? 0.0 : sum / static_cast<double>(jpegs.size());
 }
 
+// --sweep: the links the stream is measured on (the targets' settings).
+constexpr const char* kSweep[] = {"none", "loss=1%", "loss=5%", "loss=2%,burst=5", "loss=20%"};
+
 }  // namespace
 
 int runNetBench(const std::vector<std::string>& args) {
-  const Options o("microsnap bench net", args, {"seconds", "flood-rate", "quality"});
+  const Options o("microsnap bench net", args, {"seconds", "flood-rate", "quality", "link"},
+                  {"sweep"});
   NetBenchParams p;
   p.seconds = o.real("seconds", p.seconds, 1.0, 3600.0);
   p.floodRate_hz = o.integer("flood-rate", p.floodRate_hz, 0, 10'000'000);
   p.jpegQuality = o.integer("quality", p.jpegQuality, 10, 100);
+  std::vector<net::LinkSpec> links;
+  if (o.has("link")) {
+    try {
+      links.push_back(net::LinkSpec::parse(o.text("link", "")));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("microsnap bench net: --link: ") + e.what());
+    }
+  }
+  if (o.flag("sweep")) {
+    for (const char* spec : kSweep) links.push_back(net::LinkSpec::parse(spec));
+  }
   const auto jpegs = makeJpegs(8, p.jpegQuality);
   const PhaseResult clean = runPhase(p, jpegs, false);
   std::ostringstream out;
@@ -294,6 +383,15 @@ int runNetBench(const std::vector<std::string>& args) {
     const PhaseResult flooded = runPhase(p, jpegs, true);
     out << ", \"flood_rate_hz\": " << p.floodRate_hz
         << ", \"flooded\": " << phaseJson(flooded, true);
+  }
+  if (!links.empty()) {
+    out << ", \"links\": [";
+    for (std::size_t i = 0; i < links.size(); ++i) {
+      const PhaseResult r = runPhase(p, jpegs, false, &links[i]);
+      out << (i ? ", " : "") << "{\"spec\": \"" << links[i].toString()
+          << "\", \"result\": " << linkPhaseJson(r, clean, meanBytes(jpegs)) << "}";
+    }
+    out << "]";
   }
   out << "}";
   std::cout << out.str() << std::endl;

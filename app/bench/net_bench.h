@@ -11,7 +11,11 @@ namespace microsnap::app {
 // (default 10) of 30 frames/s of 640x480 JPEG (about 110 kB at quality 95)
 // plus 200 Hz gyro, once clean and once while another thread sends N
 // datagrams/s (default 100000) of garbage and of another session's fragments.
-// Prints one JSON object on stdout.
+// --link SPEC (net::LinkSpec, e.g. "loss=2%,burst=5") runs the stream once
+// more through an in-process lossy relay; --sweep through each of "none",
+// "loss=1%", "loss=5%", "loss=2%,burst=5" and "loss=20%".  For each: frames
+// delivered, their latency from capture to processing (and what the link
+// added), datagrams lost and bytes sent.  Prints one JSON object on stdout.
 int runNetBench(const std::vector<std::string>& args);
 
 }  // namespace microsnap::app

@@ -32,9 +32,12 @@ Commands:
                         frames per second of the whole stage on a pivot, as JSON
   bench route [--nodes N] [--queries Q] [--neighbours K (12: ~14 arcs per node)]
                         route time on synthetic view graphs, Dijkstra and A*, as JSON
-  bench net [--seconds S] [--flood-rate N] [--quality Q]
+  bench net [--seconds S] [--flood-rate N] [--quality Q] [--link SPEC] [--sweep]
                         the stream on loopback: 30 fps of ~110 kB JPEG + 200 Hz gyro,
-                        loss and the receiver thread's CPU share, clean and under a flood
+                        loss and the receiver thread's CPU share, clean and under a flood;
+                        through a lossy link SPEC ("loss=2%,burst=5,delay=20ms,jitter=5ms,
+                        dup=1%,reorder=1%,seed=1"), or --sweep: none, 1%, 5%, 2% in
+                        bursts of 5, 20%: frames delivered, latency, bytes sent
   bench ui [--frames N] [--script FILE] [--repeat N]
                         the window's frame time with 4k and 100k nodes, and the
                         processing rate with the window open against headless
