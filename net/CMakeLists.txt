@@ -13,7 +13,9 @@ target_link_libraries(microsnap_limits PRIVATE microsnap_warnings)
 
 add_library(microsnap_net STATIC
   address.cpp
+  crc32.cpp
   handoff_queue.cpp
+  key_file.cpp
   link_model.cpp
   link_relay.cpp
   protocol.cpp

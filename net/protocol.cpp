@@ -4,12 +4,13 @@
 #include <openssl/evp.h>
 #include <openssl/hmac.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <stdexcept>
 
-#include "net/file_read.h"
 #include "net/limits.h"
 
 namespace microsnap::net {
@@ -72,19 +73,6 @@ class Reader {
   std::size_t pos_ = 0;
   bool ok_ = true;
 };
-
-const std::array<std::uint32_t, 256>& crcTable() {
-  static const std::array<std::uint32_t, 256> table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  return table;
-}
 
 // The datagram CRC covers header and payload with the CRC field read as zero.
 std::uint32_t datagramCrc(std::span<const std::uint8_t> signedPart) {
@@ -156,6 +144,18 @@ void encodePayload(Writer& w, const GyroBatch& g) {
 void encodePayload(Writer& w, const Bye& b) {
   w.put(b.framesSent);
   w.put(b.gyroSent);
+}
+
+void encodePayload(Writer& w, const Nack& n) {
+  if (n.missing.size() > kMaxNackIndices ||
+      !std::is_sorted(n.missing.begin(), n.missing.end(), std::less_equal<>())) {
+    throw std::invalid_argument("nack: at most " + std::to_string(kMaxNackIndices) +
+                                " indices, strictly increasing");
+  }
+  w.put(n.frameId);
+  w.put(static_cast<std::uint16_t>(n.missing.size()));
+  w.put(std::uint16_t{0});
+  for (const std::uint16_t i : n.missing) w.put(i);
 }
 
 // The payload parsers: a value, or nothing and `why` says what was wrong.
@@ -304,6 +304,27 @@ std::optional<Bye> decodeBye(Reader& r, std::string& why) {
   return b;
 }
 
+std::optional<Nack> decodeNack(Reader& r, std::string& why) {
+  Nack n;
+  n.frameId = r.get<std::uint32_t>();
+  const auto count = r.get<std::uint16_t>();
+  const auto reserved = r.get<std::uint16_t>();
+  if (!r.ok() || reserved != 0 || count > kMaxNackIndices ||
+      r.remaining() != std::size_t{count} * 2) {
+    why = "nack: not 8 bytes and 2 per index (at most " + std::to_string(kMaxNackIndices) + ")";
+    return {};
+  }
+  n.missing.resize(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    n.missing[i] = r.get<std::uint16_t>();
+    if (i > 0 && n.missing[i] <= n.missing[i - 1]) {
+      why = "nack: fragment indices not strictly increasing";
+      return {};
+    }
+  }
+  return n;
+}
+
 }  // namespace
 
 const char* rejectName(Reject r) {
@@ -332,40 +353,6 @@ const char* rejectName(Reject r) {
   return "?";
 }
 
-std::uint32_t crc32(std::span<const std::uint8_t> bytes, std::uint32_t crc) {
-  const auto& table = crcTable();
-  std::uint32_t c = ~crc;
-  for (std::uint8_t b : bytes) c = table[(c ^ b) & 0xFF] ^ (c >> 8);
-  return ~c;
-}
-
-Key loadKeyFile(const std::string& path) {
-  const FileRead file = readRegularFile(path, kMaxKeyFileBytes);
-  switch (file.refusal) {
-    case FileRefusal::None:
-      break;
-    case FileRefusal::Missing:
-      throw std::runtime_error("cannot read key file '" + path + "': missing");
-    case FileRefusal::Directory:
-      throw std::runtime_error("key file '" + path + "' is a directory, not a file holding a key");
-    case FileRefusal::NotRegular:
-      throw std::runtime_error("key file '" + path +
-                               "' is not a regular file (a device, FIFO or socket)");
-    case FileRefusal::TooLarge:
-      throw std::runtime_error("key file '" + path + "' " + file.why);
-    case FileRefusal::Unreadable:
-      throw std::runtime_error("key file '" + path + "': " + file.why);
-  }
-  Key key;
-  key.bytes.assign(file.bytes->begin(), file.bytes->end());
-  if (!key.bytes.empty() && key.bytes.back() == '\n') key.bytes.pop_back();
-  if (!key.bytes.empty() && key.bytes.back() == '\r') key.bytes.pop_back();
-  if (key.bytes.size() < 16) {
-    throw std::runtime_error("key file '" + path + "' holds " + std::to_string(key.bytes.size()) +
-                             " bytes; a key needs at least 16");
-  }
-  return key;
-}
 
 std::vector<std::uint8_t> encode(const Header& header, const Payload& payload, const Key& key) {
   std::vector<std::uint8_t> out;
@@ -381,6 +368,7 @@ std::vector<std::uint8_t> encode(const Header& header, const Payload& payload, c
         if constexpr (std::is_same_v<T, Fragment>) return MessageType::Fragment;
         if constexpr (std::is_same_v<T, GyroBatch>) return MessageType::Gyro;
         if constexpr (std::is_same_v<T, Bye>) return MessageType::Bye;
+        if constexpr (std::is_same_v<T, Nack>) return MessageType::Nack;
       },
       payload)));
   w.put(flags);
@@ -444,7 +432,7 @@ Decoded decode(std::span<const std::uint8_t> datagram, const Key& key) {
     return refuse(Reject::BadVersion);
   }
   const auto type = r.get<std::uint8_t>();
-  if (type < 1 || type > 4) return refuse(Reject::BadType);
+  if (type < 1 || type > 5) return refuse(Reject::BadType);
   const auto flags = r.get<std::uint8_t>();
   const auto reserved8 = r.get<std::uint8_t>();
   Header h;
@@ -489,6 +477,9 @@ Decoded decode(std::span<const std::uint8_t> datagram, const Key& key) {
       break;
     case MessageType::Bye:
       if (auto p = decodeBye(body, d.detail)) payload = *p;
+      break;
+    case MessageType::Nack:
+      if (auto p = decodeNack(body, d.detail)) payload = std::move(*p);
       break;
   }
   if (!payload) return refuse(Reject::Malformed);

@@ -36,7 +36,9 @@ inline constexpr std::size_t kMaxGyroPerBatch =
 inline constexpr std::uint32_t kMaxFrameBytes = 4u << 20;  // 4 MiB: a JPEG far larger is an error
 inline constexpr std::size_t kMaxNameBytes = 64;
 
-enum class MessageType : std::uint8_t { Hello = 1, Fragment = 2, Gyro = 3, Bye = 4 };
+// Hello to Bye go from the sender to the receiver; Nack is the receiver's
+// answer, sent back to the address the session's datagrams come from.
+enum class MessageType : std::uint8_t { Hello = 1, Fragment = 2, Gyro = 3, Bye = 4, Nack = 5 };
 inline constexpr std::uint8_t kFlagAuthenticated = 0x01;
 
 struct Header {
@@ -116,7 +118,17 @@ struct Bye {
   std::uint32_t gyroSent = 0;
 };
 
-using Payload = std::variant<Hello, Fragment, GyroBatch, Bye>;
+// The receiver's request to send a frame's fragments again: those it has not
+// had, or (none named) every one, when no fragment of the frame arrived.  The
+// header's session is the sender's; its sequence counts the receiver's answers.
+struct Nack {
+  std::uint32_t frameId = 0;
+  std::vector<std::uint16_t> missing;  // fragment indices, strictly increasing
+};
+inline constexpr std::size_t kNackHeaderBytes = 8;
+inline constexpr std::size_t kMaxNackIndices = (kMaxPayloadBytes - kNackHeaderBytes) / 2;
+
+using Payload = std::variant<Hello, Fragment, GyroBatch, Bye, Nack>;
 
 struct Message {
   Header header;

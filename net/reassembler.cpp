@@ -100,7 +100,7 @@ std::optional<FrameItem> Reassembler::add(const Fragment& f, std::int64_t now_ns
     p.totalBytes = f.totalBytes;
     p.crc = f.frameCrc;
     p.capture_ns = f.capture_ns;
-    p.firstSeen_ns = now_ns;
+    p.firstSeen_ns = p.lastSeen_ns = now_ns;
     p.have.assign(f.count, false);
     it = frames_.emplace(f.frameId, std::move(p)).first;
   }
@@ -120,6 +120,7 @@ std::optional<FrameItem> Reassembler::add(const Fragment& f, std::int64_t now_ns
     drop(it, FrameDrop::Inconsistent);
     return {};
   }
+  p.lastSeen_ns = now_ns;
   p.pieces.push_back({f.offset, std::vector<std::uint8_t>(f.data.begin(), f.data.end())});
   p.bytes += f.data.size();
   p.have[f.index] = true;
@@ -141,6 +142,36 @@ std::optional<FrameItem> Reassembler::add(const Fragment& f, std::int64_t now_ns
   // with a newer one complete, they are most likely missing a fragment).
   while (!frames_.empty() && frames_.begin()->first < f.frameId) {
     drop(frames_.begin(), FrameDrop::Evicted);
+  }
+  return out;
+}
+
+std::vector<Reassembler::Incomplete> Reassembler::incomplete() const {
+  std::vector<Incomplete> out;
+  std::size_t unseen = 0;
+  // Ids from the next expected up to the highest seen: in flight, or unseen.
+  const std::uint64_t from = std::max<std::uint64_t>(
+      nextExpected(), highestSeen_ > 2 * params_.maxInFlight ? highestSeen_ - 2 * params_.maxInFlight
+                                                             : 0);
+  for (std::uint64_t id = from; id < highestSeen_; ++id) {
+    const auto frameId = static_cast<std::uint32_t>(id);
+    const auto it = frames_.find(frameId);
+    if (it != frames_.end()) {
+      Incomplete i;
+      i.frameId = frameId;
+      i.firstSeen_ns = it->second.firstSeen_ns;
+      i.lastSeen_ns = it->second.lastSeen_ns;
+      for (std::size_t k = 0; k < it->second.have.size(); ++k) {
+        if (!it->second.have[k]) i.missing.push_back(static_cast<std::uint16_t>(k));
+      }
+      out.push_back(std::move(i));
+    } else if (!finished(frameId) && unseen < params_.maxInFlight) {
+      ++unseen;
+      Incomplete i;
+      i.frameId = frameId;
+      i.known = false;
+      out.push_back(std::move(i));
+    }
   }
   return out;
 }

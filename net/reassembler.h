@@ -59,6 +59,18 @@ class Reassembler {
   // One more than the highest frame id seen (0 before any).
   [[nodiscard]] std::uint64_t framesSeen() const { return highestSeen_; }
 
+  // What a receiver may ask the sender for again: a frame in flight and the
+  // fragments it lacks, or (none listed, known false) a frame id below the
+  // highest seen of which no fragment came.
+  struct Incomplete {
+    std::uint32_t frameId = 0;
+    bool known = true;                   // a fragment of it came
+    std::int64_t firstSeen_ns = 0, lastSeen_ns = 0;  // its fragments' arrivals, when known
+    std::vector<std::uint16_t> missing;  // when known
+  };
+  // Every such frame, oldest first; at most maxInFlight unseen ids.
+  [[nodiscard]] std::vector<Incomplete> incomplete() const;
+
  private:
   // A frame in flight holds only the fragments that came (never what their
   // header claims: a forged fragment of a "4 MiB frame" costs its own size).
@@ -69,7 +81,7 @@ class Reassembler {
   struct Partial {
     std::uint16_t count = 0;
     std::uint32_t totalBytes = 0, crc = 0;
-    std::int64_t capture_ns = 0, firstSeen_ns = 0;
+    std::int64_t capture_ns = 0, firstSeen_ns = 0, lastSeen_ns = 0;
     std::vector<Piece> pieces;
     std::vector<bool> have;
     std::size_t bytes = 0;  // in pieces

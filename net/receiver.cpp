@@ -51,11 +51,22 @@ void bindTo(udp::socket& socket, const asio::ip::address& address, std::uint16_t
   }
 }
 
+// A peer as an endpoint of `socket`'s family (an IPv4 peer of a dual-stack
+// socket as its IPv4-mapped IPv6 address).
+udp::endpoint endpointOf(const PeerAddress& p, const udp::socket& socket) {
+  boost::system::error_code ec;
+  const bool v6 = socket.local_endpoint(ec).address().is_v6();
+  if (!v6 && p.isV4()) {
+    return {asio::ip::address_v4({p.ip[12], p.ip[13], p.ip[14], p.ip[15]}), p.port};
+  }
+  return {asio::ip::address_v6(p.ip, p.scope), p.port};
+}
+
 }  // namespace
 
 struct Receiver::Impl {
   Impl(ReceiverConfig c, HandoffQueue& q, HandoffQueue* copyTo)
-      : config(std::move(c)), queue(q), copy(copyTo), socket(io), timer(io) {}
+      : config(std::move(c)), queue(q), copy(copyTo), socket(io), timer(io), nackTimer(io) {}
 
   ReceiverConfig config;
   HandoffQueue& queue;
@@ -63,6 +74,7 @@ struct Receiver::Impl {
   asio::io_context io;
   udp::socket socket;
   asio::steady_timer timer;
+  asio::steady_timer nackTimer;  // armed for the core's next due Nack
   std::thread thread;
   std::array<std::uint8_t, 65536> buffer{};  // larger than any datagram: oversize is seen
   std::optional<ReceiverCore> core;          // touched by the receiver thread only
@@ -122,8 +134,26 @@ struct Receiver::Impl {
       if (ec == asio::error::operation_aborted || !socket.is_open()) return;
       for (int i = 0; i < kDatagramsPerWake && receiveOne(); ++i) {
       }
+      answer();
       receive();
     });
+  }
+
+  // Sends the Nacks due now and arms the timer for the next.
+  void answer() {
+    core->poll(steadyNow_ns());
+    const auto next = core->nextPoll_ns();
+    if (!next) return;
+    nackTimer.expires_after(std::chrono::nanoseconds(std::max<std::int64_t>(0, *next - steadyNow_ns())));
+    nackTimer.async_wait([this](const boost::system::error_code& ec) {
+      if (ec || !socket.is_open()) return;
+      answer();
+    });
+  }
+
+  void sendAnswer(const std::vector<std::uint8_t>& datagram, const PeerAddress& to) {
+    boost::system::error_code ec;  // an answer lost is a Nack lost: the deadline covers it
+    socket.send_to(asio::buffer(datagram), endpointOf(to, socket), 0, ec);
   }
 
   void tick() {
@@ -204,7 +234,10 @@ void Receiver::start() {
   core.key = m.config.key;
   core.reassembly = m.config.reassembly;
   m.bindSocket();
-  m.core.emplace(std::move(core), [&m](StreamItem item) { m.push(std::move(item)); });
+  core.answers = m.config.answers;
+  m.core.emplace(
+      std::move(core), [&m](StreamItem item) { m.push(std::move(item)); },
+      [&m](std::vector<std::uint8_t> d, const PeerAddress& to) { m.sendAnswer(d, to); });
   m.receive();
   m.tick();
   m.thread = std::thread([&m] { m.io.run(); });
@@ -217,6 +250,7 @@ void Receiver::stop() {
     boost::system::error_code ignored;
     m.socket.close(ignored);
     m.timer.cancel();
+    m.nackTimer.cancel();
     m.core->stop();
     m.publish();
     // A tick (or a wake-up) that completed before the timer was cancelled (or

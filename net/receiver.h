@@ -13,6 +13,7 @@
 #include "net/handoff_queue.h"
 #include "net/protocol.h"
 #include "net/reassembler.h"
+#include "net/receiver_core.h"
 #include "net/receiver_stats.h"
 
 namespace microsnap::net {
@@ -25,6 +26,7 @@ struct ReceiverConfig {
   std::string acceptFrom;     // empty: any sender; else only this IP address (v4 or v6)
   Key key;                    // empty: no authentication required
   ReassemblyParams reassembly;
+  AnswerParams answers;             // Nacks back to the sender (receiver_core.h)
   int socketBufferBytes = 4 << 20;  // asked of the kernel (it may grant less)
 };
 

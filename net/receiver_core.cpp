@@ -19,8 +19,11 @@ constexpr std::int32_t kByeSequenceAhead = 1 << 20;
 constexpr std::size_t kRememberedSessions = 16;
 }  // namespace
 
-ReceiverCore::ReceiverCore(ReceiverCoreConfig config, Sink sink)
-    : config_(std::move(config)), sink_(std::move(sink)), reassembler_(config_.reassembly) {}
+ReceiverCore::ReceiverCore(ReceiverCoreConfig config, Sink sink, AnswerSink answers)
+    : config_(std::move(config)),
+      sink_(std::move(sink)),
+      answers_(std::move(answers)),
+      reassembler_(config_.reassembly) {}
 
 ReceiverStats ReceiverCore::stats() const {
   ReceiverStats s = stats_;
@@ -66,6 +69,10 @@ void ReceiverCore::onDatagram(std::span<const std::uint8_t> datagram, const Peer
   if (!d.message) return refuse(d, from);
   if (d.unverified) ++stats_.unverified;
   const Message& m = *d.message;
+  if (std::holds_alternative<Nack>(m.payload)) {  // an answer goes to senders, not here
+    ++stats_.rejected[static_cast<std::size_t>(Reject::BadType)];
+    return;
+  }
   if (const auto* h = std::get_if<Hello>(&m.payload)) return onHello(m.header, *h, from, at);
   if (!hello_ || m.header.session != stats_.session) {
     ++(hello_ ? stats_.otherSession : stats_.beforeHello);
@@ -74,6 +81,7 @@ void ReceiverCore::onDatagram(std::span<const std::uint8_t> datagram, const Peer
   if (!notReplayed(m.header)) return;
   ++stats_.accepted;
   lastAccepted_ns_ = at.mono_ns;
+  senderAddress_ = from;  // answers go where the session's datagrams come from now
   // The highest sequence number follows plausible steps only: a forged one far
   // ahead must not make the sender's own bye look out of place.
   const auto ahead = static_cast<std::int32_t>(m.header.sequence - highestSequence_);
@@ -130,6 +138,8 @@ void ReceiverCore::startSession(const Header& header, const PeerAddress& from, c
   offsetPending_ = lastOut_ns_.has_value();
   stats_.session = header.session;
   stats_.sender = from.endpointText();
+  senderAddress_ = from;
+  asked_.clear();
   stats_.bye = false;
 }
 
@@ -333,6 +343,78 @@ void ReceiverCore::onBye(const Header& header, const Bye& b, const Arrival& at) 
 
 void ReceiverCore::expire(std::int64_t mono_ns) {
   reassembler_.expire(mono_ns);
+}
+
+std::int64_t ReceiverCore::answerDeadline_ns() const {
+  if (config_.answers.deadline_ns > 0) return config_.answers.deadline_ns;
+  const double rate = hello_ ? hello_->frameRate_hz : 0;
+  return rate > 0 ? static_cast<std::int64_t>(1.5e9 / rate) : 50'000'000;
+}
+
+std::optional<std::int64_t> ReceiverCore::nackDue(const Reassembler::Incomplete& f) const {
+  const AnswerParams& a = config_.answers;
+  const auto it = asked_.find(f.frameId);
+  const int rounds = it == asked_.end() ? 0 : it->second.rounds;
+  if (rounds >= a.rounds) return std::nullopt;
+  // Known frames from their first fragment, unseen ones from when they were
+  // noticed (the caller notes that at once: they are due right away).
+  const std::int64_t start = f.known ? f.firstSeen_ns : it == asked_.end() ? 0 : it->second.noticed_ns;
+  std::int64_t due = f.known ? f.lastSeen_ns + a.quiet_ns : start;
+  if (rounds > 0) due = std::max(due, it->second.last_ns + a.retry_ns);
+  if (it != asked_.end() || f.known) {
+    if (due > start + answerDeadline_ns()) return std::nullopt;
+  }
+  return due;
+}
+
+std::optional<std::int64_t> ReceiverCore::nextPoll_ns() const {
+  if (!answers_ || !config_.answers.enabled || !hello_ || ended_) return std::nullopt;
+  std::optional<std::int64_t> next;
+  for (const Reassembler::Incomplete& f : reassembler_.incomplete()) {
+    if (!f.known && !asked_.contains(f.frameId)) return 0;  // newly noticed: now
+    if (const auto due = nackDue(f)) next = std::min(next.value_or(*due), *due);
+  }
+  return next;
+}
+
+void ReceiverCore::poll(std::int64_t mono_ns) {
+  if (!answers_ || !config_.answers.enabled || !hello_ || ended_ || !senderAddress_) return;
+  const std::vector<Reassembler::Incomplete> frames = reassembler_.incomplete();
+  // What is no longer in question is forgotten.
+  for (auto it = asked_.begin(); it != asked_.end();) {
+    const bool inQuestion = std::any_of(frames.begin(), frames.end(), [&](const auto& f) {
+      return f.frameId == it->first;
+    });
+    it = inQuestion ? std::next(it) : asked_.erase(it);
+  }
+  for (const Reassembler::Incomplete& f : frames) {
+    if (!f.known && !asked_.contains(f.frameId)) asked_[f.frameId].noticed_ns = mono_ns;
+    const auto due = nackDue(f);
+    if (!due || *due > mono_ns) continue;
+    Asked& a = asked_[f.frameId];
+    if (f.known && a.rounds == 0) a.noticed_ns = f.firstSeen_ns;
+    ++a.rounds;
+    a.last_ns = mono_ns;
+    Header h;
+    h.type = MessageType::Nack;
+    h.session = stats_.session;
+    h.sequence = answerSequence_++;
+    h.sent_ns = mono_ns;
+    // A frame lacking more than one Nack holds asks in pieces.
+    for (std::size_t from = 0; from < std::max<std::size_t>(1, f.missing.size());
+         from += kMaxNackIndices) {
+      Nack n;
+      n.frameId = f.frameId;
+      const std::size_t to = std::min(f.missing.size(), from + kMaxNackIndices);
+      n.missing.assign(f.missing.begin() + static_cast<std::ptrdiff_t>(std::min(from, to)),
+                       f.missing.begin() + static_cast<std::ptrdiff_t>(to));
+      answers_(encode(h, n, config_.key), *senderAddress_);
+      ++stats_.nacksSent;
+      h.sequence = answerSequence_++;
+    }
+    stats_.fragmentsAsked += f.missing.size();
+    stats_.framesAsked += f.known ? 0 : 1;
+  }
 }
 
 void ReceiverCore::stop() {

@@ -13,6 +13,7 @@
 #include <map>
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "net/address.h"
 #include "net/protocol.h"
@@ -39,10 +40,25 @@ inline constexpr std::int64_t kSessionTimeout_ns = 2'000'000'000;
 // (NTP), a replay of a hello captured longer ago than this is refused.
 inline constexpr std::int64_t kHelloWindow_ns = 60'000'000'000;
 
+// The receiver's answers: which fragments it asks for again, and when.  A
+// frame in flight whose fragments have stopped coming for `quiet_ns`, or an
+// id below the highest seen of which nothing came, is asked for (a Nack to
+// the session's sender) up to `rounds` times, `retry_ns` apart, until
+// `deadline_ns` after it was first seen or noticed missing.
+struct AnswerParams {
+  bool enabled = true;
+  std::int64_t quiet_ns = 2'000'000;
+  std::int64_t retry_ns = 15'000'000;
+  int rounds = 2;
+  // 0: one and a half of the hello's frame periods (50 ms without a rate).
+  std::int64_t deadline_ns = 0;
+};
+
 struct ReceiverCoreConfig {
   std::optional<PeerAddress> acceptFrom;  // only datagrams from this address
   Key key;                                // empty: no authentication required
   ReassemblyParams reassembly;
+  AnswerParams answers;
 };
 
 class ReceiverCore {
@@ -50,10 +66,16 @@ class ReceiverCore {
   // Items go to `sink` in order; with a blocking sink (a Block HandoffQueue)
   // nothing is ever dropped between here and processing.
   using Sink = std::function<void(StreamItem)>;
-  ReceiverCore(ReceiverCoreConfig config, Sink sink);
+  // An answer (a datagram) to send to the session's sender at `to`.
+  using AnswerSink = std::function<void(std::vector<std::uint8_t> datagram, const PeerAddress& to)>;
+  ReceiverCore(ReceiverCoreConfig config, Sink sink, AnswerSink answers = {});
 
   void onDatagram(std::span<const std::uint8_t> datagram, const PeerAddress& from,
                   const Arrival& at);
+  // Sends the Nacks due at mono_ns (see AnswerParams).
+  void poll(std::int64_t mono_ns);
+  // When poll() next has something to send, if anything is waiting.
+  [[nodiscard]] std::optional<std::int64_t> nextPoll_ns() const;
   // Drops frames not complete within the timeout, by the receiver's clock.
   // Call it only when no datagram is waiting to be processed: one waiting may
   // complete a frame in time.
@@ -87,8 +109,22 @@ class ReceiverCore {
   void splice(std::int64_t& t_ns);
   void refuse(const Decoded& d, const PeerAddress& from);
 
+  [[nodiscard]] std::int64_t answerDeadline_ns() const;
+  // When the frame's next Nack is due (nullopt: none will be).
+  [[nodiscard]] std::optional<std::int64_t> nackDue(const Reassembler::Incomplete& f) const;
+
   ReceiverCoreConfig config_;
   Sink sink_;
+  AnswerSink answers_;
+  // The Nacks sent per frame id of the session: rounds, the last one's time,
+  // and when the frame was first noticed missing (an unseen one's deadline).
+  struct Asked {
+    int rounds = 0;
+    std::int64_t last_ns = 0, noticed_ns = 0;
+  };
+  std::map<std::uint32_t, Asked> asked_;
+  std::uint32_t answerSequence_ = 0;
+  std::optional<PeerAddress> senderAddress_;  // where the session's datagrams come from
   Reassembler reassembler_;
   ReceiverStats stats_;
   std::optional<Hello> hello_;  // of the session followed; none before a hello and after a bye

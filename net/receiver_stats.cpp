@@ -54,7 +54,8 @@ std::string ReceiverStats::json() const {
   o << "}, \"frames_unseen\": " << framesUnseen
     << ", \"fragments_implausible\": " << fragmentsImplausible
     << ", \"frame_rebases\": " << frameRebases
-    << ", \"frames_queue_dropped\": " << framesQueueDropped
+    << ", \"frames_queue_dropped\": " << framesQueueDropped << ", \"nacks_sent\": " << nacksSent
+    << ", \"fragments_asked\": " << fragmentsAsked << ", \"frames_asked\": " << framesAsked
     << ", \"duplicate_fragments\": " << duplicateFragments
     << ", \"stale_fragments\": " << staleFragments << ", \"gyro_readings\": " << gyroReadings
     << ", \"gyro_lost\": " << gyroLost << ", \"gyro_gaps\": " << gyroGaps

@@ -1,8 +1,13 @@
 #include "net/sender.h"
 
+#include <poll.h>
+
+#include <algorithm>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/udp.hpp>
 #include <chrono>
+#include <deque>
+#include <mutex>
 #include <random>
 #include <stdexcept>
 #include <thread>
@@ -27,6 +32,16 @@ struct Sender::Impl {
   SenderStats stats;
   std::function<void(std::vector<std::uint8_t>)> tap;
   std::int64_t started_ns = 0;  // real-time clock when the session began
+  // Every send, and the kept frames, under one lock: answers come from
+  // another thread (listenForAnswers) or the caller's.
+  std::recursive_mutex mutex;
+  struct Kept {
+    std::uint32_t frameId = 0;
+    std::vector<std::vector<std::uint8_t>> datagrams;  // by fragment index, as sent
+    std::vector<int> resends;
+  };
+  std::deque<Kept> kept;
+  std::jthread listener;  // last: it uses the socket
 };
 
 Sender::Sender(const std::string& host, std::uint16_t port, Key key, std::uint32_t session)
@@ -61,7 +76,9 @@ Sender::Sender(const std::string& host, std::uint16_t port, Key key, std::uint32
   }();
 }
 
-Sender::~Sender() = default;
+Sender::~Sender() {
+  impl_->listener = std::jthread();  // stopped and joined while everything it uses is whole
+}
 
 std::int64_t Sender::now_ns() {
   return steadyNow_ns();
@@ -69,6 +86,7 @@ std::int64_t Sender::now_ns() {
 
 void Sender::raw(std::span<const std::uint8_t> datagram) {
   Impl& m = *impl_;
+  const std::lock_guard lock(m.mutex);
   ++m.stats.datagrams;
   m.stats.bytes += datagram.size();
   if (m.tap) {
@@ -81,13 +99,16 @@ void Sender::raw(std::span<const std::uint8_t> datagram) {
   m.socket.send_to(asio::buffer(datagram.data(), datagram.size()), m.target, 0, ec);
 }
 
-void Sender::send(const Payload& payload) {
+std::vector<std::uint8_t> Sender::send(const Payload& payload) {
   Impl& m = *impl_;
+  const std::lock_guard lock(m.mutex);
   Header h;
   h.session = m.session;
   h.sequence = m.sequence++;
   h.sent_ns = now_ns();
-  raw(encode(h, payload, m.key));
+  std::vector<std::uint8_t> datagram = encode(h, payload, m.key);
+  raw(datagram);
+  return datagram;
 }
 
 void Sender::hello(const Hello& h) {
@@ -101,17 +122,27 @@ void Sender::hello(const Hello& h) {
 
 std::uint32_t Sender::frame(std::span<const std::uint8_t> jpeg, std::int64_t capture_ns,
                             std::chrono::nanoseconds spread) {
-  const std::uint32_t id = impl_->nextFrame++;
+  Impl& m = *impl_;
+  const std::uint32_t id = m.nextFrame++;
   const std::vector<Fragment> fragments = fragment(jpeg, id, capture_ns);
+  Impl::Kept* kept = nullptr;  // kept from its first fragment on: a Nack may come mid-frame
+  {
+    const std::lock_guard lock(m.mutex);
+    m.kept.push_back({id, {}, std::vector<int>(fragments.size(), 0)});
+    if (m.kept.size() > kKeptFrames) m.kept.pop_front();
+    kept = &m.kept.back();  // only this thread adds or removes kept frames
+  }
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < fragments.size(); ++i) {
     if (spread.count() > 0 && i > 0) {
       std::this_thread::sleep_until(start + spread * static_cast<std::int64_t>(i) /
                                                 static_cast<std::int64_t>(fragments.size()));
     }
-    send(fragments[i]);
+    const std::lock_guard lock(m.mutex);
+    kept->datagrams.push_back(send(fragments[i]));
   }
-  ++impl_->stats.frames;
+  const std::lock_guard lock(m.mutex);
+  ++m.stats.frames;
   return id;
 }
 
@@ -147,6 +178,57 @@ void Sender::gyro(std::span<const GyroReading> readings) {
 void Sender::bye() {
   Impl& m = *impl_;
   send(Bye{static_cast<std::uint32_t>(m.stats.frames), m.nextGyro});
+}
+
+void Sender::answer(std::span<const std::uint8_t> datagram) {
+  Impl& m = *impl_;
+  const Decoded d = decode(datagram, m.key);
+  const std::lock_guard lock(m.mutex);
+  const Nack* nack = d.message ? std::get_if<Nack>(&d.message->payload) : nullptr;
+  if (!nack || d.message->header.session != m.session || (!m.key.empty() && d.unverified)) {
+    ++m.stats.answersRefused;
+    return;
+  }
+  ++m.stats.nacks;
+  const auto kept = std::find_if(m.kept.begin(), m.kept.end(),
+                                 [&](const Impl::Kept& k) { return k.frameId == nack->frameId; });
+  if (kept == m.kept.end()) {
+    ++m.stats.answersRefused;  // too old, or never sent
+    return;
+  }
+  auto resend = [&](std::size_t i) {
+    if (i >= kept->datagrams.size() || kept->resends[i] >= kMaxResends) return;
+    ++kept->resends[i];
+    ++m.stats.resent;
+    raw(kept->datagrams[i]);  // as first sent: its sequence number is the one that was lost
+  };
+  if (nack->missing.empty()) {
+    for (std::size_t i = 0; i < kept->datagrams.size(); ++i) resend(i);
+  } else {
+    for (const std::uint16_t i : nack->missing) resend(i);
+  }
+}
+
+void Sender::listenForAnswers(std::function<void(std::span<const std::uint8_t>)> handler) {
+  Impl& m = *impl_;
+  if (m.listener.joinable()) return;
+  m.listener = std::jthread([this, &m, handler = std::move(handler)](std::stop_token stop) {
+    std::vector<std::uint8_t> buffer(kMaxDatagramBytes + 1);
+    while (!stop.stop_requested()) {
+      pollfd p{m.socket.native_handle(), POLLIN, 0};
+      if (::poll(&p, 1, 50) <= 0) continue;  // a timeout checks the stop token
+      udp::endpoint from;
+      boost::system::error_code ec;
+      const std::size_t n = m.socket.receive_from(asio::buffer(buffer), from, 0, ec);
+      if (ec || from.address() != m.target.address()) continue;
+      const std::span<const std::uint8_t> datagram(buffer.data(), n);
+      if (handler) {
+        handler(datagram);
+      } else {
+        answer(datagram);
+      }
+    }
+  });
 }
 
 void Sender::setTap(std::function<void(std::vector<std::uint8_t>)> tap) {

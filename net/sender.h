@@ -17,6 +17,10 @@ namespace microsnap::net {
 
 struct SenderStats {
   std::uint64_t datagrams = 0, bytes = 0, frames = 0, gyroReadings = 0, hellos = 0;
+  // Answers: Nacks taken, fragments sent again, and answers refused (not a
+  // Nack of this session, a frame no longer kept, or a fragment already sent
+  // again kMaxResends times).
+  std::uint64_t nacks = 0, resent = 0, answersRefused = 0;
 };
 
 class Sender {
@@ -40,6 +44,18 @@ class Sender {
   void gyro(std::span<const GyroReading> readings);
   void bye();
 
+  // A receiver's answer (a datagram): a Nack of this session has the named
+  // fragments of a recent frame sent again, each at most kMaxResends times;
+  // anything else is refused and counted.  Thread-safe with the sending calls.
+  void answer(std::span<const std::uint8_t> datagram);
+  // Reads the receiver's answers from the socket on a thread of its own
+  // (until the sender is destroyed), datagrams from the target's address
+  // only, and takes them (answer); with `handler`, hands them to it instead
+  // (a relay passing them on).
+  void listenForAnswers(std::function<void(std::span<const std::uint8_t>)> handler = {});
+  static constexpr std::size_t kKeptFrames = 16;  // frames whose datagrams are kept for answers
+  static constexpr int kMaxResends = 2;
+
   // Sends raw bytes as one datagram (tests: garbage, replays of datagrams).
   void raw(std::span<const std::uint8_t> datagram);
   // Every datagram the sender builds passes through here instead of the socket
@@ -52,7 +68,7 @@ class Sender {
   static std::int64_t now_ns();
 
  private:
-  void send(const Payload& payload);
+  std::vector<std::uint8_t> send(const Payload& payload);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
