@@ -48,8 +48,8 @@ inline constexpr std::int64_t kHelloWindow_ns = 60'000'000'000;
 struct AnswerParams {
   bool enabled = true;
   std::int64_t quiet_ns = 2'000'000;
-  std::int64_t retry_ns = 15'000'000;
-  int rounds = 2;
+  std::int64_t retry_ns = 10'000'000;
+  int rounds = 3;
   // 0: one and a half of the hello's frame periods (50 ms without a rate).
   std::int64_t deadline_ns = 0;
 };

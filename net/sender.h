@@ -54,7 +54,7 @@ class Sender {
   // (a relay passing them on).
   void listenForAnswers(std::function<void(std::span<const std::uint8_t>)> handler = {});
   static constexpr std::size_t kKeptFrames = 16;  // frames whose datagrams are kept for answers
-  static constexpr int kMaxResends = 2;
+  static constexpr int kMaxResends = 3;
 
   // Sends raw bytes as one datagram (tests: garbage, replays of datagrams).
   void raw(std::span<const std::uint8_t> datagram);

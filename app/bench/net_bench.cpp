@@ -38,6 +38,7 @@ struct NetBenchParams {
   int floodRate_hz = 100'000;
   int jpegQuality = 95;
   std::size_t queueFrames = 4;  // as microsnap live
+  bool answers = true;          // the receiver's Nacks and the sender's retransmission
 };
 
 double millisecondsBetween(Clock::time_point a, Clock::time_point b) {
@@ -178,6 +179,8 @@ StreamSent sendStream(net::Sender& sender, const NetBenchParams& p, const std::v
   }
   StreamSent s;
   s.wall_s = secondsBetween(start, Clock::now());
+  // Two frame periods for the last frames' answers before the bye ends the session.
+  std::this_thread::sleep_for(std::chrono::duration<double>(2.0 / p.frameRate_hz));
   sender.bye();
   s.frames = frames;
   s.gyroReadings = gyroSent;
@@ -191,7 +194,7 @@ struct PhaseResult {
   Consumed consumed;
   std::uint64_t floodSent = 0;
   double floodWall_s = 0;
-  std::uint64_t bytesSent = 0;  // by the stream's sender
+  std::uint64_t bytesSent = 0, resent = 0;  // by the stream's sender
   std::optional<net::LinkModel::Counts> link;
   std::uint64_t linkBytesDelivered = 0;
 };
@@ -220,6 +223,7 @@ PhaseResult runPhase(const NetBenchParams& p, const std::vector<Bytes>& jpegs, b
   net::ReceiverConfig config;
   config.bindAddress = "127.0.0.1";
   config.port = 0;
+  config.answers.enabled = p.answers;
   net::Receiver receiver(config, queue);
   receiver.start();
   std::atomic<bool> stopped{false}, floodStop{false};
@@ -232,16 +236,30 @@ PhaseResult runPhase(const NetBenchParams& p, const std::vector<Bytes>& jpegs, b
     flooder = std::thread([&] { r.floodSent = flood(receiver.port(), p.floodRate_hz, floodStop); });
   }
   net::Sender sender("127.0.0.1", receiver.port(), {});
-  std::optional<net::Sender> onward;  // the relay's side of the link
-  std::optional<net::LinkRelay> relay;
+  // Through the link: the stream's datagrams via the relay to the receiver
+  // from the relay's own socket, and the receiver's answers (to that socket)
+  // back through the same link's model, seeded apart, to the sender.
+  std::optional<net::Sender> onward;
+  std::optional<net::LinkRelay> relay, back;
   if (link) {
+    net::LinkSpec backSpec = *link;
+    backSpec.seed = link->seed + 1;
+    back.emplace(backSpec, [&](const Bytes& d) { sender.answer(d); });
     onward.emplace("127.0.0.1", receiver.port(), net::Key{});
     relay.emplace(*link, [&](const Bytes& d) { onward->raw(d); });
+    if (p.answers) {
+      onward->listenForAnswers([&](std::span<const std::uint8_t> d) {
+        back->send(Bytes(d.begin(), d.end()));
+      });
+    }
     sender.setTap([&](Bytes d) { relay->send(std::move(d)); });
+  } else if (p.answers) {
+    sender.listenForAnswers();
   }
   r.sent = sendStream(sender, p, jpegs, streamStart);
-  r.bytesSent = sender.stats().bytes;
   if (relay) relay->flush();
+  r.bytesSent = sender.stats().bytes;
+  r.resent = sender.stats().resent;
   floodStop = true;
   if (flooder.joinable()) flooder.join();
   r.floodWall_s = secondsBetween(floodStart, Clock::now());
@@ -335,7 +353,8 @@ std::string linkPhaseJson(const PhaseResult& r, const PhaseResult& clean, double
       << ", \"datagrams_duplicated\": " << r.link->duplicated
       << ", \"bytes_on_air\": " << r.linkBytesDelivered;
   }
-  o << ", \"bytes_sent\": " << r.bytesSent
+  o << ", \"nacks\": " << s.nacksSent << ", \"resent\": " << r.resent
+    << ", \"bytes_sent\": " << r.bytesSent
     << ", \"overhead\": " << ratio(static_cast<double>(r.bytesSent), payload) - 1 << "}";
   return o.str();
 }
@@ -353,11 +372,12 @@ constexpr const char* kSweep[] = {"none", "loss=1%", "loss=5%", "loss=2%,burst=5
 
 int runNetBench(const std::vector<std::string>& args) {
   const Options o("microsnap bench net", args, {"seconds", "flood-rate", "quality", "link"},
-                  {"sweep"});
+                  {"sweep", "one-way"});
   NetBenchParams p;
   p.seconds = o.real("seconds", p.seconds, 1.0, 3600.0);
   p.floodRate_hz = o.integer("flood-rate", p.floodRate_hz, 0, 10'000'000);
   p.jpegQuality = o.integer("quality", p.jpegQuality, 10, 100);
+  p.answers = !o.flag("one-way");
   std::vector<net::LinkSpec> links;
   if (o.has("link")) {
     try {
@@ -378,6 +398,7 @@ int runNetBench(const std::vector<std::string>& args) {
       << ", \"jpeg\": \"640x480 q" << p.jpegQuality
       << "\", \"jpeg_bytes_mean\": " << meanBytes(jpegs)
       << ", \"hardware_threads\": " << std::thread::hardware_concurrency()
+      << ", \"answers\": " << (p.answers ? "true" : "false")
       << ", \"clean\": " << phaseJson(clean, false);
   if (p.floodRate_hz > 0) {
     const PhaseResult flooded = runPhase(p, jpegs, true);

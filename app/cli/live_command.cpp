@@ -170,16 +170,20 @@ std::string whyNoFrame(const net::ReceiverStats& s, const StreamCounts& c) {
 }  // namespace
 
 int runLive(const std::vector<std::string>& args) {
-  std::set<std::string> valueOptions = {"bind",   "port", "accept-from", "key-file",
-                                        "record", "idle", "queue"};
+  std::set<std::string> valueOptions = {"bind", "port",  "accept-from", "key-file",
+                                        "record", "idle", "queue",       "deadline"};
   valueOptions.insert(kStreamOptions.begin(), kStreamOptions.end());
   valueOptions.insert(kUiOptionNames.begin(), kUiOptionNames.end());
-  const Options o("microsnap live", args, valueOptions, {"quiet", "ui", "no-ui"});
+  const Options o("microsnap live", args, valueOptions, {"quiet", "ui", "no-ui", "no-answers"});
   const bool withUi = o.flag("ui") && !o.flag("no-ui");
   net::ReceiverConfig config;
   config.bindAddress = o.text("bind", "");  // every address, IPv6 and IPv4
   config.port = static_cast<std::uint16_t>(o.integer("port", 5600, 0, 65535));
   config.acceptFrom = o.text("accept-from", "");
+  config.answers.enabled = !o.flag("no-answers");
+  if (o.has("deadline")) {
+    config.answers.deadline_ns = static_cast<std::int64_t>(o.real("deadline", 0, 1, 1000) * 1e6);
+  }
   const double idle_s = o.real("idle", 0, 0, 1e6);
   const int queueFrames = o.integer("queue", 4, 1, 1000);
   PipelineParams params;

@@ -37,6 +37,8 @@ Options:
   --hfov DEG            horizontal field of view of a camera, video or image folder (60)
   --name NAME           the sender's name in its hello (microsnap-send)
   --max-frames N        stop after N frames
+  --one-way             do not read the receiver's answers (by default the fragments
+                        its Nacks name are sent again, each at most three times)
   --quiet               no progress line
 )";
 
@@ -107,8 +109,9 @@ int runSendCommand(const std::vector<std::string>& args) {
     const Options o("microsnap-send", args,
                     {"script", "camera", "video", "images", "recording", "to", "key-file",
                      "quality", "fps", "speed", "size", "hfov", "name", "max-frames"},
-                    {"quiet"});
+                    {"quiet", "one-way"});
     config = configFrom(o);
+    config.answers = !o.flag("one-way");
     quiet = o.flag("quiet");
   } catch (const UsageError& e) {
     std::cerr << "error: " << e.what() << "\n\n" << kSendUsage;
@@ -132,7 +135,12 @@ int runSendCommand(const std::vector<std::string>& args) {
       std::cerr << "sent " << r.frames << " frames (" << r.skipped << " skipped), " << r.gyro
                 << " gyro readings" << (r.hasGyro ? "" : " (the source has no gyroscope)") << ", "
                 << r.net.datagrams << " datagrams, " << r.net.bytes << " bytes in " << r.seconds
-                << " s to " << config.host << ":" << config.port << "\n";
+                << " s to " << config.host << ":" << config.port;
+      if (config.answers) {
+        std::cerr << "; " << r.net.nacks << " Nacks answered, " << r.net.resent
+                  << " fragments sent again";
+      }
+      std::cerr << "\n";
     }
     return r.frames > 0 ? 0 : 1;
   } catch (const std::exception& e) {

@@ -55,6 +55,9 @@ Options of live:
                         the session's since its last, or none at all since the start
                         (default: stop at the sender's bye or Ctrl-C)
   --queue N             frames the processing queue holds; beyond, the oldest is dropped (4)
+  --deadline MS         ask the sender again for a frame's lost fragments (Nacks) until MS
+                        after its first arrived, 1..1000 (default: 1.5 frame periods)
+  --no-answers          send the sender nothing: lost fragments lose their frame
   --quiet               the summary only
   Exit status: 0 when at least one frame was mapped; 1 when none was, with the reason
   (nothing arrived, another protocol version or key, another session holding the

@@ -5,6 +5,7 @@
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
+#include <thread>
 
 #include "app/pipeline/image_decode.h"
 #include "app/recording/recording.h"
@@ -94,6 +95,7 @@ SendReport runSend(const SendConfig& config, net::Sender* sender,
   if (!sender) {
     own = std::make_unique<net::Sender>(config.host, config.port, config.key);
     sender = own.get();
+    if (config.answers) own->listenForAnswers();
   }
   const int quality = config.quality > 0 ? config.quality : 90;
   SendReport report;
@@ -172,6 +174,9 @@ SendReport runSend(const SendConfig& config, net::Sender* sender,
   report.skipped += source->skipped();
   report.problems.insert(report.problems.end(), source->problems().begin(),
                          source->problems().end());
+  // The last frames' Nacks come within the receiver's retry rounds (about 25 ms):
+  // the bye (which ends the receiver's session) waits for them.
+  if (config.answers) std::this_thread::sleep_for(std::chrono::milliseconds(40));
   sender->bye();
   report.net = sender->stats();
   report.seconds = std::chrono::duration<double>(Clock::now() - wallStart).count();

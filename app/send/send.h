@@ -33,6 +33,9 @@ struct SendConfig {
   std::string name = "microsnap-send";
   int maxFrames = 0;  // 0: all
   double heartbeat_s = 1.0;
+  // Read the receiver's answers and send again what its Nacks name; false:
+  // the one-way stream of a sender that cannot receive.
+  bool answers = true;
 };
 
 struct SendReport {

@@ -94,7 +94,9 @@ class Harness {
     net::ReceiverCoreConfig c;
     c.key = key_;
     c.reassembly.maxInFlight = 8;
-    core_.emplace(c, [this](net::StreamItem item) { take(std::move(item)); });
+    core_.emplace(
+        c, [this](net::StreamItem item) { take(std::move(item)); },
+        [this](Bytes d, const net::PeerAddress&) { answered(d); });
     for (std::uint32_t i = 0; i < senders_.size(); ++i) {
       senders_[i].id = 0x1000 + i;
       senders_[i].started_ns = kWallStart_ns + i * 1'000'000'000LL;
@@ -115,7 +117,8 @@ class Harness {
         return sendAs(s, in, bye(s, in));
       case kAdvance:
         return advance(in.get<std::uint32_t>() % 5'000'000'000u);
-      case kExpire:
+      case kExpire:  // the receiver's timers: expiry, and the Nacks due
+        core_->poll(mono_ns_);
         return core_->expire(mono_ns_);
       case kReplay:
         return replay(in.get<std::uint8_t>());
@@ -123,6 +126,15 @@ class Harness {
         return raw(in);
       case kOps:
         break;
+    }
+  }
+
+  // Every answer is a Nack of the session followed, well formed and signed as the stream is.
+  void answered(const Bytes& d) const {
+    const net::Decoded decoded = net::decode(d, key_);
+    if (!decoded.message || !std::holds_alternative<net::Nack>(decoded.message->payload) ||
+        decoded.message->header.session != core_->stats().session) {
+      std::abort();
     }
   }
 

@@ -106,6 +106,8 @@ TEST(ReceiverCoreAnswers, AsksForAMissingFragmentOnceQuietThenOnceMoreThenNoMore
   c.sender.frame(bytes(5, 20'000), 1'000);  // 16 fragments
   ReceiverCoreConfig config;
   config.answers.deadline_ns = 100'000'000;
+  config.answers.rounds = 2;
+  config.answers.retry_ns = 15'000'000;
   Answered a(config);
   for (std::size_t i = 0; i < c.sent.size(); ++i) {
     if (i != 4) a.deliver(c.sent[i]);  // fragment 3 (after the hello) is lost
@@ -172,7 +174,7 @@ TEST(ReceiverCoreAnswers, AFrameOfWhichNothingCameIsAskedForWhole) {
   EXPECT_EQ(b.core.stats().framesAsked, 1u);
 }
 
-TEST(SenderAnswers, ResendsWhatANackNamesAsSentAndNoMoreThanTwice) {
+TEST(SenderAnswers, ResendsWhatANackNamesAsSentAndNoMoreThanItsLimit) {
   Captured c;
   c.sender.hello(test::cameraHello("nack"));
   c.sender.frame(bytes(8, 20'000), 1'000);
@@ -181,12 +183,13 @@ TEST(SenderAnswers, ResendsWhatANackNamesAsSentAndNoMoreThanTwice) {
   h.type = MessageType::Nack;
   h.session = c.sender.session();
   const Bytes nack = encode(h, Nack{0, {2, 9}}, {});
-  for (int round = 0; round < 3; ++round) c.sender.answer(nack);
-  ASSERT_EQ(c.sent.size(), first.size() + 4);
+  const auto limit = static_cast<std::size_t>(Sender::kMaxResends);
+  for (std::size_t round = 0; round <= limit; ++round) c.sender.answer(nack);
+  ASSERT_EQ(c.sent.size(), first.size() + 2 * limit);
   EXPECT_EQ(c.sent[first.size()], first[1 + 2]);  // as first sent, after the hello
   EXPECT_EQ(c.sent[first.size() + 1], first[1 + 9]);
-  EXPECT_EQ(c.sender.stats().resent, 4u);
-  EXPECT_EQ(c.sender.stats().nacks, 3u);
+  EXPECT_EQ(c.sender.stats().resent, 2 * limit);
+  EXPECT_EQ(c.sender.stats().nacks, limit + 1);
   // Another session's Nack, a frame not kept, and garbage are refused.
   h.session ^= 1;
   c.sender.answer(encode(h, Nack{0, {1}}, {}));
@@ -194,7 +197,7 @@ TEST(SenderAnswers, ResendsWhatANackNamesAsSentAndNoMoreThanTwice) {
   c.sender.answer(encode(h, Nack{5, {1}}, {}));
   c.sender.answer(bytes(9, 100));
   EXPECT_EQ(c.sender.stats().answersRefused, 3u);
-  EXPECT_EQ(c.sent.size(), first.size() + 4);
+  EXPECT_EQ(c.sent.size(), first.size() + 2 * limit);
 }
 
 TEST(SenderAnswers, AKeyedSenderTakesOnlyKeyedNacks) {
