@@ -20,6 +20,7 @@ add_library(microsnap_net STATIC
   link_relay.cpp
   protocol.cpp
   reassembler.cpp
+  reject_name.cpp
   replay_window.cpp
   sequence_gate.cpp
   receiver.cpp

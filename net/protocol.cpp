@@ -158,6 +158,10 @@ void encodePayload(Writer& w, const Nack& n) {
   for (const std::uint16_t i : n.missing) w.put(i);
 }
 
+void encodePayload(Writer& w, const HelloAck& a) {
+  w.put(a.nonce);
+}
+
 // The payload parsers: a value, or nothing and `why` says what was wrong.
 std::optional<Hello> decodeHello(Reader& r, std::string& why) {
   Hello h;
@@ -325,34 +329,25 @@ std::optional<Nack> decodeNack(Reader& r, std::string& why) {
   return n;
 }
 
-}  // namespace
-
-const char* rejectName(Reject r) {
-  switch (r) {
-    case Reject::Truncated:
-      return "truncated";
-    case Reject::Oversize:
-      return "oversize";
-    case Reject::BadMagic:
-      return "bad_magic";
-    case Reject::BadVersion:
-      return "bad_version";
-    case Reject::BadType:
-      return "bad_type";
-    case Reject::BadChecksum:
-      return "bad_checksum";
-    case Reject::Unauthenticated:
-      return "unauthenticated";
-    case Reject::BadTag:
-      return "bad_tag";
-    case Reject::Malformed:
-      return "malformed";
-    case Reject::kCount:
-      break;
+std::optional<HelloAck> decodeHelloAck(Reader& r, std::string& why) {
+  HelloAck a;
+  a.nonce = r.get<std::uint64_t>();
+  if (!r.ok() || r.remaining() != 0 || a.nonce == 0) {
+    why = "hello_ack: not 8 bytes of a nonzero nonce";
+    return {};
   }
-  return "?";
+  return a;
 }
 
+}  // namespace
+
+Key boundKey(const Key& key, std::uint64_t nonce, std::uint32_t session) {
+  std::vector<std::uint8_t> input = {'m', 'i', 'c', 'r', 'o', 's', 'n', 'a', 'p', '-', 'b', 'i', 'n', 'd'};
+  for (int i = 0; i < 8; ++i) input.push_back(static_cast<std::uint8_t>(nonce >> (8 * i)));
+  for (int i = 0; i < 4; ++i) input.push_back(static_cast<std::uint8_t>(session >> (8 * i)));
+  const auto tag = tagOf(input, key);
+  return Key{std::vector<std::uint8_t>(tag.begin(), tag.end())};
+}
 
 std::vector<std::uint8_t> encode(const Header& header, const Payload& payload, const Key& key) {
   std::vector<std::uint8_t> out;
@@ -369,6 +364,7 @@ std::vector<std::uint8_t> encode(const Header& header, const Payload& payload, c
         if constexpr (std::is_same_v<T, GyroBatch>) return MessageType::Gyro;
         if constexpr (std::is_same_v<T, Bye>) return MessageType::Bye;
         if constexpr (std::is_same_v<T, Nack>) return MessageType::Nack;
+        if constexpr (std::is_same_v<T, HelloAck>) return MessageType::HelloAck;
       },
       payload)));
   w.put(flags);
@@ -432,7 +428,7 @@ Decoded decode(std::span<const std::uint8_t> datagram, const Key& key) {
     return refuse(Reject::BadVersion);
   }
   const auto type = r.get<std::uint8_t>();
-  if (type < 1 || type > 5) return refuse(Reject::BadType);
+  if (type < 1 || type > 6) return refuse(Reject::BadType);
   const auto flags = r.get<std::uint8_t>();
   const auto reserved8 = r.get<std::uint8_t>();
   Header h;
@@ -480,6 +476,9 @@ Decoded decode(std::span<const std::uint8_t> datagram, const Key& key) {
       break;
     case MessageType::Nack:
       if (auto p = decodeNack(body, d.detail)) payload = std::move(*p);
+      break;
+    case MessageType::HelloAck:
+      if (auto p = decodeHelloAck(body, d.detail)) payload = *p;
       break;
   }
   if (!payload) return refuse(Reject::Malformed);

@@ -38,7 +38,9 @@ inline constexpr std::size_t kMaxNameBytes = 64;
 
 // Hello to Bye go from the sender to the receiver; Nack is the receiver's
 // answer, sent back to the address the session's datagrams come from.
-enum class MessageType : std::uint8_t { Hello = 1, Fragment = 2, Gyro = 3, Bye = 4, Nack = 5 };
+enum class MessageType : std::uint8_t {
+  Hello = 1, Fragment = 2, Gyro = 3, Bye = 4, Nack = 5, HelloAck = 6
+};
 inline constexpr std::uint8_t kFlagAuthenticated = 0x01;
 
 struct Header {
@@ -128,7 +130,13 @@ struct Nack {
 inline constexpr std::size_t kNackHeaderBytes = 8;
 inline constexpr std::size_t kMaxNackIndices = (kMaxPayloadBytes - kNackHeaderBytes) / 2;
 
-using Payload = std::variant<Hello, Fragment, GyroBatch, Bye, Nack>;
+// The receiver's answer to a keyed session's hello: a random nonce of this
+// receiver's, to which the sender binds the rest of its session (boundKey).
+struct HelloAck {
+  std::uint64_t nonce = 0;
+};
+
+using Payload = std::variant<Hello, Fragment, GyroBatch, Bye, Nack, HelloAck>;
 
 struct Message {
   Header header;
@@ -164,6 +172,12 @@ inline constexpr std::size_t kMaxKeyFileBytes = 4096;
 // file (a directory, device or FIFO: refused without reading or blocking),
 // holds more than kMaxKeyFileBytes or fewer than 16 bytes.
 Key loadKeyFile(const std::string& path);
+
+// The key a session's datagrams are tagged with once the sender has the
+// receiver's nonce: HMAC-SHA-256(key, "microsnap-bind" | nonce | session).  A
+// session captured and replayed to another receiver (or to this one after it
+// restarted, with another nonce) no longer verifies.
+Key boundKey(const Key& key, std::uint64_t nonce, std::uint32_t session);
 
 // Builds one datagram.  With a non-empty key the tag is appended and the
 // authenticated flag set.  Fragment data and batches must fit (see the

@@ -235,6 +235,7 @@ void Receiver::start() {
   core.reassembly = m.config.reassembly;
   m.bindSocket();
   core.answers = m.config.answers;
+  core.allowUnbound = m.config.allowUnbound;
   m.core.emplace(
       std::move(core), [&m](StreamItem item) { m.push(std::move(item)); },
       [&m](std::vector<std::uint8_t> d, const PeerAddress& to) { m.sendAnswer(d, to); });

@@ -27,6 +27,7 @@ struct ReceiverConfig {
   Key key;                    // empty: no authentication required
   ReassemblyParams reassembly;
   AnswerParams answers;             // Nacks back to the sender (receiver_core.h)
+  bool allowUnbound = false;        // keyed: take senders that cannot be bound (receiver_core.h)
   int socketBufferBytes = 4 << 20;  // asked of the kernel (it may grant less)
 };
 

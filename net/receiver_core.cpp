@@ -4,6 +4,7 @@
 #include <climits>
 #include <cstdint>
 #include <limits>
+#include <random>
 
 #include "net/limits.h"
 
@@ -65,19 +66,38 @@ void ReceiverCore::onDatagram(std::span<const std::uint8_t> datagram, const Peer
     ++stats_.foreignAddress;
     return;
   }
-  const Decoded d = decode(datagram, config_.key);
+  // Keyed with a nonce given: bound to it first; else (a hello that starts
+  // the binding, or a sender that cannot receive) by the key alone.
+  bool bound = false;
+  Decoded d;
+  if (nonce_ != 0) {
+    d = decode(datagram, boundKey_);
+    bound = d.message.has_value();
+  }
+  if (!bound) d = decode(datagram, config_.key);
   if (!d.message) return refuse(d, from);
   if (d.unverified) ++stats_.unverified;
   const Message& m = *d.message;
-  if (std::holds_alternative<Nack>(m.payload)) {  // an answer goes to senders, not here
-    ++stats_.rejected[static_cast<std::size_t>(Reject::BadType)];
+  if (std::holds_alternative<Nack>(m.payload) || std::holds_alternative<HelloAck>(m.payload)) {
+    ++stats_.rejected[static_cast<std::size_t>(Reject::BadType)];  // answers go to senders
     return;
   }
-  if (const auto* h = std::get_if<Hello>(&m.payload)) return onHello(m.header, *h, from, at);
+  if (const auto* h = std::get_if<Hello>(&m.payload)) {
+    onHello(m.header, *h, from, at);
+    if (binding() && !bound && hello_ && m.header.session == stats_.session) {
+      acknowledge(m.header);
+    }
+    return;
+  }
   if (!hello_ || m.header.session != stats_.session) {
     ++(hello_ ? stats_.otherSession : stats_.beforeHello);
     return;
   }
+  if (binding() && !bound && !config_.allowUnbound) {
+    ++stats_.unbound;
+    return;
+  }
+  bound_ = bound_ || bound;
   if (!notReplayed(m.header)) return;
   ++stats_.accepted;
   lastAccepted_ns_ = at.mono_ns;
@@ -140,6 +160,13 @@ void ReceiverCore::startSession(const Header& header, const PeerAddress& from, c
   stats_.sender = from.endpointText();
   senderAddress_ = from;
   asked_.clear();
+  bound_ = false;
+  nonce_ = 0;
+  if (binding()) {
+    std::random_device rd;
+    while (nonce_ == 0) nonce_ = (std::uint64_t{rd()} << 32) | rd();
+    boundKey_ = boundKey(config_.key, nonce_, header.session);
+  }
   stats_.bye = false;
 }
 
@@ -345,6 +372,19 @@ void ReceiverCore::expire(std::int64_t mono_ns) {
   reassembler_.expire(mono_ns);
 }
 
+// A keyed session's unbound hello: this receiver's nonce, signed by the key
+// alone (the sender is not bound yet), to where the session's datagrams come from.
+void ReceiverCore::acknowledge(const Header& session) {
+  if (nonce_ == 0 || !senderAddress_) return;
+  Header h;
+  h.type = MessageType::HelloAck;
+  h.session = session.session;
+  h.sequence = answerSequence_++;
+  h.sent_ns = lastDatagram_ns_.value_or(0);
+  answers_(encode(h, HelloAck{nonce_}, config_.key), *senderAddress_);
+  ++stats_.acksSent;
+}
+
 std::int64_t ReceiverCore::answerDeadline_ns() const {
   if (config_.answers.deadline_ns > 0) return config_.answers.deadline_ns;
   const double rate = hello_ ? hello_->frameRate_hz : 0;
@@ -408,7 +448,7 @@ void ReceiverCore::poll(std::int64_t mono_ns) {
       const std::size_t to = std::min(f.missing.size(), from + kMaxNackIndices);
       n.missing.assign(f.missing.begin() + static_cast<std::ptrdiff_t>(std::min(from, to)),
                        f.missing.begin() + static_cast<std::ptrdiff_t>(to));
-      answers_(encode(h, n, config_.key), *senderAddress_);
+      answers_(encode(h, n, bound_ ? boundKey_ : config_.key), *senderAddress_);
       ++stats_.nacksSent;
       h.sequence = answerSequence_++;
     }

@@ -59,6 +59,12 @@ struct ReceiverCoreConfig {
   Key key;                                // empty: no authentication required
   ReassemblyParams reassembly;
   AnswerParams answers;
+  // Keyed, with answers: a session's hellos are answered with a HelloAck
+  // carrying this receiver's nonce, and its other datagrams must be tagged
+  // with the key bound to it (boundKey); unbound ones are refused (`unbound`)
+  // unless this is set (for keyed senders that cannot receive, whose
+  // captured sessions could then be replayed to a receiver that never saw them).
+  bool allowUnbound = false;
 };
 
 class ReceiverCore {
@@ -124,6 +130,14 @@ class ReceiverCore {
   };
   std::map<std::uint32_t, Asked> asked_;
   std::uint32_t answerSequence_ = 0;
+  // Keyed: the current session's nonce (0: none) and the key bound to it.
+  [[nodiscard]] bool binding() const {
+    return !config_.key.empty() && config_.answers.enabled && answers_ != nullptr;
+  }
+  void acknowledge(const Header& header);
+  std::uint64_t nonce_ = 0;
+  Key boundKey_;
+  bool bound_ = false;  // a datagram of the session came bound: answers are signed so too
   std::optional<PeerAddress> senderAddress_;  // where the session's datagrams come from
   Reassembler reassembler_;
   ReceiverStats stats_;

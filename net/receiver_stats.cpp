@@ -56,6 +56,7 @@ std::string ReceiverStats::json() const {
     << ", \"frame_rebases\": " << frameRebases
     << ", \"frames_queue_dropped\": " << framesQueueDropped << ", \"nacks_sent\": " << nacksSent
     << ", \"fragments_asked\": " << fragmentsAsked << ", \"frames_asked\": " << framesAsked
+    << ", \"acks_sent\": " << acksSent << ", \"unbound\": " << unbound
     << ", \"duplicate_fragments\": " << duplicateFragments
     << ", \"stale_fragments\": " << staleFragments << ", \"gyro_readings\": " << gyroReadings
     << ", \"gyro_lost\": " << gyroLost << ", \"gyro_gaps\": " << gyroGaps

@@ -43,6 +43,9 @@ struct ReceiverStats {
   std::uint64_t framesQueueDropped = 0;  // complete, but replaced in the queue by newer ones
   // Answers: Nacks sent, and the fragments (or whole frames) they asked for.
   std::uint64_t nacksSent = 0, fragmentsAsked = 0, framesAsked = 0;
+  // Keyed: hello acknowledgements sent, and datagrams refused for not being
+  // bound to this receiver's nonce (a replayed capture, or a sender that cannot receive).
+  std::uint64_t acksSent = 0, unbound = 0;
   std::uint64_t gyroReadings = 0, gyroLost = 0, gyroGaps = 0, gyroStale = 0;
   std::uint32_t session = 0;
   std::string sender;      // address:port of the current session

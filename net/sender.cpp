@@ -6,6 +6,7 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/udp.hpp>
 #include <chrono>
+#include <condition_variable>
 #include <deque>
 #include <mutex>
 #include <random>
@@ -35,6 +36,9 @@ struct Sender::Impl {
   // Every send, and the kept frames, under one lock: answers come from
   // another thread (listenForAnswers) or the caller's.
   std::recursive_mutex mutex;
+  Key plainKey;                      // the pre-shared key; `key` is bound to a receiver once acked
+  std::condition_variable_any boundChanged;
+  bool bound = false;
   struct Kept {
     std::uint32_t frameId = 0;
     std::vector<std::vector<std::uint8_t>> datagrams;  // by fragment index, as sent
@@ -47,7 +51,8 @@ struct Sender::Impl {
 Sender::Sender(const std::string& host, std::uint16_t port, Key key, std::uint32_t session)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
-  m.key = std::move(key);
+  m.key = key;
+  m.plainKey = std::move(key);
   m.started_ns = wallNow_ns();
   boost::system::error_code ec;
   // An address literal (IPv4 or IPv6) is used as it is; a name is resolved,
@@ -182,8 +187,21 @@ void Sender::bye() {
 
 void Sender::answer(std::span<const std::uint8_t> datagram) {
   Impl& m = *impl_;
-  const Decoded d = decode(datagram, m.key);
   const std::lock_guard lock(m.mutex);
+  // Signed with the bound key once the receiver has seen the session bound,
+  // with the key alone before (and always, a hello acknowledgement).
+  Decoded d = decode(datagram, m.key);
+  if (!d.message && m.bound) d = decode(datagram, m.plainKey);
+  if (d.message && !m.plainKey.empty() && !d.unverified) {
+    if (const auto* ack = std::get_if<HelloAck>(&d.message->payload);
+        ack && d.message->header.session == m.session) {
+      m.key = boundKey(m.plainKey, ack->nonce, m.session);
+      m.bound = true;
+      ++m.stats.acks;
+      m.boundChanged.notify_all();
+      return;
+    }
+  }
   const Nack* nack = d.message ? std::get_if<Nack>(&d.message->payload) : nullptr;
   if (!nack || d.message->header.session != m.session || (!m.key.empty() && d.unverified)) {
     ++m.stats.answersRefused;
@@ -207,6 +225,12 @@ void Sender::answer(std::span<const std::uint8_t> datagram) {
   } else {
     for (const std::uint16_t i : nack->missing) resend(i);
   }
+}
+
+bool Sender::waitBound(std::chrono::milliseconds timeout) {
+  Impl& m = *impl_;
+  std::unique_lock lock(m.mutex);
+  return m.boundChanged.wait_for(lock, timeout, [&] { return m.bound; });
 }
 
 void Sender::listenForAnswers(std::function<void(std::span<const std::uint8_t>)> handler) {

@@ -21,6 +21,7 @@ struct SenderStats {
   // Nack of this session, a frame no longer kept, or a fragment already sent
   // again kMaxResends times).
   std::uint64_t nacks = 0, resent = 0, answersRefused = 0;
+  std::uint64_t acks = 0;  // keyed: hello acknowledgements taken (the session bound to a receiver)
 };
 
 class Sender {
@@ -45,9 +46,13 @@ class Sender {
   void bye();
 
   // A receiver's answer (a datagram): a Nack of this session has the named
-  // fragments of a recent frame sent again, each at most kMaxResends times;
-  // anything else is refused and counted.  Thread-safe with the sending calls.
+  // fragments of a recent frame sent again, each at most kMaxResends times; a
+  // keyed session's HelloAck binds every datagram after it to the receiver's
+  // nonce (boundKey); anything else is refused and counted.  Thread-safe with
+  // the sending calls.
   void answer(std::span<const std::uint8_t> datagram);
+  // Keyed: whether a receiver has bound the session, waiting up to `timeout` for it.
+  bool waitBound(std::chrono::milliseconds timeout);
   // Reads the receiver's answers from the socket on a thread of its own
   // (until the sender is destroyed), datagrams from the target's address
   // only, and takes them (answer); with `handler`, hands them to it instead

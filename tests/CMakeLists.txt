@@ -141,6 +141,13 @@ add_test(NAME live.no_frame_mapped_exits_1_with_the_reason
           $<TARGET_FILE:microsnap-send> ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt/mav0/cam0/data
           57617 ${CMAKE_CURRENT_BINARY_DIR}/live_locked_out)
 set_tests_properties(live.no_frame_mapped_exits_1_with_the_reason PROPERTIES TIMEOUT 90)
+# Keyed sessions are bound to the receiver: a sender that cannot read answers
+# is refused by name, or taken with --allow-unbound.
+add_test(NAME live.keyed_sender_that_cannot_be_bound
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/live_unbound.sh $<TARGET_FILE:microsnap>
+          $<TARGET_FILE:microsnap-send> ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt/mav0/cam0/data
+          57619 ${CMAKE_CURRENT_BINARY_DIR}/live_unbound)
+set_tests_properties(live.keyed_sender_that_cannot_be_bound PROPERTIES TIMEOUT 90)
 add_test(NAME send.needs_one_source
   COMMAND sh -c "$<TARGET_FILE:microsnap-send> --to 127.0.0.1:5600; test $? -eq 2")
 set_tests_properties(send.needs_one_source PROPERTIES

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "app/cli/cli.h"
+#include "app/report/statistics.h"
 #include "net/handoff_queue.h"
 #include "net/link_relay.h"
 #include "net/receiver.h"
@@ -317,19 +318,12 @@ std::string phaseJson(const PhaseResult& r, bool flooded) {
   return o.str();
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
-  return v[i];
-}
-
 // A phase through the lossy link: frames delivered, their latency (and what
 // the link added to the clean run's), and the bytes it cost.
 std::string linkPhaseJson(const PhaseResult& r, const PhaseResult& clean, double jpegBytes) {
   const net::ReceiverStats& s = r.stats;
-  const double median = percentile(r.consumed.latency_ms, 0.5);
-  const double cleanMedian = percentile(clean.consumed.latency_ms, 0.5);
+  const double middle = median(r.consumed.latency_ms);
+  const double cleanMiddle = median(clean.consumed.latency_ms);
   const double payload =
       static_cast<double>(r.sent.frames) * jpegBytes +
       static_cast<double>(r.sent.gyroReadings) * static_cast<double>(net::kGyroSampleBytes);
@@ -343,9 +337,9 @@ std::string linkPhaseJson(const PhaseResult& r, const PhaseResult& clean, double
     << ", \"gyro_delivered\": "
     << ratio(static_cast<double>(std::min<std::uint64_t>(s.gyroReadings, r.sent.gyroReadings)),
              static_cast<double>(r.sent.gyroReadings))
-    << ", \"latency_ms\": {\"median\": " << median
+    << ", \"latency_ms\": {\"median\": " << middle
     << ", \"p95\": " << percentile(r.consumed.latency_ms, 0.95) << "}"
-    << ", \"added_latency_ms\": {\"median\": " << median - cleanMedian << ", \"p95\": "
+    << ", \"added_latency_ms\": {\"median\": " << middle - cleanMiddle << ", \"p95\": "
     << percentile(r.consumed.latency_ms, 0.95) - percentile(clean.consumed.latency_ms, 0.95)
     << "}, \"datagrams_sent\": " << r.sent.datagrams;
   if (r.link) {

@@ -153,6 +153,9 @@ std::string whyNoFrame(const net::ReceiverStats& s, const StreamCounts& c) {
   add(rejected(net::Reject::Unauthenticated), "datagrams without a tag (the sender has no key)");
   add(rejected(net::Reject::BadTag), "datagrams with a wrong tag (the key files differ)");
   add(s.staleHellos, "keyed hellos stamped more than 60 s from this clock (set both clocks)");
+  add(s.unbound,
+      "keyed datagrams not bound to this receiver (a sender that cannot read answers needs "
+      "--allow-unbound; else a replayed capture)");
   add(s.replayed, "replayed datagrams");
   add(rejected(net::Reject::Malformed), "malformed datagrams (last: " + s.lastMalformed + ")");
   add(s.otherSession, "datagrams of other sessions while session " + std::to_string(s.session) +
@@ -174,13 +177,14 @@ int runLive(const std::vector<std::string>& args) {
                                         "record", "idle", "queue",       "deadline"};
   valueOptions.insert(kStreamOptions.begin(), kStreamOptions.end());
   valueOptions.insert(kUiOptionNames.begin(), kUiOptionNames.end());
-  const Options o("microsnap live", args, valueOptions, {"quiet", "ui", "no-ui", "no-answers"});
+  const Options o("microsnap live", args, valueOptions, {"quiet", "ui", "no-ui", "no-answers", "allow-unbound"});
   const bool withUi = o.flag("ui") && !o.flag("no-ui");
   net::ReceiverConfig config;
   config.bindAddress = o.text("bind", "");  // every address, IPv6 and IPv4
   config.port = static_cast<std::uint16_t>(o.integer("port", 5600, 0, 65535));
   config.acceptFrom = o.text("accept-from", "");
   config.answers.enabled = !o.flag("no-answers");
+  config.allowUnbound = o.flag("allow-unbound");
   if (o.has("deadline")) {
     config.answers.deadline_ns = static_cast<std::int64_t>(o.real("deadline", 0, 1, 1000) * 1e6);
   }

@@ -57,7 +57,10 @@ Options of live:
   --queue N             frames the processing queue holds; beyond, the oldest is dropped (4)
   --deadline MS         ask the sender again for a frame's lost fragments (Nacks) until MS
                         after its first arrived, 1..1000 (default: 1.5 frame periods)
-  --no-answers          send the sender nothing: lost fragments lose their frame
+  --no-answers          send the sender nothing: lost fragments lose their frame (and,
+                        keyed, sessions are not bound to this receiver)
+  --allow-unbound       keyed: also take senders that cannot read answers (microsnap-send
+                        --one-way), whose captured sessions could be replayed here
   --quiet               the summary only
   Exit status: 0 when at least one frame was mapped; 1 when none was, with the reason
   (nothing arrived, another protocol version or key, another session holding the

@@ -153,6 +153,14 @@ SendReport runSend(const SendConfig& config, net::Sender* sender,
       shift_ns = source->live() ? 0 : net::Sender::now_ns() - f.capture_ns;
       hello->origin_ns += *shift_ns;
       sender->hello(*hello);
+      // Keyed: the receiver answers the hello with its nonce, and a receiver
+      // that requires it refuses frames not bound to it; wait for the answer
+      // (the hello again every 50 ms, 300 ms at most; else stream unbound).
+      for (int i = 0; config.answers && !config.key.empty() && i < 6 &&
+                      !sender->waitBound(std::chrono::milliseconds(50));
+           ++i) {
+        sender->hello(*hello);
+      }
     }
     pacer.waitFor(source->secondsOf(f.capture_ns));
     if (Clock::now() - lastHello >= std::chrono::duration<double>(config.heartbeat_s)) {

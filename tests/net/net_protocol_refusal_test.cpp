@@ -111,7 +111,7 @@ TEST(NetProtocol, WrongMagicVersionOrTypeIsNamed) {
   EXPECT_NE(decode(resealed(v1), kNoKey)
                 .detail.find("protocol version 1; this receiver speaks version 2"),
             std::string::npos);
-  for (std::uint8_t type : {0, 6, 255}) {  // 1..4 go to the receiver, 5 (Nack) back
+  for (std::uint8_t type : {0, 7, 255}) {  // 1..4 go to the receiver, 5 and 6 (answers) back
     Bytes bad = d;
     bad[5] = type;
     EXPECT_EQ(causes(rejectOf(resealed(bad), kNoKey)), "bad_type") << int(type);
@@ -124,7 +124,7 @@ std::string causeOfFlip(const Bytes& d, std::size_t byte, int bit) {
   const std::uint8_t flipped = static_cast<std::uint8_t>(d[byte] ^ (1u << bit));
   if (byte < 4) return "bad_magic";
   if (byte == 4) return "bad_version";
-  if (byte == 5) return flipped >= 1 && flipped <= 5 ? "bad_checksum" : "bad_type";
+  if (byte == 5) return flipped >= 1 && flipped <= 6 ? "bad_checksum" : "bad_type";
   if (byte == 6) return bit == 0 ? "truncated" : "malformed";  // bit 0: "a tag follows"
   if (byte == 7 || byte == 26 || byte == 27) return "malformed";
   if (byte == kPayloadLengthOffset || byte == kPayloadLengthOffset + 1) {
