@@ -115,7 +115,9 @@ TEST(LinkSpec, RefusesWhatNoLinkIsNamingIt) {
       {"loss=80%,burst=1.1", "cannot come in bursts as short as 1.1"},
       {std::string(300, 'x'), "longer than 256 bytes"},
   };
-  for (const auto& [text, why] : cases) {
+  for (const auto& c : cases) {
+    const std::string& text = c.first;
+    const std::string& why = c.second;
     const std::string said =
         test::messageOf<std::invalid_argument>([&] { (void)LinkSpec::parse(text); });
     EXPECT_NE(said.find(why), std::string::npos) << "'" << text << "': " << said;
