@@ -85,6 +85,7 @@ struct Output {
 // Per session: what its sender would number next.
 struct SenderState {
   std::uint32_t id = 0, sequence = 0, frame = 0, gyro = 0;
+  net::Key bound;  // keyed: the key its session is bound to, once the receiver's ack came
   std::int64_t clock_ns = 1'000'000'000, started_ns = kWallStart_ns;
 };
 
@@ -129,12 +130,25 @@ class Harness {
     }
   }
 
-  // Every answer is a Nack of the session followed, well formed and signed as the stream is.
-  void answered(const Bytes& d) const {
-    const net::Decoded decoded = net::decode(d, key_);
-    if (!decoded.message || !std::holds_alternative<net::Nack>(decoded.message->payload) ||
-        decoded.message->header.session != core_->stats().session) {
+  // Every answer is a well-formed Nack or HelloAck of the session followed,
+  // tagged when the stream is keyed (read here without the key: a bound one's
+  // key holds the receiver's random nonce).
+  // A HelloAck binds its session's sender, as a real sender would be bound.
+  void answered(const Bytes& d) {
+    const net::Decoded decoded = net::decode(d, {});
+    const bool answer = decoded.message &&
+                        (std::holds_alternative<net::Nack>(decoded.message->payload) ||
+                         std::holds_alternative<net::HelloAck>(decoded.message->payload));
+    if (!answer || decoded.message->header.session != core_->stats().session ||
+        decoded.unverified != !key_.empty()) {
       std::abort();
+    }
+    if (const auto* ack = std::get_if<net::HelloAck>(&decoded.message->payload)) {
+      for (SenderState& s : senders_) {
+        if (s.id == decoded.message->header.session) {
+          s.bound = net::boundKey(key_, ack->nonce, s.id);
+        }
+      }
     }
   }
 
@@ -144,7 +158,7 @@ class Harness {
     check(core_->bytesInFlight() <= 8 * std::size_t{net::kMaxFrameBytes});
     // Every datagram is counted exactly once, by what became of it.
     check(st.datagrams == st.accepted + st.rejectedTotal() + st.foreignAddress + st.otherSession +
-                              st.beforeHello + st.staleHellos + st.replayed);
+                              st.beforeHello + st.staleHellos + st.replayed + st.unbound);
     check(st.framesComplete == framesOut_);
     check(st.gyroReadings == gyroOut_);
   }
@@ -231,7 +245,7 @@ class Harness {
     h.sent_ns = s.clock_ns;
     Bytes d;
     try {
-      d = net::encode(h, p, key_);
+      d = net::encode(h, p, s.bound.empty() ? key_ : s.bound);
     } catch (const std::invalid_argument&) {
       return;  // the encoder refuses what cannot be sent (a name too long, a batch too large)
     }
