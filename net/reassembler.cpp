@@ -162,7 +162,11 @@ std::vector<Reassembler::Incomplete> Reassembler::incomplete() const {
       i.firstSeen_ns = it->second.firstSeen_ns;
       i.lastSeen_ns = it->second.lastSeen_ns;
       for (std::size_t k = 0; k < it->second.have.size(); ++k) {
-        if (!it->second.have[k]) i.missing.push_back(static_cast<std::uint16_t>(k));
+        if (!it->second.have[k]) {
+          i.missing.push_back(static_cast<std::uint16_t>(k));
+        } else {
+          i.highestIndex = static_cast<std::uint16_t>(k);
+        }
       }
       out.push_back(std::move(i));
     } else if (!finished(frameId) && unseen < params_.maxInFlight) {

@@ -67,6 +67,7 @@ class Reassembler {
     bool known = true;                   // a fragment of it came
     std::int64_t firstSeen_ns = 0, lastSeen_ns = 0;  // its fragments' arrivals, when known
     std::vector<std::uint16_t> missing;  // when known
+    std::uint16_t highestIndex = 0;      // of the fragments that came, when known
   };
   // Every such frame, oldest first; at most maxInFlight unseen ids.
   [[nodiscard]] std::vector<Incomplete> incomplete() const;

@@ -139,8 +139,13 @@ struct Receiver::Impl {
     });
   }
 
-  // Sends the Nacks due now and arms the timer for the next.
+  // Sends the Nacks due now and arms the timer for the next.  Only with the
+  // socket empty: a fragment still waiting there is not missing (a receiver
+  // that fell behind would otherwise ask for what it has not yet read); the
+  // wake-up for those datagrams comes back here.
   void answer() {
+    boost::system::error_code ec;
+    if (socket.available(ec) > 0) return;
     core->poll(steadyNow_ns());
     const auto next = core->nextPoll_ns();
     if (!next) return;

@@ -41,13 +41,17 @@ inline constexpr std::int64_t kSessionTimeout_ns = 2'000'000'000;
 inline constexpr std::int64_t kHelloWindow_ns = 60'000'000'000;
 
 // The receiver's answers: which fragments it asks for again, and when.  A
-// frame in flight whose fragments have stopped coming for `quiet_ns`, or an
-// id below the highest seen of which nothing came, is asked for (a Nack to
-// the session's sender) up to `rounds` times, `retry_ns` apart, until
-// `deadline_ns` after it was first seen or noticed missing.
+// frame in flight whose fragments have stopped coming for `quiet_ns` is asked
+// for those missing below the highest that came (a hole: they were sent);
+// those after it (the tail) only once a newer frame has begun or after
+// `tailQuiet_ns` (a sender that spreads its fragments may just be slow).  An
+// id below the highest seen of which nothing came is asked for whole.  Each
+// is asked for (a Nack to the session's sender) up to `rounds` times,
+// `retry_ns` apart, until `deadline_ns` after it was first seen or noticed.
 struct AnswerParams {
   bool enabled = true;
   std::int64_t quiet_ns = 2'000'000;
+  std::int64_t tailQuiet_ns = 8'000'000;
   std::int64_t retry_ns = 10'000'000;
   int rounds = 3;
   // 0: one and a half of the hello's frame periods (50 ms without a rate).

@@ -71,4 +71,28 @@ std::string ReceiverStats::json() const {
   return o.str();
 }
 
+std::vector<std::string> ReceiverStats::lines() const {
+  using std::to_string;
+  std::vector<std::string> out;
+  out.push_back(sender.empty() ? "waiting for a sender" : "sender " + senderName + " at " + sender);
+  out.push_back(to_string(framesComplete) + " frames complete, " +
+                to_string(framesDroppedTotal()) + " dropped, " + to_string(framesUnseen) +
+                " unseen, " + to_string(framesQueueDropped) + " dropped by the queue");
+  out.push_back(to_string(datagrams) + " datagrams, " + to_string(rejectedTotal()) +
+                " refused, " + to_string(otherSession) + " other session");
+  out.push_back("gyro: " + (hasGyro ? to_string(gyroReadings) + " readings, " +
+                                          to_string(gyroLost) + " lost"
+                                    : std::string("none")));
+  auto counted = [](std::uint64_t n, const std::string& one) {
+    return to_string(n) + " " + one + (n == 1 ? "" : "s");
+  };
+  out.push_back("answers: " + counted(nacksSent, "nack") + " for " +
+                counted(fragmentsAsked, "fragment") + " and " + counted(framesAsked, "whole frame"));
+  if (acksSent > 0 || unbound > 0) {
+    out.push_back("keyed: " + counted(acksSent, "hello") + " acknowledged, " +
+                  counted(unbound, "unbound datagram") + " refused");
+  }
+  return out;
+}
+
 }  // namespace microsnap::net

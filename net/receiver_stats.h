@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "net/protocol.h"
 #include "net/reassembler.h"
@@ -59,6 +60,8 @@ struct ReceiverStats {
   [[nodiscard]] std::uint64_t framesDroppedTotal() const;
   // One JSON object.
   [[nodiscard]] std::string json() const;
+  // The counts in words, a line each, for the live window's Source panel.
+  [[nodiscard]] std::vector<std::string> lines() const;
 };
 
 }  // namespace microsnap::net

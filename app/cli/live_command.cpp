@@ -92,23 +92,6 @@ void announce(const net::HelloItem& h) {
             << std::endl;
 }
 
-// The receiver's counts for the window's Source panel.
-std::vector<std::string> receiverLines(const net::ReceiverStats& s) {
-  std::vector<std::string> out;
-  out.push_back(s.sender.empty() ? "waiting for a sender"
-                                 : "sender " + s.senderName + " at " + s.sender);
-  out.push_back(std::to_string(s.framesComplete) + " frames complete, " +
-                std::to_string(s.framesDroppedTotal()) + " dropped, " +
-                std::to_string(s.framesUnseen) + " unseen, " +
-                std::to_string(s.framesQueueDropped) + " dropped by the queue");
-  out.push_back(std::to_string(s.datagrams) + " datagrams, " + std::to_string(s.rejectedTotal()) +
-                " refused, " + std::to_string(s.otherSession) + " other session");
-  out.push_back("gyro: " + (s.hasGyro ? std::to_string(s.gyroReadings) + " readings, " +
-                                            std::to_string(s.gyroLost) + " lost"
-                                      : std::string("none")));
-  return out;
-}
-
 // --record: the folder exists (made if need be), is a folder, can be written
 // and holds no recording yet; else a UsageError naming it, before streaming.
 void prepareRecordingFolder(const std::string& dir) {
@@ -236,7 +219,7 @@ int runLive(const std::vector<std::string>& args) {
   if (withUi) {
     const std::string name = "live " + receiver.boundEndpoint();
     runStreamWithUi(
-        processor, queue, name, [&] { return receiverLines(receiver.stats()); },
+        processor, queue, name, [&] { return receiver.stats().lines(); },
         windowOptionsFrom(o), &gStop);
   } else {
     const auto started = std::chrono::steady_clock::now();

@@ -136,3 +136,42 @@ TEST(KeyedBinding, ARestartedSenderBindsItsNewSessionAndTakesOver) {
 
 }  // namespace
 }  // namespace microsnap::net
+
+namespace microsnap::net {
+namespace {
+
+// What the live window's Source panel says of the receiver is its counts.
+TEST(ReceiverStatsLines, SayTheCountsIncludingTheAnswers) {
+  ReceiverStats s;
+  EXPECT_EQ(s.lines().front(), "waiting for a sender");
+  s.sender = "10.0.0.7:5000";
+  s.senderName = "tablet";
+  s.framesComplete = 120;
+  s.framesUnseen = 2;
+  s.framesQueueDropped = 1;
+  s.framesDropped[static_cast<std::size_t>(FrameDrop::Timeout)] = 3;
+  s.datagrams = 7996;
+  s.rejected[static_cast<std::size_t>(Reject::BadTag)] = 4;
+  s.otherSession = 5;
+  s.hasGyro = true;
+  s.gyroReadings = 988;
+  s.gyroLost = 6;
+  s.nacksSent = 17;
+  s.fragmentsAsked = 40;
+  s.framesAsked = 1;
+  const std::vector<std::string> unkeyed = s.lines();
+  ASSERT_EQ(unkeyed.size(), 5u);
+  EXPECT_EQ(unkeyed[0], "sender tablet at 10.0.0.7:5000");
+  EXPECT_EQ(unkeyed[1], "120 frames complete, 3 dropped, 2 unseen, 1 dropped by the queue");
+  EXPECT_EQ(unkeyed[2], "7996 datagrams, 4 refused, 5 other session");
+  EXPECT_EQ(unkeyed[3], "gyro: 988 readings, 6 lost");
+  EXPECT_EQ(unkeyed[4], "answers: 17 nacks for 40 fragments and 1 whole frame");
+  s.acksSent = 1;
+  s.unbound = 9;
+  const std::vector<std::string> keyed = s.lines();
+  ASSERT_EQ(keyed.size(), 6u);
+  EXPECT_EQ(keyed[5], "keyed: 1 hello acknowledged, 9 unbound datagrams refused");
+}
+
+}  // namespace
+}  // namespace microsnap::net

@@ -134,6 +134,31 @@ TEST(ReceiverCoreAnswers, AsksForAMissingFragmentOnceQuietThenOnceMoreThenNoMore
   EXPECT_EQ(a.core.stats().framesComplete, 1u);
 }
 
+// A missing tail may be a sender still spreading its fragments: it is asked
+// for only after the longer tail quiet, or at once quiet when a newer frame began.
+TEST(ReceiverCoreAnswers, AMissingTailWaitsForTheTailQuietOrANewerFrame) {
+  Captured c;
+  c.sender.hello(test::cameraHello("nack"));
+  c.sender.frame(bytes(11, 20'000), 1'000);  // 16 fragments: datagrams 1..16
+  c.sender.frame(bytes(12, 20'000), 34'000'000);
+  for (const bool newerBegun : {false, true}) {
+    Answered a;
+    for (std::size_t i = 0; i < 15; ++i) a.deliver(c.sent[i]);  // fragments 14 and 15 not yet
+    const std::int64_t last = a.now_ns;
+    if (newerBegun) a.deliver(c.sent[17]);  // the next frame's first fragment
+    a.core.poll(last + 3'000'000);
+    if (newerBegun) {
+      ASSERT_EQ(a.nacks().size(), 1u);
+      EXPECT_EQ(a.nacks()[0].missing, (std::vector<std::uint16_t>{14, 15}));
+      continue;
+    }
+    EXPECT_TRUE(a.answers.empty()) << "the tail may still be on its way";
+    a.core.poll(last + 8'000'000);
+    ASSERT_EQ(a.nacks().size(), 1u);
+    EXPECT_EQ(a.nacks()[0].missing, (std::vector<std::uint16_t>{14, 15}));
+  }
+}
+
 TEST(ReceiverCoreAnswers, NoNackPastTheDeadlineNorWithAnswersOff) {
   Captured c;
   c.sender.hello(test::cameraHello("nack"));
