@@ -65,6 +65,13 @@ void checkAccepted(const net::Message& m, std::span<const std::uint8_t> datagram
     check(h->frameRate_hz == 0 || net::rateProblem(h->frameRate_hz, net::kMaxFrameRate_hz).empty());
     check(h->gyroRate_hz == 0 || net::rateProblem(h->gyroRate_hz, net::kMaxGyroRate_hz).empty());
     check(h->sessionStartWall_ns <= h->wall_ns);
+  } else if (const auto* n = std::get_if<net::Nack>(&m.payload)) {
+    check(m.header.type == net::MessageType::Nack);
+    check(n->missing.size() <= net::kMaxNackIndices);
+    for (std::size_t i = 1; i < n->missing.size(); ++i) check(n->missing[i] > n->missing[i - 1]);
+  } else if (const auto* a = std::get_if<net::HelloAck>(&m.payload)) {
+    check(m.header.type == net::MessageType::HelloAck);
+    check(a->nonce != 0);
   } else {
     check(m.header.type == net::MessageType::Bye);
   }
