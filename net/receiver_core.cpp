@@ -400,7 +400,7 @@ std::optional<std::int64_t> ReceiverCore::nackDue(const Reassembler::Incomplete&
   // noticed (the caller notes that at once: they are due right away).
   const std::int64_t start = f.known ? f.firstSeen_ns : it == asked_.end() ? 0 : it->second.noticed_ns;
   const bool hole = f.known && !f.missing.empty() && f.missing.front() < f.highestIndex;
-  const bool newer = reassembler_.framesSeen() > std::uint64_t{f.frameId} + 1;
+  const bool newer = newerBegun(f.frameId);
   std::int64_t due = f.known ? f.lastSeen_ns + (hole || newer ? a.quiet_ns : a.tailQuiet_ns) : start;
   if (rounds > 0) due = std::max(due, it->second.last_ns + a.retry_ns);
   if (it != asked_.end() || f.known) {
@@ -434,12 +434,10 @@ void ReceiverCore::poll(std::int64_t mono_ns) {
     const auto due = nackDue(f);
     if (!due || *due > mono_ns) continue;
     // The tail only once it is due too: before, its fragments may still be coming.
-    const bool newer = reassembler_.framesSeen() > std::uint64_t{f.frameId} + 1;
-    if (f.known && !newer && mono_ns < f.lastSeen_ns + config_.answers.tailQuiet_ns) {
+    if (f.known && !newerBegun(f.frameId) && mono_ns < f.lastSeen_ns + config_.answers.tailQuiet_ns) {
       std::erase_if(f.missing, [&](std::uint16_t i) { return i > f.highestIndex; });
     }
     Asked& a = asked_[f.frameId];
-    if (f.known && a.rounds == 0) a.noticed_ns = f.firstSeen_ns;
     ++a.rounds;
     a.last_ns = mono_ns;
     Header h;

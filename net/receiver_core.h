@@ -120,6 +120,10 @@ class ReceiverCore {
   void refuse(const Decoded& d, const PeerAddress& from);
 
   [[nodiscard]] std::int64_t answerDeadline_ns() const;
+  // Whether a frame after `frameId` has begun to arrive (so its sender is past it).
+  [[nodiscard]] bool newerBegun(std::uint32_t frameId) const {
+    return reassembler_.framesSeen() > std::uint64_t{frameId} + 1;
+  }
   // When the frame's next Nack is due (nullopt: none will be).
   [[nodiscard]] std::optional<std::int64_t> nackDue(const Reassembler::Incomplete& f) const;
 
