@@ -12,67 +12,17 @@
 #include <stdexcept>
 
 #include "net/limits.h"
+#include "net/payload_codec.h"
+#include "net/wire.h"
 
 namespace microsnap::net {
+
+using wire::Reader;
+using wire::Writer;
 
 namespace {
 
 constexpr std::size_t kCrcOffset = 28;
-
-// Little-endian output into a growing buffer.
-class Writer {
- public:
-  explicit Writer(std::vector<std::uint8_t>& out) : out_(out) {}
-  template <typename T>
-  void put(T v) {
-    static_assert(std::is_integral_v<T>);
-    using U = std::make_unsigned_t<T>;
-    const U u = static_cast<U>(v);
-    for (std::size_t i = 0; i < sizeof(T); ++i)
-      out_.push_back(static_cast<std::uint8_t>(u >> (8 * i)));
-  }
-  void putDouble(double v) { put(std::bit_cast<std::uint64_t>(v)); }
-  void putBytes(std::span<const std::uint8_t> b) { out_.insert(out_.end(), b.begin(), b.end()); }
-
- private:
-  std::vector<std::uint8_t>& out_;
-};
-
-// Little-endian input that fails softly: reading past the end sets !ok().
-class Reader {
- public:
-  explicit Reader(std::span<const std::uint8_t> in) : in_(in) {}
-  template <typename T>
-  T get() {
-    static_assert(std::is_integral_v<T>);
-    using U = std::make_unsigned_t<T>;
-    if (!take(sizeof(T))) return T{};
-    U u = 0;
-    for (std::size_t i = 0; i < sizeof(T); ++i)
-      u |= static_cast<U>(static_cast<U>(in_[pos_ - sizeof(T) + i]) << (8 * i));
-    return static_cast<T>(u);
-  }
-  double getDouble() { return std::bit_cast<double>(get<std::uint64_t>()); }
-  std::span<const std::uint8_t> getBytes(std::size_t n) {
-    if (!take(n)) return {};
-    return in_.subspan(pos_ - n, n);
-  }
-  [[nodiscard]] bool ok() const { return ok_; }
-  [[nodiscard]] std::size_t remaining() const { return ok_ ? in_.size() - pos_ : 0; }
-
- private:
-  bool take(std::size_t n) {
-    if (!ok_ || in_.size() - pos_ < n) {
-      ok_ = false;
-      return false;
-    }
-    pos_ += n;
-    return true;
-  }
-  std::span<const std::uint8_t> in_;
-  std::size_t pos_ = 0;
-  bool ok_ = true;
-};
 
 // The datagram CRC covers header and payload with the CRC field read as zero.
 std::uint32_t datagramCrc(std::span<const std::uint8_t> signedPart) {
@@ -146,22 +96,6 @@ void encodePayload(Writer& w, const Bye& b) {
   w.put(b.gyroSent);
 }
 
-void encodePayload(Writer& w, const Nack& n) {
-  if (n.missing.size() > kMaxNackIndices ||
-      !std::is_sorted(n.missing.begin(), n.missing.end(), std::less_equal<>())) {
-    throw std::invalid_argument("nack: at most " + std::to_string(kMaxNackIndices) +
-                                " indices, strictly increasing");
-  }
-  w.put(n.frameId);
-  w.put(static_cast<std::uint16_t>(n.missing.size()));
-  w.put(std::uint16_t{0});
-  for (const std::uint16_t i : n.missing) w.put(i);
-}
-
-void encodePayload(Writer& w, const HelloAck& a) {
-  w.put(a.nonce);
-}
-
 // The payload parsers: a value, or nothing and `why` says what was wrong.
 std::optional<Hello> decodeHello(Reader& r, std::string& why) {
   Hello h;
@@ -191,7 +125,7 @@ std::optional<Hello> decodeHello(Reader& r, std::string& why) {
     return {};
   }
   if (receiverNonce != 0) {
-    why = "hello: receiver_nonce is reserved (0) in version 2";
+    why = "hello: receiver_nonce is reserved (0)";
     return {};
   }
   if (h.sessionStartWall_ns > h.wall_ns) {
@@ -308,37 +242,6 @@ std::optional<Bye> decodeBye(Reader& r, std::string& why) {
   return b;
 }
 
-std::optional<Nack> decodeNack(Reader& r, std::string& why) {
-  Nack n;
-  n.frameId = r.get<std::uint32_t>();
-  const auto count = r.get<std::uint16_t>();
-  const auto reserved = r.get<std::uint16_t>();
-  if (!r.ok() || reserved != 0 || count > kMaxNackIndices ||
-      r.remaining() != std::size_t{count} * 2) {
-    why = "nack: not 8 bytes and 2 per index (at most " + std::to_string(kMaxNackIndices) + ")";
-    return {};
-  }
-  n.missing.resize(count);
-  for (std::size_t i = 0; i < count; ++i) {
-    n.missing[i] = r.get<std::uint16_t>();
-    if (i > 0 && n.missing[i] <= n.missing[i - 1]) {
-      why = "nack: fragment indices not strictly increasing";
-      return {};
-    }
-  }
-  return n;
-}
-
-std::optional<HelloAck> decodeHelloAck(Reader& r, std::string& why) {
-  HelloAck a;
-  a.nonce = r.get<std::uint64_t>();
-  if (!r.ok() || r.remaining() != 0 || a.nonce == 0) {
-    why = "hello_ack: not 8 bytes of a nonzero nonce";
-    return {};
-  }
-  return a;
-}
-
 }  // namespace
 
 Key boundKey(const Key& key, std::uint64_t nonce, std::uint32_t session) {
@@ -365,6 +268,8 @@ std::vector<std::uint8_t> encode(const Header& header, const Payload& payload, c
         if constexpr (std::is_same_v<T, Bye>) return MessageType::Bye;
         if constexpr (std::is_same_v<T, Nack>) return MessageType::Nack;
         if constexpr (std::is_same_v<T, HelloAck>) return MessageType::HelloAck;
+        if constexpr (std::is_same_v<T, Report>) return MessageType::Report;
+        if constexpr (std::is_same_v<T, Parity>) return MessageType::Parity;
       },
       payload)));
   w.put(flags);
@@ -428,7 +333,7 @@ Decoded decode(std::span<const std::uint8_t> datagram, const Key& key) {
     return refuse(Reject::BadVersion);
   }
   const auto type = r.get<std::uint8_t>();
-  if (type < 1 || type > 6) return refuse(Reject::BadType);
+  if (type < 1 || type > kMaxMessageType) return refuse(Reject::BadType);
   const auto flags = r.get<std::uint8_t>();
   const auto reserved8 = r.get<std::uint8_t>();
   Header h;
@@ -479,6 +384,12 @@ Decoded decode(std::span<const std::uint8_t> datagram, const Key& key) {
       break;
     case MessageType::HelloAck:
       if (auto p = decodeHelloAck(body, d.detail)) payload = *p;
+      break;
+    case MessageType::Report:
+      if (auto p = decodeReport(body, d.detail)) payload = *p;
+      break;
+    case MessageType::Parity:
+      if (auto p = decodeParity(body, d.detail)) payload = *p;
       break;
   }
   if (!payload) return refuse(Reject::Malformed);

@@ -1,4 +1,4 @@
-// The microsnap stream protocol, version 2: what a handheld sender puts in
+// The microsnap stream protocol, version 3: what a handheld sender puts in
 // each UDP datagram.  The byte layout is specified in docs/PROTOCOL.md; this
 // header is its C++ side: the messages, an encoder per message type and one
 // decoder that either returns a checked message or says why it refused.
@@ -8,6 +8,7 @@
 // exceeds kMaxDatagramBytes, so WLAN paths need no IP fragmentation.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -20,9 +21,10 @@
 namespace microsnap::net {
 
 inline constexpr std::uint32_t kMagic = 0x504E534D;  // "MSNP" on the wire
-// Version 2: the hello carries the sender's real-time clock (replay defence
-// for keyed streams) and a reserved receiver nonce.  Version 1 is refused.
-inline constexpr std::uint8_t kVersion = 2;
+// Version 2 gave the hello the sender's real-time clock (replay defence for
+// keyed streams); version 3 adds the receiver's answers (Nack, HelloAck,
+// Report) and the sender's parity.  Other versions are refused.
+inline constexpr std::uint8_t kVersion = 3;
 inline constexpr std::size_t kHeaderBytes = 32;
 inline constexpr std::size_t kTagBytes = 32;            // HMAC-SHA-256
 inline constexpr std::size_t kMaxDatagramBytes = 1400;  // header + payload + tag
@@ -36,11 +38,13 @@ inline constexpr std::size_t kMaxGyroPerBatch =
 inline constexpr std::uint32_t kMaxFrameBytes = 4u << 20;  // 4 MiB: a JPEG far larger is an error
 inline constexpr std::size_t kMaxNameBytes = 64;
 
-// Hello to Bye go from the sender to the receiver; Nack is the receiver's
-// answer, sent back to the address the session's datagrams come from.
+// Hello to Bye and Parity go from the sender to the receiver; Nack, HelloAck
+// and Report are the receiver's answers, sent back to the address the
+// session's datagrams come from.
 enum class MessageType : std::uint8_t {
-  Hello = 1, Fragment = 2, Gyro = 3, Bye = 4, Nack = 5, HelloAck = 6
+  Hello = 1, Fragment = 2, Gyro = 3, Bye = 4, Nack = 5, HelloAck = 6, Report = 7, Parity = 8
 };
+inline constexpr std::uint8_t kMaxMessageType = 8;
 inline constexpr std::uint8_t kFlagAuthenticated = 0x01;
 
 struct Header {
@@ -136,7 +140,48 @@ struct HelloAck {
   std::uint64_t nonce = 0;
 };
 
-using Payload = std::variant<Hello, Fragment, GyroBatch, Bye, Nack, HelloAck>;
+// The receiver's report on the session, every kReportInterval_ns (receiver_core.h):
+// counts since the session began, so a lost report loses nothing (the sender
+// compares two).  The sender's rate control reads the loss and the delay.
+struct Report {
+  std::uint32_t expected = 0;  // datagrams the sequence numbers say were sent: highest - first + 1
+  std::uint32_t gaps = 0;      // sequence numbers skipped when first seen: loss before any repair
+  std::uint32_t framesComplete = 0, framesLost = 0;
+  std::uint32_t fragmentsRebuilt = 0;  // from parity, without a round trip
+  // Queueing delay, microseconds: the median over the last interval of
+  // (arrival - sent_ns) less the least of it in the session (the clocks'
+  // offset cancels; what remains grows when a queue on the path fills).
+  std::uint32_t delay_us = 0;
+};
+inline constexpr std::size_t kReportBytes = 24;
+
+// Reed-Solomon parity of one block of a frame's fragments (net/fec.h makes it
+// and rebuilds from it).  A frame's fragments are taken in blocks of
+// `blockSize` (the last block may hold fewer); any k of a k-fragment block's
+// fragments and its parity rebuild the rest.  The frame fields are the
+// fragments' own; the data is the block's shard length (shardBytes).
+struct Parity {
+  std::uint32_t frameId = 0;
+  std::uint16_t count = 0;  // the frame's fragments
+  std::uint32_t totalBytes = 0;
+  std::uint32_t frameCrc = 0;
+  std::int64_t capture_ns = 0;
+  std::uint8_t blockSize = 0;  // 1..kMaxFecBlock
+  std::uint16_t block = 0;     // fragments [block x blockSize, min(count, (block + 1) x blockSize))
+  std::uint8_t index = 0;      // this parity shard of the block's
+  std::uint8_t parityCount = 0;  // 1..blockSize
+  std::span<const std::uint8_t> data;
+};
+inline constexpr std::size_t kParityHeaderBytes = 28;
+inline constexpr std::size_t kMaxFecBlock = 64;
+// The bytes a block's shards have: a full fragment's, or the frame's only
+// (short) fragment's when the block is that fragment alone.
+inline std::size_t shardBytes(std::uint32_t totalBytes, std::size_t blockSize, std::size_t block) {
+  const std::size_t from = block * blockSize * kMaxFragmentData;
+  return from >= totalBytes ? 0 : std::min<std::size_t>(kMaxFragmentData, totalBytes - from);
+}
+
+using Payload = std::variant<Hello, Fragment, GyroBatch, Bye, Nack, HelloAck, Report, Parity>;
 
 struct Message {
   Header header;

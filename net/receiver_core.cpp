@@ -6,16 +6,14 @@
 #include <limits>
 #include <random>
 
+#include "net/clocks.h"
 #include "net/limits.h"
 
 namespace microsnap::net {
 
 namespace {
-// How far a bye's sequence number may be from the session's highest: behind by
-// reordering, ahead by the datagrams lost before it (a second of them at the
-// design point is 2700).
+// How far behind the session's highest a bye's sequence number may be (reordering).
 constexpr std::int32_t kByeSequenceBehind = 1024;
-constexpr std::int32_t kByeSequenceAhead = 1 << 20;
 // Keyed: sessions whose anti-replay windows are kept (the current and the last ones).
 constexpr std::size_t kRememberedSessions = 16;
 }  // namespace
@@ -31,6 +29,9 @@ ReceiverStats ReceiverCore::stats() const {
   s.framesComplete = carried_.framesComplete + reassembler_.completed();
   s.duplicateFragments = carried_.duplicateFragments + reassembler_.duplicateFragments();
   s.staleFragments = carried_.staleFragments + reassembler_.staleFragments();
+  s.parityShards = carried_.parityShards + reassembler_.parityShards();
+  s.parityUnneeded = carried_.parityUnneeded + reassembler_.parityUnneeded();
+  s.fragmentsRebuilt = carried_.fragmentsRebuilt + reassembler_.fragmentsRebuilt();
   for (std::size_t i = 0; i < s.framesDropped.size(); ++i) {
     s.framesDropped[i] =
         carried_.framesDropped[i] + reassembler_.dropped(static_cast<FrameDrop>(i));
@@ -78,12 +79,14 @@ void ReceiverCore::onDatagram(std::span<const std::uint8_t> datagram, const Peer
   if (!d.message) return refuse(d, from);
   if (d.unverified) ++stats_.unverified;
   const Message& m = *d.message;
-  if (std::holds_alternative<Nack>(m.payload) || std::holds_alternative<HelloAck>(m.payload)) {
+  if (std::holds_alternative<Nack>(m.payload) || std::holds_alternative<HelloAck>(m.payload) ||
+      std::holds_alternative<Report>(m.payload)) {
     ++stats_.rejected[static_cast<std::size_t>(Reject::BadType)];  // answers go to senders
     return;
   }
   if (const auto* h = std::get_if<Hello>(&m.payload)) {
     onHello(m.header, *h, from, at);
+    if (hello_ && m.header.session == stats_.session) measure(m.header, at);
     if (binding() && !bound && hello_ && m.header.session == stats_.session) {
       acknowledge(m.header);
     }
@@ -104,12 +107,11 @@ void ReceiverCore::onDatagram(std::span<const std::uint8_t> datagram, const Peer
   senderAddress_ = from;  // answers go where the session's datagrams come from now
   // The highest sequence number follows plausible steps only: a forged one far
   // ahead must not make the sender's own bye look out of place.
-  const auto ahead = static_cast<std::int32_t>(m.header.sequence - highestSequence_);
-  if (ahead > 0 && ahead <= kByeSequenceAhead && !std::holds_alternative<Bye>(m.payload)) {
-    highestSequence_ = m.header.sequence;
-  }
+  if (!std::holds_alternative<Bye>(m.payload)) measure(m.header, at);
   if (const auto* f = std::get_if<Fragment>(&m.payload)) {
     onFragment(*f, at);
+  } else if (const auto* q = std::get_if<Parity>(&m.payload)) {
+    onParity(*q, at);
   } else if (const auto* g = std::get_if<GyroBatch>(&m.payload)) {
     onGyro(*g, at);
   } else if (const auto* b = std::get_if<Bye>(&m.payload)) {
@@ -117,21 +119,40 @@ void ReceiverCore::onDatagram(std::span<const std::uint8_t> datagram, const Peer
   }
 }
 
-void ReceiverCore::onFragment(const Fragment& f, const Arrival& at) {
-  switch (frameGate_.check(f.frameId, reassembler_.nextExpected())) {
+// Whether a fragment's or parity shard's frame id is plausible for the session.
+template <typename P>
+bool ReceiverCore::frameAllowed(const P& p) {
+  switch (frameGate_.check(p.frameId, reassembler_.nextExpected())) {
     case FrameGate::Verdict::Refuse:
       ++stats_.fragmentsImplausible;
-      return;
+      return false;
     case FrameGate::Verdict::Rebase:
       ++stats_.frameRebases;
       break;
     case FrameGate::Verdict::Accept:
       break;
   }
-  if (auto frame = reassembler_.add(f, at.mono_ns)) {
-    frameProgress_ns_ = at.mono_ns;
-    hand(std::move(*frame));
+  return true;
+}
+
+// Hands on the frames the reassembler has ready, in order.
+void ReceiverCore::handReady(std::int64_t mono_ns, std::vector<FrameItem> ready) {
+  for (FrameItem& frame : ready) {
+    frameProgress_ns_ = mono_ns;
+    ++intervalFrames_;
+    intervalFrameBytes_ += frame.bytes.size();
+    hand(std::move(frame));
   }
+}
+
+void ReceiverCore::onFragment(const Fragment& f, const Arrival& at) {
+  if (!frameAllowed(f)) return;
+  handReady(at.mono_ns, reassembler_.add(f, at.mono_ns));
+}
+
+void ReceiverCore::onParity(const Parity& p, const Arrival& at) {
+  if (!frameAllowed(p)) return;
+  handReady(at.mono_ns, reassembler_.add(p, at.mono_ns));
 }
 
 // The counts of the session that ends here stay in the receiver's totals.
@@ -140,19 +161,29 @@ void ReceiverCore::carryCounts() {
   carried_.framesComplete = now.framesComplete;
   carried_.duplicateFragments = now.duplicateFragments;
   carried_.staleFragments = now.staleFragments;
+  carried_.parityShards = now.parityShards;
+  carried_.parityUnneeded = now.parityUnneeded;
+  carried_.fragmentsRebuilt = now.fragmentsRebuilt;
   carried_.framesDropped = now.framesDropped;
   carried_.framesUnseen = now.framesUnseen;
 }
 
 void ReceiverCore::startSession(const Header& header, const PeerAddress& from, const Arrival& at) {
   reassembler_.flush();
+  handReady(at.mono_ns, reassembler_.takeReady());  // the last session's complete frames that waited
   carryCounts();
   reassembler_ = Reassembler(config_.reassembly);
   frameGate_.reset();
   gyroGate_.reset();
   nextGyroIndex_ = 0;
   lastGyro_ns_.reset();
-  highestSequence_ = header.sequence;
+  highestSequence_ = firstSequence_ = header.sequence;
+  gaps_ = lastReportExpected_ = lastReportGaps_ = 0;
+  leastDelay_ns_.reset();
+  intervalDelays_ns_.clear();
+  intervalFrames_ = intervalFrameBytes_ = 0;
+  // The first report is due at once: it tells the sender its hello came.
+  lastReport_ns_ = saturatingSub(at.mono_ns, kReportInterval_ns);
   frameProgress_ns_ = gyroProgress_ns_ = at.mono_ns;
   ended_ = false;
   offsetPending_ = lastOut_ns_.has_value();
@@ -227,8 +258,12 @@ void ReceiverCore::onHello(const Header& header, const Hello& h, const PeerAddre
   lastAccepted_ns_ = at.mono_ns;
   const bool changed = starts || !sameStream(*hello_, h);
   hello_ = h;  // a repeat of the session's hello: its latest stamps
+  // With answers, a complete frame waits (up to the answers' deadline) for
+  // older ones being asked for again, so that frames go on in order.
+  reassembler_.setHold(answers_ && config_.answers.enabled ? answerDeadline_ns() : 0);
   if (changed) {
     stats_.senderName = h.name;
+    stats_.nominalFrameRate_hz = h.frameRate_hz;
     stats_.hasGyro = h.gyroRate_hz > 0;
     spliceGap_ns_ = h.gyroRate_hz > 0    ? static_cast<std::int64_t>(1e9 / h.gyroRate_hz)
                     : h.frameRate_hz > 0 ? static_cast<std::int64_t>(1e9 / h.frameRate_hz)
@@ -239,23 +274,6 @@ void ReceiverCore::onHello(const Header& header, const Hello& h, const PeerAddre
   }
 }
 
-namespace {
-
-// a + b and a - b, held within the range of i64 (times on the wire may be anything).
-std::int64_t saturatingAdd(std::int64_t a, std::int64_t b) {
-  std::int64_t r = 0;
-  if (!__builtin_add_overflow(a, b, &r)) return r;
-  return b > 0 ? std::numeric_limits<std::int64_t>::max()
-               : std::numeric_limits<std::int64_t>::min();
-}
-std::int64_t saturatingSub(std::int64_t a, std::int64_t b) {
-  std::int64_t r = 0;
-  if (!__builtin_sub_overflow(a, b, &r)) return r;
-  return b < 0 ? std::numeric_limits<std::int64_t>::max()
-               : std::numeric_limits<std::int64_t>::min();
-}
-
-}  // namespace
 
 // A time of the current session on the stream's clock.
 void ReceiverCore::splice(std::int64_t& t_ns) {
@@ -351,7 +369,7 @@ bool ReceiverCore::plausibleBye(const Header& header, const Bye& b, const Arriva
   const auto sequenceAhead = static_cast<std::int32_t>(header.sequence - highestSequence_);
   return framesMissing >= 0 && framesMissing <= kFrameWindow + kMaxFrameRate_hz * frameSilence_s &&
          gyroMissing >= 0 && gyroMissing <= kGyroWindow + kMaxGyroRate_hz * gyroSilence_s &&
-         sequenceAhead >= -kByeSequenceBehind && sequenceAhead <= kByeSequenceAhead;
+         sequenceAhead >= -kByeSequenceBehind && sequenceAhead <= kSequenceAhead;
 }
 
 void ReceiverCore::onBye(const Header& header, const Bye& b, const Arrival& at) {
@@ -363,6 +381,7 @@ void ReceiverCore::onBye(const Header& header, const Bye& b, const Arrival& at) 
   stats_.byeFramesSent = b.framesSent;
   stats_.byeGyroSent = b.gyroSent;
   reassembler_.flush();
+  handReady(at.mono_ns, reassembler_.takeReady());
   hello_.reset();  // the next hello may start a new session
   ended_ = true;
   sink_(EndItem{"bye"});
@@ -370,101 +389,13 @@ void ReceiverCore::onBye(const Header& header, const Bye& b, const Arrival& at) 
 
 void ReceiverCore::expire(std::int64_t mono_ns) {
   reassembler_.expire(mono_ns);
-}
-
-// A keyed session's unbound hello: this receiver's nonce, signed by the key
-// alone (the sender is not bound yet), to where the session's datagrams come from.
-void ReceiverCore::acknowledge(const Header& session) {
-  if (nonce_ == 0 || !senderAddress_) return;
-  Header h;
-  h.type = MessageType::HelloAck;
-  h.session = session.session;
-  h.sequence = answerSequence_++;
-  h.sent_ns = lastDatagram_ns_.value_or(0);
-  answers_(encode(h, HelloAck{nonce_}, config_.key), *senderAddress_);
-  ++stats_.acksSent;
-}
-
-std::int64_t ReceiverCore::answerDeadline_ns() const {
-  if (config_.answers.deadline_ns > 0) return config_.answers.deadline_ns;
-  const double rate = hello_ ? hello_->frameRate_hz : 0;
-  return rate > 0 ? static_cast<std::int64_t>(1.5e9 / rate) : 50'000'000;
-}
-
-std::optional<std::int64_t> ReceiverCore::nackDue(const Reassembler::Incomplete& f) const {
-  const AnswerParams& a = config_.answers;
-  const auto it = asked_.find(f.frameId);
-  const int rounds = it == asked_.end() ? 0 : it->second.rounds;
-  if (rounds >= a.rounds) return std::nullopt;
-  // Known frames from their first fragment, unseen ones from when they were
-  // noticed (the caller notes that at once: they are due right away).
-  const std::int64_t start = f.known ? f.firstSeen_ns : it == asked_.end() ? 0 : it->second.noticed_ns;
-  const bool hole = f.known && !f.missing.empty() && f.missing.front() < f.highestIndex;
-  const bool newer = newerBegun(f.frameId);
-  std::int64_t due = f.known ? f.lastSeen_ns + (hole || newer ? a.quiet_ns : a.tailQuiet_ns) : start;
-  if (rounds > 0) due = std::max(due, it->second.last_ns + a.retry_ns);
-  if (it != asked_.end() || f.known) {
-    if (due > start + answerDeadline_ns()) return std::nullopt;
-  }
-  return due;
-}
-
-std::optional<std::int64_t> ReceiverCore::nextPoll_ns() const {
-  if (!answers_ || !config_.answers.enabled || !hello_ || ended_) return std::nullopt;
-  std::optional<std::int64_t> next;
-  for (const Reassembler::Incomplete& f : reassembler_.incomplete()) {
-    if (!f.known && !asked_.contains(f.frameId)) return 0;  // newly noticed: now
-    if (const auto due = nackDue(f)) next = std::min(next.value_or(*due), *due);
-  }
-  return next;
-}
-
-void ReceiverCore::poll(std::int64_t mono_ns) {
-  if (!answers_ || !config_.answers.enabled || !hello_ || ended_ || !senderAddress_) return;
-  const std::vector<Reassembler::Incomplete> frames = reassembler_.incomplete();
-  // What is no longer in question is forgotten.
-  for (auto it = asked_.begin(); it != asked_.end();) {
-    const bool inQuestion = std::any_of(frames.begin(), frames.end(), [&](const auto& f) {
-      return f.frameId == it->first;
-    });
-    it = inQuestion ? std::next(it) : asked_.erase(it);
-  }
-  for (Reassembler::Incomplete f : frames) {
-    if (!f.known && !asked_.contains(f.frameId)) asked_[f.frameId].noticed_ns = mono_ns;
-    const auto due = nackDue(f);
-    if (!due || *due > mono_ns) continue;
-    // The tail only once it is due too: before, its fragments may still be coming.
-    if (f.known && !newerBegun(f.frameId) && mono_ns < f.lastSeen_ns + config_.answers.tailQuiet_ns) {
-      std::erase_if(f.missing, [&](std::uint16_t i) { return i > f.highestIndex; });
-    }
-    Asked& a = asked_[f.frameId];
-    ++a.rounds;
-    a.last_ns = mono_ns;
-    Header h;
-    h.type = MessageType::Nack;
-    h.session = stats_.session;
-    h.sequence = answerSequence_++;
-    h.sent_ns = mono_ns;
-    // A frame lacking more than one Nack holds asks in pieces.
-    for (std::size_t from = 0; from < std::max<std::size_t>(1, f.missing.size());
-         from += kMaxNackIndices) {
-      Nack n;
-      n.frameId = f.frameId;
-      const std::size_t to = std::min(f.missing.size(), from + kMaxNackIndices);
-      n.missing.assign(f.missing.begin() + static_cast<std::ptrdiff_t>(std::min(from, to)),
-                       f.missing.begin() + static_cast<std::ptrdiff_t>(to));
-      answers_(encode(h, n, bound_ ? boundKey_ : config_.key), *senderAddress_);
-      ++stats_.nacksSent;
-      h.sequence = answerSequence_++;
-    }
-    stats_.fragmentsAsked += f.missing.size();
-    stats_.framesAsked += f.known ? 0 : 1;
-  }
+  handReady(mono_ns, reassembler_.takeReady());
 }
 
 void ReceiverCore::stop() {
   if (ended_) return;
   reassembler_.flush();
+  handReady(lastDatagram_ns_.value_or(0), reassembler_.takeReady());
   ended_ = true;
   sink_(EndItem{"stopped"});
 }

@@ -58,6 +58,9 @@ struct AnswerParams {
   std::int64_t deadline_ns = 0;
 };
 
+// How often the receiver reports on the session to its sender (answers on).
+inline constexpr std::int64_t kReportInterval_ns = 200'000'000;
+
 struct ReceiverCoreConfig {
   std::optional<PeerAddress> acceptFrom;  // only datagrams from this address
   Key key;                                // empty: no authentication required
@@ -109,6 +112,12 @@ class ReceiverCore {
   void onBye(const Header& header, const Bye& b, const Arrival& at);
   [[nodiscard]] bool plausibleBye(const Header& header, const Bye& b, const Arrival& at) const;
   void onFragment(const Fragment& f, const Arrival& at);
+  void onParity(const Parity& p, const Arrival& at);
+  template <typename P>
+  bool frameAllowed(const P& p);
+  void handReady(std::int64_t mono_ns, std::vector<FrameItem> ready);
+  void measure(const Header& header, const Arrival& at);
+  void report(std::int64_t mono_ns);
   void startSession(const Header& header, const PeerAddress& from, const Arrival& at);
   [[nodiscard]] bool silent(const Arrival& at) const;
   [[nodiscard]] bool takesOver(const Hello& h, const Arrival& at) const;
@@ -126,6 +135,11 @@ class ReceiverCore {
   }
   // When the frame's next Nack is due (nullopt: none will be).
   [[nodiscard]] std::optional<std::int64_t> nackDue(const Reassembler::Incomplete& f) const;
+
+  // How far ahead of the session's highest a sequence number may plausibly be
+  // (the highest follows no bigger step; a bye may be no farther ahead): the
+  // datagrams lost before it, a second of which at the design point is 2700.
+  static constexpr std::int32_t kSequenceAhead = 1 << 20;
 
   ReceiverCoreConfig config_;
   Sink sink_;
@@ -155,6 +169,16 @@ class ReceiverCore {
   std::uint64_t nextGyroIndex_ = 0;          // the next gyro index expected
   std::optional<std::int64_t> lastGyro_ns_;  // the last reading handed on
   std::uint32_t highestSequence_ = 0;        // of the session's accepted datagrams
+  // What the reports say (Report): the session's first sequence number and
+  // the gaps seen; the least (arrival - sent) and those of the interval; the
+  // frames complete in it and their bytes; when the last report went.
+  std::uint32_t firstSequence_ = 0;
+  std::uint64_t gaps_ = 0;
+  std::optional<std::int64_t> leastDelay_ns_;
+  std::vector<std::int64_t> intervalDelays_ns_;
+  std::uint64_t intervalFrames_ = 0, intervalFrameBytes_ = 0;
+  std::uint64_t lastReportExpected_ = 0, lastReportGaps_ = 0;
+  std::int64_t lastReport_ns_ = 0;
   // Arrival of the session's start or last frame handed on, and last reading:
   // how far a bye's counts may plausibly be ahead of what arrived.
   std::int64_t frameProgress_ns_ = 0, gyroProgress_ns_ = 0;

@@ -22,6 +22,14 @@ std::string jsonText(const std::string& s) {
   return out + "\"";
 }
 
+std::string fixed(double v, int decimals) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(decimals);
+  o << v;
+  return o.str();
+}
+
 }  // namespace
 
 std::uint64_t ReceiverStats::rejectedTotal() const {
@@ -45,7 +53,8 @@ std::string ReceiverStats::json() const {
     << ", \"other_session\": " << otherSession << ", \"before_hello\": " << beforeHello
     << ", \"hellos\": " << hellos << ", \"sessions_followed\": " << sessionsFollowed
     << ", \"stale_hellos\": " << staleHellos << ", \"replayed\": " << replayed
-    << ", \"bye\": " << (bye ? "true" : "false") << ", \"bye_refused\": " << byeRefused
+    << ", \"bye\": " << (bye ? "true" : "false") << ", \"bye_frames_sent\": " << byeFramesSent
+    << ", \"bye_gyro_sent\": " << byeGyroSent << ", \"bye_refused\": " << byeRefused
     << ", \"frames_complete\": " << framesComplete << ", \"frames_dropped\": {";
   for (std::size_t i = 0; i < framesDropped.size(); ++i) {
     o << (i ? ", " : "") << "\"" << frameDropName(static_cast<FrameDrop>(i))
@@ -57,6 +66,12 @@ std::string ReceiverStats::json() const {
     << ", \"frames_queue_dropped\": " << framesQueueDropped << ", \"nacks_sent\": " << nacksSent
     << ", \"fragments_asked\": " << fragmentsAsked << ", \"frames_asked\": " << framesAsked
     << ", \"acks_sent\": " << acksSent << ", \"unbound\": " << unbound
+    << ", \"parity_shards\": " << parityShards << ", \"fragments_rebuilt\": " << fragmentsRebuilt
+    << ", \"parity_unneeded\": " << parityUnneeded
+    << ", \"reports_sent\": " << reportsSent << ", \"link_loss\": " << linkLoss
+    << ", \"link_delay_ms\": " << linkDelay_ms << ", \"link_frame_rate_hz\": " << linkFrameRate_hz
+    << ", \"link_frame_bytes\": " << linkFrameBytes
+    << ", \"nominal_frame_rate_hz\": " << nominalFrameRate_hz
     << ", \"duplicate_fragments\": " << duplicateFragments
     << ", \"stale_fragments\": " << staleFragments << ", \"gyro_readings\": " << gyroReadings
     << ", \"gyro_lost\": " << gyroLost << ", \"gyro_gaps\": " << gyroGaps
@@ -88,6 +103,16 @@ std::vector<std::string> ReceiverStats::lines() const {
   };
   out.push_back("answers: " + counted(nacksSent, "nack") + " for " +
                 counted(fragmentsAsked, "fragment") + " and " + counted(framesAsked, "whole frame"));
+  if (parityShards + parityUnneeded > 0) {
+    out.push_back("parity: " + counted(parityShards + parityUnneeded, "shard") + ", " +
+                  counted(fragmentsRebuilt, "fragment") + " rebuilt");
+  }
+  if (reportsSent > 0) {
+    out.push_back("link: " + fixed(100 * linkLoss, 1) + "% lost, " + fixed(linkDelay_ms, 1) +
+                  " ms queueing; " + fixed(linkFrameRate_hz, 1) +
+                  (nominalFrameRate_hz > 0 ? " of " + fixed(nominalFrameRate_hz, 0) : "") +
+                  " frames/s, " + fixed(linkFrameBytes / 1000, 1) + " kB each");
+  }
   if (acksSent > 0 || unbound > 0) {
     out.push_back("keyed: " + counted(acksSent, "hello") + " acknowledged, " +
                   counted(unbound, "unbound datagram") + " refused");

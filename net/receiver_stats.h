@@ -47,6 +47,16 @@ struct ReceiverStats {
   // Keyed: hello acknowledgements sent, and datagrams refused for not being
   // bound to this receiver's nonce (a replayed capture, or a sender that cannot receive).
   std::uint64_t acksSent = 0, unbound = 0;
+  // Forward error correction: parity shards taken, fragments rebuilt from
+  // them, and shards that came for frames already complete (or given up).
+  std::uint64_t parityShards = 0, fragmentsRebuilt = 0, parityUnneeded = 0;
+  // Reports sent to the sender, and what the last one measured over its
+  // interval: the link's loss before repair (sequence gaps of datagrams
+  // expected), the queueing delay, and the frames that came complete (their
+  // rate and mean size show how the sender adapts its stream).
+  std::uint64_t reportsSent = 0;
+  double linkLoss = 0, linkDelay_ms = 0, linkFrameRate_hz = 0, linkFrameBytes = 0;
+  double nominalFrameRate_hz = 0;  // the hello's (0: it gave none)
   std::uint64_t gyroReadings = 0, gyroLost = 0, gyroGaps = 0, gyroStale = 0;
   std::uint32_t session = 0;
   std::string sender;      // address:port of the current session

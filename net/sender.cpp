@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "net/clocks.h"
+#include "net/fec.h"
 #include "net/limits.h"
 
 namespace microsnap::net {
@@ -39,12 +40,18 @@ struct Sender::Impl {
   Key plainKey;                      // the pre-shared key; `key` is bound to a receiver once acked
   std::condition_variable_any boundChanged;
   bool bound = false;
+  bool heard = false;
   struct Kept {
     std::uint32_t frameId = 0;
     std::vector<std::vector<std::uint8_t>> datagrams;  // by fragment index, as sent
     std::vector<int> resends;
   };
   std::deque<Kept> kept;
+  // Gyro batches sent since the last frame, sent once more in the middle of
+  // the next frame's fragments while the link loses (parity on).
+  std::vector<GyroBatch> gyroCopies;
+  // No parity until told (setRateControl): adaptive parity needs the answers read.
+  RateControl rate{RateControl::Params{RateControl::Fec::Off, 0, true}};
   std::jthread listener;  // last: it uses the socket
 };
 
@@ -137,14 +144,33 @@ std::uint32_t Sender::frame(std::span<const std::uint8_t> jpeg, std::int64_t cap
     if (m.kept.size() > kKeptFrames) m.kept.pop_front();
     kept = &m.kept.back();  // only this thread adds or removes kept frames
   }
+  double parity = 0;
+  {
+    const std::lock_guard lock(m.mutex);
+    parity = m.rate.state().parity;
+  }
+  // Parity after the fragments: a receiver knows, once it has some, that every
+  // fragment was sent, and rebuilds at once what its block can.
+  const std::vector<ParityShard> shards = parity > 0 ? makeParity(jpeg, id, capture_ns, parity)
+                                                     : std::vector<ParityShard>{};
+  const std::size_t total = fragments.size() + shards.size();
   const auto start = std::chrono::steady_clock::now();
-  for (std::size_t i = 0; i < fragments.size(); ++i) {
+  for (std::size_t i = 0; i < total; ++i) {
     if (spread.count() > 0 && i > 0) {
       std::this_thread::sleep_until(start + spread * static_cast<std::int64_t>(i) /
-                                                static_cast<std::int64_t>(fragments.size()));
+                                                static_cast<std::int64_t>(total));
     }
     const std::lock_guard lock(m.mutex);
-    kept->datagrams.push_back(send(fragments[i]));
+    // The gyro batches before this frame, again: apart from the first copies
+    // (a burst seldom takes both), and before the frame can be complete (its
+    // last fragment), so that its readings are there when the frame is.
+    if (i == fragments.size() / 2) sendGyroCopies();
+    if (i < fragments.size()) {
+      kept->datagrams.push_back(send(fragments[i]));
+    } else {
+      send(shards[i - fragments.size()].view());
+      ++m.stats.parity;
+    }
   }
   const std::lock_guard lock(m.mutex);
   ++m.stats.frames;
@@ -175,14 +201,34 @@ void Sender::gyro(std::span<const GyroReading> readings) {
     batch.readings.assign(readings.begin(), readings.begin() + static_cast<std::ptrdiff_t>(n));
     m.nextGyro += static_cast<std::uint32_t>(n);
     send(batch);
+    {
+      const std::lock_guard lock(m.mutex);
+      if (m.rate.state().parity > 0) m.gyroCopies.push_back(std::move(batch));
+    }
     m.stats.gyroReadings += n;
     readings = readings.subspan(n);
   }
 }
 
+void Sender::sendGyroCopies() {
+  Impl& m = *impl_;
+  const std::lock_guard lock(m.mutex);
+  for (const GyroBatch& b : m.gyroCopies) {
+    send(b);
+    m.stats.gyroCopies += b.readings.size();
+  }
+  m.gyroCopies.clear();
+}
+
 void Sender::bye() {
   Impl& m = *impl_;
-  send(Bye{static_cast<std::uint32_t>(m.stats.frames), m.nextGyro});
+  sendGyroCopies();
+  // On a lossy link (parity on) three times: a lost bye leaves the receiver
+  // waiting; the copies after the first end nothing (the session has ended).
+  const int copies = rate().parity > 0 ? 3 : 1;
+  for (int i = 0; i < copies; ++i) {
+    send(Bye{static_cast<std::uint32_t>(m.stats.frames), m.nextGyro});
+  }
 }
 
 void Sender::answer(std::span<const std::uint8_t> datagram) {
@@ -197,17 +243,28 @@ void Sender::answer(std::span<const std::uint8_t> datagram) {
         ack && d.message->header.session == m.session) {
       m.key = boundKey(m.plainKey, ack->nonce, m.session);
       m.bound = true;
+      m.heard = true;
       ++m.stats.acks;
       m.boundChanged.notify_all();
       return;
     }
   }
-  const Nack* nack = d.message ? std::get_if<Nack>(&d.message->payload) : nullptr;
-  if (!nack || d.message->header.session != m.session || (!m.key.empty() && d.unverified)) {
+  const bool ours =
+      d.message && d.message->header.session == m.session && (m.key.empty() || !d.unverified);
+  if (const auto* report = ours ? std::get_if<Report>(&d.message->payload) : nullptr) {
+    ++m.stats.reports;
+    m.heard = true;
+    // On the receiver's clock (its stamp): the reports' own intervals.
+    m.rate.onReport(*report, d.message->header.sent_ns);
+    return;
+  }
+  const Nack* nack = ours ? std::get_if<Nack>(&d.message->payload) : nullptr;
+  if (!nack) {
     ++m.stats.answersRefused;
     return;
   }
   ++m.stats.nacks;
+  m.heard = true;
   const auto kept = std::find_if(m.kept.begin(), m.kept.end(),
                                  [&](const Impl::Kept& k) { return k.frameId == nack->frameId; });
   if (kept == m.kept.end()) {
@@ -253,6 +310,21 @@ void Sender::listenForAnswers(std::function<void(std::span<const std::uint8_t>)>
       }
     }
   });
+}
+
+void Sender::setRateControl(RateControl::Params p) {
+  const std::lock_guard lock(impl_->mutex);
+  impl_->rate = RateControl(p);
+}
+
+bool Sender::heard() const {
+  const std::lock_guard lock(impl_->mutex);
+  return impl_->heard;
+}
+
+RateState Sender::rate() const {
+  const std::lock_guard lock(impl_->mutex);
+  return impl_->rate.state();
 }
 
 void Sender::setTap(std::function<void(std::vector<std::uint8_t>)> tap) {

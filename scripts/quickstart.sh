@@ -20,12 +20,12 @@ jobs=$(nproc 2>/dev/null || echo 2)
 
 packages=(g++ cmake make pkg-config libopencv-dev liblemon-dev libeigen3-dev libgtest-dev
   libbenchmark-dev libboost-dev libssl-dev libimgui-dev libglfw3-dev libgl-dev libgl1-mesa-dri
-  libturbojpeg0-dev nlohmann-json3-dev libyaml-cpp-dev libcli11-dev xvfb xauth)
-fuzz_packages=(clang libclang-rt-14-dev)  # libFuzzer: the test command runs a short fuzz
+  libturbojpeg0-dev nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libisal-dev xvfb xauth)
+test_packages=(clang libclang-rt-14-dev jq)  # the test command: libFuzzer for a short fuzz, jq for the shell tests' JSON
 
 install_missing() {
   local missing=()
-  [ "$mode" = test ] && packages+=("${fuzz_packages[@]}")
+  [ "$mode" = test ] && packages+=("${test_packages[@]}")
   for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
@@ -99,7 +99,8 @@ for target in fuzz_datagram:datagram fuzz_stream:stream fuzz_recording_csv:recor
   name=${target%%:*} corpus=${target##*:}
   work=$(mktemp -d)  # new inputs go here; the seed corpus stays as committed
   status=0
-  "$root/build-asan/tests/fuzz/$name" -max_total_time=10 -timeout=10 -print_final_stats=1 "$work" \
+  "$root/build-asan/tests/fuzz/$name" -max_total_time=10 -timeout=10 -print_final_stats=1 \
+    -artifact_prefix="$work/" "$work" \
     "$root/tests/fuzz/corpus/$corpus" >"$work.log" 2>&1 || status=$?
   grep -E '^stat::(number_of_executed_units|new_units_added)' "$work.log" |
     sed "s/^/[ figure   ] $name: /" || true

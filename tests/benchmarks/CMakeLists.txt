@@ -1,6 +1,6 @@
-# Google Benchmark for the hot functions of U-SURF; not part of ctest.
+# Google Benchmark for the hot functions of U-SURF and of the stream's parity; not part of ctest.
 find_package(benchmark REQUIRED)
-add_executable(microsnap_benchmarks usurf_benchmark.cpp)
+add_executable(microsnap_benchmarks usurf_benchmark.cpp fec_benchmark.cpp)
 target_link_libraries(microsnap_benchmarks PRIVATE microsnap_app benchmark::benchmark
                       microsnap_warnings)
 target_compile_definitions(microsnap_benchmarks PRIVATE

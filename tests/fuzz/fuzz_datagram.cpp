@@ -16,10 +16,12 @@
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
+#include <set>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "net/fec.h"
 #include "net/limits.h"
 #include "net/protocol.h"
 #include "net/reassembler.h"
@@ -72,6 +74,21 @@ void checkAccepted(const net::Message& m, std::span<const std::uint8_t> datagram
   } else if (const auto* a = std::get_if<net::HelloAck>(&m.payload)) {
     check(m.header.type == net::MessageType::HelloAck);
     check(a->nonce != 0);
+  } else if (const auto* r = std::get_if<net::Report>(&m.payload)) {
+    check(m.header.type == net::MessageType::Report);
+    check(r->gaps <= r->expected);
+  } else if (const auto* q = std::get_if<net::Parity>(&m.payload)) {
+    // A shard of one block of a frame laid out as fragment() lays it, of the block's length.
+    check(m.header.type == net::MessageType::Parity);
+    check(q->totalBytes > 0 && q->totalBytes <= net::kMaxFrameBytes);
+    check(q->count == (q->totalBytes + net::kMaxFragmentData - 1) / net::kMaxFragmentData);
+    check(q->blockSize > 0 && q->blockSize <= net::kMaxFecBlock);
+    check(std::size_t{q->block} * q->blockSize < q->count);
+    check(q->index < q->parityCount &&
+          q->parityCount <= std::min<std::size_t>(q->blockSize, q->count - std::size_t{q->block} * q->blockSize));
+    check(q->data.size() == net::shardBytes(q->totalBytes, q->blockSize, q->block));
+    check(q->data.data() >= datagram.data() &&
+          q->data.data() + q->data.size() <= datagram.data() + datagram.size());
   } else {
     check(m.header.type == net::MessageType::Bye);
   }
@@ -100,7 +117,9 @@ std::vector<std::uint8_t> withRightCrc(std::span<const std::uint8_t> datagram) {
 }
 
 void reassemble(std::span<const std::uint8_t> input) {
-  net::Reassembler r({4, 1'000'000});
+  // A hold, as a receiver with answers has: complete frames wait for older ones.
+  net::Reassembler r({4, 1'000'000, 500'000});
+  std::set<std::uint32_t> claimed;  // every frame CRC a fragment or parity shard claimed
   std::int64_t now_ns = 0;
   while (input.size() >= 2) {
     const std::size_t n =
@@ -109,12 +128,17 @@ void reassemble(std::span<const std::uint8_t> input) {
     input = input.subspan(2 + n);
     now_ns += 100'000;  // ten datagrams a millisecond: the timeout comes into play
     const net::Decoded d = decodeChecked(datagram, {});
-    const auto* f = d.message ? std::get_if<net::Fragment>(&d.message->payload) : nullptr;
-    if (!f) continue;
-    if (const auto frame = r.add(*f, now_ns)) {
-      check(frame->frameId == f->frameId && frame->bytes.size() == f->totalBytes);
-      check(net::crc32(frame->bytes) == f->frameCrc);
+    // Fragments and parity: whatever they claim, a frame handed on is whole
+    // and matches its CRC.
+    std::vector<net::FrameItem> ready;
+    if (const auto* f = d.message ? std::get_if<net::Fragment>(&d.message->payload) : nullptr) {
+      claimed.insert(f->frameCrc);
+      ready = r.add(*f, now_ns);
+    } else if (const auto* q = d.message ? std::get_if<net::Parity>(&d.message->payload) : nullptr) {
+      claimed.insert(q->frameCrc);
+      ready = r.add(*q, now_ns);
     }
+    for (const net::FrameItem& frame : ready) check(claimed.contains(net::crc32(frame.bytes)));
   }
   check(r.inFlight() <= 4);
 }
@@ -149,6 +173,7 @@ void writeSeeds(const std::string& dir) {
   std::vector<std::uint8_t> jpeg(3000);
   for (std::size_t i = 0; i < jpeg.size(); ++i) jpeg[i] = static_cast<std::uint8_t>(i * 31 + 7);
   const auto fragments = net::fragment(jpeg, 3, 99);
+  const auto parity = net::makeParity(jpeg, 3, 99, 0.5, 2);  // blocks of 2 fragments, 1 shard each
   for (const net::Key* key : {&testKey(), static_cast<const net::Key*>(nullptr)}) {
     const net::Key none;
     const net::Key& k = key ? *key : none;
@@ -157,6 +182,10 @@ void writeSeeds(const std::string& dir) {
     write(dir + "/" + tag + "fragment", net::encode(h, fragments[1], k));
     write(dir + "/" + tag + "gyro", net::encode(h, gyro, k));
     write(dir + "/" + tag + "bye", net::encode(h, net::Bye{4, 9}, k));
+    write(dir + "/" + tag + "parity", net::encode(h, parity[0].view(), k));
+    write(dir + "/" + tag + "report", net::encode(h, net::Report{900, 40, 28, 1, 12, 3000}, k));
+    write(dir + "/" + tag + "nack", net::encode(h, net::Nack{3, {0, 2}}, k));
+    write(dir + "/" + tag + "hello_ack", net::encode(h, net::HelloAck{77}, k));
   }
   // Sequences for the reassembler: the frame in order, reversed, with a duplicate.
   std::vector<std::uint8_t> inOrder, reversed;
@@ -165,6 +194,13 @@ void writeSeeds(const std::string& dir) {
     appendPrefixed(reversed, net::encode(h, fragments[fragments.size() - 1 - i], {}));
   }
   appendPrefixed(reversed, net::encode(h, fragments[0], {}));
+  // Parity instead of a lost fragment of each block.
+  std::vector<std::uint8_t> rebuilt;
+  for (std::size_t i = 1; i < fragments.size(); i += 2) {
+    appendPrefixed(rebuilt, net::encode(h, fragments[i], {}));
+  }
+  for (const auto& shard : parity) appendPrefixed(rebuilt, net::encode(h, shard.view(), {}));
+  write(dir + "/sequence_rebuilt_from_parity", rebuilt);
   write(dir + "/sequence_in_order", inOrder);
   write(dir + "/sequence_reversed_duplicate", reversed);
 }

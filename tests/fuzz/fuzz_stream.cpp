@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "net/fec.h"
 #include "net/protocol.h"
 #include "net/receiver_core.h"
 
@@ -42,7 +43,9 @@ void check(bool ok) {
 }
 
 constexpr std::int64_t kWallStart_ns = 1'800'000'000'000'000'000;
-enum Op : std::uint8_t { kHello, kFragment, kGyro, kBye, kAdvance, kExpire, kReplay, kRaw, kOps };
+enum Op : std::uint8_t {
+  kHello, kFragment, kGyro, kBye, kAdvance, kExpire, kReplay, kRaw, kParity, kOps
+};
 
 // The fuzzer's bytes, front to back.
 class Input {
@@ -125,12 +128,14 @@ class Harness {
         return replay(in.get<std::uint8_t>());
       case kRaw:
         return raw(in);
+      case kParity:
+        return sendAs(s, in, parityOf(s, in));
       case kOps:
         break;
     }
   }
 
-  // Every answer is a well-formed Nack or HelloAck of the session followed,
+  // Every answer is a well-formed Nack, HelloAck or Report of the session followed,
   // tagged when the stream is keyed (read here without the key: a bound one's
   // key holds the receiver's random nonce).
   // A HelloAck binds its session's sender, as a real sender would be bound.
@@ -138,7 +143,8 @@ class Harness {
     const net::Decoded decoded = net::decode(d, {});
     const bool answer = decoded.message &&
                         (std::holds_alternative<net::Nack>(decoded.message->payload) ||
-                         std::holds_alternative<net::HelloAck>(decoded.message->payload));
+                         std::holds_alternative<net::HelloAck>(decoded.message->payload) ||
+                         std::holds_alternative<net::Report>(decoded.message->payload));
     if (!answer || decoded.message->header.session != core_->stats().session ||
         decoded.unverified != !key_.empty()) {
       std::abort();
@@ -155,7 +161,7 @@ class Harness {
   void checkInvariants() const {
     const net::ReceiverStats st = core_->stats();
     check(core_->framesInFlight() <= 8);
-    check(core_->bytesInFlight() <= 8 * std::size_t{net::kMaxFrameBytes});
+    check(core_->bytesInFlight() <= 8 * (3 * std::size_t{net::kMaxFrameBytes} + net::kMaxFragmentData));
     // Every datagram is counted exactly once, by what became of it.
     check(st.datagrams == st.accepted + st.rejectedTotal() + st.foreignAddress + st.otherSession +
                               st.beforeHello + st.staleHellos + st.replayed + st.unbound);
@@ -212,6 +218,29 @@ class Harness {
     crcs_.insert(f.frameCrc);
     if ((mode & 0x80) && id == s.frame) ++s.frame;
     return f;
+  }
+
+  // One parity shard of the sender's frame `frame - back` (as fragmentOf
+  // makes its bytes), at a ratio and block size the fuzzer picks, its fields
+  // sometimes bent.  Its frame's CRC is one a fragment may claim.
+  net::Payload parityOf(SenderState& s, Input& in) {
+    const auto mode = in.get<std::uint8_t>();
+    const std::uint32_t id = s.frame - std::min<std::uint32_t>(s.frame, mode & 3);
+    const std::size_t size = 1 + in.get<std::uint16_t>() % (mode & 8 ? 60'000 : 3000);
+    Bytes& jpeg = frames_.emplace_back(size, static_cast<std::uint8_t>(id * 7 + size));
+    if (frames_.size() > 64) frames_.pop_front();
+    const double ratio = (1 + in.get<std::uint8_t>() % 100) * 0.01;
+    const std::size_t block = 1 + in.get<std::uint8_t>() % net::kMaxFecBlock;
+    parity_.push_back(net::makeParity(jpeg, id, 1'000'000 + 33'000'000LL * id, ratio, block));
+    if (parity_.size() > 16) parity_.pop_front();
+    crcs_.insert(net::crc32(jpeg));
+    const std::vector<net::ParityShard>& shards = parity_.back();
+    net::Parity p = shards[in.get<std::uint16_t>() % shards.size()].view();
+    if (mode & 16) p.parityCount = static_cast<std::uint8_t>(p.parityCount + in.get<std::uint8_t>() % 3);
+    if (mode & 32) p.block = static_cast<std::uint16_t>(p.block ^ in.get<std::uint8_t>());
+    if (mode & 64) p.frameCrc ^= in.get<std::uint8_t>();
+    crcs_.insert(p.frameCrc);
+    return p;
   }
 
   // The sender's counts, give or take two frames and seven readings.
@@ -318,6 +347,7 @@ class Harness {
   net::PeerAddress from_ = *net::parseIpAddress("10.0.0.2");
   std::deque<Bytes> frames_, sent_;
   std::set<std::uint32_t> crcs_;
+  std::deque<std::vector<net::ParityShard>> parity_;  // the shards' bytes stay while sent
   std::uint64_t framesOut_ = 0, gyroOut_ = 0;
   int ends_ = 0;
   bool afterEnd_ = false;
@@ -403,6 +433,23 @@ void writeSeeds(const std::string& dir) {
   for (int i = 0; i < 4; ++i) frameOps(two, 1);
   byeOp(two, 1);
   write(dir + "/two_sessions", two.b);
+
+  // Each frame loses its middle fragment, and a parity shard rebuilds it.
+  Output parity;
+  parity.put(std::uint8_t{0});
+  helloOp(parity, 0);
+  for (int i = 0; i < 5; ++i) {
+    for (std::uint16_t f : {0, 2}) {
+      parity.put(std::uint8_t{kFragment}).put(std::uint8_t{0}).put(static_cast<std::uint8_t>(f == 2 ? 0x80 : 0));
+      parity.put(std::uint16_t{2999}).put(f).put(std::uint8_t{0});
+    }
+    // Of the frame just ended (back 1): 3000 bytes, ratio 34%, blocks of 3, shard 0.
+    parity.put(std::uint8_t{kParity}).put(std::uint8_t{0}).put(std::uint8_t{1});
+    parity.put(std::uint16_t{2999}).put(std::uint8_t{33}).put(std::uint8_t{2}).put(std::uint16_t{0});
+    parity.put(std::uint8_t{0});
+  }
+  byeOp(parity, 0);
+  write(dir + "/parity_rebuilds", parity.b);
 }
 
 }  // namespace

@@ -171,6 +171,22 @@ TEST(ReceiverStatsLines, SayTheCountsIncludingTheAnswers) {
   const std::vector<std::string> keyed = s.lines();
   ASSERT_EQ(keyed.size(), 6u);
   EXPECT_EQ(keyed[5], "keyed: 1 hello acknowledged, 9 unbound datagrams refused");
+  // Parity and the link as the last report measured it: the numbers as they are, in words.
+  s.parityShards = 410;
+  s.parityUnneeded = 90;
+  s.fragmentsRebuilt = 1;
+  s.reportsSent = 12;
+  s.linkLoss = 0.1874;
+  s.linkDelay_ms = 3.06;
+  s.linkFrameRate_hz = 14.96;
+  s.linkFrameBytes = 34'510;
+  const std::vector<std::string> lossy = s.lines();
+  ASSERT_EQ(lossy.size(), 8u);
+  EXPECT_EQ(lossy[5], "parity: 500 shards, 1 fragment rebuilt");
+  EXPECT_EQ(lossy[6], "link: 18.7% lost, 3.1 ms queueing; 15.0 frames/s, 34.5 kB each");
+  s.nominalFrameRate_hz = 30;
+  EXPECT_EQ(s.lines()[6], "link: 18.7% lost, 3.1 ms queueing; 15.0 of 30 frames/s, 34.5 kB each");
+  EXPECT_EQ(lossy[7], "keyed: 1 hello acknowledged, 9 unbound datagrams refused");
 }
 
 }  // namespace

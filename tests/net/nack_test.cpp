@@ -81,7 +81,9 @@ struct Answered {
     std::vector<Nack> out;
     for (const Bytes& a : answers) {
       const Decoded d = decode(a, {});
-      if (d.message) out.push_back(std::get<Nack>(d.message->payload));
+      if (const Nack* n = d.message ? std::get_if<Nack>(&d.message->payload) : nullptr) {
+        out.push_back(*n);
+      }
     }
     return out;
   }
@@ -114,7 +116,7 @@ TEST(ReceiverCoreAnswers, AsksForAMissingFragmentOnceQuietThenOnceMoreThenNoMore
   }
   const std::int64_t last = a.now_ns;
   a.core.poll(last + 1'000'000);
-  EXPECT_TRUE(a.answers.empty()) << "fragments may still be coming";
+  EXPECT_TRUE(a.nacks().empty()) << "fragments may still be coming";
   a.core.poll(last + 2'000'000);
   ASSERT_EQ(a.nacks().size(), 1u);
   EXPECT_EQ(a.nacks()[0].frameId, 0u);
@@ -126,7 +128,8 @@ TEST(ReceiverCoreAnswers, AsksForAMissingFragmentOnceQuietThenOnceMoreThenNoMore
   EXPECT_EQ(a.nacks().size(), 2u) << "asked again once";
   a.core.poll(last + 60'000'000);
   EXPECT_EQ(a.nacks().size(), 2u) << "two rounds, then the frame is left to its timeout";
-  EXPECT_FALSE(a.core.nextPoll_ns());
+  EXPECT_EQ(a.core.nextPoll_ns(), last + 1'000'000 + kReportInterval_ns)
+      << "nothing more is due but the next report (the first went at the first poll)";
   EXPECT_EQ(a.core.stats().nacksSent, 2u);
   EXPECT_EQ(a.core.stats().fragmentsAsked, 2u);
   // The fragment arrives: the frame is whole.
@@ -152,7 +155,7 @@ TEST(ReceiverCoreAnswers, AMissingTailWaitsForTheTailQuietOrANewerFrame) {
       EXPECT_EQ(a.nacks()[0].missing, (std::vector<std::uint16_t>{14, 15}));
       continue;
     }
-    EXPECT_TRUE(a.answers.empty()) << "the tail may still be on its way";
+    EXPECT_TRUE(a.nacks().empty()) << "the tail may still be on its way";
     a.core.poll(last + 8'000'000);
     ASSERT_EQ(a.nacks().size(), 1u);
     EXPECT_EQ(a.nacks()[0].missing, (std::vector<std::uint16_t>{14, 15}));
@@ -170,7 +173,7 @@ TEST(ReceiverCoreAnswers, NoNackPastTheDeadlineNorWithAnswersOff) {
     Answered a(config);
     for (std::size_t i = 0; i + 1 < c.sent.size(); ++i) a.deliver(c.sent[i]);  // the tail is lost
     a.core.poll(a.now_ns + 5'000'000);
-    EXPECT_TRUE(a.answers.empty()) << "enabled " << enabled;
+    EXPECT_TRUE(a.nacks().empty()) << "enabled " << enabled;
   }
 }
 
@@ -186,7 +189,7 @@ TEST(ReceiverCoreAnswers, AFrameOfWhichNothingCameIsAskedForWhole) {
   ASSERT_EQ(c.sent.size(), 13u);
   a.core.poll(a.now_ns);
   // Frame 2 completed and frame 1 was given up behind it (frames go on in order).
-  EXPECT_TRUE(a.answers.empty());
+  EXPECT_TRUE(a.nacks().empty());
   // Again, with frame 2 still incomplete when frame 1 is noticed missing.
   Answered b;
   for (std::size_t i = 0; i < 11; ++i) {
@@ -269,6 +272,7 @@ Outcome runThroughLink(const LinkSpec& forward, const LinkSpec& back, std::size_
       },
       [&](Bytes d, const PeerAddress&) { backLink.send(std::move(d)); });
   sender.setTap([&](Bytes d) { forwardLink.send(std::move(d)); });
+  if (answers) sender.setRateControl(RateControl::Params{});  // parity from the reports
   auto pump = [&] {
     while (!toReceiver.empty() || !toSender.empty()) {
       while (!toReceiver.empty()) {
@@ -326,6 +330,20 @@ TEST(StreamWithAnswers, FivePercentLossDeliversNearlyEveryFrame) {
             << " Nacks, " << two.sender.resent << " fragments sent again\n";
   EXPECT_LE(one.delivered, 6u) << "one way, a lost fragment loses the frame";
   EXPECT_GE(two.delivered, 59u) << "with answers, at most one frame of 60 is lost";
+}
+
+// 20% loss both ways: the reports raise the parity (to about 45% of each
+// block's fragments), which rebuilds most losses at once; the Nacks fetch the rest.
+TEST(StreamWithAnswers, TwentyPercentLossIsRebuiltFromParity) {
+  const Outcome o = runThroughLink(LinkSpec::parse("loss=20%,seed=8"),
+                                   LinkSpec::parse("loss=20%,seed=9"), 90, true);
+  expectAccounted(o);
+  std::cout << "[ figure   ] 20% loss both ways, 90 frames: " << o.delivered << " delivered; "
+            << o.sender.parity << " parity shards sent, " << o.stats.fragmentsRebuilt
+            << " fragments rebuilt, " << o.stats.nacksSent << " Nacks, " << o.sender.resent
+            << " fragments sent again, " << o.stats.reportsSent << " reports\n";
+  EXPECT_GT(o.stats.fragmentsRebuilt, 0u);
+  EXPECT_GE(o.delivered, 81u) << "at least 90%";
 }
 
 TEST(StreamWithAnswers, BurstyLossIsAnsweredToo) {

@@ -77,12 +77,12 @@ TEST(ArrivalClock, AFrameWhoseFragmentsWaitedThroughAStallIsKept) {
   ASSERT_EQ(parts.size(), 3u);
   ArrivalClock clock;
   Reassembler reassembler({.maxInFlight = 8, .timeout_ns = 1000 * kMs});
-  EXPECT_FALSE(reassembler.add(parts[0], clock.arrival(5 * kMs, 0, std::nullopt).mono_ns));
+  EXPECT_TRUE(reassembler.add(parts[0], clock.arrival(5 * kMs, 0, std::nullopt).mono_ns).empty());
   clock.blocked(1200 * kMs);
-  EXPECT_FALSE(reassembler.add(parts[1], clock.arrival(1206 * kMs, 0, std::nullopt).mono_ns));
-  const auto frame = reassembler.add(parts[2], clock.arrival(1207 * kMs, 0, std::nullopt).mono_ns);
-  ASSERT_TRUE(frame);
-  EXPECT_EQ(frame->bytes, jpeg);
+  EXPECT_TRUE(reassembler.add(parts[1], clock.arrival(1206 * kMs, 0, std::nullopt).mono_ns).empty());
+  const auto ready = reassembler.add(parts[2], clock.arrival(1207 * kMs, 0, std::nullopt).mono_ns);
+  ASSERT_EQ(ready.size(), 1u);
+  EXPECT_EQ(ready[0].bytes, jpeg);
   EXPECT_EQ(reassembler.dropped(FrameDrop::Timeout), 0u);
 }
 

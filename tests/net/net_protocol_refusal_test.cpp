@@ -101,17 +101,17 @@ TEST(NetProtocol, WrongMagicVersionOrTypeIsNamed) {
     bad[i] ^= 0x20;
     EXPECT_EQ(causes(rejectOf(resealed(bad), kNoKey)), "bad_magic") << i;
   }
-  for (std::uint8_t version : {0, 1, 3, 255}) {
+  for (std::uint8_t version : {0, 1, 2, 4, 255}) {
     Bytes bad = d;
     bad[4] = version;
     EXPECT_EQ(causes(rejectOf(resealed(bad), kNoKey)), "bad_version") << int(version);
   }
-  Bytes v1 = d;
-  v1[4] = 1;  // a sender of protocol version 1: refused, and said so
-  EXPECT_NE(decode(resealed(v1), kNoKey)
-                .detail.find("protocol version 1; this receiver speaks version 2"),
+  Bytes v2 = d;
+  v2[4] = 2;  // a sender of protocol version 2 (no answers, no parity): refused, and said so
+  EXPECT_NE(decode(resealed(v2), kNoKey)
+                .detail.find("protocol version 2; this receiver speaks version 3"),
             std::string::npos);
-  for (std::uint8_t type : {0, 7, 255}) {  // 1..4 go to the receiver, 5 and 6 (answers) back
+  for (std::uint8_t type : {0, 9, 255}) {  // 1..4 and 8 go to the receiver, 5..7 (answers) back
     Bytes bad = d;
     bad[5] = type;
     EXPECT_EQ(causes(rejectOf(resealed(bad), kNoKey)), "bad_type") << int(type);

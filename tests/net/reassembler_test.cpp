@@ -43,7 +43,7 @@ std::vector<FrameItem> addAll(Reassembler& r, const std::vector<Fragment>& fragm
                               std::int64_t now_ns = 0) {
   std::vector<FrameItem> out;
   for (const Fragment& f : fragments) {
-    if (auto item = r.add(f, now_ns)) out.push_back(std::move(*item));
+    for (FrameItem& item : r.add(f, now_ns)) out.push_back(std::move(item));
   }
   return out;
 }
@@ -57,9 +57,10 @@ TEST(Reassembler, AnyOrderGivesTheExactBytes) {
     std::vector<Fragment> order = frame->parts;
     std::shuffle(order.begin(), order.end(), rng);
     for (std::size_t i = 0; i < order.size(); ++i) {
-      auto item = r.add(order[i], 0);
-      ASSERT_EQ(item.has_value(), i + 1 == order.size()) << "frame " << id << " fragment " << i;
-      if (!item) continue;
+      const std::vector<FrameItem> ready = r.add(order[i], 0);
+      ASSERT_EQ(ready.size(), i + 1 == order.size() ? 1u : 0u) << "frame " << id << " fragment " << i;
+      if (ready.empty()) continue;
+      const FrameItem* item = &ready[0];
       EXPECT_EQ(item->frameId, id);
       EXPECT_EQ(item->capture_ns, frame->parts[0].capture_ns);
       EXPECT_EQ(item->bytes, frame->bytes);
@@ -106,7 +107,7 @@ TEST(Reassembler, MissingFragmentTimesOutAfterTheTimeout) {
   EXPECT_EQ(r.dropped(FrameDrop::Timeout), 1u);
   EXPECT_EQ(r.inFlight(), 0u);
   // Its straggler comes too late to make a frame of it.
-  EXPECT_FALSE(r.add(missing, 1000 + params.timeout_ns + 2));
+  EXPECT_TRUE(r.add(missing, 1000 + params.timeout_ns + 2).empty());
   EXPECT_EQ(r.staleFragments(), 1u);
   EXPECT_EQ(r.completed(), 0u);
 }
@@ -188,7 +189,7 @@ TEST(Reassembler, NewerCompleteFrameEvictsOlderIncompleteOnes) {
   EXPECT_EQ(out[0].frameId, 1u);
   EXPECT_EQ(r.dropped(FrameDrop::Evicted), 1u);
   EXPECT_EQ(r.inFlight(), 0u);
-  EXPECT_FALSE(r.add(older->parts.back(), 0)) << "handed on out of order";
+  EXPECT_TRUE(r.add(older->parts.back(), 0).empty()) << "handed on out of order";
 }
 
 TEST(Reassembler, CorruptedFragmentPayloadIsBadCrc) {
@@ -245,13 +246,13 @@ TEST(Reassembler, FragmentsHoldingMoreThanTheFrameAreInconsistent) {
   f.offset = 0;
   f.data = data;
   Reassembler r;
-  EXPECT_FALSE(r.add(f, 0));
+  EXPECT_TRUE(r.add(f, 0).empty());
   f.index = 1;  // the same bytes again, under another index
-  EXPECT_FALSE(r.add(f, 0));
+  EXPECT_TRUE(r.add(f, 0).empty());
   EXPECT_EQ(r.dropped(FrameDrop::Inconsistent), 1u);
   EXPECT_EQ(r.bytesInFlight(), 0u);
   f.index = 2;
-  EXPECT_FALSE(r.add(f, 0)) << "a frame of one fragment's bytes in three";
+  EXPECT_TRUE(r.add(f, 0).empty()) << "a frame of one fragment's bytes in three";
   EXPECT_EQ(r.completed(), 0u);
 }
 
