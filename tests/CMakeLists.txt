@@ -148,6 +148,13 @@ add_test(NAME live.keyed_sender_that_cannot_be_bound
           $<TARGET_FILE:microsnap-send> ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt/mav0/cam0/data
           57619 ${CMAKE_CURRENT_BINARY_DIR}/live_unbound)
 set_tests_properties(live.keyed_sender_that_cannot_be_bound PROPERTIES TIMEOUT 90)
+# The real programs through `microsnap relay` at 5% loss each way: every frame
+# accounted for, none corrupted, and the answers (binding, reports, parity) at work.
+add_test(NAME live.through_a_lossy_relay
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/live_lossy_relay.sh $<TARGET_FILE:microsnap>
+          $<TARGET_FILE:microsnap-send> ${PROJECT_SOURCE_DIR}/assets/scripts/pivot.msnap
+          57621 57622 ${CMAKE_CURRENT_BINARY_DIR}/live_lossy_relay)
+set_tests_properties(live.through_a_lossy_relay PROPERTIES TIMEOUT 120)
 add_test(NAME send.needs_one_source
   COMMAND sh -c "$<TARGET_FILE:microsnap-send> --to 127.0.0.1:5600; test $? -eq 2")
 set_tests_properties(send.needs_one_source PROPERTIES

@@ -19,9 +19,11 @@
 #include <thread>
 
 #include "app/cli/cli.h"
+#include "app/cli/link_options.h"
 #include "app/report/statistics.h"
 #include "net/handoff_queue.h"
 #include "net/link_relay.h"
+#include "net/rate_control.h"
 #include "net/receiver.h"
 #include "net/sender.h"
 
@@ -40,7 +42,11 @@ struct NetBenchParams {
   int jpegQuality = 95;
   std::size_t queueFrames = 4;  // as microsnap live
   bool answers = true;          // the receiver's Nacks and the sender's retransmission
+  net::RateControl::Params rate;  // parity and rate adaptation (adaptive by default)
 };
+
+// The stream's JPEGs at each of the rate control's quality steps.
+using JpegLadder = std::vector<std::vector<Bytes>>;
 
 double millisecondsBetween(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -150,13 +156,17 @@ net::Hello benchHello(const NetBenchParams& p) {
 
 struct StreamSent {
   std::uint64_t frames = 0, gyroReadings = 0, datagrams = 0;
+  std::uint64_t captured = 0, skipped = 0;  // frames the camera made; left out by the rate control
+  double jpegBytes = 0;                     // of the frames sent
+  int lowestQuality = 100, finalQuality = 100, finalRateDivisor = 1;
   double wall_s = 0;
 };
 
 // The camera: a frame every 1/frameRate s, the gyro readings due by then
 // before it, a hello once a second, a bye at the end.
-StreamSent sendStream(net::Sender& sender, const NetBenchParams& p, const std::vector<Bytes>& jpegs,
+StreamSent sendStream(net::Sender& sender, const NetBenchParams& p, const JpegLadder& ladder,
                       Clock::time_point start) {
+  StreamSent s;
   const auto framePeriod = std::chrono::duration<double>(1.0 / p.frameRate_hz);
   const auto frames = static_cast<std::uint64_t>(p.seconds * p.frameRate_hz);
   std::uint64_t gyroSent = 0;
@@ -166,7 +176,10 @@ StreamSent sendStream(net::Sender& sender, const NetBenchParams& p, const std::v
     const auto due = start + std::chrono::duration_cast<Clock::duration>(framePeriod * i);
     std::this_thread::sleep_until(due);
     const double t_s = secondsBetween(start, Clock::now());
-    if (i % static_cast<std::uint64_t>(std::max(1.0, p.frameRate_hz)) == 0) {
+    // Once a second, and (answers on) with every frame until the receiver has
+    // answered: a lost hello would lose every frame up to the next.
+    if (i % static_cast<std::uint64_t>(std::max(1.0, p.frameRate_hz)) == 0 ||
+        (p.answers && !sender.heard())) {
       sender.hello(benchHello(p));
     }
     std::vector<net::GyroReading> gyro;
@@ -176,14 +189,28 @@ StreamSent sendStream(net::Sender& sender, const NetBenchParams& p, const std::v
       gyro.push_back({t_ns, {rate(rng), rate(rng), rate(rng)}});
     }
     if (!gyro.empty()) sender.gyro(gyro);
-    sender.frame(jpegs[i % jpegs.size()], static_cast<std::int64_t>(t_s * 1e9));
+    // As microsnap-send does: the quality step and the frame rate the
+    // receiver's reports call for.
+    const net::RateState rate = sender.rate();
+    const int quality = net::RateControl::qualityAt(p.jpegQuality, rate.qualityStep);
+    s.lowestQuality = std::min(s.lowestQuality, quality);
+    s.finalQuality = quality;
+    s.finalRateDivisor = rate.rateDivisor;
+    if (i % static_cast<std::uint64_t>(rate.rateDivisor) != 0) {
+      ++s.skipped;
+      continue;
+    }
+    const std::vector<Bytes>& jpegs = ladder[static_cast<std::size_t>(rate.qualityStep)];
+    const Bytes& jpeg = jpegs[i % jpegs.size()];
+    s.jpegBytes += static_cast<double>(jpeg.size());
+    ++s.frames;
+    sender.frame(jpeg, static_cast<std::int64_t>(t_s * 1e9));
   }
-  StreamSent s;
   s.wall_s = secondsBetween(start, Clock::now());
   // Two frame periods for the last frames' answers before the bye ends the session.
   std::this_thread::sleep_for(std::chrono::duration<double>(2.0 / p.frameRate_hz));
   sender.bye();
-  s.frames = frames;
+  s.captured = frames;
   s.gyroReadings = gyroSent;
   s.datagrams = sender.stats().datagrams;
   return s;
@@ -195,7 +222,7 @@ struct PhaseResult {
   Consumed consumed;
   std::uint64_t floodSent = 0;
   double floodWall_s = 0;
-  std::uint64_t bytesSent = 0, resent = 0;  // by the stream's sender
+  std::uint64_t bytesSent = 0, resent = 0, parity = 0, reports = 0;  // by the stream's sender
   std::optional<net::LinkModel::Counts> link;
   std::uint64_t linkBytesDelivered = 0;
 };
@@ -218,7 +245,7 @@ void settle(const net::Receiver& receiver) {
 }
 
 // `link` (may be null): the stream goes through an in-process LinkRelay.
-PhaseResult runPhase(const NetBenchParams& p, const std::vector<Bytes>& jpegs, bool flooded,
+PhaseResult runPhase(const NetBenchParams& p, const JpegLadder& jpegs, bool flooded,
                      const net::LinkSpec* link = nullptr) {
   net::HandoffQueue queue(p.queueFrames, net::HandoffQueue::Policy::NewestWins);
   net::ReceiverConfig config;
@@ -237,6 +264,10 @@ PhaseResult runPhase(const NetBenchParams& p, const std::vector<Bytes>& jpegs, b
     flooder = std::thread([&] { r.floodSent = flood(receiver.port(), p.floodRate_hz, floodStop); });
   }
   net::Sender sender("127.0.0.1", receiver.port(), {});
+  net::RateControl::Params rate = p.rate;
+  // One way, nothing reports on the link: "auto" parity is none.
+  if (!p.answers && rate.fec == net::RateControl::Fec::Adaptive) rate.fec = net::RateControl::Fec::Off;
+  sender.setRateControl(rate);
   // Through the link: the stream's datagrams via the relay to the receiver
   // from the relay's own socket, and the receiver's answers (to that socket)
   // back through the same link's model, seeded apart, to the sender.
@@ -261,6 +292,8 @@ PhaseResult runPhase(const NetBenchParams& p, const std::vector<Bytes>& jpegs, b
   if (relay) relay->flush();
   r.bytesSent = sender.stats().bytes;
   r.resent = sender.stats().resent;
+  r.parity = sender.stats().parity;
+  r.reports = sender.stats().reports;
   floodStop = true;
   if (flooder.joinable()) flooder.join();
   r.floodWall_s = secondsBetween(floodStart, Clock::now());
@@ -320,16 +353,17 @@ std::string phaseJson(const PhaseResult& r, bool flooded) {
 
 // A phase through the lossy link: frames delivered, their latency (and what
 // the link added to the clean run's), and the bytes it cost.
-std::string linkPhaseJson(const PhaseResult& r, const PhaseResult& clean, double jpegBytes) {
+std::string linkPhaseJson(const PhaseResult& r, const PhaseResult& clean) {
   const net::ReceiverStats& s = r.stats;
   const double middle = median(r.consumed.latency_ms);
   const double cleanMiddle = median(clean.consumed.latency_ms);
   const double payload =
-      static_cast<double>(r.sent.frames) * jpegBytes +
+      r.sent.jpegBytes +
       static_cast<double>(r.sent.gyroReadings) * static_cast<double>(net::kGyroSampleBytes);
   std::ostringstream o;
   o.precision(4);
-  o << "{\"frames_sent\": " << r.sent.frames << ", \"frames_complete\": " << s.framesComplete
+  o << "{\"frames_captured\": " << r.sent.captured << ", \"frames_skipped\": " << r.sent.skipped
+    << ", \"frames_sent\": " << r.sent.frames << ", \"frames_complete\": " << s.framesComplete
     << ", \"delivered\": "
     << ratio(static_cast<double>(std::min<std::uint64_t>(s.framesComplete, r.sent.frames)),
              static_cast<double>(r.sent.frames))
@@ -341,13 +375,22 @@ std::string linkPhaseJson(const PhaseResult& r, const PhaseResult& clean, double
     << ", \"p95\": " << percentile(r.consumed.latency_ms, 0.95) << "}"
     << ", \"added_latency_ms\": {\"median\": " << middle - cleanMiddle << ", \"p95\": "
     << percentile(r.consumed.latency_ms, 0.95) - percentile(clean.consumed.latency_ms, 0.95)
-    << "}, \"datagrams_sent\": " << r.sent.datagrams;
+    << "}, \"frames_dropped\": {";
+  for (std::size_t i = 0; i < s.framesDropped.size(); ++i) {
+    o << (i ? ", " : "") << "\"" << net::frameDropName(static_cast<net::FrameDrop>(i))
+      << "\": " << s.framesDropped[i];
+  }
+  o << "}, \"frames_unseen\": " << s.framesUnseen << ", \"datagrams_sent\": " << r.sent.datagrams;
   if (r.link) {
     o << ", \"datagrams_lost\": " << r.link->lost << ", \"loss_bursts\": " << r.link->bursts
       << ", \"datagrams_duplicated\": " << r.link->duplicated
       << ", \"bytes_on_air\": " << r.linkBytesDelivered;
   }
   o << ", \"nacks\": " << s.nacksSent << ", \"resent\": " << r.resent
+    << ", \"parity_sent\": " << r.parity << ", \"fragments_rebuilt\": " << s.fragmentsRebuilt
+    << ", \"reports\": " << r.reports << ", \"quality\": {\"lowest\": " << r.sent.lowestQuality
+    << ", \"final\": " << r.sent.finalQuality << "}, \"rate_divisor_final\": "
+    << r.sent.finalRateDivisor
     << ", \"bytes_sent\": " << r.bytesSent
     << ", \"overhead\": " << ratio(static_cast<double>(r.bytesSent), payload) - 1 << "}";
   return o.str();
@@ -365,13 +408,15 @@ constexpr const char* kSweep[] = {"none", "loss=1%", "loss=5%", "loss=2%,burst=5
 }  // namespace
 
 int runNetBench(const std::vector<std::string>& args) {
-  const Options o("microsnap bench net", args, {"seconds", "flood-rate", "quality", "link"},
-                  {"sweep", "one-way"});
+  const Options o("microsnap bench net", args, {"seconds", "flood-rate", "quality", "link", "fec"},
+                  {"sweep", "one-way", "no-adapt"});
   NetBenchParams p;
   p.seconds = o.real("seconds", p.seconds, 1.0, 3600.0);
   p.floodRate_hz = o.integer("flood-rate", p.floodRate_hz, 0, 10'000'000);
   p.jpegQuality = o.integer("quality", p.jpegQuality, 10, 100);
   p.answers = !o.flag("one-way");
+  p.rate = fecOption(o, "microsnap bench net");
+  p.rate.adaptRate = !o.flag("no-adapt");
   std::vector<net::LinkSpec> links;
   if (o.has("link")) {
     try {
@@ -383,14 +428,19 @@ int runNetBench(const std::vector<std::string>& args) {
   if (o.flag("sweep")) {
     for (const char* spec : kSweep) links.push_back(net::LinkSpec::parse(spec));
   }
-  const auto jpegs = makeJpegs(8, p.jpegQuality);
+  JpegLadder jpegs;
+  for (int step = 0; step <= net::RateControl::kQualitySteps; ++step) {
+    jpegs.push_back(makeJpegs(8, net::RateControl::qualityAt(p.jpegQuality, step)));
+  }
   const PhaseResult clean = runPhase(p, jpegs, false);
   std::ostringstream out;
   out.precision(4);
   out << "{\"transport\": \"udp loopback\", \"seconds\": " << p.seconds
       << ", \"frame_rate_hz\": " << p.frameRate_hz << ", \"gyro_rate_hz\": " << p.gyroRate_hz
       << ", \"jpeg\": \"640x480 q" << p.jpegQuality
-      << "\", \"jpeg_bytes_mean\": " << meanBytes(jpegs)
+      << "\", \"jpeg_bytes_mean\": " << meanBytes(jpegs[0])
+      << ", \"jpeg_bytes_mean_lowest_quality\": " << meanBytes(jpegs.back())
+      << ", \"fec\": \"" << fecText(p.rate) << "\", \"adapt\": " << (p.rate.adaptRate ? "true" : "false")
       << ", \"hardware_threads\": " << std::thread::hardware_concurrency()
       << ", \"answers\": " << (p.answers ? "true" : "false")
       << ", \"clean\": " << phaseJson(clean, false);
@@ -404,7 +454,7 @@ int runNetBench(const std::vector<std::string>& args) {
     for (std::size_t i = 0; i < links.size(); ++i) {
       const PhaseResult r = runPhase(p, jpegs, false, &links[i]);
       out << (i ? ", " : "") << "{\"spec\": \"" << links[i].toString()
-          << "\", \"result\": " << linkPhaseJson(r, clean, meanBytes(jpegs)) << "}";
+          << "\", \"result\": " << linkPhaseJson(r, clean) << "}";
     }
     out << "]";
   }

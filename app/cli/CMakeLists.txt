@@ -1,7 +1,7 @@
 # Command-line options (a library the sender and the commands share), the
 # commands, and the two executables.
 find_package(CLI11 2 REQUIRED CONFIG)  # Debian: libcli11-dev (header-only)
-add_library(microsnap_options STATIC cli.cpp stream_options.cpp usurf_options.cpp)
+add_library(microsnap_options STATIC cli.cpp link_options.cpp stream_options.cpp usurf_options.cpp)
 microsnap_expose(microsnap_options app/cli)
 target_compile_definitions(microsnap_options PRIVATE
   MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
@@ -10,7 +10,8 @@ target_link_libraries(microsnap_options
   PRIVATE CLI11::CLI11 microsnap_warnings)
 
 add_library(microsnap_commands STATIC
-  headless_command.cpp live_command.cpp replay_command.cpp send_command.cpp usage.cpp)
+  headless_command.cpp live_command.cpp relay_command.cpp replay_command.cpp send_command.cpp
+  usage.cpp)
 set_target_properties(microsnap_commands PROPERTIES UNITY_BUILD ${MICROSNAP_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
 microsnap_expose(microsnap_commands app/cli)
 target_compile_definitions(microsnap_commands PRIVATE

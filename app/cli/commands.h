@@ -35,6 +35,9 @@ int runHeadless(const std::vector<std::string>& args);
 // microsnap live: receive a sender's UDP stream and map it (docs/PROTOCOL.md).
 int runLive(const std::vector<std::string>& args);
 
+// microsnap relay: a UDP relay through a lossy link (net/link_proxy.h).
+int runRelay(const std::vector<std::string>& args);
+
 // microsnap replay DIR: a recording (EuRoC/ASL layout) through the same processing.
 int runReplay(const std::vector<std::string>& args);
 

@@ -1,9 +1,11 @@
 // microsnap-send's command line.
 #include <unistd.h>
 
+#include <cmath>
 #include <iostream>
 
 #include "app/cli/cli.h"
+#include "app/cli/link_options.h"
 #include "app/send/send.h"
 #include "net/address.h"
 #include "net/limits.h"
@@ -38,7 +40,14 @@ Options:
   --name NAME           the sender's name in its hello (microsnap-send)
   --max-frames N        stop after N frames
   --one-way             do not read the receiver's answers (by default the fragments
-                        its Nacks name are sent again, each at most three times)
+                        its Nacks name are sent again, each at most three times, and
+                        its reports set the parity, the JPEG quality and frame rate)
+  --fec auto|off|N%     Reed-Solomon parity per block of each frame's fragments:
+                        auto follows the receiver's reports (none on a clean link, up
+                        to 60% at heavy loss); N% is fixed (for --one-way links)
+  --no-adapt            keep --quality and the frame rate whatever the reports say
+                        (by default loss above 10% or queueing above 100 ms lowers
+                        the quality 15 points a second, 4 steps, then the frame rate)
   --quiet               no progress line
 )";
 
@@ -108,10 +117,12 @@ int runSendCommand(const std::vector<std::string>& args) {
   try {
     const Options o("microsnap-send", args,
                     {"script", "camera", "video", "images", "recording", "to", "key-file",
-                     "quality", "fps", "speed", "size", "hfov", "name", "max-frames"},
-                    {"quiet", "one-way"});
+                     "quality", "fps", "speed", "size", "hfov", "name", "max-frames", "fec"},
+                    {"quiet", "one-way", "no-adapt"});
     config = configFrom(o);
     config.answers = !o.flag("one-way");
+    config.rate = fecOption(o, "microsnap-send");
+    config.rate.adaptRate = !o.flag("no-adapt");
     quiet = o.flag("quiet");
   } catch (const UsageError& e) {
     std::cerr << "error: " << e.what() << "\n\n" << kSendUsage;
@@ -125,8 +136,14 @@ int runSendCommand(const std::vector<std::string>& args) {
     const SendReport r = runSend(config, nullptr, [&](const SendReport& p) {
       if (!quiet && tty) {
         std::cerr << "\rsent " << p.frames << " frames, " << p.gyro << " gyro readings, "
-                  << p.net.datagrams << " datagrams in " << static_cast<int>(p.seconds) << " s   "
-                  << std::flush;
+                  << p.net.datagrams << " datagrams in " << static_cast<int>(p.seconds) << " s";
+        if (p.rate.reports > 0) {
+          std::cerr << "; link " << static_cast<int>(std::lround(100 * p.rate.loss)) << "% lost, "
+                    << static_cast<int>(std::lround(p.rate.delay_ms)) << " ms queued: quality "
+                    << p.quality << ", 1 frame in " << p.rate.rateDivisor << ", parity "
+                    << static_cast<int>(std::lround(100 * p.rate.parity)) << "%";
+        }
+        std::cerr << "   " << std::flush;
       }
     });
     if (!quiet && tty) std::cerr << "\n";
@@ -138,7 +155,9 @@ int runSendCommand(const std::vector<std::string>& args) {
                 << " s to " << config.host << ":" << config.port;
       if (config.answers) {
         std::cerr << "; " << r.net.nacks << " Nacks answered, " << r.net.resent
-                  << " fragments sent again";
+                  << " fragments sent again, " << r.net.parity << " parity shards; "
+                  << r.net.reports << " reports, " << r.rateSkipped
+                  << " frames left out by the rate control, last quality " << r.quality;
       }
       std::cerr << "\n";
     }

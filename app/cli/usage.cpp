@@ -27,17 +27,26 @@ Commands:
   replay DIR [--fast | --speed X] [--start S] [--target AZ,EL] ...
                         a recording in the EuRoC/ASL layout (ours or a public EuRoC
                         sequence) through the same processing, with a progress bar
+  relay [--listen [HOST:]PORT] [--to HOST:PORT] [--link SPEC] [--back SPEC] [--seconds S]
+                        a UDP relay through a lossy link: what comes to --listen
+                        (127.0.0.1:5601) goes on to --to (127.0.0.1:5600) lost,
+                        delayed or reordered as SPEC says (as bench net's --link), the
+                        answers back through --back (default: SPEC, seeded apart);
+                        counts as JSON at Ctrl-C or after S seconds
   bench features        speed and quality of U-SURF beside OpenCV's ORB, as JSON
   bench pipeline [--panorama FILE] [--seconds S] [--prior-nodes N] [--route dijkstra|astar]
                         frames per second of the whole stage on a pivot, as JSON
   bench route [--nodes N] [--queries Q] [--neighbours K (12: ~14 arcs per node)]
                         route time on synthetic view graphs, Dijkstra and A*, as JSON
   bench net [--seconds S] [--flood-rate N] [--quality Q] [--link SPEC] [--sweep]
+            [--one-way] [--fec auto|off|N%] [--no-adapt]
                         the stream on loopback: 30 fps of ~110 kB JPEG + 200 Hz gyro,
                         loss and the receiver thread's CPU share, clean and under a flood;
                         through a lossy link SPEC ("loss=2%,burst=5,delay=20ms,jitter=5ms,
                         dup=1%,reorder=1%,seed=1"), or --sweep: none, 1%, 5%, 2% in
-                        bursts of 5, 20%: frames delivered, latency, bytes sent
+                        bursts of 5, 20%: frames delivered, latency, bytes sent, with
+                        the answers (nacks, reports), parity and rate adaptation of
+                        microsnap-send unless turned off
   bench ui [--frames N] [--script FILE] [--repeat N]
                         the window's frame time with 4k and 100k nodes, and the
                         processing rate with the window open against headless

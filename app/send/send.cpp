@@ -67,9 +67,10 @@ net::Hello streamHello(const net::Hello& source, const cv::Size& out, const Send
 // The frame as the stream carries it: a gray JPEG of the stream size, passed
 // on unchanged when it is one already (our own recordings', the sender's
 // own sources'); false when it is no image.
-bool toStream(std::vector<std::uint8_t>& bytes, const cv::Size& out, int quality) {
+bool toStream(std::vector<std::uint8_t>& bytes, const cv::Size& out, int quality, bool reencode) {
   const ImageHeader h = readImageHeader(bytes);
-  if (h.format == ImageFormat::Jpeg && h.gray && h.width == out.width && h.height == out.height) {
+  if (!reencode && h.format == ImageFormat::Jpeg && h.gray && h.width == out.width &&
+      h.height == out.height) {
     return true;
   }
   const cv::Mat image = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
@@ -95,6 +96,10 @@ SendReport runSend(const SendConfig& config, net::Sender* sender,
   if (!sender) {
     own = std::make_unique<net::Sender>(config.host, config.port, config.key);
     sender = own.get();
+    net::RateControl::Params rate = config.rate;
+    // One way, nothing reports on the link: "auto" parity is none.
+    if (!config.answers && rate.fec == net::RateControl::Fec::Adaptive) rate.fec = net::RateControl::Fec::Off;
+    own->setRateControl(rate);
     if (config.answers) own->listenForAnswers();
   }
   const int quality = config.quality > 0 ? config.quality : 90;
@@ -109,6 +114,7 @@ SendReport runSend(const SendConfig& config, net::Sender* sender,
   cv::Size out;
   double interval_s = 0;
   std::vector<net::GyroReading> gyro;  // readings up to the next frame, sent with it
+  int framesSeen = 0;
   auto sendGyro = [&] {
     if (gyro.empty() || !shift_ns) return;
     for (net::GyroReading& r : gyro) r.t_ns += *shift_ns;
@@ -144,7 +150,14 @@ SendReport runSend(const SendConfig& config, net::Sender* sender,
     }
     auto& f = std::get<net::FrameItem>(*item);
     if (!hello) continue;  // every source says hello first
-    if (!toStream(f.bytes, out, quality)) {
+    // What the receiver's reports call for: every n-th frame, at a lower quality.
+    report.rate = sender->rate();
+    if (framesSeen++ % report.rate.rateDivisor != 0) {
+      ++report.rateSkipped;
+      continue;
+    }
+    const int adapted = net::RateControl::qualityAt(quality, report.rate.qualityStep);
+    if (!toStream(f.bytes, out, adapted, adapted != quality)) {
       report.problems.push_back(f.source + ": not a decodable image; skipped");
       ++report.skipped;
       continue;
@@ -163,7 +176,10 @@ SendReport runSend(const SendConfig& config, net::Sender* sender,
       }
     }
     pacer.waitFor(source->secondsOf(f.capture_ns));
-    if (Clock::now() - lastHello >= std::chrono::duration<double>(config.heartbeat_s)) {
+    // Once a heartbeat, and (answers on) with every frame until the receiver
+    // has answered: a lost hello would lose every frame up to the next.
+    if (Clock::now() - lastHello >= std::chrono::duration<double>(config.heartbeat_s) ||
+        (config.answers && !sender->heard())) {
       sender->hello(*hello);
       lastHello = Clock::now();
     }
@@ -173,6 +189,7 @@ SendReport runSend(const SendConfig& config, net::Sender* sender,
     sender->frame(f.bytes, f.capture_ns + *shift_ns,
                   std::chrono::nanoseconds(static_cast<std::int64_t>(0.25e9 * interval_s)));
     ++report.frames;
+    report.quality = adapted;
     report.net = sender->stats();
     report.seconds = std::chrono::duration<double>(Clock::now() - wallStart).count();
     if (progress) progress(report);
@@ -187,6 +204,7 @@ SendReport runSend(const SendConfig& config, net::Sender* sender,
   if (config.answers) std::this_thread::sleep_for(std::chrono::milliseconds(40));
   sender->bye();
   report.net = sender->stats();
+  report.rate = sender->rate();
   report.seconds = std::chrono::duration<double>(Clock::now() - wallStart).count();
   return report;
 }

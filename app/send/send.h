@@ -36,11 +36,18 @@ struct SendConfig {
   // Read the receiver's answers and send again what its Nacks name; false:
   // the one-way stream of a sender that cannot receive.
   bool answers = true;
+  // Parity with each frame (adaptive by default) and, from the receiver's
+  // reports, the JPEG quality and frame rate lowered while the link loses or
+  // queues (net/rate_control.h).
+  net::RateControl::Params rate;
 };
 
 struct SendReport {
   int frames = 0;         // sent
   int skipped = 0;        // unreadable images, script-dropped frames
+  int rateSkipped = 0;    // left out while the rate control lowered the frame rate
+  int quality = 0;        // the JPEG quality of the last frame sent
+  net::RateState rate;    // where the rate control stands
   std::int64_t gyro = 0;  // readings sent
   bool hasGyro = false;
   net::SenderStats net;
