@@ -142,14 +142,31 @@ void ReceiverCore::report(std::int64_t mono_ns) {
   h.sent_ns = mono_ns;
   answers_(encode(h, r, bound_ ? boundKey_ : config_.key), *senderAddress_);
   ++stats_.reportsSent;
-  const std::uint64_t newly = r.expected - std::min<std::uint64_t>(r.expected, lastReportExpected_);
-  const std::uint64_t gapped = r.gaps - std::min<std::uint64_t>(r.gaps, lastReportGaps_);
-  if (newly > 0) stats_.linkLoss = static_cast<double>(gapped) / static_cast<double>(newly);
+  // The Source panel's figures: over the last kShownIntervals reports (a
+  // second), so that 24 fps in 200 ms windows does not read as 20 or 25.
+  Interval now;
+  now.datagrams = r.expected - std::min<std::uint64_t>(r.expected, lastReportExpected_);
+  now.gaps = r.gaps - std::min<std::uint64_t>(r.gaps, lastReportGaps_);
+  now.frames = intervalFrames_;
+  now.frameBytes = intervalFrameBytes_;
+  now.seconds = seconds;
+  shown_.push_back(now);
+  if (shown_.size() > kShownIntervals) shown_.pop_front();
+  Interval sum;
+  for (const Interval& i : shown_) {
+    sum.datagrams += i.datagrams;
+    sum.gaps += i.gaps;
+    sum.frames += i.frames;
+    sum.frameBytes += i.frameBytes;
+    sum.seconds += i.seconds;
+  }
+  if (sum.datagrams > 0) {
+    stats_.linkLoss = static_cast<double>(sum.gaps) / static_cast<double>(sum.datagrams);
+  }
   stats_.linkDelay_ms = static_cast<double>(r.delay_us) * 1e-3;
-  stats_.linkFrameRate_hz = seconds > 0 ? static_cast<double>(intervalFrames_) / seconds : 0.0;
-  stats_.linkFrameBytes = intervalFrames_ > 0 ? static_cast<double>(intervalFrameBytes_) /
-                                                    static_cast<double>(intervalFrames_)
-                                              : 0.0;
+  stats_.linkFrameRate_hz = sum.seconds > 0 ? static_cast<double>(sum.frames) / sum.seconds : 0.0;
+  stats_.linkFrameBytes =
+      sum.frames > 0 ? static_cast<double>(sum.frameBytes) / static_cast<double>(sum.frames) : 0.0;
   lastReportExpected_ = r.expected;
   lastReportGaps_ = r.gaps;
   intervalDelays_ns_.clear();

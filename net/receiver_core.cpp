@@ -182,6 +182,7 @@ void ReceiverCore::startSession(const Header& header, const PeerAddress& from, c
   leastDelay_ns_.reset();
   intervalDelays_ns_.clear();
   intervalFrames_ = intervalFrameBytes_ = 0;
+  shown_.clear();
   // The first report is due at once: it tells the sender its hello came.
   lastReport_ns_ = saturatingSub(at.mono_ns, kReportInterval_ns);
   frameProgress_ns_ = gyroProgress_ns_ = at.mono_ns;

@@ -178,6 +178,12 @@ class ReceiverCore {
   std::vector<std::int64_t> intervalDelays_ns_;
   std::uint64_t intervalFrames_ = 0, intervalFrameBytes_ = 0;
   std::uint64_t lastReportExpected_ = 0, lastReportGaps_ = 0;
+  struct Interval {
+    std::uint64_t datagrams = 0, gaps = 0, frames = 0, frameBytes = 0;
+    double seconds = 0;
+  };
+  static constexpr std::size_t kShownIntervals = 5;
+  std::deque<Interval> shown_;  // the last reports' intervals, for the stats' link figures
   std::int64_t lastReport_ns_ = 0;
   // Arrival of the session's start or last frame handed on, and last reading:
   // how far a bye's counts may plausibly be ahead of what arrived.

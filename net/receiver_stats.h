@@ -50,10 +50,11 @@ struct ReceiverStats {
   // Forward error correction: parity shards taken, fragments rebuilt from
   // them, and shards that came for frames already complete (or given up).
   std::uint64_t parityShards = 0, fragmentsRebuilt = 0, parityUnneeded = 0;
-  // Reports sent to the sender, and what the last one measured over its
-  // interval: the link's loss before repair (sequence gaps of datagrams
-  // expected), the queueing delay, and the frames that came complete (their
-  // rate and mean size show how the sender adapts its stream).
+  // Reports sent to the sender, and what the last ones measured over the
+  // last second (five reports): the link's loss before repair (sequence gaps
+  // of datagrams expected), the queueing delay (the last report's), and the
+  // frames that came complete (their rate and mean size show how the sender
+  // adapts its stream).
   std::uint64_t reportsSent = 0;
   double linkLoss = 0, linkDelay_ms = 0, linkFrameRate_hz = 0, linkFrameBytes = 0;
   double nominalFrameRate_hz = 0;  // the hello's (0: it gave none)

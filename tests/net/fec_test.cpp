@@ -455,7 +455,7 @@ TEST(ReceiverCoreReports, CountTheGapsBeforeRepairAndTheQueueingDelay) {
   EXPECT_EQ(reports[1].framesComplete, 0u);
   const ReceiverStats st = core.stats();
   EXPECT_EQ(st.reportsSent, 2u);
-  EXPECT_NEAR(st.linkLoss, 6.0 / 99.0, 1e-9) << "the interval's: 6 gaps in 99 new datagrams";
+  EXPECT_NEAR(st.linkLoss, 6.0 / 100.0, 1e-9) << "over the last second's reports: 6 gaps in 100 datagrams";
   EXPECT_NEAR(st.linkDelay_ms, 5.0, 1e-9);
 }
 
