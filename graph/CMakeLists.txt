@@ -6,8 +6,10 @@ add_library(microsnap_graph STATIC
   orientation_tracker.cpp
   param_table.cpp
   route.cpp
-  view_graph.cpp)
+  view_graph.cpp
+  vision_rotation.cpp)
 microsnap_expose(microsnap_graph graph)
+find_package(opengv REQUIRED CONFIG)  # Debian: libopengv-dev (rotation-only RANSAC)
 target_link_libraries(microsnap_graph
   PUBLIC microsnap_features lemon_graph Eigen3::Eigen
-  PRIVATE microsnap_warnings)
+  PRIVATE opengv microsnap_warnings)

@@ -20,7 +20,7 @@ jobs=$(nproc 2>/dev/null || echo 2)
 
 packages=(g++ cmake make pkg-config libopencv-dev liblemon-dev libeigen3-dev libgtest-dev
   libbenchmark-dev libboost-dev libssl-dev libimgui-dev libglfw3-dev libgl-dev libgl1-mesa-dri
-  libturbojpeg0-dev nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libisal-dev xvfb xauth)
+  libturbojpeg0-dev nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libisal-dev libopengv-dev xvfb xauth)
 test_packages=(clang libclang-rt-14-dev jq)  # the test command: libFuzzer for a short fuzz, jq for the shell tests' JSON
 
 install_missing() {
@@ -90,7 +90,7 @@ echo "== the tests under the sanitizers ($(elapsed))"
 # here); under the sanitizers they would cost minutes and find nothing new.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-asan" --output-on-failure -j "$jobs" \
-  -E '^(headless\.(pivot|handheld|aliased|aliased-guard-only|featureless_gap)|live\.send_live_record_replay_match_headless)$'
+  -E '^(headless\.(pivot|handheld|aliased|aliased-guard-only|featureless_gap|pivot-vision|handheld-vision)|live\.send_live_record_replay_match_headless)$'
 
 
 echo "== libFuzzer: 10 s per target from the seed corpus (tests/fuzz/) ($(elapsed))"

@@ -69,6 +69,7 @@ int runPipelineBench(const std::vector<std::string>& args) {
       << (pipelineAtScale.empty() ? 0.0 : 1000.0 / median(pipelineAtScale))
       << ", \"median_ms\": {\"decode\": " << med(&StageTimes::decode_ms)
       << ", \"features\": " << med(&StageTimes::features_ms)
+      << ", \"vision\": " << med(&StageTimes::vision_ms)
       << ", \"persistence\": " << med(&StageTimes::persistence_ms)
       << ", \"matching\": " << med(&StageTimes::matching_ms)
       << ", \"insertion\": " << med(&StageTimes::insertion_ms)

@@ -39,6 +39,11 @@ Pipeline::Pipeline(const features::PinholeCamera& camera, const PipelineParams& 
     throw std::invalid_argument(why);
   }
   stage_.addPriorNodes(params_.priorNodes, params_.stage.seed + 7);
+  // Without a gyroscope, the orientation comes from vision: frame to frame.
+  if (!(origin.gyroRate_hz > 0)) {
+    vision_.emplace(camera_);
+    visionOrientation_ = origin.start.normalized();
+  }
 }
 
 std::string Pipeline::problemWith(const features::PinholeCamera& camera,
@@ -186,10 +191,23 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
   graph::FrameInput in;
   in.frame = f.index;
   in.t_ns = t_ns;
-  in.cameraToWorld = graph::toMatx(tracker_.orientationAt(t_ns));
-  f.cameraToWorld = in.cameraToWorld;
   usurf_.detectAndCompute(image, cv::noArray(), in.keypoints, in.descriptors);
   f.ms.features_ms = msSince(t0);
+  if (vision_) {
+    // The turn since the previous frame, measured on the features; when it
+    // cannot be (too few matches: a featureless or blurred view), the
+    // orientation is held and the frame says why.
+    const auto t1 = Clock::now();
+    f.vision = vision_->next(in.keypoints, in.descriptors);
+    if (f.vision->ok) {
+      visionOrientation_ = (visionOrientation_ * f.vision->previousFromCurrent).normalized();
+    }
+    in.cameraToWorld = graph::toMatx(visionOrientation_);
+    f.ms.vision_ms = msSince(t1);
+  } else {
+    in.cameraToWorld = graph::toMatx(tracker_.orientationAt(t_ns));
+  }
+  f.cameraToWorld = in.cameraToWorld;
   f.report = stage_.process(in);
   f.ms.persistence_ms = f.report.persistence_ms;
   f.ms.matching_ms = f.report.matching_ms;

@@ -19,6 +19,7 @@
 #include "graph/orientation_tracker.h"
 #include "graph/param_table.h"
 #include "graph/route.h"
+#include "graph/vision_rotation.h"
 
 namespace microsnap::app {
 
@@ -46,10 +47,11 @@ std::span<const graph::ParamRow<PipelineParams>> pipelineParamTable();
 std::string parametersHelp();
 
 struct StageTimes {
-  double render_ms = 0, decode_ms = 0, features_ms = 0, persistence_ms = 0, matching_ms = 0,
-         insertion_ms = 0, route_ms = 0;
+  double render_ms = 0, decode_ms = 0, features_ms = 0, vision_ms = 0, persistence_ms = 0,
+         matching_ms = 0, insertion_ms = 0, route_ms = 0;
   [[nodiscard]] double pipeline_ms() const {  // what a live frame costs: not the rendering
-    return decode_ms + features_ms + persistence_ms + matching_ms + insertion_ms + route_ms;
+    return decode_ms + features_ms + vision_ms + persistence_ms + matching_ms + insertion_ms +
+           route_ms;
   }
 };
 
@@ -64,7 +66,10 @@ struct StreamOrigin {
 struct PipelineFrame {
   graph::FrameIndex index = 0;  // from the timestamps: lost frames leave gaps
   std::int64_t t_ns = 0;
-  cv::Matx33d cameraToWorld;            // the gyro's estimate used for this frame
+  cv::Matx33d cameraToWorld;            // the orientation estimate used for this frame
+  // Without a gyroscope: the rotation vision measured since the previous
+  // frame (not ok: the orientation was held).
+  std::optional<graph::VisionRotation> vision;
   bool gyroGap = false;                 // readings were missing since the previous frame
   cv::Mat image;                        // the gray frame the features were found in
   std::vector<cv::KeyPoint> keypoints;  // U-SURF's, indexed by the report's observations
@@ -158,6 +163,8 @@ class Pipeline {
   [[nodiscard]] std::int64_t gyroRejected() const { return tracker_.outOfOrderSamples(); }
   // Gaps longer than kMaxBridge_s (counted in gyroGaps too), and readings refused.
   [[nodiscard]] std::int64_t gyroUnbridged() const { return gyroUnbridged_; }
+  // Whether the orientation comes from vision (the stream has no gyroscope).
+  [[nodiscard]] bool visionOrientation() const { return vision_.has_value(); }
   // Readings integrated into no frame yet (bounded: see OrientationTracker::kMaxPending).
   [[nodiscard]] std::size_t gyroPending() const { return tracker_.pendingSamples(); }
   [[nodiscard]] std::int64_t gyroImplausible() const { return gyroImplausible_; }
@@ -171,6 +178,9 @@ class Pipeline {
   PipelineParams params_;
   StreamOrigin origin_;
   graph::OrientationTracker tracker_;
+  // Without a gyroscope: the orientation from frame-to-frame vision.
+  std::optional<graph::VisionRotationEstimator> vision_;
+  Eigen::Quaterniond visionOrientation_ = Eigen::Quaterniond::Identity();
   features::Usurf usurf_;
   graph::MicrosnapshotStage stage_;
   graph::RoutePlanner planner_;

@@ -37,6 +37,10 @@ const char* kindName(Expectation::Kind k) {
       return "loop_closed";
     case Expectation::Kind::NoFalseClosures:
       return "no_false_closures";
+    case Expectation::Kind::RouteErrorBelow:
+      return "route_error";
+    case Expectation::Kind::OrientationErrorBelow:
+      return "orientation_error";
   }
   return "?";
 }
@@ -143,6 +147,8 @@ class Experiment {
     f.ms = frame.ms;
     f.ms.render_ms = items_.render_ms();
     f.orientationError_deg = angleBetween(frame.cameraToWorld, features::cameraToWorld(truthNow));
+    orientationErrorSum_ += f.orientationError_deg;
+    s_.orientationErrorMax_deg = std::max(s_.orientationErrorMax_deg, f.orientationError_deg);
     score(pipeline.camera(), frame.keypoints, truthNow, f);
     route(truthNow, f);
     f.nodes = frame.nodes;
@@ -230,15 +236,20 @@ class Experiment {
     s_.heuristicScale = graph().heuristicScale();
     s_.graphDigest = graphDigest(graph());
     s_.routeErrorMean_deg = s_.routeFrames > 0 ? errorSum_ / s_.routeFrames : 0.0;
+    s_.orientationErrorMean_deg = s_.frames > 0 ? orientationErrorSum_ / s_.frames : 0.0;
     auto med = [&](double StageTimes::*m) {
       std::vector<double> v;
       for (const StageTimes& st : times_) v.push_back(st.*m);
       return median(v);
     };
-    s_.medianMs = {med(&StageTimes::render_ms),   med(&StageTimes::decode_ms),
-                   med(&StageTimes::features_ms), med(&StageTimes::persistence_ms),
-                   med(&StageTimes::matching_ms), med(&StageTimes::insertion_ms),
-                   med(&StageTimes::route_ms)};
+    s_.medianMs = {.render_ms = med(&StageTimes::render_ms),
+                   .decode_ms = med(&StageTimes::decode_ms),
+                   .features_ms = med(&StageTimes::features_ms),
+                   .vision_ms = med(&StageTimes::vision_ms),
+                   .persistence_ms = med(&StageTimes::persistence_ms),
+                   .matching_ms = med(&StageTimes::matching_ms),
+                   .insertion_ms = med(&StageTimes::insertion_ms),
+                   .route_ms = med(&StageTimes::route_ms)};
     for (const Expectation& e : script_.expectations) s_.expectations.push_back(evaluate(e));
   }
 
@@ -274,6 +285,20 @@ class Experiment {
         r.detail = std::to_string(s_.falseClosures) + " false closures of " +
                    std::to_string(s_.closuresAccepted) + " accepted";
         break;
+      case Expectation::Kind::RouteErrorBelow:
+        r.passed = s_.routeFrames > 0 && s_.routeErrorMean_deg <= e.value_deg;
+        r.detail = s_.routeFrames > 0 ? "route error " + fmt(s_.routeErrorMean_deg) +
+                                            " deg on average over " +
+                                            std::to_string(s_.routeFrames) + " frames (at most " +
+                                            fmt(e.value_deg) + ")"
+                                      : "no frame had a route";
+        break;
+      case Expectation::Kind::OrientationErrorBelow:
+        r.passed = s_.frames > 0 && s_.orientationErrorMax_deg <= e.value_deg;
+        r.detail = "orientation error at most " + fmt(s_.orientationErrorMax_deg) +
+                   " deg (mean " + fmt(s_.orientationErrorMean_deg) + "; at most " +
+                   fmt(e.value_deg) + " expected)";
+        break;
     }
     return r;
   }
@@ -289,7 +314,7 @@ class Experiment {
   std::vector<StageTimes> times_;
   double previousNetYaw_ = 0.0;
   bool havePreviousRoute_ = false;
-  double errorSum_ = 0.0;
+  double errorSum_ = 0.0, orientationErrorSum_ = 0.0;
   std::vector<std::pair<double, FrameRecord>> atTimes_;  // first frame at each expectation time
 };
 
@@ -337,10 +362,13 @@ std::string summaryJson(const HeadlessScript& script, const ExperimentSummary& s
     << ", \"route_switch_at_deg\": " << s.routeSwitchAt_deg
     << ", \"route_error_mean_deg\": " << s.routeErrorMean_deg
     << ", \"route_error_max_deg\": " << s.routeErrorMax_deg
+    << ", \"orientation_error_mean_deg\": " << s.orientationErrorMean_deg
+    << ", \"orientation_error_max_deg\": " << s.orientationErrorMax_deg
     << ", \"route_frames\": " << s.routeFrames << ", \"heuristic_scale\": " << s.heuristicScale
     << ", \"graph_digest\": \"" << s.graphDigest << "\""
     << ", \"median_ms\": {\"render\": " << s.medianMs.render_ms
     << ", \"decode\": " << s.medianMs.decode_ms << ", \"features\": " << s.medianMs.features_ms
+    << ", \"vision\": " << s.medianMs.vision_ms
     << ", \"persistence\": " << s.medianMs.persistence_ms
     << ", \"matching\": " << s.medianMs.matching_ms
     << ", \"insertion\": " << s.medianMs.insertion_ms << ", \"route\": " << s.medianMs.route_ms

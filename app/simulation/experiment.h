@@ -28,7 +28,7 @@ struct FrameRecord {
   double t_s = 0;
   double yawTurned_deg = 0;  // by the true motion
   double trueYaw_deg = 0, truePitch_deg = 0;
-  double orientationError_deg = 0;  // gyro estimate against the truth
+  double orientationError_deg = 0;  // the orientation estimate (gyro or vision) against the truth
   PipelineFrame pipeline;           // what the shared pipeline made of the frame
   graph::FrameReport report;        // = pipeline.report
   int nodes = 0, arcs = 0;
@@ -55,6 +55,8 @@ struct ExperimentSummary {
   double routeSwitchAt_deg = -1;       // yaw turned when the route jumped to the short way
   double routeErrorMean_deg = 0, routeErrorMax_deg = 0;
   int routeFrames = 0;
+  // The orientation estimate (gyro or vision) against the truth, over the frames.
+  double orientationErrorMean_deg = 0, orientationErrorMax_deg = 0;
   double heuristicScale = 1.0;
   std::string graphDigest;  // equal for equal graphs (see app/pipeline.h)
   StageTimes medianMs;

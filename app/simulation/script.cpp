@@ -36,6 +36,9 @@ double HeadlessScript::duration_s() const {
 
 namespace {
 
+constexpr const char* kExpectKinds =
+    "route_rotation, loop_closed, no_false_closures, route_error or orientation_error";
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // An interval of allowed values; open or closed at each end.
@@ -281,8 +284,14 @@ class Parser {
   }
 
   void gyro(Line& line) {
-    if (line.args() == 0) line.fail("expected the sample rate in Hz, then options");
+    if (line.args() == 0) line.fail("expected the sample rate in Hz, then options, or none");
     GyroModel& g = script_.gyro;
+    if (line.arg(0) == "none") {  // a camera without a gyroscope: vision gives the orientation
+      if (line.args() > 1) line.fail("none takes no options");
+      g = GyroModel{};
+      g.rate_hz = 0;
+      return;
+    }
     g.rate_hz = line.real(0, "rate", {0.0, 10000.0, true, false});
     std::set<std::string> seen;
     for (std::size_t i = 1; i < line.args();) {
@@ -387,7 +396,7 @@ class Parser {
   }
 
   void expect(Line& line) {
-    if (line.args() == 0) line.fail("expected route_rotation, loop_closed or no_false_closures");
+    if (line.args() == 0) line.fail("expected " + std::string(kExpectKinds));
     const std::string& kind = line.arg(0);
     line.setSubject("expect " + kind);
     Expectation e{.line = line.number()};
@@ -405,9 +414,14 @@ class Parser {
     } else if (kind == "no_false_closures") {
       requireShape(line, line.args() == 1, "(nothing more)");
       e.kind = Expectation::Kind::NoFalseClosures;
+    } else if (kind == "route_error" || kind == "orientation_error") {
+      requireShape(line, line.args() == 3 && line.arg(1) == "below", "below DEG");
+      e.kind = kind == "route_error" ? Expectation::Kind::RouteErrorBelow
+                                     : Expectation::Kind::OrientationErrorBelow;
+      e.value_deg = line.real(2, "error", {0.0, 360.0, true, false});
     } else {
       line.setSubject("expect");
-      line.fail("expected route_rotation, loop_closed or no_false_closures, got '" + kind + "'");
+      line.fail("expected " + std::string(kExpectKinds) + ", got '" + kind + "'");
     }
     script_.expectations.push_back(e);
   }

@@ -19,7 +19,7 @@ struct ScriptError : std::runtime_error {
 };
 
 struct GyroModel {
-  double rate_hz = 200.0;               // samples per second
+  double rate_hz = 200.0;               // samples per second; 0: no gyroscope (`gyro none`)
   double noise_deg_s = 0.0;             // white noise, standard deviation per axis
   cv::Vec3d bias_deg_s{0.0, 0.0, 0.0};  // constant, camera axes x (right), y (down), z (fwd)
   double scale = 1.0;                   // measured = scale * true + bias + noise
@@ -52,7 +52,9 @@ struct Expectation {
   enum class Kind {
     RouteRotation,   // the route's net yaw rotation at time at_s is value_deg +- tolerance_deg
     LoopClosedBy,    // a loop closure is accepted before the camera has turned value_deg in yaw
-    NoFalseClosures  // no accepted closure merges bearings more than 1 degree apart
+    NoFalseClosures,  // no accepted closure merges bearings more than 1 degree apart
+    RouteErrorBelow,  // the route's mean error against the true rotation is at most value_deg
+    OrientationErrorBelow  // the orientation estimate is never farther than value_deg from the truth
   };
   Kind kind = Kind::NoFalseClosures;
   double value_deg = 0.0;

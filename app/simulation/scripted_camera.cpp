@@ -30,7 +30,7 @@ std::optional<ScriptedCamera::Step> ScriptedCamera::next() {
   s.k = k_++;
   s.t_s = s.k / script_.fps;
   // The gyro keeps streaming whether or not the frame gets through.
-  s.gyro = simulateGyro(motion_, script_.gyro, lastGyro_s_, s.t_s, gyroRng_);
+  if (script_.gyro.rate_hz > 0) s.gyro = simulateGyro(motion_, script_.gyro, lastGyro_s_, s.t_s, gyroRng_);
   lastGyro_s_ = s.t_s;
   s.dropped = s.k > 0 && unit_(dropRng_) < script_.frameDropProbability;
   return s;

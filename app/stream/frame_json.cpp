@@ -12,6 +12,21 @@ void reportMembers(std::ostream& o, const PipelineFrame& f) {
     << ", \"refound\": " << r.refound << ", \"closures_accepted\": " << r.closuresAccepted
     << ", \"closures_rejected\": " << r.closuresRejected
     << ", \"closures_implausible\": " << r.closuresImplausible;
+  // A stream without a gyroscope: what vision measured of the turn since the
+  // previous frame (held: it could not, and why).
+  if (f.vision) {
+    const graph::VisionRotation& v = *f.vision;
+    o << ", \"vision\": {\"ok\": " << (v.ok ? "true" : "false") << ", \"matches\": " << v.matches
+      << ", \"inliers\": " << v.inliers;
+    if (v.ok) {
+      o << ", \"turn_deg\": " << features::radToDeg(v.previousFromCurrent.angularDistance(
+                                   Eigen::Quaterniond::Identity()))
+        << ", \"sigma_deg\": " << v.sigma_deg;
+    } else {
+      o << ", \"why\": " << jsonString(v.why);
+    }
+    o << "}";
+  }
 }
 
 void routeMember(std::ostream& o, const PipelineFrame& f, bool across,
@@ -36,6 +51,7 @@ void routeMember(std::ostream& o, const PipelineFrame& f, bool across,
 
 void stageTimesMember(std::ostream& o, const StageTimes& ms) {
   o << "\"ms\": {\"decode\": " << ms.decode_ms << ", \"features\": " << ms.features_ms
+    << ", \"vision\": " << ms.vision_ms
     << ", \"persistence\": " << ms.persistence_ms << ", \"matching\": " << ms.matching_ms
     << ", \"insertion\": " << ms.insertion_ms << ", \"route\": " << ms.route_ms << "}";
 }

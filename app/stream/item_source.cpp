@@ -62,7 +62,7 @@ std::vector<std::string> RecordingItems::status() const {
               std::to_string(skipped_) + " frames unreadable",
           r_.hasGyro() ? "gyro " + std::to_string(static_cast<int>(std::lround(r_.gyroRate_hz()))) +
                              " Hz, " + std::to_string(r_.gyro().size()) + " readings"
-                       : "no gyro: bearings are image-only"};
+                       : "no gyro: the orientation comes from vision"};
 }
 
 }  // namespace microsnap::app

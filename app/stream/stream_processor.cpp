@@ -130,7 +130,7 @@ void StreamProcessor::onHello(const net::HelloItem& item) {
   pipeline_->setTargetPlan(targets_);
   if (h.gyroRate_hz <= 0) {
     warn("sender '" + h.name + "' (" + item.sender +
-         ") has no gyroscope: the orientation stays at its start, bearings are image-only");
+         ") has no gyroscope: the orientation comes from vision, frame to frame");
   }
 }
 
@@ -169,6 +169,7 @@ void StreamProcessor::onFrame(const net::FrameItem& item) {
   if (f->gyroGap) ++counts_.gyroGapFrames;
   timeSums_.decode_ms += f->ms.decode_ms;
   timeSums_.features_ms += f->ms.features_ms;
+  timeSums_.vision_ms += f->ms.vision_ms;
   timeSums_.persistence_ms += f->ms.persistence_ms;
   timeSums_.matching_ms += f->ms.matching_ms;
   timeSums_.insertion_ms += f->ms.insertion_ms;
@@ -240,6 +241,7 @@ std::string StreamProcessor::summaryMembers() const {
   }
   o << ", \"mean_ms\": {\"decode\": " << timeSums_.decode_ms / n
     << ", \"features\": " << timeSums_.features_ms / n
+    << ", \"vision\": " << timeSums_.vision_ms / n
     << ", \"persistence\": " << timeSums_.persistence_ms / n
     << ", \"matching\": " << timeSums_.matching_ms / n
     << ", \"insertion\": " << timeSums_.insertion_ms / n

@@ -66,7 +66,7 @@ TEST(ScriptErrors, MissingArgument) {
   EXPECT_EQ(errorOfLine("start 10"),
             "scripts/test.msnap:3: start: expected 2 or 3 numbers (yaw, pitch[, roll]), got 1");
   EXPECT_EQ(errorOfLine("gyro"),
-            "scripts/test.msnap:3: gyro: expected the sample rate in Hz, then options");
+            "scripts/test.msnap:3: gyro: expected the sample rate in Hz, then options, or none");
   EXPECT_EQ(errorOfLine("gyro 200 bias 1 2"),
             "scripts/test.msnap:3: gyro: bias expects 3 numbers, got 2");
   EXPECT_EQ(errorOfLine("gyro 200 noise"),
@@ -86,8 +86,12 @@ TEST(ScriptErrors, MissingArgument) {
             "scripts/test.msnap:3: expect loop_closed: expected 'loop_closed by ANGLE', got "
             "'loop_closed 400'");
   EXPECT_EQ(errorOfLine("expect"),
-            "scripts/test.msnap:3: expect: expected route_rotation, "
-            "loop_closed or no_false_closures");
+            "scripts/test.msnap:3: expect: expected route_rotation, loop_closed, "
+            "no_false_closures, route_error or orientation_error");
+  EXPECT_EQ(errorOfLine("expect route_error 3"),
+            "scripts/test.msnap:3: expect route_error: expected 'route_error below DEG', got "
+            "'route_error 3'");
+  EXPECT_EQ(errorOfLine("gyro none noise 1"), "scripts/test.msnap:3: gyro: none takes no options");
   EXPECT_EQ(errorOfLine("param guardThreshold"),
             "scripts/test.msnap:3: param: expected 2 arguments (name, value), got 1");
   EXPECT_EQ(scriptErrorOf("panorama\nhold 1\n"),
@@ -202,8 +206,8 @@ TEST(ScriptErrors, MalformedTargetOrExpectKind) {
   EXPECT_EQ(errorOfLine("target landmark 3"),
             "scripts/test.msnap:3: target: expected 'bearing' or 'node', got 'landmark'");
   EXPECT_EQ(errorOfLine("expect closure"),
-            "scripts/test.msnap:3: expect: expected route_rotation, loop_closed or "
-            "no_false_closures, got 'closure'");
+            "scripts/test.msnap:3: expect: expected route_rotation, loop_closed, "
+            "no_false_closures, route_error or orientation_error, got 'closure'");
 }
 
 TEST(ScriptErrors, ParamNameMustBeIdentifierLike) {
