@@ -21,7 +21,8 @@ function(microsnap_layer_tests layer)
     MICROSNAP_TEST_PANORAMA="${PROJECT_SOURCE_DIR}/assets/pannellum/examplepano_4096x2048.jpg"
     MICROSNAP_TEST_EUROC="${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt"
     MICROSNAP_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts"
-    MICROSNAP_TEST_DOCS="${PROJECT_SOURCE_DIR}/docs")
+    MICROSNAP_TEST_DOCS="${PROJECT_SOURCE_DIR}/docs"
+    MICROSNAP_TEST_ASSETS="${PROJECT_SOURCE_DIR}/assets")
   set_target_properties(${target} PROPERTIES UNITY_BUILD ${MICROSNAP_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60)
 endfunction()
