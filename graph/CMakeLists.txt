@@ -1,6 +1,7 @@
 # graph/: the view graph, the microsnapshot stage and routing.  features/ types only.
 add_library(microsnap_graph STATIC
   bearing_index.cpp
+  gyro_calibration.cpp
   microsnapshot.cpp
   microsnapshot_params.cpp
   orientation_tracker.cpp

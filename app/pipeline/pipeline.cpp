@@ -33,17 +33,18 @@ Pipeline::Pipeline(const features::PinholeCamera& camera, const PipelineParams& 
       params_(params),
       origin_(origin),
       tracker_(origin.start, origin.origin_ns),
+      rawTracker_(origin.start, origin.origin_ns),
       usurf_(params.usurf),
       stage_(camera, params.stage) {
   if (const std::string why = problemWith(camera, origin); !why.empty()) {
     throw std::invalid_argument(why);
   }
   stage_.addPriorNodes(params_.priorNodes, params_.stage.seed + 7);
-  // Without a gyroscope, the orientation comes from vision: frame to frame.
-  if (!(origin.gyroRate_hz > 0)) {
-    vision_.emplace(camera_);
-    visionOrientation_ = origin.start.normalized();
-  }
+  // Vision measures every frame's turn: without a gyroscope it gives the
+  // orientation; with one, the gyro's bias and scale are estimated from it.
+  vision_.emplace(camera_);
+  visionDrives_ = !(origin.gyroRate_hz > 0);
+  visionOrientation_ = origin.start.normalized();
 }
 
 std::string Pipeline::problemWith(const features::PinholeCamera& camera,
@@ -109,14 +110,14 @@ void Pipeline::addGyro(const graph::GyroSample& sample) {
         if (missing > 0) {
           graph::GyroSample bridge = *lastGyro_;
           bridge.t_ns = lastGyro_->t_ns + std::llround(static_cast<double>(missing) * period_ns);
-          tracker_.addGyro(bridge);
+          feedTrackers(bridge);
           gyroBridged_ += missing;
         }
       }
     }
   }
   if (!lastGyro_ || sample.t_ns > lastGyro_->t_ns) lastGyro_ = sample;
-  tracker_.addGyro(sample);
+  feedTrackers(sample);
   ++gyroReadings_;
 }
 
@@ -129,6 +130,11 @@ graph::FrameIndex Pipeline::indexFor(std::int64_t t_ns) {
   // A jittery clock may put two frames within one period: they still count as two.
   return lastFrame_ns_ ? lastIndex_ + std::max<graph::FrameIndex>(1, steps)
                        : std::max<graph::FrameIndex>(0, steps);
+}
+
+void Pipeline::feedTrackers(const graph::GyroSample& raw) {
+  rawTracker_.addGyro(raw);
+  tracker_.addGyro(calibration_.corrected(raw));
 }
 
 PipelineResult Pipeline::processEncoded(std::span<const std::uint8_t> bytes, std::int64_t t_ns) {
@@ -176,6 +182,7 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
   f.t_ns = t_ns;
   f.gyroGap = gapSinceFrame_;
   gapSinceFrame_ = false;
+  const std::optional<std::int64_t> previousFrame_ns = lastFrame_ns_;
   lastFrame_ns_ = t_ns;
   lastIndex_ = f.index;
 
@@ -193,18 +200,27 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
   in.t_ns = t_ns;
   usurf_.detectAndCompute(image, cv::noArray(), in.keypoints, in.descriptors);
   f.ms.features_ms = msSince(t0);
-  if (vision_) {
-    // The turn since the previous frame, measured on the features; when it
-    // cannot be (too few matches: a featureless or blurred view), the
-    // orientation is held and the frame says why.
-    const auto t1 = Clock::now();
-    f.vision = vision_->next(in.keypoints, in.descriptors);
+  // The turn since the previous frame, measured on the features.
+  const auto t1 = Clock::now();
+  f.vision = vision_->next(in.keypoints, in.descriptors);
+  f.ms.vision_ms = msSince(t1);
+  if (visionDrives_) {
+    // When vision cannot measure (too few matches: a featureless or blurred
+    // view), the orientation is held and the frame says why.
     if (f.vision->ok) {
       visionOrientation_ = (visionOrientation_ * f.vision->previousFromCurrent).normalized();
     }
     in.cameraToWorld = graph::toMatx(visionOrientation_);
-    f.ms.vision_ms = msSince(t1);
   } else {
+    // The raw gyro's turn over the same interval against vision's: the
+    // calibration's measure.  The orientation is the corrected readings'.
+    const Eigen::Quaterniond raw = rawTracker_.orientationAt(t_ns);
+    if (rawAtLastFrame_ && f.vision->ok && previousFrame_ns) {
+      calibration_.addInterval(rawAtLastFrame_->conjugate() * raw, f.vision->previousFromCurrent,
+                               graph::secondsBetween(*previousFrame_ns, t_ns));
+    }
+    rawAtLastFrame_ = raw;
+    f.gyroCalibration = calibration_.state();
     in.cameraToWorld = graph::toMatx(tracker_.orientationAt(t_ns));
   }
   f.cameraToWorld = in.cameraToWorld;

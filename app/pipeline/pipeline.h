@@ -16,6 +16,7 @@
 #include "features/camera_model.h"
 #include "features/usurf.h"
 #include "graph/microsnapshot.h"
+#include "graph/gyro_calibration.h"
 #include "graph/orientation_tracker.h"
 #include "graph/param_table.h"
 #include "graph/route.h"
@@ -67,9 +68,12 @@ struct PipelineFrame {
   graph::FrameIndex index = 0;  // from the timestamps: lost frames leave gaps
   std::int64_t t_ns = 0;
   cv::Matx33d cameraToWorld;            // the orientation estimate used for this frame
-  // Without a gyroscope: the rotation vision measured since the previous
-  // frame (not ok: the orientation was held).
+  // The rotation vision measured since the previous frame: without a
+  // gyroscope it gives the orientation (not ok: the orientation was held);
+  // with one it calibrates the gyro.
   std::optional<graph::VisionRotation> vision;
+  // With a gyroscope: its bias and scale as estimated so far (from vision).
+  std::optional<graph::GyroCalibrationState> gyroCalibration;
   bool gyroGap = false;                 // readings were missing since the previous frame
   cv::Mat image;                        // the gray frame the features were found in
   std::vector<cv::KeyPoint> keypoints;  // U-SURF's, indexed by the report's observations
@@ -164,7 +168,11 @@ class Pipeline {
   // Gaps longer than kMaxBridge_s (counted in gyroGaps too), and readings refused.
   [[nodiscard]] std::int64_t gyroUnbridged() const { return gyroUnbridged_; }
   // Whether the orientation comes from vision (the stream has no gyroscope).
-  [[nodiscard]] bool visionOrientation() const { return vision_.has_value(); }
+  [[nodiscard]] bool visionOrientation() const { return visionDrives_; }
+  // With a gyroscope: its bias and scale estimated from vision so far.
+  [[nodiscard]] const graph::GyroCalibrationState& gyroCalibration() const {
+    return calibration_.state();
+  }
   // Readings integrated into no frame yet (bounded: see OrientationTracker::kMaxPending).
   [[nodiscard]] std::size_t gyroPending() const { return tracker_.pendingSamples(); }
   [[nodiscard]] std::int64_t gyroImplausible() const { return gyroImplausible_; }
@@ -178,9 +186,16 @@ class Pipeline {
   PipelineParams params_;
   StreamOrigin origin_;
   graph::OrientationTracker tracker_;
-  // Without a gyroscope: the orientation from frame-to-frame vision.
+  // Frame-to-frame vision: without a gyroscope the orientation (visionDrives_),
+  // with one the measure its bias and scale are estimated from, on the raw
+  // readings' own integration (rawTracker_); tracker_ integrates them corrected.
   std::optional<graph::VisionRotationEstimator> vision_;
+  bool visionDrives_ = false;
   Eigen::Quaterniond visionOrientation_ = Eigen::Quaterniond::Identity();
+  graph::OrientationTracker rawTracker_;
+  graph::GyroCalibration calibration_;
+  std::optional<Eigen::Quaterniond> rawAtLastFrame_;
+  void feedTrackers(const graph::GyroSample& raw);
   features::Usurf usurf_;
   graph::MicrosnapshotStage stage_;
   graph::RoutePlanner planner_;

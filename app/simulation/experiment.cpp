@@ -237,6 +237,9 @@ class Experiment {
     s_.graphDigest = graphDigest(graph());
     s_.routeErrorMean_deg = s_.routeFrames > 0 ? errorSum_ / s_.routeFrames : 0.0;
     s_.orientationErrorMean_deg = s_.frames > 0 ? orientationErrorSum_ / s_.frames : 0.0;
+    if (!processor_.pipeline()->visionOrientation()) {
+      s_.gyroCalibration = processor_.pipeline()->gyroCalibration();
+    }
     auto med = [&](double StageTimes::*m) {
       std::vector<double> v;
       for (const StageTimes& st : times_) v.push_back(st.*m);
@@ -363,8 +366,15 @@ std::string summaryJson(const HeadlessScript& script, const ExperimentSummary& s
     << ", \"route_error_mean_deg\": " << s.routeErrorMean_deg
     << ", \"route_error_max_deg\": " << s.routeErrorMax_deg
     << ", \"orientation_error_mean_deg\": " << s.orientationErrorMean_deg
-    << ", \"orientation_error_max_deg\": " << s.orientationErrorMax_deg
-    << ", \"route_frames\": " << s.routeFrames << ", \"heuristic_scale\": " << s.heuristicScale
+    << ", \"orientation_error_max_deg\": " << s.orientationErrorMax_deg;
+  if (s.gyroCalibration) {
+    // The estimate, then the script's own gyro beside it.
+    gyroCalibrationMember(o, *s.gyroCalibration);
+    const GyroModel& g = script.gyro;
+    o << ", \"gyro_true\": {\"bias_deg_s\": [" << g.bias_deg_s[0] << ", " << g.bias_deg_s[1] << ", "
+      << g.bias_deg_s[2] << "], \"scale\": " << g.scale << "}";
+  }
+  o << ", \"route_frames\": " << s.routeFrames << ", \"heuristic_scale\": " << s.heuristicScale
     << ", \"graph_digest\": \"" << s.graphDigest << "\""
     << ", \"median_ms\": {\"render\": " << s.medianMs.render_ms
     << ", \"decode\": " << s.medianMs.decode_ms << ", \"features\": " << s.medianMs.features_ms

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,8 @@ struct ExperimentSummary {
   int routeFrames = 0;
   // The orientation estimate (gyro or vision) against the truth, over the frames.
   double orientationErrorMean_deg = 0, orientationErrorMax_deg = 0;
+  // With a gyro: its bias and scale as estimated from vision by the end.
+  std::optional<graph::GyroCalibrationState> gyroCalibration;
   double heuristicScale = 1.0;
   std::string graphDigest;  // equal for equal graphs (see app/pipeline.h)
   StageTimes medianMs;

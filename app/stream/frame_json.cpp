@@ -27,6 +27,15 @@ void reportMembers(std::ostream& o, const PipelineFrame& f) {
     }
     o << "}";
   }
+  if (f.gyroCalibration) gyroCalibrationMember(o, *f.gyroCalibration);
+}
+
+void gyroCalibrationMember(std::ostream& o, const graph::GyroCalibrationState& c) {
+  const Eigen::Vector3d b = c.bias_rad_s * (180.0 / features::kPi);
+  o << ", \"gyro_calibration\": {\"applied\": " << (c.applied ? "true" : "false")
+    << ", \"intervals\": " << c.intervals << ", \"bias_deg_s\": [" << b.x() << ", " << b.y()
+    << ", " << b.z() << "], \"scale\": [" << c.scale.x() << ", " << c.scale.y() << ", "
+    << c.scale.z() << "]}";
 }
 
 void routeMember(std::ostream& o, const PipelineFrame& f, bool across,

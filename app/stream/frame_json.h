@@ -11,8 +11,14 @@
 namespace microsnap::app {
 
 // "raw": ..., "persistent", "considered", "nodes", "arcs", "new", "continued",
-// "refound", "closures_accepted", "closures_rejected", "closures_implausible".
+// "refound", "closures_accepted", "closures_rejected", "closures_implausible",
+// and "vision" (what it measured of the turn) and, with a gyro,
+// "gyro_calibration".
 void reportMembers(std::ostream& o, const PipelineFrame& f);
+
+// ', "gyro_calibration": {"applied", "intervals", "bias_deg_s": [x, y, z],
+// "scale": [x, y, z]}' (camera axes: x right, y down, z forward).
+void gyroCalibrationMember(std::ostream& o, const graph::GyroCalibrationState& c);
 
 // "route": null, or the route to the frame's target: reachable or why not,
 // length, net rotation, hops, settled.  `across` adds "across_gap";
@@ -20,7 +26,7 @@ void reportMembers(std::ostream& o, const PipelineFrame& f);
 void routeMember(std::ostream& o, const PipelineFrame& f, bool across,
                  const std::function<void(std::ostream&)>& truth = {});
 
-// "ms": {"decode", "features", "persistence", "matching", "insertion", "route"}.
+// "ms": {"decode", "features", "vision", "persistence", "matching", "insertion", "route"}.
 void stageTimesMember(std::ostream& o, const StageTimes& ms);
 
 }  // namespace microsnap::app

@@ -233,7 +233,9 @@ std::string StreamProcessor::summaryMembers() const {
       << ", \"gyro_bridged\": " << pipeline_->gyroBridged()
       << ", \"gyro_unbridged\": " << pipeline_->gyroUnbridged()
       << ", \"gyro_implausible\": " << pipeline_->gyroImplausible()
-      << ", \"gyro_rejected\": " << pipeline_->gyroRejected() << ", \"nodes\": " << g.nodeCount()
+      << ", \"gyro_rejected\": " << pipeline_->gyroRejected();
+    if (!pipeline_->visionOrientation()) gyroCalibrationMember(o, pipeline_->gyroCalibration());
+    o << ", \"nodes\": " << g.nodeCount()
       << ", \"arcs\": " << g.arcCount() << ", \"target\": " << pipeline_->target()
       << ", \"graph_digest\": \"" << graphDigest(g) << "\"";
   } else {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -28,6 +29,7 @@ double angleDeg(const cv::Matx33d& a, const cv::Matx33d& b) {
 struct Replayed {
   std::vector<cv::Matx33d> orientations;
   int visionOk = 0, frames = 0;
+  std::optional<graph::GyroCalibrationState> calibration;  // with the gyro: the last frame's
 };
 
 // The recording through the processing, its gyro kept or left out.
@@ -39,6 +41,7 @@ Replayed replay(bool withGyro) {
     run.orientations.push_back(f.cameraToWorld);
     ++run.frames;
     if (f.vision && f.vision->ok) ++run.visionOk;
+    run.calibration = f.gyroCalibration;
   });
   while (auto item = items.next()) {
     if (auto* h = std::get_if<net::HelloItem>(&*item); h && !withGyro) h->hello.gyroRate_hz = 0;
@@ -70,6 +73,14 @@ TEST(RealVision, OnRealFramesVisionSeesWhatTheImagesShowAndTheRawGyroDrifts) {
   EXPECT_LT(imageTurn_deg, 0.3);
   EXPECT_LT(std::abs(visionTurn - imageTurn_deg), 0.3) << "vision sees what the images show";
   EXPECT_GT(gyroTurn, 5.0) << "an uncalibrated gyro's bias, integrated";
+  // Vision measured that bias: its estimate is the raw gyro's drift rate.
+  ASSERT_TRUE(gyro.calibration);
+  const double seconds = 39 * 0.05;
+  const double biasEstimate = features::radToDeg(gyro.calibration->bias_rad_s.norm());
+  std::cout << "[ figure   ] real EuRoC gyro: bias estimated from vision " << biasEstimate
+            << " deg/s; the raw gyro drifted " << gyroTurn / seconds << " deg/s\n";
+  EXPECT_NEAR(biasEstimate, gyroTurn / seconds, 0.05 * gyroTurn / seconds);
+  EXPECT_FALSE(gyro.calibration->applied) << "39 intervals: fewer than it waits for";
 }
 
 }  // namespace

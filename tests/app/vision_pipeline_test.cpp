@@ -61,7 +61,7 @@ TEST(VisionPipeline, WithoutAGyroTheOrientationFollowsTheTurn) {
   EXPECT_LT(angleDeg(after->cameraToWorld, features::cameraToWorld(back)), 0.3);
 }
 
-TEST(VisionPipeline, WithAGyroVisionIsNotUsed) {
+TEST(VisionPipeline, WithAGyroVisionMeasuresButTheGyroDrives) {
   const PanoramaCamera& pano = test::bundledPanorama();
   StreamOrigin origin;
   origin.frameRate_hz = 24;
@@ -70,7 +70,9 @@ TEST(VisionPipeline, WithAGyroVisionIsNotUsed) {
   EXPECT_FALSE(p.visionOrientation());
   auto r = p.process(pano.render({}), 0);
   ASSERT_TRUE(r);
-  EXPECT_FALSE(r->vision);
+  EXPECT_TRUE(r->vision) << "vision measures the turn, to calibrate the gyro";
+  ASSERT_TRUE(r->gyroCalibration);
+  EXPECT_FALSE(r->gyroCalibration->applied) << "not before it has measured enough";
 }
 
 }  // namespace

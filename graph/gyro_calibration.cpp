@@ -1,0 +1,74 @@
+#include "graph/gyro_calibration.h"
+
+#include <cmath>
+
+#include "features/camera_model.h"
+
+namespace microsnap::graph {
+
+namespace {
+
+Eigen::Vector3d rotationVector(const Eigen::Quaterniond& q) {
+  const Eigen::AngleAxisd a(q.normalized());
+  return a.angle() * a.axis();
+}
+
+}  // namespace
+
+void GyroCalibration::addInterval(const Eigen::Quaterniond& gyro, const Eigen::Quaterniond& vision,
+                                  double dt_s) {
+  if (!(dt_s > 0) || !std::isfinite(dt_s)) return;
+  const Eigen::Vector3d g = rotationVector(gyro), v = rotationVector(vision);
+  if (!g.allFinite() || !v.allFinite()) return;
+  // A bias a few deg/s makes the raw gyro differ from vision by that much a
+  // second; more than the bound in one interval is a mismatch (vision wrong).
+  if (features::radToDeg((g - v).norm()) > params_.maxDisagreement_deg) {
+    ++state_.skipped;
+    return;
+  }
+  const double l = params_.forgetting;
+  vv_ = l * vv_ + v.cwiseProduct(v);
+  vt_ = l * vt_ + v * dt_s;
+  tt_ = l * tt_ + Eigen::Vector3d::Constant(dt_s * dt_s);
+  gv_ = l * gv_ + g.cwiseProduct(v);
+  gt_ = l * gt_ + g * dt_s;
+  turned_ += v.cwiseAbs();
+  ++state_.intervals;
+  solve();
+}
+
+void GyroCalibration::solve() {
+  for (int i = 0; i < 3; ++i) {
+    // Scale and bias part only where the turn rate varied: at a constant rate
+    // the two are one.  The normal equations' determinant relative to its
+    // terms is the rate's variance over its mean square; a tenth at least.
+    const bool scaleShows = features::radToDeg(turned_[i]) >= params_.minTurnForScale_deg;
+    const double det = vv_[i] * tt_[i] - vt_[i] * vt_[i];
+    if (scaleShows && tt_[i] > 0 && det > params_.minRateSpread * vv_[i] * tt_[i]) {
+      const double s = (gv_[i] * tt_[i] - gt_[i] * vt_[i]) / det;
+      const double b = (vv_[i] * gt_[i] - vt_[i] * gv_[i]) / det;
+      if (std::isfinite(s) && s > 0.5 && s < 2.0 && std::isfinite(b)) {
+        state_.scale[i] = s;
+        state_.bias_rad_s[i] = b;
+        state_.scaleFitted[static_cast<std::size_t>(i)] = true;
+        continue;
+      }
+    }
+    // The bias alone, with scale 1: g - v = b t.
+    if (tt_[i] > 0) {
+      state_.scale[i] = 1.0;
+      state_.bias_rad_s[i] = (gt_[i] - vt_[i]) / tt_[i];
+      state_.scaleFitted[static_cast<std::size_t>(i)] = false;
+    }
+  }
+  state_.applied = state_.intervals >= params_.minIntervals;
+}
+
+GyroSample GyroCalibration::corrected(const GyroSample& raw) const {
+  if (!state_.applied) return raw;
+  GyroSample out = raw;
+  out.rate_rad_s = (raw.rate_rad_s - state_.bias_rad_s).cwiseQuotient(state_.scale);
+  return out;
+}
+
+}  // namespace microsnap::graph
