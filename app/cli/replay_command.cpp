@@ -17,6 +17,7 @@
 #include "app/stream/queue_items.h"
 #include "app/stream/source_thread.h"
 #include "app/stream/stream_processor.h"
+#include "app/stream/truth_score.h"
 #include "app/window_session/ui_session.h"
 #include "net/handoff_queue.h"
 
@@ -102,6 +103,9 @@ int runReplay(const std::vector<std::string>& args) {
         if (progress) std::cerr << "\n";
         std::cerr << "warning: " << w << "\n";
       });
+  // A recording with ground truth: every frame's orientation scored.
+  TruthScore truth(items.recording());
+  processor.setFrameHook([&](const Pipeline&, const PipelineFrame& f) { truth.add(f); });
   const auto wallStart = Clock::now();
   {
     SourceThread reader(items, speed, queue);
@@ -132,7 +136,8 @@ int runReplay(const std::vector<std::string>& args) {
   std::cout << "{\"summary\": true, \"mode\": \"replay\", \"recording\": "
             << jsonString(items.recording().root()) << ", \"frames_listed\": " << framesListed
             << ", \"frames_unreadable\": " << items.skipped() << ", \"problems\": " << problems
-            << ", " << processor.summaryMembers() << ", \"wall_s\": " << wall_s
+            << ", " << processor.summaryMembers() << ", \"groundtruth\": " << truth.json()
+            << ", \"wall_s\": " << wall_s
             << ", \"fps\": " << (wall_s > 0 ? processor.counts().frames / wall_s : 0.0) << "}"
             << std::endl;
   const auto& c = processor.counts();

@@ -176,7 +176,56 @@ std::optional<GyroEntry> imuRow(const std::vector<std::string_view>& fields, std
   return entry;
 }
 
+std::optional<TruthEntry> truthRow(const std::vector<std::string_view>& fields, std::string& why) {
+  if (fields.size() != 8 && fields.size() != 17) {
+    why = "expected 'timestamp,px,py,pz,qw,qx,qy,qz[,v (3),b_w (3),b_a (3)]', got " +
+          std::to_string(fields.size()) + " field(s)";
+    return std::nullopt;
+  }
+  const std::optional<std::int64_t> t_ns = parseTimestamp(fields[0], why);
+  if (!t_ns) return std::nullopt;
+  std::array<double, 16> v{};
+  for (std::size_t i = 1; i < fields.size(); ++i) {
+    const std::optional<double> x = parseDouble(fields[i]);
+    if (!x) {
+      why = "field " + std::to_string(i + 1) + " " + excerpt(fields[i]) + " is not a finite number";
+      return std::nullopt;
+    }
+    v[i - 1] = *x;
+  }
+  Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+  if (std::abs(q.norm() - 1.0) > 0.01) {
+    why = "the quaternion's norm is " + std::to_string(q.norm()) + ", not 1";
+    return std::nullopt;
+  }
+  TruthEntry e{*t_ns, q.normalized(), std::nullopt, 0};
+  if (fields.size() == 17) {
+    const Eigen::Vector3d b(v[10], v[11], v[12]);
+    if (b.cwiseAbs().maxCoeff() > net::kMaxAngularRate_rad_s) {
+      why = "the gyro bias is not a rate within +-" + seconds(net::kMaxAngularRate_rad_s) + " rad/s";
+      return std::nullopt;
+    }
+    e.gyroBias_rad_s = b;
+  }
+  return e;
+}
+
 }  // namespace
+
+std::vector<TruthEntry> parseTruthCsv(std::string_view text, const std::string& path,
+                                      std::vector<std::string>& problems) {
+  std::vector<TruthEntry> truth;
+  forEachRow(text, path, kTruthHeader, {8, 17}, problems, [&](const auto& fields, int line) {
+    std::string why;
+    if (std::optional<TruthEntry> t = truthRow(fields, why)) {
+      t->line = line;
+      truth.push_back(*t);
+    } else {
+      problems.push_back(at(path, line) + ": " + why + "; line skipped");
+    }
+  });
+  return timeline(std::move(truth), path, problems);
+}
 
 std::vector<FrameEntry> parseCameraCsv(std::string_view text, const std::string& path,
                                        std::vector<std::string>& problems) {

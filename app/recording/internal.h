@@ -19,6 +19,9 @@ namespace microsnap::app::recording_detail {
 inline constexpr std::size_t kMaxYamlBytes = std::size_t{1} << 20;
 
 inline constexpr const char* kCameraHeader = "#timestamp [ns],filename";
+inline constexpr const char* kTruthHeader =
+    "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], "
+    "q_RS_z [], (v_RS_R, b_w_RS_S, b_a_RS_S)";
 inline constexpr const char* kImuHeader =
     "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
     "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]";

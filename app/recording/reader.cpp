@@ -1,4 +1,5 @@
 // Recording: a recording's files opened, checked and held for replay.
+#include <algorithm>
 #include <filesystem>
 
 #include "app/recording/internal.h"
@@ -32,6 +33,7 @@ Recording Recording::open(const std::string& dir) {
   recording.root_ = root.string();
   recording.readCamera((root / "cam0").string());
   recording.readImu((root / "imu0").string());
+  recording.readTruth((root / "state_groundtruth_estimate0").string());
   return recording;
 }
 
@@ -97,12 +99,11 @@ void Recording::readImu(const std::string& imu0) {
     return;
   }
   const cv::Matx33d R = imuToCamera(camera_.R_BS, imu.R_BS);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) imuToCamera_(r, c) = R(r, c);
+  }
   if (R != cv::Matx33d::eye()) {  // skipped for the identity: keeps even -0.0 bit-exact
-    Eigen::Matrix3d R_CI;
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) R_CI(r, c) = R(r, c);
-    }
-    for (GyroEntry& g : gyro_) g.rate_rad_s = R_CI * g.rate_rad_s;
+    for (GyroEntry& g : gyro_) g.rate_rad_s = imuToCamera_ * g.rate_rad_s;
   }
   gyroRate_hz_ = imu.rate_hz;
   if (gyroRate_hz_ == 0 && gyro_.size() > 1) {
@@ -133,6 +134,66 @@ std::optional<std::vector<std::uint8_t>> Recording::readFrame(std::size_t i,
     return std::nullopt;
   }
   return std::vector<std::uint8_t>(image.bytes->begin(), image.bytes->end());
+}
+
+// The truth is optional: a recording without it replays as before, one whose
+// file is broken loses it (said in problems()), never its frames.
+void Recording::readTruth(const std::string& folder) {
+  const std::string csvPath = folder + "/data.csv";
+  std::error_code ec;
+  if (!fs::exists(csvPath, ec)) return;
+  const net::FileRead csv = net::readRegularFile(csvPath, kMaxCsvBytes);
+  if (!csv.bytes) {
+    problems_.push_back(csvPath + ": " + csv.why + "; no ground truth");
+    return;
+  }
+  try {
+    truth_ = parseTruthCsv(*csv.bytes, csvPath, problems_);
+  } catch (const RecordingError& e) {
+    problems_.push_back(std::string(e.what()) + "; no ground truth");
+    return;
+  }
+  if (truth_.empty()) problems_.push_back(csvPath + ": no usable rows; no ground truth");
+}
+
+namespace {
+
+// The truth's rows around t_ns: the last at or before it and the next, when
+// both exist and neither is more than 50 ms away.
+std::optional<std::pair<std::size_t, double>> bracket(const std::vector<TruthEntry>& truth,
+                                                      std::int64_t t_ns) {
+  constexpr std::int64_t kNear_ns = 50'000'000;
+  const auto after = std::lower_bound(truth.begin(), truth.end(), t_ns,
+                                      [](const TruthEntry& e, std::int64_t t) { return e.t_ns < t; });
+  if (after == truth.end()) return std::nullopt;
+  if (after->t_ns == t_ns) return std::pair{static_cast<std::size_t>(after - truth.begin()), 0.0};
+  if (after == truth.begin()) return std::nullopt;
+  const auto before = std::prev(after);
+  if (t_ns - before->t_ns > kNear_ns || after->t_ns - t_ns > kNear_ns) return std::nullopt;
+  const double w = static_cast<double>(t_ns - before->t_ns) /
+                   static_cast<double>(after->t_ns - before->t_ns);
+  return std::pair{static_cast<std::size_t>(before - truth.begin()), w};
+}
+
+}  // namespace
+
+std::optional<Eigen::Quaterniond> Recording::trueCameraToWorld(std::int64_t t_ns) const {
+  const auto b = bracket(truth_, t_ns);
+  if (!b) return std::nullopt;
+  const auto [i, w] = *b;
+  Eigen::Quaterniond body = truth_[i].bodyToWorld;
+  if (w > 0) body = body.slerp(w, truth_[i + 1].bodyToWorld);
+  Eigen::Matrix3d R_BS;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) R_BS(r, c) = camera_.R_BS(r, c);
+  }
+  return (body * Eigen::Quaterniond(R_BS)).normalized();
+}
+
+std::optional<Eigen::Vector3d> Recording::trueGyroBias(std::int64_t t_ns) const {
+  const auto b = bracket(truth_, t_ns);
+  if (!b || !truth_[b->first].gyroBias_rad_s) return std::nullopt;
+  return imuToCamera_ * *truth_[b->first].gyroBias_rad_s;
 }
 
 }  // namespace microsnap::app

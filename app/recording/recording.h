@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 #include <cstdio>
@@ -68,6 +69,16 @@ struct GyroEntry {
   int line = 0;  // in imu0/data.csv, for messages
 };
 
+// One row of a recording's ground truth (state_groundtruth_estimate0/data.csv,
+// EuRoC's layout): the body's orientation in the world and, when the row has
+// them, the gyro's bias (the IMU frame's, rad/s).
+struct TruthEntry {
+  std::int64_t t_ns = 0;
+  Eigen::Quaterniond bodyToWorld = Eigen::Quaterniond::Identity();
+  std::optional<Eigen::Vector3d> gyroBias_rad_s;
+  int line = 0;
+};
+
 // In-memory parsers, used by Recording::open and by the fuzz target. A bad line is skipped with a
 // problem "PATH:LINE: what; line skipped" and the rest is kept; a final line without '\n' is the
 // trace of a killed writer and is skipped too. Timestamps must be positive, in int64, and strictly
@@ -82,6 +93,11 @@ std::vector<FrameEntry> parseCameraCsv(std::string_view text, const std::string&
 // Rates as in the file, in the IMU frame. Accelerometer fields may be empty or absent.
 std::vector<GyroEntry> parseImuCsv(std::string_view text, const std::string& path,
                                    std::vector<std::string>& problems);
+// Ground truth: timestamp, position (3), quaternion w x y z (its norm within
+// 1 +- 0.01, normalised), and optionally velocity, gyro bias and accelerometer
+// bias (17 columns in all).
+std::vector<TruthEntry> parseTruthCsv(std::string_view text, const std::string& path,
+                                      std::vector<std::string>& problems);
 CameraInfo parseCameraYaml(std::string_view text, const std::string& path,
                            std::vector<std::string>& problems);
 ImuInfo parseImuYaml(std::string_view text, const std::string& path,
@@ -111,6 +127,14 @@ class Recording {
   double gyroRate_hz() const { return gyroRate_hz_; }
   // Every skipped line or ignored value: "FILE:LINE: what" (FILE is the path).
   const std::vector<std::string>& problems() const { return problems_; }
+  // The ground truth, when the recording has state_groundtruth_estimate0/data.csv (EuRoC).
+  const std::vector<TruthEntry>& truth() const { return truth_; }
+  // The true camera-to-world rotation at t_ns: the truth's body orientation
+  // (interpolated between its rows) times the camera's T_BS; nullopt outside
+  // the truth's span or farther than 50 ms from a row.
+  std::optional<Eigen::Quaterniond> trueCameraToWorld(std::int64_t t_ns) const;
+  // The true gyro bias at t_ns in the camera frame, when the truth has it.
+  std::optional<Eigen::Vector3d> trueGyroBias(std::int64_t t_ns) const;
   // What is normal but worth saying: no imu0/, no imu0/sensor.yaml (identity T_BS assumed).
   const std::vector<std::string>& notes() const { return notes_; }
 
@@ -120,11 +144,14 @@ class Recording {
  private:
   void readCamera(const std::string& cam0);
   void readImu(const std::string& imu0);
+  void readTruth(const std::string& folder);
 
   std::string root_;
   CameraInfo camera_;
   std::vector<FrameEntry> frames_;
   std::vector<GyroEntry> gyro_;
+  std::vector<TruthEntry> truth_;
+  Eigen::Matrix3d imuToCamera_ = Eigen::Matrix3d::Identity();
   double gyroRate_hz_ = 0;
   std::vector<std::string> problems_;
   std::vector<std::string> notes_;

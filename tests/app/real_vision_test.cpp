@@ -6,6 +6,8 @@
 // gyro is uncalibrated: about 4.5 deg/s about one axis here).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <optional>
 #include <opencv2/imgcodecs.hpp>
@@ -14,6 +16,7 @@
 #include "app/recording/recording.h"
 #include "app/stream/item_source.h"
 #include "app/stream/stream_processor.h"
+#include "app/stream/truth_score.h"
 
 namespace microsnap::app {
 namespace {
@@ -32,9 +35,12 @@ struct Replayed {
   std::optional<graph::GyroCalibrationState> calibration;  // with the gyro: the last frame's
 };
 
-// The recording through the processing, its gyro kept or left out.
-Replayed replay(bool withGyro) {
-  RecordingItems items(Recording::open(kRealExcerpt));
+// The recording through the processing, its gyro kept or left out; scored
+// when `score` is given (as microsnap replay does).
+Replayed replay(bool withGyro, const std::string& dir = kRealExcerpt,
+                std::string* scoreJson = nullptr) {
+  RecordingItems items(Recording::open(dir));
+  TruthScore score(items.recording());
   StreamProcessor processor(PipelineParams{}, TargetPlan{}, {}, [](const std::string&) {});
   Replayed run;
   processor.setFrameHook([&](const Pipeline&, const PipelineFrame& f) {
@@ -42,12 +48,14 @@ Replayed replay(bool withGyro) {
     ++run.frames;
     if (f.vision && f.vision->ok) ++run.visionOk;
     run.calibration = f.gyroCalibration;
+    score.add(f);
   });
   while (auto item = items.next()) {
     if (auto* h = std::get_if<net::HelloItem>(&*item); h && !withGyro) h->hello.gyroRate_hz = 0;
     if (!withGyro && std::holds_alternative<net::GyroItem>(*item)) continue;
     if (!processor.consume(std::move(*item))) break;
   }
+  if (scoreJson) *scoreJson = score.json();
   return run;
 }
 
@@ -81,6 +89,54 @@ TEST(RealVision, OnRealFramesVisionSeesWhatTheImagesShowAndTheRawGyroDrifts) {
             << " deg/s; the raw gyro drifted " << gyroTurn / seconds << " deg/s\n";
   EXPECT_NEAR(biasEstimate, gyroTurn / seconds, 0.05 * gyroTurn / seconds);
   EXPECT_FALSE(gyro.calibration->applied) << "39 intervals: fewer than it waits for";
+}
+
+// The excerpt with a ground truth beside it: the vehicle stands (as its images
+// show), so the truth is one orientation throughout, and the gyro's bias is
+// given as EuRoC's truth files give it.  Replay scores the orientation
+// against it: vision's stays on the truth, the raw gyro's drifts by its bias.
+TEST(GroundTruth, ReplayScoresTheOrientationAgainstTheTruth) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "microsnap_truth_test";
+  fs::remove_all(dir);
+  fs::copy(kRealExcerpt, dir, fs::copy_options::recursive);
+  fs::create_directories(dir / "mav0" / "state_groundtruth_estimate0");
+  {
+    std::ofstream gt(dir / "mav0" / "state_groundtruth_estimate0" / "data.csv");
+    gt << "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], "
+          "q_RS_z [], v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], "
+          "b_w_RS_S_x [rad s^-1], b_w_RS_S_y [rad s^-1], b_w_RS_S_z [rad s^-1], "
+          "b_a_RS_S_x [m s^-2], b_a_RS_S_y [m s^-2], b_a_RS_S_z [m s^-2]\n";
+    for (std::int64_t t = 1403715273252142976; t <= 1403715275262142976; t += 5'000'000) {
+      gt << t << ",0,0,0,1,0,0,0,0,0,0,0,0,0.08,0,0,0\n";
+    }
+    gt << "1403715275262142977,0,0,0,2,0,0,0,0,0,0,0,0,0.08,0,0,0\n";  // not a rotation
+    gt << "1403715275262142978,0,0,0,nan,0,0,0\n";
+  }
+  const Recording r = Recording::open(dir.string());
+  ASSERT_EQ(r.truth().size(), 403u);
+  const auto& problems = r.problems();
+  EXPECT_TRUE(std::any_of(problems.begin(), problems.end(), [](const std::string& p) {
+    return p.find("data.csv:405: the quaternion's norm is 2.000000, not 1; line skipped") !=
+           std::string::npos;
+  }));
+  EXPECT_TRUE(std::any_of(problems.begin(), problems.end(), [](const std::string& p) {
+    return p.find("data.csv:406: field 5 'nan' is not a finite number") != std::string::npos;
+  }));
+  std::string visionScore, gyroScore;
+  replay(false, dir.string(), &visionScore);
+  replay(true, dir.string(), &gyroScore);
+  std::cout << "[ figure   ] scored against the truth: vision " << visionScore << "; raw gyro "
+            << gyroScore << "\n";
+  auto number = [](const std::string& json, const std::string& key) {
+    const auto at = json.find("\"" + key + "\": ");
+    return at == std::string::npos ? -1.0 : std::stod(json.substr(at + key.size() + 4));
+  };
+  EXPECT_EQ(number(visionScore, "frames_scored"), 40);
+  EXPECT_LT(number(visionScore, "orientation_error_max_deg"), 0.3);
+  EXPECT_NEAR(number(gyroScore, "orientation_error_final_deg"), 9.0, 0.3);
+  EXPECT_NEAR(number(gyroScore, "drift_deg_per_min"), 9.0 / 1.95 * 60, 15);
+  fs::remove_all(dir);
 }
 
 }  // namespace
