@@ -76,6 +76,11 @@ foreach(script pivot handheld aliased aliased-guard-only pivot-vision handheld-v
   add_test(NAME headless.${script}
     COMMAND microsnap headless ${PROJECT_SOURCE_DIR}/assets/scripts/${script}.msnap --quiet)
 endforeach()
+# Real frames replayed without their gyro: all 40 mapped with the orientation from vision.
+add_test(NAME replay.real_frames_without_their_gyro
+  COMMAND microsnap replay ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_2s --fast --quiet --no-gyro)
+set_tests_properties(replay.real_frames_without_their_gyro PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"frames\": 40, .*\"gyro_readings\": 0, ")
 # A featureless half second at 90 deg/s: the route carries on through the gap (gyro only).
 add_test(NAME headless.featureless_gap
   COMMAND microsnap headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/featureless.msnap --quiet)

@@ -51,7 +51,8 @@ int runReplay(const std::vector<std::string>& args) {
   valueOptions.insert(kStreamOptions.begin(), kStreamOptions.end());
   valueOptions.insert(kUiOptionNames.begin(), kUiOptionNames.end());
   const Options o("microsnap replay", {args.begin() + 1, args.end()}, valueOptions,
-                  {"fast", "quiet", "progress", "no-progress", "ui", "no-ui"});
+                  {"fast", "quiet", "progress", "no-progress", "ui", "no-ui", "no-gyro"});
+  const bool noGyro = o.flag("no-gyro");
   const double speed = o.flag("fast") ? 0.0 : o.real("speed", 1.0, 0.01, 1000);
   const double start_s = o.real("start", 0, 0, 1e7);
   PipelineParams params;
@@ -64,6 +65,7 @@ int runReplay(const std::vector<std::string>& args) {
   }
 
   if (o.flag("ui") && !o.flag("no-ui")) {
+    if (noGyro) throw UsageError("microsnap replay: --no-gyro is not an option of the window yet");
     UiSource source;
     source.path = args[0];
     source.params = params;
@@ -112,6 +114,9 @@ int runReplay(const std::vector<std::string>& args) {
     QueueItems stream(queue, items.name(), {}, std::chrono::hours(1));
     auto lastDraw = Clock::now() - std::chrono::seconds(1);
     while (auto item = stream.next()) {
+      // --no-gyro: the recording as a camera without one (vision gives the orientation).
+      if (noGyro && std::holds_alternative<net::GyroItem>(*item)) continue;
+      if (auto* h = std::get_if<net::HelloItem>(&*item); h && noGyro) h->hello.gyroRate_hz = 0;
       const bool frame = std::holds_alternative<net::FrameItem>(*item);
       const std::int64_t t_ns = frame ? std::get<net::FrameItem>(*item).capture_ns : 0;
       if (!processor.consume(std::move(*item))) break;

@@ -78,6 +78,7 @@ Options of replay:
   --fast                as fast as possible (default: real time by the timestamps)
   --speed X             X times real time
   --start S             begin S seconds into the recording
+  --no-gyro             leave the recording's gyro out: the orientation from vision alone
   --progress, --no-progress   the progress bar (default: when stderr is a terminal)
   --quiet               the summary only
 Options of live and replay:
