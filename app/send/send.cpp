@@ -176,10 +176,12 @@ SendReport runSend(const SendConfig& config, net::Sender* sender,
       }
     }
     pacer.waitFor(source->secondsOf(f.capture_ns));
-    // Once a heartbeat, and (answers on) with every frame until the receiver
-    // has answered: a lost hello would lose every frame up to the next.
+    // Once a heartbeat, and with every frame until the receiver has answered
+    // (one way, it cannot: with each of the first kOneWayHellos frames): a
+    // lost hello would lose every frame up to the next.
+    constexpr int kOneWayHellos = 10;
     if (Clock::now() - lastHello >= std::chrono::duration<double>(config.heartbeat_s) ||
-        (config.answers && !sender->heard())) {
+        (config.answers ? !sender->heard() : report.frames < kOneWayHellos)) {
       sender->hello(*hello);
       lastHello = Clock::now();
     }
