@@ -32,6 +32,14 @@ Eigen::Quaterniond toQuaternion(const features::Orientation& o) {
   return Eigen::Quaterniond(m).normalized();
 }
 
+Eigen::Quaterniond toQuaternion(const cv::Matx33d& rotation) {
+  Eigen::Matrix3d m;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) m(i, j) = rotation(i, j);
+  }
+  return Eigen::Quaterniond(m).normalized();
+}
+
 cv::Matx33d toMatx(const Eigen::Quaterniond& q) {
   const Eigen::Matrix3d m = q.normalized().toRotationMatrix();
   cv::Matx33d r;

@@ -31,6 +31,7 @@ inline double secondsBetween(std::int64_t a_ns, std::int64_t b_ns) {
 // yaw/pitch/roll of features::cameraToWorld.
 Eigen::Quaterniond toQuaternion(const features::Orientation& o);
 cv::Matx33d toMatx(const Eigen::Quaterniond& q);
+Eigen::Quaterniond toQuaternion(const cv::Matx33d& rotation);  // normalised
 
 // Integrates gyro samples into the camera-to-world orientation.  Between two
 // samples the rate is the mean of both (midpoint rule); after the last sample

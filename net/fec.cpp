@@ -39,12 +39,21 @@ std::size_t parityCountFor(std::size_t k, double ratio) {
 
 std::vector<ParityShard> makeParity(std::span<const std::uint8_t> jpeg, std::uint32_t frameId,
                                     std::int64_t capture_ns, double ratio, std::size_t blockSize) {
+  return makeParity(fragment(jpeg, frameId, capture_ns), ratio, blockSize);
+}
+
+std::vector<ParityShard> makeParity(std::span<const Fragment> fragments, double ratio,
+                                    std::size_t blockSize) {
   if (blockSize == 0 || blockSize > kMaxFecBlock) {
     throw std::invalid_argument("parity: blocks of 1.." + std::to_string(kMaxFecBlock) +
                                 " fragments");
   }
-  const std::vector<Fragment> fragments = fragment(jpeg, frameId, capture_ns);
   const std::size_t count = fragments.size();
+  if (count == 0 || fragments[0].count != count) {
+    throw std::invalid_argument("parity: of all of a frame's fragments");
+  }
+  const std::uint32_t frameId = fragments[0].frameId;
+  const std::int64_t capture_ns = fragments[0].capture_ns;
   std::vector<ParityShard> out;
   for (std::size_t block = 0; block * blockSize < count; ++block) {
     const std::size_t first = block * blockSize;

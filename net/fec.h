@@ -28,8 +28,12 @@ struct ParityShard {
   }
 };
 
-// The parity of a frame as fragment() splits it: blocks of `blockSize`
-// (1..kMaxFecBlock) fragments, parityCountFor(k, ratio) shards each.
+// The parity of a frame's fragments (all of them, as fragment() made them):
+// blocks of `blockSize` (1..kMaxFecBlock) fragments, parityCountFor(k, ratio)
+// shards each.
+std::vector<ParityShard> makeParity(std::span<const Fragment> fragments, double ratio,
+                                    std::size_t blockSize = kMaxFecBlock / 2);
+// The same from the frame's bytes (fragmented first).
 std::vector<ParityShard> makeParity(std::span<const std::uint8_t> jpeg, std::uint32_t frameId,
                                     std::int64_t capture_ns, double ratio,
                                     std::size_t blockSize = kMaxFecBlock / 2);

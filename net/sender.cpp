@@ -151,8 +151,8 @@ std::uint32_t Sender::frame(std::span<const std::uint8_t> jpeg, std::int64_t cap
   }
   // Parity after the fragments: a receiver knows, once it has some, that every
   // fragment was sent, and rebuilds at once what its block can.
-  const std::vector<ParityShard> shards = parity > 0 ? makeParity(jpeg, id, capture_ns, parity)
-                                                     : std::vector<ParityShard>{};
+  const std::vector<ParityShard> shards =
+      parity > 0 ? makeParity(fragments, parity) : std::vector<ParityShard>{};
   const std::size_t total = fragments.size() + shards.size();
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < total; ++i) {

@@ -20,6 +20,14 @@ namespace fs = std::filesystem;
 constexpr std::size_t kMaxCsvBytes = std::size_t{1} << 30;
 constexpr std::size_t kMaxImageBytes = std::size_t{64} << 20;
 
+Eigen::Matrix3d toEigen(const cv::Matx33d& m) {
+  Eigen::Matrix3d out;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out(r, c) = m(r, c);
+  }
+  return out;
+}
+
 }  // namespace
 
 Recording Recording::open(const std::string& dir) {
@@ -99,9 +107,7 @@ void Recording::readImu(const std::string& imu0) {
     return;
   }
   const cv::Matx33d R = imuToCamera(camera_.R_BS, imu.R_BS);
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) imuToCamera_(r, c) = R(r, c);
-  }
+  imuToCamera_ = toEigen(R);
   if (R != cv::Matx33d::eye()) {  // skipped for the identity: keeps even -0.0 bit-exact
     for (GyroEntry& g : gyro_) g.rate_rad_s = imuToCamera_ * g.rate_rad_s;
   }
@@ -183,11 +189,7 @@ std::optional<Eigen::Quaterniond> Recording::trueCameraToWorld(std::int64_t t_ns
   const auto [i, w] = *b;
   Eigen::Quaterniond body = truth_[i].bodyToWorld;
   if (w > 0) body = body.slerp(w, truth_[i + 1].bodyToWorld);
-  Eigen::Matrix3d R_BS;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) R_BS(r, c) = camera_.R_BS(r, c);
-  }
-  return (body * Eigen::Quaterniond(R_BS)).normalized();
+  return (body * Eigen::Quaterniond(toEigen(camera_.R_BS))).normalized();
 }
 
 std::optional<Eigen::Vector3d> Recording::trueGyroBias(std::int64_t t_ns) const {

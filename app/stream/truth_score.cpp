@@ -11,11 +11,7 @@ void TruthScore::add(const PipelineFrame& f) {
     ++unscored_;
     return;
   }
-  Eigen::Matrix3d m;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) m(r, c) = f.cameraToWorld(r, c);
-  }
-  const Eigen::Quaterniond estimate(m);
+  const Eigen::Quaterniond estimate = graph::toQuaternion(f.cameraToWorld);
   if (!estimate0_) {
     estimate0_ = estimate;
     truth0_ = *truth;

@@ -90,11 +90,7 @@ void WindowRecording::frameDone(const PipelineFrame& f) {
                            [&](const net::GyroReading& r) { return r.t_ns > f.t_ns; });
   if (upTo != recent_.begin()) recent_.erase(recent_.begin(), std::prev(upTo));
   last_ns_ = f.t_ns;
-  Eigen::Matrix3d R;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) R(r, c) = f.cameraToWorld(r, c);
-  }
-  last_ = Eigen::Quaterniond(R).normalized();
+  last_ = graph::toQuaternion(f.cameraToWorld);
 }
 
 void WindowRecording::stop(const std::string& why) {
