@@ -13,12 +13,16 @@ net::RateControl::Params fecOption(const Options& o, const std::string& command)
     p.fec = net::RateControl::Fec::Off;
     return p;
   }
+  // At most three digits and a '%': no longer text reaches the number's parser.
   int percent = 0;
   char sign = 0, extra = 0;
-  if (std::sscanf(fec.c_str(), "%d%c%c", &percent, &sign, &extra) != 2 || sign != '%' ||
-      percent < 1 || percent > 100 || fec.find_first_not_of("0123456789%") != std::string::npos) {
+  if (fec.size() < 2 || fec.size() > 4 || fec.find_first_not_of("0123456789%") != std::string::npos ||
+      std::sscanf(fec.c_str(), "%d%c%c", &percent, &sign, &extra) != 2 || sign != '%' ||
+      percent < 1 || percent > 100) {
+    std::string shown = fec.substr(0, 20);
+    if (fec.size() > 20) shown += "...";
     throw UsageError(command + ": --fec expects auto, off or a share of each block's fragments "
-                     "N% (1..100), got '" + fec + "'");
+                     "N% (1..100), got '" + shown + "'");
   }
   p.fec = net::RateControl::Fec::Fixed;
   p.fixedParity = percent / 100.0;

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "app/cli/link_options.h"
+
 #include "test_errors.h"
 
 namespace microsnap::app {
@@ -27,6 +29,25 @@ TEST(Options, ABearingIsTwoDegreesInRangeAndAnythingElseIsNamed) {
       (void)Options("cmd", {"--click-bearing", bad}, {"click-bearing"}).bearing("click-bearing");
     });
     EXPECT_NE(why.find("--click-bearing expects AZ,EL in degrees"), std::string::npos) << bad;
+    EXPECT_LT(why.size(), 200u) << "a huge value is not echoed whole";
+  }
+}
+
+TEST(LinkOptions, FecIsAutoOffOrAPercentAndAnythingElseIsNamed) {
+  auto fec = [](const std::string& v) {
+    return fecOption(Options("cmd", {"--fec", v}, {"fec"}), "cmd");
+  };
+  EXPECT_EQ(fecOption(Options("cmd", {}, {"fec"}), "cmd").fec, net::RateControl::Fec::Adaptive);
+  EXPECT_EQ(fec("off").fec, net::RateControl::Fec::Off);
+  EXPECT_EQ(fec("25%").fec, net::RateControl::Fec::Fixed);
+  EXPECT_DOUBLE_EQ(fec("25%").fixedParity, 0.25);
+  EXPECT_DOUBLE_EQ(fec("100%").fixedParity, 1.0);
+  EXPECT_EQ(fecText(fec("7%")), "7%");
+  for (const std::string& bad :
+       std::vector<std::string>{"0%", "101%", "-5%", "25", "%", "25%%", "2.5%", "nan%", "1e2%",
+                                "99999999999%", "", "AUTO", std::string(10000, '9') + "%"}) {
+    const std::string why = test::messageOf<UsageError>([&] { (void)fec(bad); });
+    EXPECT_NE(why.find("cmd: --fec expects auto, off or a share"), std::string::npos) << bad;
     EXPECT_LT(why.size(), 200u) << "a huge value is not echoed whole";
   }
 }
