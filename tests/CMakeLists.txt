@@ -81,6 +81,12 @@ add_test(NAME replay.real_frames_without_their_gyro
   COMMAND microsnap replay ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_2s --fast --quiet --no-gyro)
 set_tests_properties(replay.real_frames_without_their_gyro PROPERTIES
   PASS_REGULAR_EXPRESSION "\"frames\": 40, .*\"gyro_readings\": 0, ")
+# A headless run recorded with its truth and replayed: scored as headless scores it.
+add_test(NAME replay.recorded_script_scored_like_headless
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/recorded_script_scores.sh $<TARGET_FILE:microsnap>
+          ${PROJECT_SOURCE_DIR}/assets ${CMAKE_CURRENT_BINARY_DIR}/recorded_script)
+set_tests_properties(replay.recorded_script_scored_like_headless PROPERTIES
+  PASS_REGULAR_EXPRESSION "recorded script scored as headless")
 # A featureless half second at 90 deg/s: the route carries on through the gap (gyro only).
 add_test(NAME headless.featureless_gap
   COMMAND microsnap headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/featureless.msnap --quiet)

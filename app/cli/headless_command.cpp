@@ -37,18 +37,29 @@ int runHeadless(const std::vector<std::string>& args) {
     throw UsageError("microsnap headless: expected a script file, e.g. assets/scripts/pivot.msnap");
   }
   const std::set<std::string> uiValues(kUiOptionNames.begin(), kUiOptionNames.end());
-  const Options o("microsnap headless", {args.begin() + 1, args.end()}, uiValues,
+  std::set<std::string> values = uiValues;
+  values.insert("record");
+  const Options o("microsnap headless", {args.begin() + 1, args.end()}, values,
                   {"quiet", "ui", "no-ui"});
+  if (o.has("record") && o.flag("ui") && !o.flag("no-ui")) {
+    throw UsageError("microsnap headless: --record writes a run without the window");
+  }
   if (o.flag("ui") && !o.flag("no-ui")) return runHeadlessUi(args[0], windowOptionsFrom(o));
   HeadlessScript script;
   ExperimentSummary summary;
   try {
     script = loadScript(args[0]);
-    summary = runExperiment(script, [&](const FrameRecord& f) {
-      if (!o.flag("quiet")) std::cout << frameJson(f) << "\n";
-    });
+    summary = runExperiment(
+        script,
+        [&](const FrameRecord& f) {
+          if (!o.flag("quiet")) std::cout << frameJson(f) << "\n";
+        },
+        o.text("record", ""));
   } catch (const ScriptError& e) {
     std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const RecordingError& e) {  // --record's folder
+    std::cerr << "error: --record: " << e.what() << "\n";
     return 2;
   } catch (const std::runtime_error& e) {  // the panorama could not be read
     std::cerr << args[0] << ": " << e.what() << "\n";

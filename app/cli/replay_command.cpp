@@ -17,7 +17,8 @@
 #include "app/stream/queue_items.h"
 #include "app/stream/source_thread.h"
 #include "app/stream/stream_processor.h"
-#include "app/stream/truth_score.h"
+#include "app/simulation/experiment.h"
+#include "app/simulation/truth_scorer.h"
 #include "app/window_session/ui_session.h"
 #include "net/handoff_queue.h"
 
@@ -47,7 +48,7 @@ int runReplay(const std::vector<std::string>& args) {
     throw UsageError(
         "microsnap replay: expected a recording folder, e.g. assets/euroc_v1_01_excerpt");
   }
-  std::set<std::string> valueOptions = {"speed", "start"};
+  std::set<std::string> valueOptions = {"speed", "start", "expect", "same-place"};
   valueOptions.insert(kStreamOptions.begin(), kStreamOptions.end());
   valueOptions.insert(kUiOptionNames.begin(), kUiOptionNames.end());
   const Options o("microsnap replay", {args.begin() + 1, args.end()}, valueOptions,
@@ -55,17 +56,36 @@ int runReplay(const std::vector<std::string>& args) {
   const bool noGyro = o.flag("no-gyro");
   const double speed = o.flag("fast") ? 0.0 : o.real("speed", 1.0, 0.01, 1000);
   const double start_s = o.real("start", 0, 0, 1e7);
+  // Real cameras move as they turn: a near point's bearing changes by its
+  // distance over the camera's, so a place is wider than a panorama's 1 deg.
+  const double samePlace_deg = o.real("same-place", 2.0, 0.01, 180.0);
   PipelineParams params;
   TargetPlan target;
+  std::optional<ExpectationFile> expected;
   try {
     params = streamParamsFrom(o);
     target = targetFrom(o);
   } catch (const ScriptError& e) {
     throw UsageError(std::string("--params-from: ") + e.what());
   }
+  if (o.has("expect")) {
+    try {
+      expected = loadExpectations(o.text("expect", ""));
+    } catch (const ScriptError& e) {
+      throw UsageError(std::string("--expect: ") + e.what());
+    }
+    if (!expected->targets.empty()) {
+      if (o.has("target") || o.has("target-node")) {
+        throw UsageError("--expect " + expected->path +
+                         " has target lines: give the target there or by --target, not both");
+      }
+      target = targetPlanOf(expected->targets);
+    }
+  }
 
   if (o.flag("ui") && !o.flag("no-ui")) {
     if (noGyro) throw UsageError("microsnap replay: --no-gyro is not an option of the window yet");
+    if (expected) throw UsageError("microsnap replay: --expect scores a replay without the window");
     UiSource source;
     source.path = args[0];
     source.params = params;
@@ -87,11 +107,29 @@ int runReplay(const std::vector<std::string>& args) {
     std::cerr << "error: " << args[0] << ": no frame can be replayed\n";
     return 1;
   }
+  if (expected && recording.truth().empty()) {
+    std::cerr << "error: microsnap replay --expect: " << args[0]
+              << " has no ground truth (mav0/state_groundtruth_estimate0/data.csv) to score "
+                 "against\n";
+    return 2;
+  }
   const std::size_t framesListed = recording.frames().size();
   const std::size_t problemsListed = recording.problems().size();
   RecordingItems items(std::move(recording), start_s);
   const auto& frames = items.recording().frames();
   const double total_s = items.secondsOf(frames.back().t_ns);
+  if (expected) {
+    for (const Expectation& e : expected->expectations) {
+      if (e.at_s > total_s + 1e-6) {
+        throw UsageError(std::string("microsnap replay --expect: ") +
+                         ScriptError(expected->path, e.line,
+                                     "time " + std::to_string(e.at_s) +
+                                         " s is beyond the recording's end (" +
+                                         std::to_string(total_s) + " s)")
+                             .what());
+      }
+    }
+  }
   const bool progress =
       !o.flag("no-progress") && (o.flag("progress") || isatty(STDERR_FILENO) != 0);
   const bool quiet = o.flag("quiet");
@@ -105,9 +143,12 @@ int runReplay(const std::vector<std::string>& args) {
         if (progress) std::cerr << "\n";
         std::cerr << "warning: " << w << "\n";
       });
-  // A recording with ground truth: every frame's orientation scored.
-  TruthScore truth(items.recording());
-  processor.setFrameHook([&](const Pipeline&, const PipelineFrame& f) { truth.add(f); });
+  // A recording with ground truth: every frame scored as headless scores a script.
+  RecordingScore truth(items.recording(), samePlace_deg,
+                       expected ? expected->expectations : std::vector<Expectation>{});
+  processor.setFrameHook([&](const Pipeline& p, const PipelineFrame& f) {
+    truth.add(p, f, items.secondsOf(f.t_ns));
+  });
   const auto wallStart = Clock::now();
   {
     SourceThread reader(items, speed, queue);
@@ -141,12 +182,22 @@ int runReplay(const std::vector<std::string>& args) {
   std::cout << "{\"summary\": true, \"mode\": \"replay\", \"recording\": "
             << jsonString(items.recording().root()) << ", \"frames_listed\": " << framesListed
             << ", \"frames_unreadable\": " << items.skipped() << ", \"problems\": " << problems
-            << ", " << processor.summaryMembers() << ", \"groundtruth\": " << truth.json()
+            << ", " << processor.summaryMembers() << ", \"groundtruth\": " << truth.json();
+  bool passed = true;
+  if (expected) {
+    const std::vector<ExpectationResult> results = truth.evaluate();
+    passed = std::all_of(results.begin(), results.end(),
+                         [](const ExpectationResult& e) { return e.passed; });
+    std::cout << ", \"expect\": " << jsonString(expected->path)
+              << ", \"passed\": " << (passed ? "true" : "false")
+              << ", \"expectations\": " << expectationsJson(results);
+  }
+  std::cout
             << ", \"wall_s\": " << wall_s
             << ", \"fps\": " << (wall_s > 0 ? processor.counts().frames / wall_s : 0.0) << "}"
             << std::endl;
   const auto& c = processor.counts();
-  return problems == 0 && c.undecodable == 0 && c.rejected == 0 ? 0 : 1;
+  return passed && problems == 0 && c.undecodable == 0 && c.rejected == 0 ? 0 : 1;
 }
 
 }  // namespace microsnap::app

@@ -18,13 +18,15 @@ Commands:
                         the route to a target as the camera turns, the loop closing
   demo features         U-SURF on views of the bundled panorama:
                         features and time per view, annotated PNG
-  headless SCRIPT [--quiet]
+  headless SCRIPT [--quiet] [--record DIR]
                         a scripted experiment (docs/HEADLESS.md): JSON per frame and a
-                        summary; exit 0 expectations hold, 1 one failed, 2 bad script
+                        summary; exit 0 expectations hold, 1 one failed, 2 bad script;
+                        --record writes the stream to DIR as a recording with the virtual
+                        camera's truth as its ground truth (replay it with --expect)
   live [--port P] [--record DIR] [--target AZ,EL] ...
                         receive a microsnap-send stream over UDP and map it live:
                         JSON per frame and a summary (docs/PROTOCOL.md)
-  replay DIR [--fast | --speed X] [--start S] [--target AZ,EL] ...
+  replay DIR [--fast | --speed X] [--start S] [--target AZ,EL] [--expect FILE] ...
                         a recording in the EuRoC/ASL layout (ours or a public EuRoC
                         sequence) through the same processing, with a progress bar
   relay [--listen [HOST:]PORT] [--to HOST:PORT] [--link SPEC] [--back SPEC] [--seconds S]
@@ -79,6 +81,10 @@ Options of replay:
   --speed X             X times real time
   --start S             begin S seconds into the recording
   --no-gyro             leave the recording's gyro out: the orientation from vision alone
+  --expect FILE         score against the recording's ground truth: FILE holds `expect`
+                        (and `target`) lines of the script grammar; exit 1 if one fails
+  --same-place DEG      with a ground truth: two sightings of a node whose true bearings
+                        differ by more are two places (a false closure) (2)
   --progress, --no-progress   the progress bar (default: when stderr is a terminal)
   --quiet               the summary only
 Options of live and replay:

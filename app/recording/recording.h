@@ -178,6 +178,12 @@ class RecordingWriter {
   // A camera-frame rate. Throws std::logic_error when the writer has no gyro (rate 0),
   // std::invalid_argument for a bad timestamp (as addFrame) or a rate that is not finite.
   void addGyro(std::int64_t t_ns, const Eigen::Vector3d& rate_rad_s);
+  // The true body-to-world orientation at t_ns (a virtual camera's, whose body is the
+  // camera when T_BS is the identity), as EuRoC's state_groundtruth_estimate0/data.csv
+  // (position 0: the camera turns about its centre), made on the first call. Throws as
+  // addGyro for a bad timestamp, std::invalid_argument for a quaternion that is not finite
+  // and of unit norm within 1e-6.
+  void addTruth(std::int64_t t_ns, const Eigen::Quaterniond& bodyToWorld);
   // Flushes and fsyncs the csv files and closes them. Also done by the destructor (which
   // swallows errors); further adds throw std::logic_error.
   void close();
@@ -199,6 +205,10 @@ class RecordingWriter {
   std::string imuCsvPath_;
   File camCsv_;
   File imuCsv_;
+  File truthCsv_;
+  std::string root_;
+  std::string truthCsvPath_;
+  std::int64_t lastTruth_ns_ = 0;
   bool hasGyro_ = false;
   bool closed_ = false;
   std::int64_t lastFrame_ns_ = 0;

@@ -148,6 +148,7 @@ RecordingWriter::RecordingWriter(const std::string& dir, const CameraInfo& camer
     }
   }
   hasGyro_ = gyroRate_hz > 0;
+  root_ = root.string();
   cam0_ = (root / "cam0").string();
   camCsvPath_ = cam0_ + "/data.csv";
   std::error_code ec;
@@ -219,6 +220,29 @@ void RecordingWriter::addGyro(std::int64_t t_ns, const Eigen::Vector3d& rate_rad
   ++gyroWritten_;
 }
 
+void RecordingWriter::addTruth(std::int64_t t_ns, const Eigen::Quaterniond& bodyToWorld) {
+  if (closed_) throw std::logic_error("RecordingWriter::addTruth after close()");
+  checkTimestamp("truth", t_ns, lastTruth_ns_);
+  if (!bodyToWorld.coeffs().allFinite() || std::abs(bodyToWorld.norm() - 1.0) > 1e-6) {
+    throw std::invalid_argument("RecordingWriter: true orientation at " + std::to_string(t_ns) +
+                                " is not a unit quaternion");
+  }
+  if (!truthCsv_) {
+    const fs::path dir = fs::path(root_) / "state_groundtruth_estimate0";
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw RecordingError(dir.string() + ": cannot create: " + ec.message());
+    truthCsvPath_ = (dir / "data.csv").string();
+    truthCsv_ = createCsv(truthCsvPath_, kTruthHeaderWritten);
+  }
+  const Eigen::Quaterniond& q = bodyToWorld;
+  const std::string row = std::to_string(t_ns) + ",0,0,0," + fullPrecision(q.w()) + "," +
+                          fullPrecision(q.x()) + "," + fullPrecision(q.y()) + "," +
+                          fullPrecision(q.z()) + "\n";
+  appendRow(truthCsv_, truthCsvPath_, row.c_str());
+  lastTruth_ns_ = t_ns;
+}
+
 void RecordingWriter::close() {
   if (closed_) return;
   closed_ = true;
@@ -231,6 +255,7 @@ void RecordingWriter::close() {
   };
   finish(camCsv_, camCsvPath_);
   finish(imuCsv_, imuCsvPath_);
+  finish(truthCsv_, truthCsvPath_);
   // The renamed images' directory entries, so their rows never point at nothing after a crash.
   if (!fsyncPath(fs::path(cam0_) / "data") && failure.empty()) {
     failure = systemError(cam0_ + "/data", "cannot sync");

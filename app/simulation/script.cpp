@@ -183,7 +183,11 @@ bool isIdentifier(const std::string& s) {
 
 class Parser {
  public:
-  explicit Parser(const std::string& path) { script_.path = path; }
+  // expectationsOnly: an expectation file (expect and target lines only).
+  explicit Parser(const std::string& path, bool expectationsOnly = false)
+      : expectationsOnly_(expectationsOnly) {
+    script_.path = path;
+  }
 
   HeadlessScript parse(const std::string& text) {
     std::istringstream in(text);
@@ -227,6 +231,12 @@ class Parser {
     const auto& kKeywords = keywords();
     const auto it = kKeywords.find(line.keyword());
     if (it == kKeywords.end()) unknownKeyword(line);
+    if (expectationsOnly_ && line.keyword() != "expect" && line.keyword() != "target") {
+      throw ScriptError(script_.path, line.number(),
+                        "'" + line.keyword() +
+                            "' belongs in a script; an expectation file has only expect and "
+                            "target lines");
+    }
     const auto [handler, single] = it->second;
     if (single) {
       const auto [first, inserted] = firstLine_.emplace(line.keyword(), line.number());
@@ -441,6 +451,8 @@ class Parser {
 
   // Checks that need the whole script; `lastLine` is where to blame what is missing.
   void finish(int lastLine) const {
+    // An expectation file's times are checked against the recording it scores.
+    if (expectationsOnly_) return;
     if (!firstLine_.contains("panorama")) {
       throw ScriptError(script_.path, lastLine, "the script has no panorama line");
     }
@@ -481,6 +493,7 @@ class Parser {
                           " s is beyond the end of the motion (" + number(duration) + " s)");
   }
 
+  bool expectationsOnly_;
   HeadlessScript script_;
   std::map<std::string, int> firstLine_;  // single-valued keyword: its line
 };
@@ -491,19 +504,38 @@ HeadlessScript parseScript(const std::string& text, const std::string& path) {
   return Parser(path).parse(text);
 }
 
-HeadlessScript loadScript(const std::string& path) {
+ExpectationFile parseExpectations(const std::string& text, const std::string& path) {
+  HeadlessScript s = Parser(path, true).parse(text);
+  return {path, std::move(s.targets), std::move(s.expectations)};
+}
+
+namespace {
+
+template <typename Parsed>
+Parsed loadText(const std::string& path, Parsed (*parse)(const std::string&, const std::string&),
+                const char* what) {
   constexpr std::size_t kMaxScriptBytes = 1 << 20;  // a script is a page of text
   const net::FileRead text = net::readRegularFile(path, kMaxScriptBytes);
   switch (text.refusal) {
     case net::FileRefusal::None:
-      return parseScript(*text.bytes, path);
+      return parse(*text.bytes, path);
     case net::FileRefusal::Missing:
-      throw ScriptError(path, 0, "no such script file");
+      throw ScriptError(path, 0, std::string("no such ") + what);
     case net::FileRefusal::Directory:
-      throw ScriptError(path, 0, "is a directory, not a script file");
+      throw ScriptError(path, 0, std::string("is a directory, not a ") + what);
     default:
       throw ScriptError(path, 0, text.why);
   }
+}
+
+}  // namespace
+
+ExpectationFile loadExpectations(const std::string& path) {
+  return loadText(path, &parseExpectations, "expectation file");
+}
+
+HeadlessScript loadScript(const std::string& path) {
+  return loadText(path, &parseScript, "script file");
 }
 
 }  // namespace microsnap::app

@@ -103,4 +103,15 @@ HeadlessScript parseScript(const std::string& text, const std::string& path);
 // Reads and parses a file; a missing or unreadable file is a ScriptError at line 0.
 HeadlessScript loadScript(const std::string& path);
 
+// What a recording is scored against (`microsnap replay --expect FILE`): a
+// file of the script grammar's `expect` and `target` lines (and comments);
+// any other keyword is refused by line.
+struct ExpectationFile {
+  std::string path;
+  std::vector<TargetSelection> targets;
+  std::vector<Expectation> expectations;
+};
+ExpectationFile parseExpectations(const std::string& text, const std::string& path);
+ExpectationFile loadExpectations(const std::string& path);
+
 }  // namespace microsnap::app

@@ -35,6 +35,11 @@ class StreamRecorder {
   // hello or an end is ignored.  Throws RecordingError when writing fails and
   // std::invalid_argument for a time that does not increase.
   void take(const net::StreamItem& item);
+  // Where the camera truly looked at t_ns (a virtual camera's truth), as the
+  // recording's ground truth (RecordingWriter::addTruth).
+  void addTruth(std::int64_t t_ns, const Eigen::Quaterniond& cameraToWorld) {
+    writer_.addTruth(t_ns, cameraToWorld);
+  }
   void close() { writer_.close(); }
 
   [[nodiscard]] const std::string& dir() const { return dir_; }

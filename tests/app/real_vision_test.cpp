@@ -16,7 +16,7 @@
 #include "app/recording/recording.h"
 #include "app/stream/item_source.h"
 #include "app/stream/stream_processor.h"
-#include "app/stream/truth_score.h"
+#include "app/simulation/truth_scorer.h"
 
 namespace microsnap::app {
 namespace {
@@ -40,15 +40,15 @@ struct Replayed {
 Replayed replay(bool withGyro, const std::string& dir = kRealExcerpt,
                 std::string* scoreJson = nullptr) {
   RecordingItems items(Recording::open(dir));
-  TruthScore score(items.recording());
+  RecordingScore score(items.recording(), 2.0);
   StreamProcessor processor(PipelineParams{}, TargetPlan{}, {}, [](const std::string&) {});
   Replayed run;
-  processor.setFrameHook([&](const Pipeline&, const PipelineFrame& f) {
+  processor.setFrameHook([&](const Pipeline& p, const PipelineFrame& f) {
     run.orientations.push_back(f.cameraToWorld);
     ++run.frames;
     if (f.vision && f.vision->ok) ++run.visionOk;
     run.calibration = f.gyroCalibration;
-    score.add(f);
+    score.add(p, f, items.secondsOf(f.t_ns));
   });
   while (auto item = items.next()) {
     if (auto* h = std::get_if<net::HelloItem>(&*item); h && !withGyro) h->hello.gyroRate_hz = 0;

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <stdexcept>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -35,6 +36,10 @@ bool sameBits(double a, double b) {
 
 using test::joined;
 using test::reported;
+
+int lineEndsIn(const std::string& text) {
+  return static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+}
 
 // A camera unlike the defaults in every field, with rates that only survive at 17 digits.
 CameraInfo unusualCamera() {
@@ -170,6 +175,50 @@ TEST(RecordingWriter, RejectsBadArgumentsAndKeepsWhatWasWritten) {
   CameraInfo sheared = smallCamera();
   sheared.R_BS(0, 1) = 0.5;
   EXPECT_THROW(RecordingWriter((tmp.path() / "c").string(), sheared, 0.0), std::invalid_argument);
+}
+
+// A virtual camera's truth written beside its frames reads back as the
+// recording's ground truth, to the bit of its 17 digits.
+TEST(RecordingWriter, TruthRoundTripsAsTheGroundTruth) {
+  const TempDir tmp;
+  RecordingWriter writer(tmp.path().string(), smallCamera(), 0.0);
+  const std::vector<std::uint8_t> image{0xff, 0xd8, 0xff, 0xd9};
+  const Eigen::Quaterniond a(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()));
+  const Eigen::Quaterniond b(Eigen::AngleAxisd(-1.1, Eigen::Vector3d(0, 1, 0)));
+  writer.addFrame(1'000'000'000, image, "jpg");
+  writer.addTruth(1'000'000'000, a);
+  writer.addFrame(1'040'000'000, image, "jpg");
+  writer.addTruth(1'040'000'000, b);
+  writer.close();
+  const Recording r = Recording::open(tmp.path().string());
+  EXPECT_TRUE(r.problems().empty()) << joined(r.problems());
+  ASSERT_EQ(r.truth().size(), 2u);
+  const auto q0 = r.trueCameraToWorld(1'000'000'000);
+  const auto q1 = r.trueCameraToWorld(1'040'000'000);
+  ASSERT_TRUE(q0 && q1);
+  EXPECT_LT(q0->angularDistance(a), 1e-12);
+  EXPECT_LT(q1->angularDistance(b), 1e-12);
+}
+
+// A truth that is not a rotation, or out of time order, is refused and what
+// was written stays readable.
+TEST(RecordingWriter, RefusesATruthThatIsNoRotation) {
+  const TempDir tmp;
+  RecordingWriter writer(tmp.path().string(), smallCamera(), 0.0);
+  writer.addTruth(100, Eigen::Quaterniond::Identity());
+  const double nan = std::nan("");
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(writer.addTruth(200, Eigen::Quaterniond(nan, 0, 0, 0)), std::invalid_argument);
+  EXPECT_THROW(writer.addTruth(200, Eigen::Quaterniond(inf, 0, 0, 0)), std::invalid_argument);
+  EXPECT_THROW(writer.addTruth(200, Eigen::Quaterniond(2, 0, 0, 0)), std::invalid_argument);
+  EXPECT_THROW(writer.addTruth(200, Eigen::Quaterniond(0, 0, 0, 0)), std::invalid_argument);
+  EXPECT_THROW(writer.addTruth(100, Eigen::Quaterniond::Identity()), std::invalid_argument);
+  EXPECT_THROW(writer.addTruth(-5, Eigen::Quaterniond::Identity()), std::invalid_argument);
+  writer.close();
+  EXPECT_THROW(writer.addTruth(300, Eigen::Quaterniond::Identity()), std::logic_error);
+  const std::string csv =
+      readText(tmp.path() / "state_groundtruth_estimate0" / "data.csv");
+  EXPECT_EQ(lineEndsIn(csv), 2) << csv;  // the header and the one good row
 }
 
 // ---------------------------------------------------------------- a writer killed mid-line

@@ -325,5 +325,46 @@ TEST(ScriptBounds, AScriptThatIsNotAFileIsNamed) {
   EXPECT_EQ(message, fifo + ":0: is not a regular file");
 }
 
+// ---------------------------------------------------------------- expectation files
+
+std::string expectationErrorOf(const std::string& text) {
+  return test::messageOf<ScriptError>([&] { (void)parseExpectations(text, "r.expect"); });
+}
+
+TEST(ExpectationFile, TakesExpectAndTargetLinesOfTheScriptGrammar) {
+  const ExpectationFile f = parseExpectations(
+      "# scored\ntarget bearing 5 -5 at 0.5\n\nexpect no_false_closures\n"
+      "expect route_rotation -90 within 6 at 3.5\nexpect orientation_error below 2\n",
+      "r.expect");
+  ASSERT_EQ(f.targets.size(), 1u);
+  EXPECT_EQ(f.targets[0].azimuth_deg, 5.0);
+  ASSERT_EQ(f.expectations.size(), 3u);
+  EXPECT_EQ(f.expectations[1].kind, Expectation::Kind::RouteRotation);
+  EXPECT_EQ(f.expectations[1].line, 5);
+  EXPECT_EQ(f.expectations[2].value_deg, 2.0);
+  EXPECT_TRUE(parseExpectations("", "empty.expect").expectations.empty());
+}
+
+TEST(ExpectationFile, RefusesScriptLinesAndBadExpectationsByLine) {
+  EXPECT_EQ(expectationErrorOf("expect no_false_closures\nfps 30\n"),
+            "r.expect:2: 'fps' belongs in a script; an expectation file has only expect and "
+            "target lines");
+  EXPECT_EQ(expectationErrorOf("panorama p.jpg\n"),
+            "r.expect:1: 'panorama' belongs in a script; an expectation file has only expect "
+            "and target lines");
+  EXPECT_NE(expectationErrorOf("expect route_error below nan\n").find("r.expect:1: "),
+            std::string::npos);
+  EXPECT_NE(expectationErrorOf("expect route_error below 1e400\n").find("r.expect:1: "),
+            std::string::npos);
+  EXPECT_NE(expectationErrorOf("expect orientation_error below -1\n").find("r.expect:1: "),
+            std::string::npos);
+  EXPECT_NE(expectationErrorOf("\nexpect nothing_like_this\n").find("r.expect:2: expect: "),
+            std::string::npos);
+  EXPECT_NE(expectationErrorOf("nonsense 1\n").find("r.expect:1: unknown keyword 'nonsense'"),
+            std::string::npos);
+  EXPECT_EQ(test::messageOf<ScriptError>([] { (void)loadExpectations("/no/such.expect"); }),
+            "/no/such.expect:0: no such expectation file");
+}
+
 }  // namespace
 }  // namespace microsnap::app
