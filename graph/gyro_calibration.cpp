@@ -6,19 +6,10 @@
 
 namespace microsnap::graph {
 
-namespace {
-
-Eigen::Vector3d rotationVector(const Eigen::Quaterniond& q) {
-  const Eigen::AngleAxisd a(q.normalized());
-  return a.angle() * a.axis();
-}
-
-}  // namespace
-
 void GyroCalibration::addInterval(const Eigen::Quaterniond& gyro, const Eigen::Quaterniond& vision,
                                   double dt_s) {
   if (!(dt_s > 0) || !std::isfinite(dt_s)) return;
-  const Eigen::Vector3d g = rotationVector(gyro), v = rotationVector(vision);
+  const Eigen::Vector3d g = rotationVectorOf(gyro), v = rotationVectorOf(vision);
   if (!g.allFinite() || !v.allFinite()) return;
   // A bias a few deg/s makes the raw gyro differ from vision by that much a
   // second; more than the bound in one interval is a mismatch (vision wrong).
@@ -32,6 +23,8 @@ void GyroCalibration::addInterval(const Eigen::Quaterniond& gyro, const Eigen::Q
   tt_ = l * tt_ + Eigen::Vector3d::Constant(dt_s * dt_s);
   gv_ = l * gv_ + g.cwiseProduct(v);
   gt_ = l * gt_ + g * dt_s;
+  gg_ = l * gg_ + g.cwiseProduct(g);
+  n_ = l * n_ + 1.0;
   turned_ += v.cwiseAbs();
   ++state_.intervals;
   solve();
@@ -47,7 +40,12 @@ void GyroCalibration::solve() {
     if (scaleShows && tt_[i] > 0 && det > params_.minRateSpread * vv_[i] * tt_[i]) {
       const double s = (gv_[i] * tt_[i] - gt_[i] * vt_[i]) / det;
       const double b = (vv_[i] * gt_[i] - vt_[i] * gv_[i]) / det;
-      if (std::isfinite(s) && s > 0.5 && s < 2.0 && std::isfinite(b)) {
+      // The fit's residual variance, and from it the scale's standard error.
+      const double residual = std::max(0.0, gg_[i] - s * gv_[i] - b * gt_[i]) / std::max(1.0, n_ - 2);
+      const double sigma = std::sqrt(residual * tt_[i] / det);
+      state_.scaleSigma[i] = sigma;
+      if (std::isfinite(s) && s > 0.5 && s < 2.0 && std::isfinite(b) &&
+          sigma <= params_.maxScaleSigma) {
         state_.scale[i] = s;
         state_.bias_rad_s[i] = b;
         state_.scaleFitted[static_cast<std::size_t>(i)] = true;

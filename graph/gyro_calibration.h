@@ -24,12 +24,16 @@ struct GyroCalibrationParams {
   double minTurnForScale_deg = 30.0;  // an axis's scale is fitted once it turned this much
   double minRateSpread = 0.1;         // and its rate's variance is this share of its mean square
   double maxDisagreement_deg = 5.0;   // an interval where gyro and vision differ more is skipped
+  double maxScaleSigma = 0.01;        // and the scale's standard error is at most this (1%)
 };
 
 struct GyroCalibrationState {
   Eigen::Vector3d bias_rad_s = Eigen::Vector3d::Zero();
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
   std::array<bool, 3> scaleFitted{false, false, false};  // per axis: else 1
+  // Per axis: the fitted scale's standard error (from the fit's residuals),
+  // 0 where it could not be fitted at all.
+  Eigen::Vector3d scaleSigma = Eigen::Vector3d::Zero();
   int intervals = 0;   // used
   int skipped = 0;     // gyro and vision too far apart
   bool applied = false;  // corrections in force
@@ -54,7 +58,8 @@ class GyroCalibration {
   // Per axis, the weighted sums of the normal equations of g = s v + b t.
   Eigen::Vector3d vv_ = Eigen::Vector3d::Zero(), vt_ = Eigen::Vector3d::Zero(),
                   tt_ = Eigen::Vector3d::Zero(), gv_ = Eigen::Vector3d::Zero(),
-                  gt_ = Eigen::Vector3d::Zero();
+                  gt_ = Eigen::Vector3d::Zero(), gg_ = Eigen::Vector3d::Zero();
+  double n_ = 0;  // the weighted count of intervals
   Eigen::Vector3d turned_ = Eigen::Vector3d::Zero();  // |vision's turn| summed per axis, rad
 };
 

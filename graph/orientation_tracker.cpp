@@ -32,6 +32,17 @@ Eigen::Quaterniond toQuaternion(const features::Orientation& o) {
   return Eigen::Quaterniond(m).normalized();
 }
 
+Eigen::Vector3d rotationVectorOf(const Eigen::Quaterniond& q) {
+  const Eigen::AngleAxisd a(q.normalized());
+  return a.angle() * a.axis();
+}
+
+Eigen::Quaterniond fromRotationVector(const Eigen::Vector3d& v) {
+  const double angle = v.norm();
+  if (!(angle > 0)) return Eigen::Quaterniond::Identity();
+  return Eigen::Quaterniond(Eigen::AngleAxisd(angle, v / angle));
+}
+
 Eigen::Quaterniond toQuaternion(const cv::Matx33d& rotation) {
   Eigen::Matrix3d m;
   for (int i = 0; i < 3; ++i) {

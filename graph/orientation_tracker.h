@@ -32,6 +32,9 @@ inline double secondsBetween(std::int64_t a_ns, std::int64_t b_ns) {
 Eigen::Quaterniond toQuaternion(const features::Orientation& o);
 cv::Matx33d toMatx(const Eigen::Quaterniond& q);
 Eigen::Quaterniond toQuaternion(const cv::Matx33d& rotation);  // normalised
+// A rotation's vector (unit axis times angle in [0, pi], radians), and back.
+Eigen::Vector3d rotationVectorOf(const Eigen::Quaterniond& q);
+Eigen::Quaterniond fromRotationVector(const Eigen::Vector3d& v);
 
 // Integrates gyro samples into the camera-to-world orientation.  Between two
 // samples the rate is the mean of both (midpoint rule); after the last sample

@@ -71,8 +71,10 @@ add_test(NAME docs.say_what_the_data_holds
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.sh ${PROJECT_SOURCE_DIR})
 
 # The thesis's experiments as scripts: exit 0 when every expectation holds.
-# The -vision scripts are the same without a gyroscope: vision gives the orientation.
-foreach(script pivot handheld aliased aliased-guard-only pivot-vision handheld-vision)
+# The -vision scripts are the same without a gyroscope: vision gives the orientation;
+# gyro-calibration a mis-scaled, biased gyro calibrated from vision.
+foreach(script pivot handheld aliased aliased-guard-only pivot-vision handheld-vision
+               gyro-calibration)
   add_test(NAME headless.${script}
     COMMAND microsnap headless ${PROJECT_SOURCE_DIR}/assets/scripts/${script}.msnap --quiet)
 endforeach()

@@ -221,7 +221,20 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
     }
     rawAtLastFrame_ = raw;
     f.gyroCalibration = calibration_.state();
-    in.cameraToWorld = graph::toMatx(tracker_.orientationAt(t_ns));
+    // The calibrated gyro predicts the interval's turn, vision measures it:
+    // fused on SO(3), unless fusion is off (the gyro's alone).
+    const Eigen::Quaterniond gyro = tracker_.orientationAt(t_ns);
+    if (!fusedOrientation_ || !params_.fuseVision) {
+      fusedOrientation_ = gyro;
+    } else {
+      const Eigen::Quaterniond gyroTurn = gyroAtLastFrame_->conjugate() * gyro;
+      const bool measured = f.vision->ok;
+      f.fusion = fusion_.fuse(gyroTurn, measured ? &f.vision->previousFromCurrent : nullptr,
+                              f.vision->sigma_deg);
+      fusedOrientation_ = (*fusedOrientation_ * f.fusion->previousFromCurrent).normalized();
+    }
+    gyroAtLastFrame_ = gyro;
+    in.cameraToWorld = graph::toMatx(*fusedOrientation_);
   }
   f.cameraToWorld = in.cameraToWorld;
   f.report = stage_.process(in);

@@ -19,6 +19,7 @@
 #include "graph/gyro_calibration.h"
 #include "graph/orientation_tracker.h"
 #include "graph/param_table.h"
+#include "graph/rotation_fusion.h"
 #include "graph/route.h"
 #include "graph/vision_rotation.h"
 
@@ -33,6 +34,9 @@ struct PipelineParams {
   graph::RouteAlgorithm routeAlgorithm = graph::RouteAlgorithm::Dijkstra;
   graph::MicrosnapshotParams stage;
   int priorNodes = 0;  // benchmarks: random nodes added before the first frame
+  // With a gyroscope: its turn per frame fused with vision's (graph/rotation_fusion.h);
+  // 0: the calibrated gyro's alone.
+  int fuseVision = 1;
 
   // Sets a pipeline or stage parameter by name (pipelineParamTable()'s rules,
   // then graph::stageParamTable()'s); std::invalid_argument if unknown or bad.
@@ -74,6 +78,9 @@ struct PipelineFrame {
   std::optional<graph::VisionRotation> vision;
   // With a gyroscope: its bias and scale as estimated so far (from vision).
   std::optional<graph::GyroCalibrationState> gyroCalibration;
+  // With a gyroscope and fusion on, from the second frame: how the gyro's
+  // turn and vision's were fused.
+  std::optional<graph::FusedTurn> fusion;
   bool gyroGap = false;                 // readings were missing since the previous frame
   cv::Mat image;                        // the gray frame the features were found in
   std::vector<cv::KeyPoint> keypoints;  // U-SURF's, indexed by the report's observations
@@ -195,6 +202,8 @@ class Pipeline {
   graph::OrientationTracker rawTracker_;
   graph::GyroCalibration calibration_;
   std::optional<Eigen::Quaterniond> rawAtLastFrame_;
+  graph::RotationFusion fusion_;
+  std::optional<Eigen::Quaterniond> fusedOrientation_, gyroAtLastFrame_;
   void feedTrackers(const graph::GyroSample& raw);
   features::Usurf usurf_;
   graph::MicrosnapshotStage stage_;

@@ -28,6 +28,8 @@ constexpr std::array kPipelineParams = {
     row<P, &P::routeAlgorithm>({"routeAlgorithm", graph::ParamType::Choice, 0, 1, "",
                                 "LEMON's Dijkstra or an exact A* (routes of the same length)",
                                 kRouteAlgorithms}),
+    row<P, &P::fuseVision>({"fuseVision", graph::ParamType::Integer, 0, 1, "",
+                            "with a gyro: 1 fuses its turn with vision's on SO(3), 0 the gyro's alone"}),
     row<P, &P::priorNodes>({"priorNodes", graph::ParamType::Integer, 0, 1e7, "nodes",
                             "benchmarks: random nodes added before the first frame"}),
 };

@@ -131,6 +131,11 @@ class Experiment {
     scorer_.summarize(s_);
     if (!processor_.pipeline()->visionOrientation()) {
       s_.gyroCalibration = processor_.pipeline()->gyroCalibration();
+      const GyroModel& g = script_.gyro;
+      s_.gyroTrue = ExperimentSummary::GyroTruth{
+          Eigen::Vector3d(features::degToRad(g.bias_deg_s[0]), features::degToRad(g.bias_deg_s[1]),
+                          features::degToRad(g.bias_deg_s[2])),
+          g.scale};
     }
     auto med = [&](double StageTimes::*m) {
       std::vector<double> v;

@@ -37,7 +37,8 @@ double HeadlessScript::duration_s() const {
 namespace {
 
 constexpr const char* kExpectKinds =
-    "route_rotation, loop_closed, no_false_closures, route_error or orientation_error";
+    "route_rotation, loop_closed, no_false_closures, route_error, orientation_error, gyro_bias or "
+    "gyro_scale";
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -429,6 +430,12 @@ class Parser {
       e.kind = kind == "route_error" ? Expectation::Kind::RouteErrorBelow
                                      : Expectation::Kind::OrientationErrorBelow;
       e.value_deg = line.real(2, "error", {0.0, 360.0, true, false});
+    } else if (kind == "gyro_bias" || kind == "gyro_scale") {
+      requireShape(line, line.args() == 3 && line.arg(1) == "within",
+                   kind == "gyro_bias" ? "within DEG_S" : "within PERCENT");
+      e.kind = kind == "gyro_bias" ? Expectation::Kind::GyroBiasWithin
+                                   : Expectation::Kind::GyroScaleWithin;
+      e.value_deg = line.real(2, "tolerance", {0.0, 100.0, true, false});
     } else {
       line.setSubject("expect");
       line.fail("expected " + std::string(kExpectKinds) + ", got '" + kind + "'");

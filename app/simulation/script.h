@@ -54,7 +54,9 @@ struct Expectation {
     LoopClosedBy,    // a loop closure is accepted before the camera has turned value_deg in yaw
     NoFalseClosures,  // no accepted closure merges bearings more than 1 degree apart
     RouteErrorBelow,  // the route's mean error against the true rotation is at most value_deg
-    OrientationErrorBelow  // the orientation estimate is never farther than value_deg from the truth
+    OrientationErrorBelow,  // the orientation estimate is never farther than value_deg from the truth
+    GyroBiasWithin,   // the gyro calibration's final bias is within value_deg deg/s per axis
+    GyroScaleWithin   // its final scale, on the axes it fitted, is within value_deg percent
   };
   Kind kind = Kind::NoFalseClosures;
   double value_deg = 0.0;

@@ -40,6 +40,10 @@ const char* kindName(Expectation::Kind k) {
       return "route_error";
     case Expectation::Kind::OrientationErrorBelow:
       return "orientation_error";
+    case Expectation::Kind::GyroBiasWithin:
+      return "gyro_bias";
+    case Expectation::Kind::GyroScaleWithin:
+      return "gyro_scale";
   }
   return "?";
 }
@@ -216,8 +220,53 @@ ExpectationResult TruthScorer::evaluate(const Expectation& e, const ExperimentSu
       r.detail = "orientation error at most " + fmt(s.orientationErrorMax_deg) + " deg (mean " +
                  fmt(s.orientationErrorMean_deg) + "; at most " + fmt(e.value_deg) + " expected)";
       break;
+    case Expectation::Kind::GyroBiasWithin:
+    case Expectation::Kind::GyroScaleWithin:
+      evaluateGyro(e, s, r);
+      break;
   }
   return r;
+}
+
+// The calibration's final estimate against the gyro's truth, axis by axis.
+void TruthScorer::evaluateGyro(const Expectation& e, const ExperimentSummary& s,
+                               ExpectationResult& r) {
+  if (!s.gyroCalibration || !s.gyroTrue) {
+    r.detail = "no gyro calibration to judge (a stream without a gyro, or no true gyro known)";
+    return;
+  }
+  const graph::GyroCalibrationState& c = *s.gyroCalibration;
+  const char* axes = "xyz";
+  const bool bias = e.kind == Expectation::Kind::GyroBiasWithin;
+  double worst = 0;
+  std::string each, unjudged;
+  int judged = 0;
+  for (int i = 0; i < 3; ++i) {
+    // A scale is judged where the motion could show it to the tolerance: an
+    // axis it turned little about has a standard error above half of it.
+    if (!bias && !(c.scaleFitted[static_cast<std::size_t>(i)] &&
+                   100.0 * c.scaleSigma[i] <= 0.5 * e.value_deg)) {
+      unjudged += std::string(unjudged.empty() ? "" : ", ") + axes[i] + " (standard error " +
+                  fmt(100.0 * c.scaleSigma[i]) + " %)";
+      continue;
+    }
+    const double error = bias
+                             ? features::radToDeg(std::abs(c.bias_rad_s[i] - s.gyroTrue->bias_rad_s[i]))
+                             : 100.0 * std::abs(c.scale[i] - s.gyroTrue->scale);
+    worst = std::max(worst, error);
+    each += std::string(each.empty() ? "" : ", ") + axes[i] + " " + fmt(error);
+    ++judged;
+  }
+  const std::string notJudged =
+      unjudged.empty() ? "" : "; not judged, too little turn to show it: " + unjudged;
+  if (judged == 0) {
+    r.detail = "no axis turned enough for its scale to be judged" + notJudged;
+    return;
+  }
+  r.passed = c.applied && worst <= e.value_deg;
+  r.detail = std::string(bias ? "bias off by " : "scale off by ") + each +
+             (bias ? " deg/s" : " %") + " (at most " + fmt(e.value_deg) + ")" + notJudged +
+             (c.applied ? "" : "; the calibration never applied");
 }
 
 std::optional<std::pair<cv::Matx33d, double>> RecordingTruth::at(const PipelineFrame& f) {

@@ -66,8 +66,14 @@ struct ExperimentSummary {
   double orientationErrorMean_deg = 0, orientationErrorMax_deg = 0;
   double orientationErrorFinal_deg = 0;
   double drift_deg_per_min = 0;  // the final error over the time scored (0 under a second)
-  // With a gyro: its bias and scale as estimated from vision by the end.
+  // With a gyro: its bias and scale as estimated from vision by the end, and
+  // where known (a script's gyro) the true ones.
   std::optional<graph::GyroCalibrationState> gyroCalibration;
+  struct GyroTruth {
+    Eigen::Vector3d bias_rad_s = Eigen::Vector3d::Zero();
+    double scale = 1.0;
+  };
+  std::optional<GyroTruth> gyroTrue;
   double heuristicScale = 1.0;
   std::string graphDigest;  // equal for equal graphs (see app/pipeline.h)
   StageTimes medianMs;
@@ -104,6 +110,7 @@ class TruthScorer {
   void scoreObservations(const features::PinholeCamera& camera, const cv::Matx33d& truthNow,
                          FrameRecord& f);
   void scoreRoute(const cv::Matx33d& truthNow, FrameRecord& f);
+  static void evaluateGyro(const Expectation& e, const ExperimentSummary& s, ExpectationResult& r);
 
   double sameBearing_deg_;
   // By node id: the true bearing and yaw turned at the first observation;

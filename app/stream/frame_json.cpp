@@ -28,6 +28,12 @@ void reportMembers(std::ostream& o, const PipelineFrame& f) {
     o << "}";
   }
   if (f.gyroCalibration) gyroCalibrationMember(o, *f.gyroCalibration);
+  if (f.fusion) {
+    const graph::FusedTurn& u = *f.fusion;
+    o << ", \"fusion\": {\"vision_used\": " << (u.visionUsed ? "true" : "false")
+      << ", \"gain\": " << u.gain << ", \"innovation_deg\": " << u.innovation_deg
+      << ", \"gyro_sigma_deg\": " << u.gyroSigma_deg << "}";
+  }
 }
 
 void gyroCalibrationMember(std::ostream& o, const graph::GyroCalibrationState& c) {
@@ -35,7 +41,8 @@ void gyroCalibrationMember(std::ostream& o, const graph::GyroCalibrationState& c
   o << ", \"gyro_calibration\": {\"applied\": " << (c.applied ? "true" : "false")
     << ", \"intervals\": " << c.intervals << ", \"bias_deg_s\": [" << b.x() << ", " << b.y()
     << ", " << b.z() << "], \"scale\": [" << c.scale.x() << ", " << c.scale.y() << ", "
-    << c.scale.z() << "]}";
+    << c.scale.z() << "], \"scale_sigma\": [" << c.scaleSigma.x() << ", " << c.scaleSigma.y()
+    << ", " << c.scaleSigma.z() << "]}";
 }
 
 void routeMember(std::ostream& o, const PipelineFrame& f, bool across,

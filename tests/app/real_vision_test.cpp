@@ -38,10 +38,12 @@ struct Replayed {
 // The recording through the processing, its gyro kept or left out; scored
 // when `score` is given (as microsnap replay does).
 Replayed replay(bool withGyro, const std::string& dir = kRealExcerpt,
-                std::string* scoreJson = nullptr) {
+                std::string* scoreJson = nullptr, bool fuse = true) {
   RecordingItems items(Recording::open(dir));
   RecordingScore score(items.recording(), 2.0);
-  StreamProcessor processor(PipelineParams{}, TargetPlan{}, {}, [](const std::string&) {});
+  PipelineParams params;
+  params.fuseVision = fuse ? 1 : 0;
+  StreamProcessor processor(params, TargetPlan{}, {}, [](const std::string&) {});
   Replayed run;
   processor.setFrameHook([&](const Pipeline& p, const PipelineFrame& f) {
     run.orientations.push_back(f.cameraToWorld);
@@ -60,7 +62,8 @@ Replayed replay(bool withGyro, const std::string& dir = kRealExcerpt,
 }
 
 TEST(RealVision, OnRealFramesVisionSeesWhatTheImagesShowAndTheRawGyroDrifts) {
-  const Replayed gyro = replay(true);
+  const Replayed gyro = replay(true, kRealExcerpt, nullptr, /*fuse=*/false);
+  const Replayed fused = replay(true);
   const Replayed vision = replay(false);
   ASSERT_EQ(gyro.frames, 40);
   ASSERT_EQ(vision.frames, 40);
@@ -75,9 +78,12 @@ TEST(RealVision, OnRealFramesVisionSeesWhatTheImagesShowAndTheRawGyroDrifts) {
   const double imageTurn_deg = features::radToDeg(std::hypot(shift.x, shift.y) / 458.654);
   const double visionTurn = angleDeg(vision.orientations.front(), vision.orientations.back());
   const double gyroTurn = angleDeg(gyro.orientations.front(), gyro.orientations.back());
+  const double fusedTurn = angleDeg(fused.orientations.front(), fused.orientations.back());
   std::cout << "[ figure   ] real EuRoC frames, 2 s standing: the images shift by " << imageTurn_deg
             << " deg, vision turned " << visionTurn << " deg, the raw gyro " << gyroTurn
-            << " deg (its bias)\n";
+            << " deg (its bias), the gyro fused with vision " << fusedTurn << " deg\n";
+  // Fused, the gyro's bias (systematic, interval after interval) is vision's to correct.
+  EXPECT_LT(std::abs(fusedTurn - imageTurn_deg), 0.3) << "the fusion follows what the images show";
   EXPECT_LT(imageTurn_deg, 0.3);
   EXPECT_LT(std::abs(visionTurn - imageTurn_deg), 0.3) << "vision sees what the images show";
   EXPECT_GT(gyroTurn, 5.0) << "an uncalibrated gyro's bias, integrated";
@@ -94,7 +100,8 @@ TEST(RealVision, OnRealFramesVisionSeesWhatTheImagesShowAndTheRawGyroDrifts) {
 // The excerpt with a ground truth beside it: the vehicle stands (as its images
 // show), so the truth is one orientation throughout, and the gyro's bias is
 // given as EuRoC's truth files give it.  Replay scores the orientation
-// against it: vision's stays on the truth, the raw gyro's drifts by its bias.
+// against it: vision's stays on the truth, the raw gyro's drifts by its bias,
+// and fused with vision the gyro's stays on it too.
 TEST(GroundTruth, ReplayScoresTheOrientationAgainstTheTruth) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "microsnap_truth_test";
@@ -123,11 +130,12 @@ TEST(GroundTruth, ReplayScoresTheOrientationAgainstTheTruth) {
   EXPECT_TRUE(std::any_of(problems.begin(), problems.end(), [](const std::string& p) {
     return p.find("data.csv:406: field 5 'nan' is not a finite number") != std::string::npos;
   }));
-  std::string visionScore, gyroScore;
+  std::string visionScore, gyroScore, fusedScore;
   replay(false, dir.string(), &visionScore);
-  replay(true, dir.string(), &gyroScore);
+  replay(true, dir.string(), &gyroScore, /*fuse=*/false);
+  replay(true, dir.string(), &fusedScore);
   std::cout << "[ figure   ] scored against the truth: vision " << visionScore << "; raw gyro "
-            << gyroScore << "\n";
+            << gyroScore << "; gyro fused with vision " << fusedScore << "\n";
   auto number = [](const std::string& json, const std::string& key) {
     const auto at = json.find("\"" + key + "\": ");
     return at == std::string::npos ? -1.0 : std::stod(json.substr(at + key.size() + 4));
@@ -136,6 +144,8 @@ TEST(GroundTruth, ReplayScoresTheOrientationAgainstTheTruth) {
   EXPECT_LT(number(visionScore, "orientation_error_max_deg"), 0.3);
   EXPECT_NEAR(number(gyroScore, "orientation_error_final_deg"), 9.0, 0.3);
   EXPECT_NEAR(number(gyroScore, "drift_deg_per_min"), 9.0 / 1.95 * 60, 15);
+  EXPECT_LT(number(fusedScore, "orientation_error_max_deg"), 0.3);
+  EXPECT_LT(number(fusedScore, "drift_deg_per_min"), 10.0);
   fs::remove_all(dir);
 }
 

@@ -87,7 +87,7 @@ TEST(ScriptErrors, MissingArgument) {
             "'loop_closed 400'");
   EXPECT_EQ(errorOfLine("expect"),
             "scripts/test.msnap:3: expect: expected route_rotation, loop_closed, "
-            "no_false_closures, route_error or orientation_error");
+            "no_false_closures, route_error, orientation_error, gyro_bias or gyro_scale");
   EXPECT_EQ(errorOfLine("expect route_error 3"),
             "scripts/test.msnap:3: expect route_error: expected 'route_error below DEG', got "
             "'route_error 3'");
@@ -207,7 +207,7 @@ TEST(ScriptErrors, MalformedTargetOrExpectKind) {
             "scripts/test.msnap:3: target: expected 'bearing' or 'node', got 'landmark'");
   EXPECT_EQ(errorOfLine("expect closure"),
             "scripts/test.msnap:3: expect: expected route_rotation, loop_closed, "
-            "no_false_closures, route_error or orientation_error, got 'closure'");
+            "no_false_closures, route_error, orientation_error, gyro_bias or gyro_scale, got 'closure'");
 }
 
 TEST(ScriptErrors, ParamNameMustBeIdentifierLike) {
@@ -361,6 +361,14 @@ TEST(ExpectationFile, RefusesScriptLinesAndBadExpectationsByLine) {
   EXPECT_NE(expectationErrorOf("\nexpect nothing_like_this\n").find("r.expect:2: expect: "),
             std::string::npos);
   EXPECT_NE(expectationErrorOf("nonsense 1\n").find("r.expect:1: unknown keyword 'nonsense'"),
+            std::string::npos);
+  EXPECT_EQ(expectationErrorOf("expect gyro_bias 0.05\n"),
+            "r.expect:1: expect gyro_bias: expected 'gyro_bias within DEG_S', got 'gyro_bias 0.05'");
+  EXPECT_NE(expectationErrorOf("expect gyro_scale within nan\n").find("r.expect:1: "),
+            std::string::npos);
+  EXPECT_NE(expectationErrorOf("expect gyro_scale within 0\n").find("r.expect:1: "),
+            std::string::npos);
+  EXPECT_NE(expectationErrorOf("expect gyro_scale within 101\n").find("r.expect:1: "),
             std::string::npos);
   EXPECT_EQ(test::messageOf<ScriptError>([] { (void)loadExpectations("/no/such.expect"); }),
             "/no/such.expect:0: no such expectation file");

@@ -177,38 +177,60 @@ TEST(UiSession, ARecordingFromTheStartReplaysToTheSameGraph) {
   fs::remove_all(folder);
 }
 
-TEST(UiSession, ARecordingStartedMidStreamKeepsTheMapsWorldFrame) {
-  const fs::path folder = freshDir("record-mid");
-  Session s(scriptSource(folder.string()), /*paused=*/true);
+// Records from frame 15 of `script` and replays the recording: the largest
+// angle between a replayed frame's orientation and the session's at that time.
+double midStreamRecordingReplayed(const std::string& script, const std::string& name) {
+  const fs::path folder = freshDir(name);
+  UiSource source = scriptSource(folder.string());
+  source.path = script;
+  Session s(source, /*paused=*/true);
   s.onFrame = [&](const PipelineFrame& f) {
     if (f.index >= 15) s.controls.record = true;
   };
   s.controls.paused = false;
-  ASSERT_TRUE(s.waitFinished());
+  EXPECT_TRUE(s.waitFinished());
   s.controls.record = false;
-  ASSERT_TRUE(s.waitUntil([&] { return !s.controls.status().recording; }));
+  EXPECT_TRUE(s.waitUntil([&] { return !s.controls.status().recording; }));
   const ui::Controls::Status st = s.controls.status();
-  ASSERT_FALSE(st.error) << st.message;
+  EXPECT_FALSE(st.error) << st.message;
   const auto played = s.frames();
   RecordingItems replay(Recording::open(st.recordingDir));
-  ASSERT_GT(replay.recording().frames().size(), 5u);
+  EXPECT_GT(replay.recording().frames().size(), 5u);
   EXPECT_LT(replay.recording().frames().size(), played.size());
   // Every replayed frame sees the orientation the session had at that time.
   int compared = 0;
   double worst = 0;
-  digestOf(replay, [&](const Pipeline&, const PipelineFrame& f) {
-    const auto same = std::find_if(played.begin(), played.end(),
-                                   [&](const auto& g) { return g.t_ns == f.t_ns; });
-    ASSERT_NE(same, played.end());
-    EXPECT_GT(same->index, 15);
-    worst = std::max(worst, angleBetween_deg(same->cameraToWorld, f.cameraToWorld));
-    ++compared;
-  });
+  digestOf(
+      replay,
+      [&](const Pipeline&, const PipelineFrame& f) {
+        const auto same = std::find_if(played.begin(), played.end(),
+                                       [&](const auto& g) { return g.t_ns == f.t_ns; });
+        ASSERT_NE(same, played.end());
+        EXPECT_GT(same->index, 15);
+        worst = std::max(worst, angleBetween_deg(same->cameraToWorld, f.cameraToWorld));
+        ++compared;
+      },
+      pipelineParamsOf(loadScript(script)));
   EXPECT_EQ(compared, static_cast<int>(replay.recording().frames().size()));
-  EXPECT_LT(worst, 0.01) << "degrees between the session's and the replay's orientation";
-  std::cout << "[ figure   ] mid-stream recording: " << compared
+  std::cout << "[ figure   ] mid-stream recording of " << script << ": " << compared
             << " frames replayed, orientation within " << worst << " deg of the session's\n";
   fs::remove_all(folder);
+  return worst;
+}
+
+TEST(UiSession, ARecordingStartedMidStreamKeepsTheMapsWorldFrame) {
+  // The gyro's turn alone: the replay starts where the session was and
+  // integrates the same readings.
+  EXPECT_LT(midStreamRecordingReplayed(std::string(MICROSNAP_TEST_SCRIPTS) +
+                                           "/short-turn-gyro-only.msnap",
+                                       "record-mid-gyro"),
+            0.01)
+      << "degrees between the session's and the replay's orientation";
+  // Fused with vision: the fusion's learnt variances are not in the
+  // recording, so its replay learns them again from its own first frames;
+  // the frame is still the map's (a new one would be degrees off).
+  EXPECT_LT(midStreamRecordingReplayed(kScript, "record-mid-fused"), 0.05)
+      << "degrees between the session's and the replay's orientation";
 }
 
 TEST(UiSession, AMissingSourceIsNamedAndTheCurrentOneKeepsPlaying) {
