@@ -50,6 +50,10 @@ bool finite(std::initializer_list<double> values) {
 void encodePayload(Writer& w, const Hello& h) {
   if (h.name.size() > kMaxNameBytes)
     throw std::invalid_argument("hello: name longer than 64 bytes");
+  if (h.k3 != 0) {
+    throw std::invalid_argument(
+        "hello: the camera's k3 radial term cannot be sent (protocol 3 carries k1 k2 p1 p2)");
+  }
   w.put(h.width);
   w.put(h.height);
   for (double v : {h.fx, h.fy, h.cx, h.cy}) w.putDouble(v);

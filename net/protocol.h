@@ -61,6 +61,10 @@ struct Hello {
   double fx = 0, fy = 0, cx = 0, cy = 0;
   bool radtan = false;                      // radial-tangential distortion follows
   std::array<double, 4> distortion{};       // k1 k2 p1 p2 (zero when !radtan)
+  // The radial k3 of OpenCV's 5-term model (a TUM RGB-D camera's): in-process
+  // only, from a recording to the processing; never on the wire (a hello with
+  // one is refused by the encoder: protocol 3 carries k1 k2 p1 p2).
+  double k3 = 0;
   double frameRate_hz = 0;                  // nominal
   double gyroRate_hz = 0;                   // 0: this sender has no gyroscope
   std::int64_t origin_ns = 0;               // sender time at which `start` holds
@@ -80,7 +84,7 @@ struct Hello {
 inline bool sameCamera(const Hello& a, const Hello& b) {
   return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
          a.cx == b.cx && a.cy == b.cy && a.radtan == b.radtan &&
-         (!a.radtan || a.distortion == b.distortion);
+         (!a.radtan || (a.distortion == b.distortion && a.k3 == b.k3));
 }
 
 // Whether two hellos describe the same stream (all but the clock stamps): a

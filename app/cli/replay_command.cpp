@@ -48,7 +48,7 @@ int runReplay(const std::vector<std::string>& args) {
     throw UsageError(
         "microsnap replay: expected a recording folder, e.g. assets/euroc_v1_01_excerpt");
   }
-  std::set<std::string> valueOptions = {"speed", "start", "expect", "same-place"};
+  std::set<std::string> valueOptions = {"speed", "start", "expect", "same-place", "camera"};
   valueOptions.insert(kStreamOptions.begin(), kStreamOptions.end());
   valueOptions.insert(kUiOptionNames.begin(), kUiOptionNames.end());
   const Options o("microsnap replay", {args.begin() + 1, args.end()}, valueOptions,
@@ -86,6 +86,7 @@ int runReplay(const std::vector<std::string>& args) {
   if (o.flag("ui") && !o.flag("no-ui")) {
     if (noGyro) throw UsageError("microsnap replay: --no-gyro is not an option of the window yet");
     if (expected) throw UsageError("microsnap replay: --expect scores a replay without the window");
+    if (o.has("camera")) throw UsageError("microsnap replay: --camera is not an option of the window yet");
     UiSource source;
     source.path = args[0];
     source.params = params;
@@ -96,7 +97,7 @@ int runReplay(const std::vector<std::string>& args) {
   }
   Recording recording = [&] {
     try {
-      return Recording::open(args[0]);
+      return Recording::open(args[0], o.text("camera", ""));
     } catch (const RecordingError& e) {
       throw UsageError(std::string("microsnap replay: ") + e.what());
     }

@@ -28,7 +28,8 @@ Commands:
                         JSON per frame and a summary (docs/PROTOCOL.md)
   replay DIR [--fast | --speed X] [--start S] [--target AZ,EL] [--expect FILE] ...
                         a recording in the EuRoC/ASL layout (ours or a public EuRoC
-                        sequence) through the same processing, with a progress bar
+                        sequence) or a TUM RGB-D sequence (rgb.txt, groundtruth.txt)
+                        through the same processing, with a progress bar
   relay [--listen [HOST:]PORT] [--to HOST:PORT] [--link SPEC] [--back SPEC] [--seconds S]
                         a UDP relay through a lossy link: what comes to --listen
                         (127.0.0.1:5601) goes on to --to (127.0.0.1:5600) lost,
@@ -81,6 +82,8 @@ Options of replay:
   --speed X             X times real time
   --start S             begin S seconds into the recording
   --no-gyro             leave the recording's gyro out: the orientation from vision alone
+  --camera FILE         the camera of this sensor.yaml (EuRoC's keys) instead of the
+                        recording's: a TUM RGB-D sequence whose name is not TUM's
   --expect FILE         score against the recording's ground truth: FILE holds `expect`
                         (and `target`) lines of the script grammar; exit 1 if one fails
   --same-place DEG      with a ground truth: two sightings of a node whose true bearings

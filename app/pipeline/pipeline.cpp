@@ -70,14 +70,19 @@ std::string Pipeline::problemWith(const features::PinholeCamera& camera,
   return {};
 }
 
-void Pipeline::setLensDistortion(const std::array<double, 4>& k1k2p1p2) {
+void Pipeline::setLensDistortion(const std::array<double, 4>& k1k2p1p2, double k3) {
   if (const std::string why = problemWith(camera_, origin_, &k1k2p1p2); !why.empty()) {
     throw std::invalid_argument(why);
+  }
+  if (!(std::abs(k3) <= net::kMaxRadial)) {
+    throw std::invalid_argument("camera: distortion k3 " + fmt(k3) + " is not within +-" +
+                                fmt(net::kMaxRadial));
   }
   // Undistorting onto the same K keeps the pinhole model the stage uses; the
   // maps are computed once, each frame costs one remap.
   const cv::Matx33d K = camera_.K();
-  const cv::Mat d = (cv::Mat_<double>(1, 4) << k1k2p1p2[0], k1k2p1p2[1], k1k2p1p2[2], k1k2p1p2[3]);
+  const cv::Mat d = (cv::Mat_<double>(1, 5) << k1k2p1p2[0], k1k2p1p2[1], k1k2p1p2[2], k1k2p1p2[3],
+                     k3);
   cv::initUndistortRectifyMap(K, d, cv::noArray(), K, cv::Size(camera_.width, camera_.height),
                               CV_16SC2, undistortX_, undistortY_);
 }

@@ -125,7 +125,8 @@ class Pipeline {
 
   // Radial-tangential lens distortion (k1 k2 p1 p2): frames are undistorted
   // onto the same pinhole camera before features are found.
-  void setLensDistortion(const std::array<double, 4>& k1k2p1p2);
+  // With k3, OpenCV's 5-term model (k1 k2 p1 p2 k3), within +-net::kMaxRadial.
+  void setLensDistortion(const std::array<double, 4>& k1k2p1p2, double k3 = 0);
 
   // A gyro reading on the stream's clock, in time order.  A gap longer than
   // 1.5 nominal periods is a gap, flagged on the next frame and counted; up to

@@ -210,7 +210,139 @@ std::optional<TruthEntry> truthRow(const std::vector<std::string_view>& fields, 
   return e;
 }
 
+// ---------------------------------------------------------------- TUM RGB-D
+
+// TUM's lists: '#' comment lines, then fields separated by spaces.  Written
+// once by TUM and downloaded, so a last line without '\n' is a whole line.
+template <typename Row>
+void forEachSpacedRow(std::string_view text, Row row) {
+  int number = 0;
+  while (!text.empty()) {
+    ++number;
+    std::size_t eol = text.find('\n');
+    const std::string_view line = trim(text.substr(0, eol));
+    text.remove_prefix(eol == std::string_view::npos ? text.size() : eol + 1);
+    if (line.empty() || line.front() == '#') continue;
+    std::vector<std::string_view> fields;
+    std::size_t start = 0;
+    while (start < line.size()) {
+      const std::size_t end = line.find_first_of(" \t", start);
+      const std::string_view field = line.substr(start, end - start);
+      if (!field.empty()) fields.push_back(field);
+      if (end == std::string_view::npos) break;
+      start = end + 1;
+    }
+    row(fields, number);
+  }
+}
+
+// "1305031102.175304" (seconds, up to 9 decimals) as whole ns, exactly (no
+// double on the way: 1.3e9 s in a double keeps only microseconds).
+std::optional<std::int64_t> parseSecondsExactly(std::string_view s, std::string& why) {
+  const std::size_t dot = s.find('.');
+  const std::string_view whole = s.substr(0, dot);
+  const std::string_view fraction = dot == std::string_view::npos ? "" : s.substr(dot + 1);
+  const auto digits = [](std::string_view d) {
+    return std::all_of(d.begin(), d.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  if (whole.empty() || !digits(whole) || !digits(fraction) ||
+      (dot != std::string_view::npos && fraction.empty())) {
+    why = "timestamp " + excerpt(s) + " is not a time in seconds";
+    return std::nullopt;
+  }
+  if (fraction.size() > 9) {
+    why = "timestamp " + excerpt(s) + " has more than 9 decimals (finer than a ns)";
+    return std::nullopt;
+  }
+  std::int64_t sec = 0;
+  const auto [end, ec] = std::from_chars(whole.data(), whole.data() + whole.size(), sec);
+  constexpr std::int64_t kMaxSeconds = 9'000'000'000;  // int64 ns hold 9.2e9 s
+  if (ec != std::errc() || end != whole.data() + whole.size() || sec > kMaxSeconds) {
+    why = "timestamp " + excerpt(s) + " is out of range";
+    return std::nullopt;
+  }
+  std::int64_t ns = 0;
+  for (std::size_t i = 0; i < 9; ++i) ns = ns * 10 + (i < fraction.size() ? fraction[i] - '0' : 0);
+  const std::int64_t t = sec * 1'000'000'000 + ns;
+  if (t <= 0) {
+    why = "timestamp " + excerpt(s) + " is not positive";
+    return std::nullopt;
+  }
+  return t;
+}
+
+// A path below the sequence's folder: relative, each part a plain file name.
+bool pathBelow(std::string_view rel) {
+  if (rel.empty() || rel.size() > 4096 || rel.front() == '/') return false;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t slash = rel.find('/', start);
+    const std::string_view part = rel.substr(start, slash - start);
+    if (!plainFileName(part) || part.size() > kMaxFileName) return false;
+    if (slash == std::string_view::npos) return true;
+    start = slash + 1;
+  }
+}
+
 }  // namespace
+
+std::vector<FrameEntry> parseTumImageList(std::string_view text, const std::string& path,
+                                          std::vector<std::string>& problems) {
+  const fs::path root = fs::path(path).parent_path();
+  std::vector<FrameEntry> frames;
+  forEachSpacedRow(text, [&](const std::vector<std::string_view>& fields, int line) {
+    std::string why;
+    std::optional<std::int64_t> t;
+    if (fields.size() != 2) {
+      why = "expected 'timestamp filename', got " + std::to_string(fields.size()) + " field(s)";
+    } else if ((t = parseSecondsExactly(fields[0], why)) && !pathBelow(fields[1])) {
+      why = "file " + excerpt(fields[1]) + " is not a path inside the sequence's folder";
+      t.reset();
+    }
+    if (!t) {
+      problems.push_back(at(path, line) + ": " + why + "; line skipped");
+      return;
+    }
+    frames.push_back(FrameEntry{*t, (root / fields[1]).string(), line});
+  });
+  return timeline(std::move(frames), path, problems);
+}
+
+std::vector<TruthEntry> parseTumTruth(std::string_view text, const std::string& path,
+                                      std::vector<std::string>& problems) {
+  std::vector<TruthEntry> truth;
+  forEachSpacedRow(text, [&](const std::vector<std::string_view>& fields, int line) {
+    std::string why;
+    std::optional<std::int64_t> t;
+    std::array<double, 7> v{};
+    if (fields.size() != 8) {
+      why = "expected 'timestamp tx ty tz qx qy qz qw', got " + std::to_string(fields.size()) +
+            " field(s)";
+    } else if ((t = parseSecondsExactly(fields[0], why))) {
+      for (std::size_t i = 1; i < 8 && t; ++i) {
+        const std::optional<double> x = parseDouble(fields[i]);
+        if (!x) {
+          why = "field " + std::to_string(i + 1) + " " + excerpt(fields[i]) +
+                " is not a finite number";
+          t.reset();
+        } else {
+          v[i - 1] = *x;
+        }
+      }
+    }
+    const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);  // TUM writes qx qy qz qw
+    if (t && std::abs(q.norm() - 1.0) > 0.01) {
+      why = "the quaternion's norm is " + std::to_string(q.norm()) + ", not 1";
+      t.reset();
+    }
+    if (!t) {
+      problems.push_back(at(path, line) + ": " + why + "; line skipped");
+      return;
+    }
+    truth.push_back(TruthEntry{*t, q.normalized(), std::nullopt, line});
+  });
+  return timeline(std::move(truth), path, problems);
+}
 
 std::vector<TruthEntry> parseTruthCsv(std::string_view text, const std::string& path,
                                       std::vector<std::string>& problems) {

@@ -30,7 +30,7 @@ Eigen::Matrix3d toEigen(const cv::Matx33d& m) {
 
 }  // namespace
 
-Recording Recording::open(const std::string& dir) {
+Recording Recording::open(const std::string& dir, const std::string& cameraYaml) {
   const fs::path base = fs::absolute(dir).lexically_normal();
   std::error_code ec;
   fs::path root = base;
@@ -39,10 +39,94 @@ Recording Recording::open(const std::string& dir) {
   }
   Recording recording;
   recording.root_ = root.string();
+  if (!fs::exists(root / "cam0", ec) && fs::exists(base / "rgb.txt", ec)) {
+    recording.readTum(base.string(), cameraYaml);
+    return recording;
+  }
   recording.readCamera((root / "cam0").string());
+  if (!cameraYaml.empty()) recording.readCameraYaml(cameraYaml);
   recording.readImu((root / "imu0").string());
   recording.readTruth((root / "state_groundtruth_estimate0").string());
   return recording;
+}
+
+std::optional<CameraInfo> tumCamera(std::string_view name) {
+  // TUM's calibration of the colour cameras (vision.in.tum.de, "file formats":
+  // intrinsic camera calibration of the Kinect), OpenCV's k1 k2 p1 p2 k3.
+  struct Kinect {
+    const char* name;
+    double fx, fy, cx, cy, k1, k2, p1, p2, k3;
+  };
+  static constexpr Kinect kKinects[] = {
+      {"freiburg1", 517.3, 516.5, 318.6, 255.3, 0.2624, -0.9531, -0.0054, 0.0026, 1.1633},
+      {"freiburg2", 520.9, 521.0, 325.1, 249.7, 0.2312, -0.7849, -0.0033, -0.0001, 0.9172},
+      {"freiburg3", 535.4, 539.2, 320.1, 247.6, 0, 0, 0, 0, 0},
+  };
+  for (const Kinect& k : kKinects) {
+    if (name.find(k.name) == std::string_view::npos) continue;
+    CameraInfo c;
+    c.width = 640;
+    c.height = 480;
+    c.fx = k.fx;
+    c.fy = k.fy;
+    c.cx = k.cx;
+    c.cy = k.cy;
+    c.radtan = k.k1 != 0 || k.k2 != 0 || k.p1 != 0 || k.p2 != 0 || k.k3 != 0;
+    c.distortion = {k.k1, k.k2, k.p1, k.p2};
+    c.k3 = k.k3;
+    c.rate_hz = 30;  // the Kinect's
+    return c;
+  }
+  return std::nullopt;
+}
+
+void Recording::readCameraYaml(const std::string& path) {
+  const net::FileRead yaml = net::readRegularFile(path, kMaxYamlBytes);
+  if (!yaml.bytes) throw RecordingError(path + ": " + yaml.why + " (the camera given)");
+  const CameraInfo given = parseCameraYaml(*yaml.bytes, path, problems_);
+  const double rate = camera_.rate_hz;
+  camera_ = given;
+  if (camera_.rate_hz == 0) camera_.rate_hz = rate;
+}
+
+void Recording::readTum(const std::string& folder, const std::string& cameraYaml) {
+  const std::string listPath = folder + "/rgb.txt";
+  const net::FileRead list = net::readRegularFile(listPath, kMaxCsvBytes);
+  if (!list.bytes) throw RecordingError(listPath + ": " + list.why);
+  const std::string name = fs::path(folder).filename().string();
+  if (!cameraYaml.empty()) {
+    readCameraYaml(cameraYaml);
+  } else if (const std::optional<CameraInfo> c = tumCamera(name)) {
+    camera_ = *c;
+    notes_.push_back(folder + ": a TUM RGB-D sequence; its camera is TUM's calibration of " +
+                     name.substr(name.find("freiburg"), 9) + " (by the folder's name)");
+  } else {
+    throw RecordingError(folder + ": a TUM RGB-D sequence whose camera its name does not tell "
+                         "(rgbd_dataset_freiburg1|2|3_...): give the camera as a sensor.yaml "
+                         "(--camera FILE)");
+  }
+  notes_.push_back(folder + ": TUM RGB-D has no gyroscope (accelerometer.txt is not read); the "
+                            "orientation comes from vision");
+  for (FrameEntry& f : parseTumImageList(*list.bytes, listPath, problems_)) {
+    std::error_code ec;
+    if (fs::is_regular_file(f.file, ec)) {
+      frames_.push_back(std::move(f));
+    } else {
+      problems_.push_back(at(listPath, f.line) + ": image " + excerpt(f.file, 300) +
+                          " is missing or not a file; line skipped");
+    }
+  }
+  if (frames_.empty()) problems_.push_back(listPath + ": no frames to replay");
+  const std::string truthPath = folder + "/groundtruth.txt";
+  std::error_code ec;
+  if (!fs::exists(truthPath, ec)) return;
+  const net::FileRead truth = net::readRegularFile(truthPath, kMaxCsvBytes);
+  if (!truth.bytes) {
+    problems_.push_back(truthPath + ": " + truth.why + "; no ground truth");
+    return;
+  }
+  truth_ = parseTumTruth(*truth.bytes, truthPath, problems_);
+  if (truth_.empty()) problems_.push_back(truthPath + ": no usable rows; no ground truth");
 }
 
 void Recording::readCamera(const std::string& cam0) {

@@ -41,6 +41,7 @@ struct CameraInfo {
   double fx = 0, fy = 0, cx = 0, cy = 0;  // pinhole intrinsics, pixels
   bool radtan = false;                    // radial-tangential distortion present
   std::array<double, 4> distortion{};     // k1 k2 p1 p2 (zero unless radtan)
+  double k3 = 0;                          // radial k3: TUM RGB-D's 5-term model (never written)
   double rate_hz = 0;                     // 0: not stated
   cv::Matx33d R_BS = cv::Matx33d::eye();  // camera-to-body rotation (T_BS's rotation part)
   // microsnap's own keys, which other EuRoC readers ignore: the stream's world
@@ -98,6 +99,20 @@ std::vector<GyroEntry> parseImuCsv(std::string_view text, const std::string& pat
 // bias (17 columns in all).
 std::vector<TruthEntry> parseTruthCsv(std::string_view text, const std::string& path,
                                       std::vector<std::string>& problems);
+// TUM RGB-D's layout: rgb.txt ("timestamp filename": seconds with up to 9
+// decimals, read exactly; a file below the folder of `path`) and
+// groundtruth.txt ("timestamp tx ty tz qx qy qz qw": the colour camera's pose).
+// Rows are checked and skipped by line as above; a last line without '\n' is
+// whole (TUM's files are downloaded, not written by a killed writer).
+std::vector<FrameEntry> parseTumImageList(std::string_view text, const std::string& path,
+                                          std::vector<std::string>& problems);
+std::vector<TruthEntry> parseTumTruth(std::string_view text, const std::string& path,
+                                      std::vector<std::string>& problems);
+// TUM's calibration of its Kinects by the sequence's name ("freiburg1", "freiburg2" or
+// "freiburg3" in it, e.g. rgbd_dataset_freiburg1_xyz): 640x480, intrinsics and the 5-term
+// distortion (freiburg3's images are undistorted already). nullopt for another name.
+std::optional<CameraInfo> tumCamera(std::string_view sequenceName);
+
 CameraInfo parseCameraYaml(std::string_view text, const std::string& path,
                            std::vector<std::string>& problems);
 ImuInfo parseImuYaml(std::string_view text, const std::string& path,
@@ -114,7 +129,12 @@ class Recording {
   // DIR holds cam0/ or mav0/cam0/. Throws RecordingError (naming the path) when there is no
   // cam0/data.csv, no cam0/sensor.yaml or no usable intrinsics in it; everything else that is
   // wrong is skipped and reported in problems().
-  static Recording open(const std::string& dir);
+  //
+  // Or DIR is a TUM RGB-D sequence (rgb.txt, no cam0/): its frames, its groundtruth.txt as the
+  // truth, its camera by TUM's calibration for the sequence's name (tumCamera); it has no gyro.
+  // `cameraYaml`, when not empty, is a sensor.yaml (EuRoC's camera keys) whose camera replaces
+  // the recording's own: a TUM sequence of another name needs one (RecordingError otherwise).
+  static Recording open(const std::string& dir, const std::string& cameraYaml = {});
 
   const std::string& root() const { return root_; }  // the folder holding cam0/, absolute
   const CameraInfo& camera() const { return camera_; }
@@ -145,6 +165,8 @@ class Recording {
   void readCamera(const std::string& cam0);
   void readImu(const std::string& imu0);
   void readTruth(const std::string& folder);
+  void readTum(const std::string& folder, const std::string& cameraYaml);
+  void readCameraYaml(const std::string& path);
 
   std::string root_;
   CameraInfo camera_;

@@ -48,6 +48,11 @@ std::unique_ptr<ItemSource> openSource(const SendConfig& c) {
 
 // The source's hello for the stream size: intrinsics scaled with the image.
 net::Hello streamHello(const net::Hello& source, const cv::Size& out, const SendConfig& c) {
+  if (source.k3 != 0) {
+    throw std::runtime_error(
+        "the source's camera has a k3 radial term (a TUM RGB-D camera), which the protocol's "
+        "hello cannot carry: replay it with `microsnap replay` instead");
+  }
   net::Hello h = source;
   h.width = static_cast<std::uint16_t>(out.width);
   h.height = static_cast<std::uint16_t>(out.height);

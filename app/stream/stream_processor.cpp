@@ -36,6 +36,7 @@ net::Hello helloOf(const Recording& r) {
   copyIntrinsics(c, h);
   h.radtan = c.radtan;
   h.distortion = c.distortion;
+  h.k3 = c.k3;
   h.frameRate_hz = c.rate_hz;
   h.gyroRate_hz = r.hasGyro() ? r.gyroRate_hz() : 0.0;
   // Our recordings keep the live run's world frame; others start at the
@@ -119,7 +120,7 @@ void StreamProcessor::onHello(const net::HelloItem& item) {
   }
   try {
     auto pipeline = std::make_unique<Pipeline>(cameraOf(h), params_, originOf(h));
-    if (h.radtan) pipeline->setLensDistortion(h.distortion);
+    if (h.radtan) pipeline->setLensDistortion(h.distortion, h.k3);
     pipeline_ = std::move(pipeline);
   } catch (const std::invalid_argument& e) {
     ++counts_.badHellos;  // helloProblem let it through; the stage refused it

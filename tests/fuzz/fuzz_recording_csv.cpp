@@ -28,6 +28,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   feed(parseCameraCsv, text, "fuzz/cam0/data.csv");
   feed(parseImuCsv, text, "fuzz/imu0/data.csv");
   feed(parseTruthCsv, text, "fuzz/state_groundtruth_estimate0/data.csv");
+  feed(parseTumImageList, text, "fuzz/rgbd_dataset/rgb.txt");
+  feed(parseTumTruth, text, "fuzz/rgbd_dataset/groundtruth.txt");
   feed(parseCameraYaml, text, "fuzz/cam0/sensor.yaml");
   feed(parseImuYaml, text, "fuzz/imu0/sensor.yaml");
   return 0;

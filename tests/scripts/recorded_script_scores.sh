@@ -26,4 +26,19 @@ if "$microsnap" replay "$work/rec" --fast --quiet --expect "$work/strict.expect"
   echo "an unmet expectation passed"; exit 1
 fi
 jq -e '.passed == false and .expectations[0].passed == false' "$work/strict.json" > /dev/null
-echo "recorded script scored as headless: $(jq -c .groundtruth "$work/replay.json")"
+# The same run as a TUM RGB-D sequence (rgb.txt, groundtruth.txt: seconds,
+# quaternion x y z w; no gyro), its camera given by --camera: scored from vision.
+tum="$work/rgbd_dataset_pivot"
+mkdir -p "$tum/rgb"
+cp "$work/rec/cam0/data/"* "$tum/rgb/"
+awk -F, '!/^#/ { printf "%d.%09d rgb/%s\n", $1 / 1e9, $1 % 1000000000, $2 }' \
+  "$work/rec/cam0/data.csv" > "$tum/rgb.txt"
+awk -F, '!/^#/ { printf "%d.%09d 0 0 0 %s %s %s %s\n", $1 / 1e9, $1 % 1000000000, $6, $7, $8, $5 }' \
+  "$work/rec/state_groundtruth_estimate0/data.csv" > "$tum/groundtruth.txt"
+"$microsnap" replay "$tum" --fast --quiet --camera "$work/rec/cam0/sensor.yaml" \
+  --expect "$(dirname "$0")/pivot-vision.expect" --same-place 1 > "$work/tum.json" || {
+  echo "the TUM sequence failed its expectations:"; cat "$work/tum.json"; exit 1; }
+jq -e --slurpfile h "$work/headless.json" '
+  .passed == true and .gyro_readings == 0 and .groundtruth.frames_scored == $h[0].frames
+' "$work/tum.json" > /dev/null || { echo "the TUM replay is not the run:"; cat "$work/tum.json"; exit 1; }
+echo "recorded script scored as headless: $(jq -c .groundtruth "$work/replay.json"); as TUM: $(jq -c .groundtruth "$work/tum.json")"
