@@ -1,6 +1,6 @@
 # The bench and demo commands, and the feature-quality measures the tests share.
 add_library(microsnap_bench STATIC
-  feature_bench.cpp feature_demo.cpp feature_quality.cpp net_bench.cpp pipeline_bench.cpp
+  aliasing_bench.cpp feature_bench.cpp feature_demo.cpp feature_quality.cpp net_bench.cpp pipeline_bench.cpp
   pivot_demo.cpp ui_bench.cpp)
 set_target_properties(microsnap_bench PROPERTIES UNITY_BUILD ${MICROSNAP_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
 microsnap_expose(microsnap_bench app/bench)

@@ -54,6 +54,7 @@ int runFeatureBench(const std::vector<std::string>& args);
 
 // microsnap bench pipeline: frames per second of the whole stage on a pivot.
 int runPipelineBench(const std::vector<std::string>& args);
+int runAliasingBench(const std::vector<std::string>& args);
 
 // microsnap bench ui: the window's frame time and its cost to processing.
 int runUiBench(const std::vector<std::string>& args);

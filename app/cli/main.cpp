@@ -77,9 +77,10 @@ int main(int argc, char** argv) {
       if (what == "route") return runRouteBench(rest);
       if (what == "net") return runNetBench(rest);
       if (what == "ui") return runUiBench(rest);
+      if (what == "aliasing") return runAliasingBench(rest);
       throw UsageError(
           "microsnap bench: expected 'bench features', 'bench pipeline', 'bench route', "
-          "'bench net' or 'bench ui'");
+          "'bench net', 'bench ui' or 'bench aliasing'");
     }
     throw UsageError("microsnap: unknown command '" + args[0] + "'");
   } catch (const UsageError& e) {
