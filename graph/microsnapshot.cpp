@@ -19,6 +19,38 @@ double elapsed_ms(std::chrono::steady_clock::time_point since) {
       .count();
 }
 
+// The smallest rotation taking the unit vector `from` onto `to` (Rodrigues:
+// I + sin(a) K + (1 - cos(a)) K^2 about their common normal).
+cv::Matx33d smallestRotation(const cv::Vec3d& from, const cv::Vec3d& to) {
+  const cv::Vec3d axis = from.cross(to);
+  const double s = cv::norm(axis);
+  cv::Matx33d r = cv::Matx33d::eye();
+  if (s > 1e-12) {
+    const double angle = std::atan2(s, from.dot(to));
+    const cv::Vec3d u = axis / s;
+    const cv::Matx33d k(0, -u[2], u[1], u[2], 0, -u[0], -u[1], u[0], 0);
+    r += std::sin(angle) * k + (1.0 - std::cos(angle)) * (k * k);
+  }
+  return r;
+}
+
+// The angle of the rotation taking `a` onto `b`, degrees.
+double angleBetween_deg(const cv::Matx33d& a, const cv::Matx33d& b) {
+  const double c = 0.5 * (cv::trace(a.t() * b) - 1.0);
+  return features::radToDeg(std::acos(std::clamp(c, -1.0, 1.0)));
+}
+
+// The rotation R minimising the sum of |R from_i - to_i|^2 (Kabsch).
+cv::Matx33d fitRotation(const std::vector<cv::Vec3d>& from, const std::vector<cv::Vec3d>& to) {
+  cv::Matx33d h = cv::Matx33d::zeros();
+  for (std::size_t i = 0; i < from.size(); ++i) h += to[i] * from[i].t();
+  cv::Mat w, u, vt;
+  cv::SVD::compute(cv::Mat(h), w, u, vt);
+  const cv::Matx33d uu(u), vv(vt);
+  const double d = cv::determinant(uu * vv) < 0 ? -1.0 : 1.0;
+  return uu * cv::Matx33d(1, 0, 0, 0, 1, 0, 0, 0, d) * vv;
+}
+
 }  // namespace
 
 MicrosnapshotStage::MicrosnapshotStage(const features::PinholeCamera& camera,
@@ -156,16 +188,8 @@ bool MicrosnapshotStage::contextAgrees(const Frame& f, const features::Bearing& 
   // The correction the closure implies: the smallest rotation taking the node's
   // direction onto the feature's (the gyro's drift since), applied to every
   // neighbour as a rigid rotation.
-  const cv::Vec3d to = features::directionOf(b);
-  const cv::Vec3d from = features::directionOf(graph_.bearing(candidate));
-  const cv::Vec3d axis = from.cross(to);
-  const double angle = std::atan2(cv::norm(axis), from.dot(to));
-  cv::Matx33d correction = cv::Matx33d::eye();
-  if (cv::norm(axis) > 1e-12) {  // Rodrigues: I + sin(a) K + (1 - cos(a)) K^2
-    const cv::Vec3d u = axis / cv::norm(axis);
-    const cv::Matx33d k(0, -u[2], u[1], u[2], 0, -u[0], -u[1], u[0], 0);
-    correction += std::sin(angle) * k + (1.0 - std::cos(angle)) * (k * k);
-  }
+  const cv::Matx33d correction =
+      smallestRotation(features::directionOf(graph_.bearing(candidate)), features::directionOf(b));
   const cv::Matx33d toImage = f.cameraToWorld.t() * correction;
   const Digraph& g = graph_.digraph();
   const float maxD2 = static_cast<float>(params_.matchDistance * params_.matchDistance);
@@ -203,10 +227,9 @@ bool MicrosnapshotStage::staysWithItsNode(const features::Bearing& b, int node,
          params_.refindRadius_deg + params_.gyroDrift_deg_s * std::max(0.0, since_s);
 }
 
-int MicrosnapshotStage::matchGraph(const Frame& f, const Detection& d, const features::Bearing& b,
-                                   const std::vector<int>& local, const std::vector<char>& claimed,
-                                   FrameReport& report) {
-  lastMatchClosed_ = false;
+MicrosnapshotStage::GraphMatch MicrosnapshotStage::matchGraph(
+    const Frame& f, const Detection& d, const features::Bearing& b, const std::vector<int>& local,
+    const std::vector<char>& claimed, FrameReport& report) const {
   float best = std::numeric_limits<float>::infinity(), second = best;
   int bestId = -1;
   auto consider = [&](int id) {
@@ -238,9 +261,9 @@ int MicrosnapshotStage::matchGraph(const Frame& f, const Detection& d, const fea
     }
   }
   const float maxD2 = static_cast<float>(params_.matchDistance * params_.matchDistance);
-  if (bestId < 0 || !(best < maxD2)) return -1;
+  if (bestId < 0 || !(best < maxD2)) return {};
   const double ratio2 = params_.matchRatio * params_.matchRatio;
-  if (std::isfinite(second) && best > ratio2 * second) return -1;  // ambiguous
+  if (std::isfinite(second) && best > ratio2 * second) return {};  // ambiguous
 
   const Node n = graph_.nodeFromId(bestId);
   // Seen a moment ago and only its track broke: it must be where it was (up to
@@ -248,21 +271,83 @@ int MicrosnapshotStage::matchGraph(const Frame& f, const Detection& d, const fea
   // the gyro's estimate may have drifted further, and the guard must agree.
   const bool recent = graph_.lastFrame(n) >= previous_.index - params_.persistenceFrames;
   const double since_s = secondsBetween(graph_.lastSeen_ns(n), f.t_ns);
-  const double allowed = params_.refindRadius_deg +
-                         params_.gyroDrift_deg_s * std::max(0.0, since_s) +
-                         (recent ? 0.0 : params_.closureSlack_deg);
-  if (bearingDistance_deg(b, graph_.bearing(n)) > allowed) {
+  const double drift =
+      params_.refindRadius_deg + params_.gyroDrift_deg_s * std::max(0.0, since_s);
+  const double moved = bearingDistance_deg(b, graph_.bearing(n));
+  if (moved > drift + (recent ? 0.0 : params_.closureSlack_deg)) {
     ++report.closuresImplausible;
-    return -1;
+    return {};
   }
-  if (recent) return bestId;
+  if (recent) return {bestId, false, false};
   if (!contextAgrees(f, b, n)) {
     ++report.closuresRejected;
-    return -1;
+    return {};
   }
-  ++report.closuresAccepted;
-  lastMatchClosed_ = true;
-  return bestId;
+  return {bestId, true, moved > drift};
+}
+
+// The joint test of the closures that would move the estimate further than the
+// drift allows.  One feature and its neighbours can agree by chance (a scene
+// repeats itself, a copied poster), and nothing bounds such a closure but the
+// slack.  So each proposes the correction it implies; the one most of them
+// share (within guardJointTol_deg), refitted on them all, needs guardJointMin
+// supporters, and the same correction must have been found so in each of
+// guardConfirmFrames consecutive frames.  A supporter of a correction not yet
+// found in enough frames waits: its feature gets no node this frame and is
+// tested again in the next.  Those that support nothing are refused.
+std::vector<MicrosnapshotStage::Verdict> MicrosnapshotStage::confirmFarClosures(
+    const std::vector<FarClosure>& far, FrameIndex frame) {
+  std::vector<Verdict> verdict(far.size(), Verdict::Refused);
+  if (far.empty()) return verdict;
+  std::vector<cv::Vec3d> from, to;
+  for (const FarClosure& c : far) {
+    from.push_back(features::directionOf(graph_.bearing(graph_.nodeFromId(c.node))));
+    to.push_back(features::directionOf(c.bearing));
+  }
+  const double tol = params_.guardJointTol_deg;
+  auto supporters = [&](const cv::Matx33d& r) {
+    std::vector<int> in;
+    for (std::size_t j = 0; j < far.size(); ++j) {
+      const cv::Vec3d moved = r * from[j];
+      const double angle = std::atan2(cv::norm(moved.cross(to[j])), moved.dot(to[j]));
+      if (features::radToDeg(angle) <= tol) in.push_back(static_cast<int>(j));
+    }
+    return in;
+  };
+  // Hypotheses from pairs of closures (two directions fix a rotation; one
+  // leaves its roll about itself open), at most about 2000 of them: each with
+  // its next few in order.
+  std::vector<int> best;
+  const std::size_t n = far.size();
+  const std::size_t reach = std::max<std::size_t>(1, 2000 / n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < std::min(n, i + 1 + reach); ++j) {
+      std::vector<int> in = supporters(fitRotation({from[i], from[j]}, {to[i], to[j]}));
+      if (in.size() > best.size()) best = std::move(in);
+    }
+  }
+  if (best.empty()) best = supporters(smallestRotation(from[0], to[0]));
+  cv::Matx33d correction = cv::Matx33d::eye();
+  if (best.size() >= 2) {
+    std::vector<cv::Vec3d> f, t;
+    for (const int j : best) {
+      f.push_back(from[j]);
+      t.push_back(to[j]);
+    }
+    correction = fitRotation(f, t);
+    best = supporters(correction);
+  }
+  if (static_cast<int>(best.size()) < std::max(1, params_.guardJointMin)) {
+    farHypothesis_ = {};
+    return verdict;
+  }
+  const bool continues = farHypothesis_.frame >= 0 && farHypothesis_.frame == previous_.index &&
+                         angleBetween_deg(farHypothesis_.correction, correction) <= tol;
+  farHypothesis_ = {correction, frame, continues ? farHypothesis_.frames + 1 : 1};
+  const Verdict v = farHypothesis_.frames >= params_.guardConfirmFrames ? Verdict::Confirmed
+                                                                         : Verdict::Pending;
+  for (const int j : best) verdict[static_cast<std::size_t>(j)] = v;
+  return verdict;
 }
 
 bool MicrosnapshotStage::bridgeable(std::int64_t t_ns) const {
@@ -344,26 +429,58 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
       unmatched.push_back(i);
     }
   }
+  auto refound = [&](int i, int node, bool closure, const features::Bearing& b) {
+    associate(i, node, Association::Refound, b);
+    current_.observations.back().loopClosure = closure;
+    ++report.refound;
+    if (closure) ++report.closuresAccepted;
+  };
+  auto addNew = [&](int i, const features::Bearing& b) {
+    const Detection& d = current_.detections[i];
+    const Node n = graph_.addNode(d.descriptor, d.laplacian, b, in.frame, in.t_ns);
+    claimed.push_back(0);
+    index_.place(graph_.id(n), b);
+    associate(i, graph_.id(n), Association::New, b);
+    ++report.added;
+  };
+  std::vector<FarClosure> far;
   for (const int i : unmatched) {
-    Detection& d = current_.detections[i];
-    const features::Bearing b = bearingOf(current_, d.pt);
-    const int found = matchGraph(current_, d, b, local, claimed, report);
-    if (found >= 0) {
-      associate(i, found, Association::Refound, b);
-      current_.observations.back().loopClosure = lastMatchClosed_;
-      ++report.refound;
+    const features::Bearing b = bearingOf(current_, current_.detections[i].pt);
+    const GraphMatch m = matchGraph(current_, current_.detections[i], b, local, claimed, report);
+    if (m.beyondDrift) {
+      far.push_back({i, m.node, b});
+    } else if (m.node >= 0) {
+      refound(i, m.node, m.closure, b);
     } else {
-      const Node n = graph_.addNode(d.descriptor, d.laplacian, b, in.frame, in.t_ns);
-      claimed.push_back(0);
-      index_.place(graph_.id(n), b);
-      associate(i, graph_.id(n), Association::New, b);
-      ++report.added;
+      addNew(i, b);
     }
   }
-  for (const Observation& o : current_.observations) {
+  const std::vector<Verdict> verdict = confirmFarClosures(far, in.frame);
+  std::vector<std::size_t> reanchored;  // ascending indices into current_.observations
+  for (std::size_t k = 0; k < far.size(); ++k) {
+    const FarClosure& c = far[k];
+    if (verdict[k] == Verdict::Confirmed && !claimed[c.node]) {
+      // The estimate had drifted from the frame the node was seen in: its
+      // bearing follows the estimate's frame from now on.
+      reanchored.push_back(current_.observations.size());
+      refound(c.detection, c.node, true, c.bearing);
+    } else if (verdict[k] == Verdict::Pending) {
+      ++report.closuresPending;
+    } else {
+      ++report.closuresRejected;
+      ++report.closuresUnconfirmed;
+      addNew(c.detection, c.bearing);
+    }
+  }
+  for (std::size_t k = 0; k < current_.observations.size(); ++k) {
+    const Observation& o = current_.observations[k];
     if (o.kind == Association::New) continue;
     const Node n = graph_.nodeFromId(o.node);
-    graph_.observe(n, o.bearing, in.frame, in.t_ns);
+    if (std::binary_search(reanchored.begin(), reanchored.end(), k)) {
+      graph_.reanchor(n, o.bearing, in.frame, in.t_ns);
+    } else {
+      graph_.observe(n, o.bearing, in.frame, in.t_ns);
+    }
     index_.place(o.node, graph_.bearing(n));
   }
   if (framesProcessed_ % params_.wideEvery == 0 && graph_.nodeCount() > 0) {

@@ -37,6 +37,13 @@ struct MicrosnapshotParams {
   double refindRadius_deg = 1.0;      // a re-found node may sit this far from its new bearing,
   double gyroDrift_deg_s = 0.5;       // plus this much per second since it was last seen,
   double closureSlack_deg = 10.0;     // plus this much when it closes a loop
+  // A closure that moves the estimate further than the drift allows (into the
+  // slack above) is not taken on one feature's word: this many re-found nodes
+  // must imply one correction, within guardJointTol_deg, in each of
+  // guardConfirmFrames consecutive frames.
+  int guardJointMin = 3;
+  double guardJointTol_deg = 2.0;
+  int guardConfirmFrames = 3;
   double gapBridge_s = 5.0;           // featureless views up to this long are crossed by the
                                       // gyro: the last nodes seen stand for the view
   std::uint64_t seed = 1;             // for the random choice of connections
@@ -79,6 +86,9 @@ struct FrameReport {
   int continued = 0, refound = 0, added = 0;
   int closuresAccepted = 0;     // re-found nodes not visible in the preceding frame
   int closuresRejected = 0;     // matches the context guard refused
+  int closuresUnconfirmed = 0;  // of those, beyond the drift with too little joint support
+  int closuresPending = 0;      // beyond the drift, jointly supported, not yet in enough frames
+                                // in a row: the feature waits, without a node, for the next
   int closuresImplausible = 0;  // matches too far from the bearing the gyro allows
   int arcsAdded = 0, arcsUpdated = 0;
   int arcsAcrossGap = 0;  // of those, joining nodes across a featureless stretch (gyro only)
@@ -139,9 +149,21 @@ class MicrosnapshotStage {
   void loadDetections(const FrameInput& in, Frame& f) const;
   void trackFromPrevious(Frame& f) const;
   std::vector<int> selectPersistent(const Frame& f, FrameReport& report) const;
-  int matchGraph(const Frame& f, const Detection& d, const features::Bearing& b,
-                 const std::vector<int>& local, const std::vector<char>& claimed,
-                 FrameReport& report);
+  struct GraphMatch {
+    int node = -1;         // -1: no node, the detection becomes a new one
+    bool closure = false;  // a node not seen for a while: a loop closes
+    bool beyondDrift = false;  // a closure the joint test must confirm first
+  };
+  GraphMatch matchGraph(const Frame& f, const Detection& d, const features::Bearing& b,
+                        const std::vector<int>& local, const std::vector<char>& claimed,
+                        FrameReport& report) const;
+  struct FarClosure {  // a closure beyond the drift, waiting for the joint test
+    int detection;
+    int node;
+    features::Bearing bearing;
+  };
+  enum class Verdict { Refused, Pending, Confirmed };
+  std::vector<Verdict> confirmFarClosures(const std::vector<FarClosure>& far, FrameIndex frame);
   bool staysWithItsNode(const features::Bearing& b, int node, std::int64_t t_ns) const;
   bool contextAgrees(const Frame& f, const features::Bearing& b, Node candidate) const;
   void connectToPrevious(const Frame& f, FrameReport& report);
@@ -168,7 +190,13 @@ class MicrosnapshotStage {
   } lastSeen_;
   int framesWithoutNodes_ = 0;
   int wideCursor_ = 0;
-  bool lastMatchClosed_ = false;  // set by matchGraph
+  // The correction the last frame's far closures agreed on, and in how many
+  // consecutive frames up to it they did.
+  struct Hypothesis {
+    cv::Matx33d correction = cv::Matx33d::eye();
+    FrameIndex frame = -1;
+    int frames = 0;
+  } farHypothesis_;
   std::int64_t framesProcessed_ = 0;
 };
 

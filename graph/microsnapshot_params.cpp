@@ -64,6 +64,16 @@ constexpr std::array kStageParams = {
     row<P, &P::closureSlack_deg>({"closureSlack_deg", kReal, 0, 360, "deg",
                                   "plus this much when the re-finding closes a loop"})
         .slider(0, 60),
+    row<P, &P::guardJointMin>({"guardJointMin", kInt, 1, 1000, "nodes",
+                               "a closure beyond the drift needs this many re-found nodes "
+                               "implying one correction"})
+        .slider(1, 20),
+    row<P, &P::guardJointTol_deg>({"guardJointTol_deg", kReal, 0, 180, "deg",
+                                   "how closely the corrections those nodes imply must agree"})
+        .slider(0.1, 10),
+    row<P, &P::guardConfirmFrames>({"guardConfirmFrames", kInt, 1, 1000, "frames",
+                                    "consecutive frames in which that correction must be found"})
+        .slider(1, 20),
     row<P, &P::gapBridge_s>({"gapBridge_s", kReal, 0, 60, "s",
                              "featureless views up to this long are crossed by the gyro"})
         .slider(0, 60),

@@ -53,6 +53,12 @@ void ViewGraph::observe(Node n, const features::Bearing& bearing, FrameIndex fra
   for (Digraph::OutArcIt a(g_, n); a != lemon::INVALID; ++a) tightenHeuristicScale(a);
 }
 
+void ViewGraph::reanchor(Node n, const features::Bearing& bearing, FrameIndex frame,
+                         std::int64_t t_ns) {
+  directionSum_[n] = cv::Vec3d(0, 0, 0);
+  observe(n, bearing, frame, t_ns);
+}
+
 std::optional<Arc> ViewGraph::findArc(Node from, Node to) const {
   for (Digraph::OutArcIt a(g_, from); a != lemon::INVALID; ++a) {
     if (g_.target(a) == to) return Arc(a);

@@ -39,6 +39,10 @@ class ViewGraph {
   // Another observation of `n`: the bearing estimate becomes the mean direction
   // of all observations.
   void observe(Node n, const features::Bearing& bearing, FrameIndex frame, std::int64_t t_ns);
+  // An observation that replaces the bearing estimate instead of joining its
+  // mean: a closure that found the estimate's frame had drifted (the earlier
+  // observations were made in the frame before the drift).
+  void reanchor(Node n, const features::Bearing& bearing, FrameIndex frame, std::int64_t t_ns);
 
   // Adds the arcs from -> to (value) and to -> from (its inverse), or, when
   // they exist, moves both values to the count-weighted mean of all

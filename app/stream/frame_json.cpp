@@ -11,6 +11,8 @@ void reportMembers(std::ostream& o, const PipelineFrame& f) {
     << ", \"arcs\": " << f.arcs << ", \"new\": " << r.added << ", \"continued\": " << r.continued
     << ", \"refound\": " << r.refound << ", \"closures_accepted\": " << r.closuresAccepted
     << ", \"closures_rejected\": " << r.closuresRejected
+    << ", \"closures_unconfirmed\": " << r.closuresUnconfirmed
+    << ", \"closures_pending\": " << r.closuresPending
     << ", \"closures_implausible\": " << r.closuresImplausible;
   // A stream without a gyroscope: what vision measured of the turn since the
   // previous frame (held: it could not, and why).

@@ -11,7 +11,8 @@
 namespace microsnap::app {
 
 // "raw": ..., "persistent", "considered", "nodes", "arcs", "new", "continued",
-// "refound", "closures_accepted", "closures_rejected", "closures_implausible",
+// "refound", "closures_accepted", "closures_rejected" (of them "closures_unconfirmed"),
+// "closures_pending", "closures_implausible",
 // and "vision" (what it measured of the turn) and, with a gyro,
 // "gyro_calibration".
 void reportMembers(std::ostream& o, const PipelineFrame& f);

@@ -233,7 +233,7 @@ TEST(ParamTable, SettingsPanelShowsTableRowsWithTheirBounds) {
   for (const auto& r : graph::stageParamTable()) {
     EXPECT_EQ(shown.contains(std::string(r.info.name)), r.info.inSettings()) << r.info.name;
   }
-  EXPECT_EQ(settings.size(), 16U);  // all but wideSlice and seed
+  EXPECT_EQ(settings.size(), 19U);  // all but wideSlice and seed
 }
 
 // The detector commands' U-SURF options say the pipeline's values and the

@@ -169,6 +169,119 @@ TEST(Microsnapshot, AFeatureSeenAgainAfterAGapIsReFoundNotAdded) {
   EXPECT_EQ(refound, 6);
 }
 
+// A closure that would move the estimate 20 degrees, where the drift since
+// allows 1.5: the scene is seen again after a second away, and the estimate
+// has drifted 20 degrees in yaw meanwhile (the slack is opened to 30 so the
+// match is plausible).  Twenty features along the horizon come back together.
+class FarClosure : public ::testing::Test {
+ protected:
+  static std::vector<Synthetic> band() {
+    std::vector<Synthetic> f = makeFeatures(20, 21);
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      f[i].pt = {40.0f + 28.0f * static_cast<float>(i), 236.0f + static_cast<float>(i % 3) * 4.0f};
+    }
+    return f;
+  }
+  // Frames 0-4 see the band at yaw 0, 5-7 half of it (the arcs from the half
+  // that stays to the half that left are the context the guard checks), 8-28
+  // nothing, from 29 on the whole band again with the estimate at yaw 20.
+  // The report of each returning frame.
+  static void leave(MicrosnapshotStage& stage, const std::vector<Synthetic>& f) {
+    const std::vector<Synthetic> half(f.begin(), f.begin() + 10);
+    for (FrameIndex k = 0; k < 5; ++k) stage.process(frame(k, f));
+    for (FrameIndex k = 5; k < 8; ++k) stage.process(frame(k, half));
+    for (FrameIndex k = 8; k < 29; ++k) stage.process(frame(k, {}));
+  }
+  static std::vector<FrameReport> run(MicrosnapshotParams p, int returning,
+                                      int* nodes = nullptr) {
+    p.closureSlack_deg = 30.0;
+    MicrosnapshotStage stage(kCamera, p);
+    const std::vector<Synthetic> f = band();
+    leave(stage, f);
+    std::vector<FrameReport> out;
+    for (FrameIndex k = 29; k < 29 + returning; ++k) {
+      out.push_back(stage.process(frame(k, f, features::Orientation::fromDegrees(20, 0))));
+    }
+    if (nodes) *nodes = stage.graph().nodeCount();
+    return out;
+  }
+};
+
+TEST_F(FarClosure, JointlySupportedInThreeFramesInARowItIsAccepted) {
+  int nodes = 0;
+  const std::vector<FrameReport> r = run({}, 6, &nodes);
+  // Frames 29, 30: not yet persistent.  31, 32: pending (one and two frames
+  // of the same correction).  33: the third, all twenty re-found.
+  EXPECT_EQ(r[2].closuresPending, 20);
+  EXPECT_EQ(r[2].refound + r[2].added, 0);
+  EXPECT_EQ(r[3].closuresPending, 20);
+  EXPECT_EQ(r[4].closuresAccepted, 20);
+  EXPECT_EQ(r[4].closuresUnconfirmed, 0);
+  EXPECT_EQ(r[5].continued, 20);
+  EXPECT_EQ(nodes, 20);  // no duplicate of the band
+}
+
+TEST_F(FarClosure, TooFewSupportersAreRefusedAndBecomeNewNodes) {
+  MicrosnapshotParams p;
+  p.guardJointMin = 21;  // one more than can agree
+  int nodes = 0;
+  const std::vector<FrameReport> r = run(p, 6, &nodes);
+  EXPECT_EQ(r[2].closuresUnconfirmed, 20);
+  EXPECT_EQ(r[2].closuresRejected, 20);
+  EXPECT_EQ(r[2].added, 20);
+  int accepted = 0;
+  for (const FrameReport& f : r) accepted += f.closuresAccepted;
+  EXPECT_EQ(accepted, 0);
+  EXPECT_EQ(nodes, 40);
+}
+
+TEST_F(FarClosure, OneFrameOfAgreementIsEnoughOnlyWhenSoSet) {
+  MicrosnapshotParams p;
+  p.guardConfirmFrames = 1;
+  const std::vector<FrameReport> r = run(p, 3);
+  EXPECT_EQ(r[2].closuresPending, 0);
+  EXPECT_EQ(r[2].closuresAccepted, 20);
+}
+
+TEST_F(FarClosure, AFrameWithoutThePlaceStartsTheCountAgain) {
+  MicrosnapshotParams p;
+  p.closureSlack_deg = 30.0;
+  MicrosnapshotStage stage(kCamera, p);
+  const std::vector<Synthetic> f = band();
+  leave(stage, f);
+  const auto drifted = features::Orientation::fromDegrees(20, 0);
+  int pending = 0, accepted = 0;
+  for (FrameIndex k = 29; k < 33; ++k) {  // persistent from 31: pending in 31, 32
+    const FrameReport r = stage.process(frame(k, f, drifted));
+    pending += r.closuresPending;
+    accepted += r.closuresAccepted;
+  }
+  stage.process(frame(33, {}, drifted));  // one frame without it
+  std::vector<FrameReport> r;
+  for (FrameIndex k = 34; k < 40; ++k) r.push_back(stage.process(frame(k, f, drifted)));
+  EXPECT_EQ(pending, 40);
+  EXPECT_EQ(accepted, 0);
+  // Persistent again from 36; pending 36, 37; accepted in 38.
+  EXPECT_EQ(r[2].closuresPending, 20);
+  EXPECT_EQ(r[3].closuresPending, 20);
+  EXPECT_EQ(r[4].closuresAccepted, 20);
+  EXPECT_EQ(stage.graph().nodeCount(), 20);
+}
+
+TEST_F(FarClosure, AClosureWithinTheDriftNeedsNoJointTest) {
+  // The same return with no drift: the closures move nothing and are
+  // accepted in the first frame they are tested, as the context guard says.
+  MicrosnapshotParams p;
+  p.closureSlack_deg = 30.0;
+  MicrosnapshotStage stage(kCamera, p);
+  const std::vector<Synthetic> f = band();
+  leave(stage, f);
+  FrameReport last;
+  for (FrameIndex k = 29; k < 32; ++k) last = stage.process(frame(k, f));
+  EXPECT_EQ(last.closuresAccepted, 20);
+  EXPECT_EQ(last.closuresPending, 0);
+}
+
 TEST(Microsnapshot, BadFramesAreNamed) {
   MicrosnapshotStage stage(kCamera, {});
   FrameInput in = frame(0, makeFeatures(3, 10));

@@ -59,6 +59,25 @@ TEST(ViewGraph, BearingIsTheMeanDirectionOfItsObservations) {
   EXPECT_EQ(g.lastSeen_ns(n), 200);
 }
 
+TEST(ViewGraph, AReanchoredBearingForgetsTheObservationsBefore) {
+  ViewGraph g;
+  const Node n = g.addNode(unit(0), 1, bearingDeg(10, 0), 0, 0);
+  const Node m = g.addNode(unit(1), 1, bearingDeg(40, 0), 0, 0);
+  g.connect(n, m, {30, 0});
+  g.observe(n, bearingDeg(10, 2), 1, 10);
+  g.reanchor(n, bearingDeg(30, 0), 9, 90);
+  EXPECT_NEAR(features::radToDeg(g.bearing(n).azimuth_rad), 30.0, 1e-9);
+  EXPECT_NEAR(features::radToDeg(g.bearing(n).elevation_rad), 0.0, 1e-9);
+  EXPECT_EQ(g.observations(n), 3);
+  EXPECT_EQ(g.lastFrame(n), 9);
+  g.observe(n, bearingDeg(32, 0), 10, 100);  // later ones average with it alone
+  EXPECT_NEAR(features::radToDeg(g.bearing(n).azimuth_rad), 31.0, 1e-3);
+  // The arc of 30 degrees now joins bearings 9 degrees apart: the heuristic
+  // bound still holds (its scale is at most the arc's length over that).
+  EXPECT_LE(g.heuristicScale() * bearingDistance_deg(g.bearing(n), g.bearing(m)),
+            g.lengthMap()[*g.findArc(n, m)] + 1e-9);
+}
+
 TEST(ViewGraph, HeuristicScaleBoundsEveryArc) {
   ViewGraph g;
   const Node a = g.addNode(unit(0), 1, bearingDeg(0, 0), 0, 0);
