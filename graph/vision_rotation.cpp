@@ -119,6 +119,7 @@ VisionRotation VisionRotationEstimator::next(const std::vector<cv::KeyPoint>& ke
   } else if (out.keypoints >= params_.minInliers) {
     previousBearings_ = std::move(bearings);
     previousDescriptors_ = descriptors.clone();
+    out.reference = true;
   }
   return out;
 }

@@ -35,6 +35,9 @@ struct VisionRotation {
   // residual / sqrt(inliers) (what a least-squares fit of that many does).
   double sigma_deg = 0;
   std::string why;  // when not ok: the first frame, too few matches or inliers
+  // Whether this frame is now the one the next is measured from (it had
+  // minInliers features or more; otherwise the last that had them stays).
+  bool reference = false;
 };
 
 class VisionRotationEstimator {

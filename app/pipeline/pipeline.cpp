@@ -210,10 +210,33 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
   f.vision = vision_->next(in.keypoints, in.descriptors);
   f.ms.vision_ms = msSince(t1);
   if (visionDrives_) {
-    // When vision cannot measure (too few matches: a featureless or blurred
-    // view), the orientation is held and the frame says why.
+    // Vision measures from its reference frame (the last with features
+    // enough).  When it cannot (too few matches: a featureless or blurred
+    // view), the turn goes on at the last measured rate for up to
+    // visionCoast_s (a camera keeps turning as it turned), then is held; the
+    // frame says why.
     if (f.vision->ok) {
-      visionOrientation_ = (visionOrientation_ * f.vision->previousFromCurrent).normalized();
+      visionOrientation_ = (visionReference_ * f.vision->previousFromCurrent).normalized();
+      const double dt = graph::secondsBetween(visionReference_ns_, t_ns);
+      if (dt > 0) {
+        const Eigen::AngleAxisd turn(f.vision->previousFromCurrent);
+        visionRate_ = turn.axis() * (turn.angle() / dt);
+      }
+      visionMeasured_ns_ = t_ns;
+    } else if (visionMeasured_ns_ && previousFrame_ns &&
+               graph::secondsBetween(*visionMeasured_ns_, t_ns) <= params_.visionCoast_s) {
+      const double dt = graph::secondsBetween(*previousFrame_ns, t_ns);
+      const Eigen::Vector3d step = visionRate_ * dt;
+      if (step.norm() > 0) {
+        visionOrientation_ =
+            (visionOrientation_ * Eigen::Quaterniond(Eigen::AngleAxisd(step.norm(), step.normalized())))
+                .normalized();
+      }
+      f.visionCoasted = true;
+    }
+    if (f.vision->reference) {
+      visionReference_ = visionOrientation_;
+      visionReference_ns_ = t_ns;
     }
     in.cameraToWorld = graph::toMatx(visionOrientation_);
   } else {

@@ -37,6 +37,10 @@ struct PipelineParams {
   // With a gyroscope: its turn per frame fused with vision's (graph/rotation_fusion.h);
   // 0: the calibrated gyro's alone.
   int fuseVision = 1;
+  // Without a gyroscope: while vision cannot measure (a featureless or blurred
+  // view), the turn goes on at the rate vision last measured for at most this
+  // long, then the orientation is held.  0: held at once.
+  double visionCoast_s = 2.0;
 
   // Sets a pipeline or stage parameter by name (pipelineParamTable()'s rules,
   // then graph::stageParamTable()'s); std::invalid_argument if unknown or bad.
@@ -73,9 +77,10 @@ struct PipelineFrame {
   std::int64_t t_ns = 0;
   cv::Matx33d cameraToWorld;            // the orientation estimate used for this frame
   // The rotation vision measured since the previous frame: without a
-  // gyroscope it gives the orientation (not ok: the orientation was held);
-  // with one it calibrates the gyro.
+  // gyroscope it gives the orientation (not ok: the orientation went on at the
+  // last measured rate, visionCoasted, or was held); with one it calibrates the gyro.
   std::optional<graph::VisionRotation> vision;
+  bool visionCoasted = false;
   // With a gyroscope: its bias and scale as estimated so far (from vision).
   std::optional<graph::GyroCalibrationState> gyroCalibration;
   // With a gyroscope and fusion on, from the second frame: how the gyro's
@@ -200,6 +205,12 @@ class Pipeline {
   std::optional<graph::VisionRotationEstimator> vision_;
   bool visionDrives_ = false;
   Eigen::Quaterniond visionOrientation_ = Eigen::Quaterniond::Identity();
+  // The orientation and time of the frame vision measures from, the rate it
+  // measured last (camera frame, rad/s) and when.
+  Eigen::Quaterniond visionReference_ = Eigen::Quaterniond::Identity();
+  std::int64_t visionReference_ns_ = 0;
+  Eigen::Vector3d visionRate_ = Eigen::Vector3d::Zero();
+  std::optional<std::int64_t> visionMeasured_ns_;
   graph::OrientationTracker rawTracker_;
   graph::GyroCalibration calibration_;
   std::optional<Eigen::Quaterniond> rawAtLastFrame_;

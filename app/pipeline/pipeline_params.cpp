@@ -30,6 +30,9 @@ constexpr std::array kPipelineParams = {
                                 kRouteAlgorithms}),
     row<P, &P::fuseVision>({"fuseVision", graph::ParamType::Integer, 0, 1, "",
                             "with a gyro: 1 fuses its turn with vision's on SO(3), 0 the gyro's alone"}),
+    row<P, &P::visionCoast_s>({"visionCoast_s", graph::ParamType::Real, 0, 60, "s",
+                               "without a gyro: vision's last rate carries the turn this long "
+                               "when it cannot measure"}),
     row<P, &P::priorNodes>({"priorNodes", graph::ParamType::Integer, 0, 1e7, "nodes",
                             "benchmarks: random nodes added before the first frame"}),
 };

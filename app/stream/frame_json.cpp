@@ -25,7 +25,8 @@ void reportMembers(std::ostream& o, const PipelineFrame& f) {
                                    Eigen::Quaterniond::Identity()))
         << ", \"sigma_deg\": " << v.sigma_deg;
     } else {
-      o << ", \"why\": " << jsonString(v.why);
+      o << ", \"why\": " << jsonString(v.why)
+        << ", \"coasted\": " << (f.visionCoasted ? "true" : "false");
     }
     o << "}";
   }
