@@ -78,6 +78,12 @@ foreach(script pivot handheld aliased aliased-guard-only pivot-vision handheld-v
   add_test(NAME headless.${script}
     COMMAND microsnap headless ${PROJECT_SOURCE_DIR}/assets/scripts/${script}.msnap --quiet)
 endforeach()
+# The guard alone on a scene it was never tuned on, aliased (a quarter copied
+# 120 degrees away), with the gyro and with vision: exit 1 on any false closure
+# (before closures beyond the drift needed joint support, one per run).
+add_test(NAME bench.aliasing_unseen_panorama
+  COMMAND microsnap bench aliasing --seeds 1 --panorama
+          ${PROJECT_SOURCE_DIR}/assets/polyhaven_studio/studio_small_01_tonemapped_1024x512.jpg)
 # Real frames replayed without their gyro: all 40 mapped with the orientation from vision.
 add_test(NAME replay.real_frames_without_their_gyro
   COMMAND microsnap replay ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_2s --fast --quiet --no-gyro)
@@ -92,6 +98,9 @@ set_tests_properties(replay.recorded_script_scored_like_headless PROPERTIES
 # A featureless half second at 90 deg/s: the route carries on through the gap (gyro only).
 add_test(NAME headless.featureless_gap
   COMMAND microsnap headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/featureless.msnap --quiet)
+# The same without a gyro: vision's last rate carries the turn across the gap.
+add_test(NAME headless.featureless_gap_vision
+  COMMAND microsnap headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/featureless-vision.msnap --quiet)
 # No command: the window's options need a display (exit 2 naming the option
 # without one); any other option is named.
 add_test(NAME cli.window_options_need_a_display

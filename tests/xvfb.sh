@@ -17,8 +17,18 @@ if [ -z "$display" ]; then
   cat "$dir/xvfb.log" >&2
   exit 1
 fi
+# The server's socket, before the window looks for it (at most 10 s).
+tries=0
+while [ ! -S "/tmp/.X11-unix/X$display" ] && [ "$tries" -lt 100 ]; do
+  sleep 0.1
+  tries=$((tries + 1))
+done
 status=0
 DISPLAY=":$display" "$@" || status=$?
+if [ "$status" -ne 0 ]; then
+  echo "xvfb.sh: the command exited $status on display :$display; the server said:" >&2
+  cat "$dir/xvfb.log" >&2
+fi
 kill "$xvfb" 2>/dev/null || :
 wait "$xvfb" 2>/dev/null || :
 exit $status
