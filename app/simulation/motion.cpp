@@ -14,20 +14,21 @@ namespace {
 using features::degToRad;
 using features::kPi;
 
-// Yaw and pitch in degrees, or their rates in degrees per second.
+// Yaw, pitch and roll in degrees, or their rates in degrees per second.
 struct Angles {
-  double yaw_deg = 0.0, pitch_deg = 0.0;
+  double yaw_deg = 0.0, pitch_deg = 0.0, roll_deg = 0.0;
 };
 
 // Offset from the segment's start angles after u_s seconds into it.
 Angles offsetWithin(const MotionSegment& s, double u_s) {
   switch (s.kind) {
     case MotionSegment::Kind::Rotate:
-      return {s.yawRate_deg_s * u_s, s.pitchRate_deg_s * u_s};
+      return {s.yawRate_deg_s * u_s, s.pitchRate_deg_s * u_s, s.rollRate_deg_s * u_s};
     case MotionSegment::Kind::Sway: {
       const double phase_rad = 2.0 * kPi * u_s / s.period_s;
       return {s.yawAmplitude_deg * std::sin(phase_rad),
-              s.pitchAmplitude_deg * std::sin(2.0 * phase_rad)};
+              s.pitchAmplitude_deg * std::sin(2.0 * phase_rad),
+              s.rollAmplitude_deg * std::sin(phase_rad)};
     }
     case MotionSegment::Kind::Hold:
       break;
@@ -39,12 +40,13 @@ Angles offsetWithin(const MotionSegment& s, double u_s) {
 Angles rateWithin(const MotionSegment& s, double u_s) {
   switch (s.kind) {
     case MotionSegment::Kind::Rotate:
-      return {s.yawRate_deg_s, s.pitchRate_deg_s};
+      return {s.yawRate_deg_s, s.pitchRate_deg_s, s.rollRate_deg_s};
     case MotionSegment::Kind::Sway: {
       const double omega_rad_s = 2.0 * kPi / s.period_s;
       const double phase_rad = omega_rad_s * u_s;
       return {s.yawAmplitude_deg * omega_rad_s * std::cos(phase_rad),
-              s.pitchAmplitude_deg * 2.0 * omega_rad_s * std::cos(2.0 * phase_rad)};
+              s.pitchAmplitude_deg * 2.0 * omega_rad_s * std::cos(2.0 * phase_rad),
+              s.rollAmplitude_deg * omega_rad_s * std::cos(phase_rad)};
     }
     case MotionSegment::Kind::Hold:
       break;
@@ -64,15 +66,17 @@ void checkSegment(const MotionSegment& s) {
   }
 }
 
-// Body angular velocity of R = Ry(yaw) Rx(pitch) Rz(roll) with roll constant.
-// dR/dt = [w_world]x R with w_world = yawRate e_y + pitchRate Ry(yaw) e_x, and
-// w_body = R^T w_world = Rz^T (yawRate Rx^T e_y + pitchRate e_x): the yaw axis
-// seen from the pitched camera is (0, cos p, -sin p), then unrolled.
+// Body angular velocity of R = Ry(yaw) Rx(pitch) Rz(roll).  The yaw and pitch
+// turns: dR/dt = [w_world]x R with w_world = yawRate e_y + pitchRate Ry(yaw) e_x,
+// and w_body = R^T w_world = Rz^T (yawRate Rx^T e_y + pitchRate e_x): the yaw
+// axis seen from the pitched camera is (0, cos p, -sin p), then unrolled.  The
+// roll turn is about the camera's own optical axis: + rollRate e_z.
 Eigen::Vector3d bodyRateOf(double pitch_rad, double roll_rad, double yawRate_rad_s,
-                           double pitchRate_rad_s) {
+                           double pitchRate_rad_s, double rollRate_rad_s) {
   const Eigen::Vector3d unrolled(pitchRate_rad_s, yawRate_rad_s * std::cos(pitch_rad),
                                  -yawRate_rad_s * std::sin(pitch_rad));
-  return Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitZ()).inverse() * unrolled;
+  return Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitZ()).inverse() * unrolled +
+         Eigen::Vector3d(0.0, 0.0, rollRate_rad_s);
 }
 
 // Index of the last segment starting at or before t_s (0 before the first):
@@ -90,15 +94,18 @@ MotionProfile::MotionProfile(const features::Orientation& start,
   double t_s = 0.0;
   double yaw_deg = features::radToDeg(start_.yaw_rad);
   double pitch_deg = features::radToDeg(start_.pitch_rad);
+  double roll_deg = features::radToDeg(start_.roll_rad);
   for (const MotionSegment& s : segments_) {
     checkSegment(s);
     segmentStart_s_.push_back(t_s);
     yawAtStart_deg_.push_back(yaw_deg);
     pitchAtStart_deg_.push_back(pitch_deg);
+    rollAtStart_deg_.push_back(roll_deg);
     // The next segment carries on from wherever this one ends.
     const Angles end = offsetWithin(s, s.duration_s);
     yaw_deg += end.yaw_deg;
     pitch_deg += end.pitch_deg;
+    roll_deg += end.roll_deg;
     t_s += s.duration_s;
   }
 }
@@ -114,7 +121,8 @@ features::Orientation MotionProfile::orientationAt(double t_s) const {
   const double u_s = std::min(t - segmentStart_s_[i], segments_[i].duration_s);
   const Angles offset = offsetWithin(segments_[i], u_s);
   return {degToRad(yawAtStart_deg_[i] + offset.yaw_deg),
-          degToRad(pitchAtStart_deg_[i] + offset.pitch_deg), start_.roll_rad};
+          degToRad(pitchAtStart_deg_[i] + offset.pitch_deg),
+          degToRad(rollAtStart_deg_[i] + offset.roll_deg)};
 }
 
 Eigen::Vector3d MotionProfile::bodyRate_rad_s(double t_s) const {
@@ -123,8 +131,9 @@ Eigen::Vector3d MotionProfile::bodyRate_rad_s(double t_s) const {
   if (segments_.empty() || t_s < 0.0 || t_s >= duration_s()) return Eigen::Vector3d::Zero();
   const std::size_t i = segmentAt(segmentStart_s_, t_s);
   const Angles rate = rateWithin(segments_[i], t_s - segmentStart_s_[i]);
-  return bodyRateOf(orientationAt(t_s).pitch_rad, start_.roll_rad, degToRad(rate.yaw_deg),
-                    degToRad(rate.pitch_deg));
+  const features::Orientation now = orientationAt(t_s);
+  return bodyRateOf(now.pitch_rad, now.roll_rad, degToRad(rate.yaw_deg),
+                    degToRad(rate.pitch_deg), degToRad(rate.roll_deg));
 }
 
 double MotionProfile::yawTurned_deg(double t_s) const {

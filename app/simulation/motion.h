@@ -11,9 +11,9 @@
 
 namespace microsnap::app {
 
-// Orientation as a function of time: yaw and pitch follow the segments one
-// after another from the start orientation (yaw unwrapped, may pass 360
-// degrees); roll stays at its start value.
+// Orientation as a function of time: yaw, pitch and roll follow the segments
+// one after another from the start orientation (yaw unwrapped, may pass 360
+// degrees).
 class MotionProfile {
  public:
   MotionProfile(const features::Orientation& start, std::vector<MotionSegment> segments);
@@ -31,7 +31,7 @@ class MotionProfile {
   features::Orientation start_;
   std::vector<MotionSegment> segments_;
   std::vector<double> segmentStart_s_;  // start time of each segment
-  std::vector<double> yawAtStart_deg_, pitchAtStart_deg_;
+  std::vector<double> yawAtStart_deg_, pitchAtStart_deg_, rollAtStart_deg_;
 };
 
 // Gyro readings of `motion` for times in (t0_s, t1_s], at the model's rate on

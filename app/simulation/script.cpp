@@ -338,12 +338,30 @@ class Parser {
     if (line.args() == 3) script_.startRoll_deg = line.real(2, "roll", {-180.0, 180.0});
   }
 
+  // After a motion's numbers, `roll VALUE` at argument `at` (or nothing):
+  // the value, 0 without it.
+  static double rollOption(Line& line, std::size_t at, const std::string& what,
+                           const std::string& label, const Range& range) {
+    if (line.args() == at) return 0.0;
+    if (line.arg(at) != "roll") {
+      line.fail("expected " + what + ", then nothing or 'roll' and a " + label + ", got '" +
+                line.arg(at) + "'");
+    }
+    if (line.args() != at + 2) {
+      line.fail("expected 1 number after 'roll' (" + label + "), got " +
+                std::to_string(line.args() - at - 1));
+    }
+    return line.real(at + 1, label, range);
+  }
+
   void rotate(Line& line) {
-    line.expectArgs(3, "3 numbers (yaw rate, pitch rate, duration)");
+    const std::string what = "3 numbers (yaw rate, pitch rate, duration)";
+    if (line.args() < 3) line.expectArgs(3, what);
     MotionSegment m{.kind = MotionSegment::Kind::Rotate, .line = line.number()};
     m.yawRate_deg_s = line.real(0, "yaw rate", {-720.0, 720.0});
     m.pitchRate_deg_s = line.real(1, "pitch rate", {-720.0, 720.0});
     m.duration_s = line.real(2, "duration", kDuration);
+    m.rollRate_deg_s = rollOption(line, 3, what, "roll rate", {-720.0, 720.0});
     script_.motion.push_back(m);
   }
 
@@ -355,12 +373,14 @@ class Parser {
   }
 
   void sway(Line& line) {
-    line.expectArgs(4, "4 numbers (yaw amplitude, pitch amplitude, period, duration)");
+    const std::string what = "4 numbers (yaw amplitude, pitch amplitude, period, duration)";
+    if (line.args() < 4) line.expectArgs(4, what);
     MotionSegment m{.kind = MotionSegment::Kind::Sway, .line = line.number()};
     m.yawAmplitude_deg = line.real(0, "yaw amplitude", {0.0, 90.0});
     m.pitchAmplitude_deg = line.real(1, "pitch amplitude", {0.0, 90.0});
     m.period_s = line.real(2, "period", kDuration);
     m.duration_s = line.real(3, "duration", kDuration);
+    m.rollAmplitude_deg = rollOption(line, 4, what, "roll amplitude", {0.0, 90.0});
     script_.motion.push_back(m);
   }
 

@@ -31,8 +31,10 @@ struct MotionSegment {
   Kind kind = Kind::Hold;
   double yawRate_deg_s = 0.0;  // Rotate
   double pitchRate_deg_s = 0.0;
-  double yawAmplitude_deg = 0.0;  // Sway: yaw += A sin(2 pi t / P), pitch += B sin(4 pi t / P)
-  double pitchAmplitude_deg = 0.0;
+  double rollRate_deg_s = 0.0;
+  double yawAmplitude_deg = 0.0;  // Sway: yaw += A sin(2 pi t / P), pitch += B sin(4 pi t / P),
+  double pitchAmplitude_deg = 0.0;  // roll += C sin(2 pi t / P)
+  double rollAmplitude_deg = 0.0;
   double period_s = 1.0;
   double duration_s = 0.0;
   int line = 0;

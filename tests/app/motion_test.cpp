@@ -31,6 +31,11 @@ MotionSegment rotate(double yawRate_deg_s, double pitchRate_deg_s, double durati
   return s;
 }
 
+MotionSegment rolling(MotionSegment s, double roll) {  // roll rate, or a sway's roll amplitude
+  (s.kind == MotionSegment::Kind::Sway ? s.rollAmplitude_deg : s.rollRate_deg_s) = roll;
+  return s;
+}
+
 MotionSegment hold(double duration_s) {
   MotionSegment s;
   s.kind = MotionSegment::Kind::Hold;
@@ -71,6 +76,20 @@ TEST(MotionProfile, SegmentsChainFromWhereThePreviousEnded) {
   expectDegrees(motion.orientationAt(99), 25, 1, 3);
 }
 
+TEST(MotionProfile, RollTurnsAndSwaysAndChainsOn) {
+  const MotionProfile motion(Orientation::fromDegrees(0, 0, 5),
+                             {rolling(rotate(10, 0, 2), -15), rolling(sway(0, 0, 4, 4), 30)});
+  expectDegrees(motion.orientationAt(1), 10, 0, -10);
+  expectDegrees(motion.orientationAt(2), 20, 0, -25);
+  expectDegrees(motion.orientationAt(3), 20, 0, 5);  // a quarter period: the crest
+  expectDegrees(motion.orientationAt(5), 20, 0, -55);
+  expectDegrees(motion.orientationAt(6), 20, 0, -25);
+  // Rolling clockwise (positive roll rate) is +z, about the optical axis.
+  const MotionProfile plain({}, {rolling(rotate(0, 0, 1), 30)});
+  EXPECT_NEAR(plain.bodyRate_rad_s(0.5).z(), degToRad(30), 1e-12);
+  EXPECT_NEAR(plain.bodyRate_rad_s(0.5).head<2>().norm(), 0.0, 1e-12);
+}
+
 TEST(MotionProfile, NoSegmentsStaysAtTheStart) {
   const MotionProfile motion(Orientation::fromDegrees(10, 5, 3), {});
   EXPECT_EQ(motion.duration_s(), 0.0);
@@ -89,7 +108,8 @@ Eigen::Vector3d finiteDifferenceRate_rad_s(const MotionProfile& motion, double t
 TEST(MotionProfile, BodyRateMatchesFiniteDifferencesOfOrientation) {
   // Rolled and pitched, so that every term of the body rate is exercised.
   const MotionProfile motion(Orientation::fromDegrees(-30, 10, 25),
-                             {rotate(40, 0, 1), rotate(-25, 15, 2), sway(20, 12, 1.5, 3)});
+                             {rotate(40, 0, 1), rolling(rotate(-25, 15, 2), 20),
+                              rolling(sway(20, 12, 1.5, 3), 30)});
   double worst_rad_s = 0.0;
   for (double t = 0.01; t < motion.duration_s(); t += 0.0173) {
     const Eigen::Vector3d exact = motion.bodyRate_rad_s(t);

@@ -103,7 +103,14 @@ TEST(ScriptErrors, ExtraArgument) {
             "scripts/test.msnap:3: hold: expected 1 number (duration), got 2");
   EXPECT_EQ(errorOfLine("rotate 10 0 1 5"),
             "scripts/test.msnap:3: rotate: expected 3 numbers (yaw rate, pitch rate, duration), "
-            "got 4");
+            "then nothing or 'roll' and a roll rate, got '5'");
+  EXPECT_EQ(errorOfLine("rotate 10 0 1 roll"),
+            "scripts/test.msnap:3: rotate: expected 1 number after 'roll' (roll rate), got 0");
+  EXPECT_EQ(errorOfLine("rotate 10 0 1 roll 5 6"),
+            "scripts/test.msnap:3: rotate: expected 1 number after 'roll' (roll rate), got 2");
+  EXPECT_EQ(errorOfLine("sway 1 2 3 4 pitch 5"),
+            "scripts/test.msnap:3: sway: expected 4 numbers (yaw amplitude, pitch amplitude, "
+            "period, duration), then nothing or 'roll' and a roll amplitude, got 'pitch'");
   EXPECT_EQ(errorOfLine("start 1 2 3 4"),
             "scripts/test.msnap:3: start: expected 2 or 3 numbers (yaw, pitch[, roll]), got 4");
   EXPECT_EQ(scriptErrorOf("panorama my pano.jpg\nhold 1\n"),
@@ -127,6 +134,10 @@ TEST(ScriptErrors, NotANumber) {
   EXPECT_EQ(errorOfLine("fps +24"), "scripts/test.msnap:3: fps: expected a number, got '+24'");
   EXPECT_EQ(errorOfLine("fps nan"),
             "scripts/test.msnap:3: fps: expected a finite number, got 'nan'");
+  EXPECT_EQ(errorOfLine("rotate 10 0 1 roll nan"),
+            "scripts/test.msnap:3: rotate: roll rate: expected a finite number, got 'nan'");
+  EXPECT_EQ(errorOfLine("sway 1 1 1 1 roll lots"),
+            "scripts/test.msnap:3: sway: roll amplitude: expected a number, got 'lots'");
   EXPECT_EQ(errorOfLine("start inf 0"),
             "scripts/test.msnap:3: start: yaw: expected a finite number, got 'inf'");
   EXPECT_EQ(errorOfLine("camera 640.5 480 60"),
@@ -170,6 +181,14 @@ TEST(ScriptErrors, NumberOutOfRange) {
   EXPECT_EQ(errorOfLine("rotate 10 -721 1"),
             at3("rotate: pitch rate: '-721' is out of range [-720, 720]"));
   EXPECT_EQ(errorOfLine("rotate 10 0 0"), at3("rotate: duration: '0' is out of range (0, 3600]"));
+  EXPECT_EQ(errorOfLine("rotate 10 0 1 roll 721"),
+            at3("rotate: roll rate: '721' is out of range [-720, 720]"));
+  EXPECT_EQ(errorOfLine("rotate 10 0 1 roll -1e999"),
+            at3("rotate: roll rate: '-1e999' is out of range [-720, 720]"));
+  EXPECT_EQ(errorOfLine("sway 1 1 1 1 roll 91"),
+            at3("sway: roll amplitude: '91' is out of range [0, 90]"));
+  EXPECT_EQ(errorOfLine("sway 1 1 1 1 roll -0.5"),
+            at3("sway: roll amplitude: '-0.5' is out of range [0, 90]"));
   EXPECT_EQ(errorOfLine("hold -1"), at3("hold: duration: '-1' is out of range (0, 3600]"));
   EXPECT_EQ(errorOfLine("sway 91 0 1 1"), at3("sway: yaw amplitude: '91' is out of range [0, 90]"));
   EXPECT_EQ(errorOfLine("sway 0 -1 1 1"),

@@ -25,9 +25,9 @@ TEST(ScriptParse, FullScriptFillsEveryField) {
       "frame_drop 0.25\n"
       "gyro 400 noise 0.1 bias 0.5 -0.25 1e-2 scale 1.02 drop 0.01\n"
       "start 90 -10.5 3\n"
-      "rotate 30 -5 12\n"
+      "rotate 30 -5 12 roll -7.5\n"
       "hold 2.5\n"
-      "sway 10 4 2 6\n"
+      "sway 10 4 2 6 roll 30\n"
       "target bearing -45 5 at 3\n"
       "target node 7\n"
       "expect route_rotation 360 within 3 at 12\n"
@@ -61,6 +61,7 @@ TEST(ScriptParse, FullScriptFillsEveryField) {
   EXPECT_DOUBLE_EQ(s.motion[0].yawRate_deg_s, 30.0);
   EXPECT_DOUBLE_EQ(s.motion[0].pitchRate_deg_s, -5.0);
   EXPECT_DOUBLE_EQ(s.motion[0].duration_s, 12.0);
+  EXPECT_DOUBLE_EQ(s.motion[0].rollRate_deg_s, -7.5);
   EXPECT_EQ(s.motion[0].line, 9);
   EXPECT_EQ(s.motion[1].kind, MotionSegment::Kind::Hold);
   EXPECT_DOUBLE_EQ(s.motion[1].duration_s, 2.5);
@@ -70,6 +71,7 @@ TEST(ScriptParse, FullScriptFillsEveryField) {
   EXPECT_DOUBLE_EQ(s.motion[2].pitchAmplitude_deg, 4.0);
   EXPECT_DOUBLE_EQ(s.motion[2].period_s, 2.0);
   EXPECT_DOUBLE_EQ(s.motion[2].duration_s, 6.0);
+  EXPECT_DOUBLE_EQ(s.motion[2].rollAmplitude_deg, 30.0);
   EXPECT_EQ(s.motion[2].line, 11);
   EXPECT_DOUBLE_EQ(s.duration_s(), 20.5);
 
