@@ -72,9 +72,10 @@ add_test(NAME docs.say_what_the_data_holds
 
 # The thesis's experiments as scripts: exit 0 when every expectation holds.
 # The -vision scripts are the same without a gyroscope: vision gives the orientation;
-# gyro-calibration a mis-scaled, biased gyro calibrated from vision.
+# gyro-calibration a mis-scaled, biased gyro calibrated from vision; pivot-roll
+# the pivot rolling 30 degrees by the time the loop comes round.
 foreach(script pivot handheld aliased aliased-guard-only pivot-vision handheld-vision
-               gyro-calibration)
+               gyro-calibration pivot-roll)
   add_test(NAME headless.${script}
     COMMAND microsnap headless ${PROJECT_SOURCE_DIR}/assets/scripts/${script}.msnap --quiet)
 endforeach()

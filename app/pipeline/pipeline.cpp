@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "app/pipeline/derolled_features.h"
 #include "app/pipeline/image_decode.h"
 #include "app/report/statistics.h"
 #include "net/limits.h"
@@ -203,7 +204,22 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
   graph::FrameInput in;
   in.frame = f.index;
   in.t_ns = t_ns;
-  usurf_.detectAndCompute(image, cv::noArray(), in.keypoints, in.descriptors);
+  // The features are described in the view turned upright by the roll
+  // predicted for this frame: the last estimate turned on by the gyro, or
+  // without one the last estimate (roll changes little in a frame).
+  Eigen::Quaterniond predicted = visionOrientation_;
+  if (!visionDrives_) {
+    const Eigen::Quaterniond gyroNow = tracker_.orientationAt(t_ns);
+    predicted = fusedOrientation_ && gyroAtLastFrame_
+                    ? *fusedOrientation_ * (gyroAtLastFrame_->conjugate() * gyroNow)
+                    : gyroNow;
+  }
+  const double roll = rollOf(graph::toMatx(predicted.normalized()));
+  const double derollFrom = features::degToRad(params_.derollFrom_deg);
+  detectDerolled(usurf_, image, camera_, roll, derollFrom, in.keypoints, in.descriptors);
+  if (std::abs(roll) >= derollFrom && derollFrom < features::kPi) {
+    f.derolled_deg = features::radToDeg(roll);
+  }
   f.ms.features_ms = msSince(t0);
   // The turn since the previous frame, measured on the features.
   const auto t1 = Clock::now();

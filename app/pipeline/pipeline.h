@@ -41,6 +41,9 @@ struct PipelineParams {
   // view), the turn goes on at the rate vision last measured for at most this
   // long, then the orientation is held.  0: held at once.
   double visionCoast_s = 2.0;
+  // U-SURF describes the view turned upright (app/pipeline/derolled_features.h)
+  // when the estimate's roll is at least this; 180: never.
+  double derollFrom_deg = 5.0;
 
   // Sets a pipeline or stage parameter by name (pipelineParamTable()'s rules,
   // then graph::stageParamTable()'s); std::invalid_argument if unknown or bad.
@@ -81,6 +84,7 @@ struct PipelineFrame {
   // last measured rate, visionCoasted, or was held); with one it calibrates the gyro.
   std::optional<graph::VisionRotation> vision;
   bool visionCoasted = false;
+  double derolled_deg = 0;  // the roll the features were described upright from (0: as seen)
   // With a gyroscope: its bias and scale as estimated so far (from vision).
   std::optional<graph::GyroCalibrationState> gyroCalibration;
   // With a gyroscope and fusion on, from the second frame: how the gyro's

@@ -33,6 +33,9 @@ constexpr std::array kPipelineParams = {
     row<P, &P::visionCoast_s>({"visionCoast_s", graph::ParamType::Real, 0, 60, "s",
                                "without a gyro: vision's last rate carries the turn this long "
                                "when it cannot measure"}),
+    row<P, &P::derollFrom_deg>({"derollFrom_deg", graph::ParamType::Real, 0, 180, "deg",
+                                "U-SURF describes the view turned upright from this much roll "
+                                "(180: never)"}),
     row<P, &P::priorNodes>({"priorNodes", graph::ParamType::Integer, 0, 1e7, "nodes",
                             "benchmarks: random nodes added before the first frame"}),
 };

@@ -14,6 +14,7 @@ void reportMembers(std::ostream& o, const PipelineFrame& f) {
     << ", \"closures_unconfirmed\": " << r.closuresUnconfirmed
     << ", \"closures_pending\": " << r.closuresPending
     << ", \"closures_implausible\": " << r.closuresImplausible;
+  if (f.derolled_deg != 0) o << ", \"derolled_deg\": " << f.derolled_deg;
   // A stream without a gyroscope: what vision measured of the turn since the
   // previous frame (held: it could not, and why).
   if (f.vision) {
