@@ -75,7 +75,7 @@ add_test(NAME docs.say_what_the_data_holds
 # gyro-calibration a mis-scaled, biased gyro calibrated from vision; pivot-roll
 # the pivot rolling 30 degrees by the time the loop comes round.
 foreach(script pivot handheld aliased aliased-guard-only pivot-vision handheld-vision
-               gyro-calibration pivot-roll)
+               gyro-calibration gyro-calibration-roll pivot-roll)
   add_test(NAME headless.${script}
     COMMAND microsnap headless ${PROJECT_SOURCE_DIR}/assets/scripts/${script}.msnap --quiet)
 endforeach()
