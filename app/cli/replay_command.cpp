@@ -84,10 +84,10 @@ int runReplay(const std::vector<std::string>& args) {
   }
 
   if (o.flag("ui") && !o.flag("no-ui")) {
-    if (noGyro) throw UsageError("microsnap replay: --no-gyro is not an option of the window yet");
     if (expected) throw UsageError("microsnap replay: --expect scores a replay without the window");
-    if (o.has("camera")) throw UsageError("microsnap replay: --camera is not an option of the window yet");
     UiSource source;
+    source.cameraFile = o.text("camera", "");
+    source.withoutGyro = noGyro;
     source.path = args[0];
     source.params = params;
     source.targets = target;
@@ -116,7 +116,8 @@ int runReplay(const std::vector<std::string>& args) {
   }
   const std::size_t framesListed = recording.frames().size();
   const std::size_t problemsListed = recording.problems().size();
-  RecordingItems items(std::move(recording), start_s);
+  // --no-gyro: the recording as a camera without one (vision gives the orientation).
+  RecordingItems items(std::move(recording), start_s, noGyro);
   const auto& frames = items.recording().frames();
   const double total_s = items.secondsOf(frames.back().t_ns);
   if (expected) {
@@ -156,9 +157,6 @@ int runReplay(const std::vector<std::string>& args) {
     QueueItems stream(queue, items.name(), {}, std::chrono::hours(1));
     auto lastDraw = Clock::now() - std::chrono::seconds(1);
     while (auto item = stream.next()) {
-      // --no-gyro: the recording as a camera without one (vision gives the orientation).
-      if (noGyro && std::holds_alternative<net::GyroItem>(*item)) continue;
-      if (auto* h = std::get_if<net::HelloItem>(&*item); h && noGyro) h->hello.gyroRate_hz = 0;
       const bool frame = std::holds_alternative<net::FrameItem>(*item);
       const std::int64_t t_ns = frame ? std::get<net::FrameItem>(*item).capture_ns : 0;
       if (!processor.consume(std::move(*item))) break;

@@ -110,13 +110,19 @@ std::optional<FrameTruth> ScriptItems::truthAt(std::int64_t capture_ns) const {
   return FrameTruth{world_.motion().orientationAt(t_s), world_.motion().yawTurned_deg(t_s)};
 }
 
-std::unique_ptr<ItemSource> openItems(const std::string& path, double start_s) {
+std::unique_ptr<ItemSource> openItems(const std::string& path, double start_s,
+                                      const std::string& cameraFile, bool withoutGyro) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
-    return std::make_unique<RecordingItems>(Recording::open(path), start_s);
+    return std::make_unique<RecordingItems>(Recording::open(path, cameraFile), start_s,
+                                            withoutGyro);
   }
   if (!std::filesystem::exists(path, ec)) {
     throw std::runtime_error("'" + path + "': no such file or folder");
+  }
+  if (!cameraFile.empty() || withoutGyro) {
+    throw std::runtime_error("'" + path + "' is a script, which brings its own camera and gyro: "
+                             "--camera and --no-gyro are for recordings");
   }
   return std::make_unique<ScriptItems>(path);
 }

@@ -60,8 +60,11 @@ class ScriptItems : public ItemSource {
   std::optional<net::FrameItem> pending_;  // yielded after its gyro batch
 };
 
-// A folder opens as a recording (from start_s), a file as a script.  Throws
-// std::runtime_error (RecordingError, ScriptError) naming what is wrong.
-std::unique_ptr<ItemSource> openItems(const std::string& path, double start_s = 0);
+// A folder opens as a recording (from start_s; with the camera file
+// `cameraFile` when not empty, without its gyro when `withoutGyro`), a file as
+// a script (which takes neither).  Throws std::runtime_error (RecordingError,
+// ScriptError) naming what is wrong.
+std::unique_ptr<ItemSource> openItems(const std::string& path, double start_s = 0,
+                                      const std::string& cameraFile = "", bool withoutGyro = false);
 
 }  // namespace microsnap::app

@@ -5,7 +5,8 @@
 
 namespace microsnap::app {
 
-RecordingItems::RecordingItems(Recording recording, double start_s) : r_(std::move(recording)) {
+RecordingItems::RecordingItems(Recording recording, double start_s, bool withoutGyro)
+    : r_(std::move(recording)), withoutGyro_(withoutGyro) {
   if (r_.frames().empty()) throw RecordingError(r_.root() + ": no frame can be replayed");
   first_ns_ = r_.frames().front().t_ns;
   start_ns_ = first_ns_ + static_cast<std::int64_t>(std::llround(start_s * 1e9));
@@ -14,7 +15,9 @@ RecordingItems::RecordingItems(Recording recording, double start_s) : r_(std::mo
 std::optional<net::StreamItem> RecordingItems::next() {
   if (!helloDone_) {
     helloDone_ = true;
-    return net::HelloItem{helloOf(r_), r_.root()};
+    net::HelloItem hello{helloOf(r_), r_.root()};
+    if (withoutGyro_) hello.hello.gyroRate_hz = 0;
+    return hello;
   }
   const auto& frames = r_.frames();
   const auto& gyro = r_.gyro();
@@ -22,6 +25,7 @@ std::optional<net::StreamItem> RecordingItems::next() {
     const FrameEntry& e = frames[i_];
     if (!gyroDone_) {
       gyroDone_ = true;
+      if (withoutGyro_) g_ = gyro.size();
       net::GyroItem batch;
       for (; g_ < gyro.size() && gyro[g_].t_ns <= e.t_ns; ++g_) {
         const Eigen::Vector3d& w = gyro[g_].rate_rad_s;
@@ -60,9 +64,11 @@ double RecordingItems::secondsOf(std::int64_t capture_ns) const {
 std::vector<std::string> RecordingItems::status() const {
   return {std::to_string(r_.problems().size() + problems_.size()) + " problems in the recording, " +
               std::to_string(skipped_) + " frames unreadable",
-          r_.hasGyro() ? "gyro " + std::to_string(static_cast<int>(std::lround(r_.gyroRate_hz()))) +
-                             " Hz, " + std::to_string(r_.gyro().size()) + " readings"
-                       : "no gyro: the orientation comes from vision"};
+          withoutGyro_ && r_.hasGyro()
+              ? "gyro left out (--no-gyro): the orientation comes from vision"
+          : r_.hasGyro() ? "gyro " + std::to_string(static_cast<int>(std::lround(r_.gyroRate_hz()))) +
+                               " Hz, " + std::to_string(r_.gyro().size()) + " readings"
+                         : "no gyro: the orientation comes from vision"};
 }
 
 }  // namespace microsnap::app

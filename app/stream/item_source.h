@@ -79,7 +79,9 @@ class ItemSource {
 // them is, so the orientation has integrated it.
 class RecordingItems : public ItemSource {
  public:
-  explicit RecordingItems(Recording recording, double start_s = 0);
+  // withoutGyro: the recording as a camera without one (replay --no-gyro): no
+  // gyro item, and a hello that says so; vision gives the orientation.
+  explicit RecordingItems(Recording recording, double start_s = 0, bool withoutGyro = false);
 
   std::optional<net::StreamItem> next() override;
   void rewind() override;
@@ -97,6 +99,7 @@ class RecordingItems : public ItemSource {
  private:
   Recording r_;
   std::int64_t first_ns_ = 0, start_ns_ = 0;
+  bool withoutGyro_ = false;
   bool helloDone_ = false, endDone_ = false, gyroDone_ = false;
   std::size_t i_ = 0, g_ = 0;
   int skipped_ = 0;

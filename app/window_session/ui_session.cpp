@@ -125,7 +125,10 @@ class Session {
  private:
   void open(const std::string& path, bool first) {
     // Throws before anything changes: a bad path leaves the current source playing.
-    std::unique_ptr<ItemSource> items = openItems(path, first ? initial_.start_s : 0);
+    // The command line's camera file and --no-gyro are for the source it named.
+    std::unique_ptr<ItemSource> items =
+        first ? openItems(path, initial_.start_s, initial_.cameraFile, initial_.withoutGyro)
+              : openItems(path);
     recording_.stop("recording stopped by opening another source:");
     params_ = items->params().value_or(initial_.params);
     targets_ = items->targets().value_or(first ? initial_.targets : TargetPlan{});

@@ -24,6 +24,8 @@ struct UiSource {
   TargetPlan targets;     // likewise
   double speed = 1.0;     // initial; 0 as fast as possible
   double start_s = 0;     // a recording's frames before this are not processed
+  std::string cameraFile;  // a recording's camera from this file (replay --camera), not its own
+  bool withoutGyro = false;  // a recording without its gyro (replay --no-gyro)
   std::string recordFolder;  // where the Record button's recordings go; empty: the working folder
 };
 

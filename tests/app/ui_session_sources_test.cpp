@@ -8,6 +8,9 @@
 #include <variant>
 #include <vector>
 
+#include <fstream>
+#include <sstream>
+
 #include "app/simulation/experiment.h"
 #include "app/simulation/script_items.h"
 #include "ui_session_test_support.h"
@@ -93,6 +96,51 @@ TEST(ItemSource, AFolderOpensAsARecordingAFileAsAScriptNothingAsAnError) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("/no/such/recording"), std::string::npos) << e.what();
   }
+}
+
+TEST(ItemSource, ARecordingWithoutItsGyroSaysSoAndYieldsNone) {
+  RecordingItems items(Recording::open(kEuroc), 0, true);
+  int frames = 0, gyro = 0;
+  while (auto item = items.next()) {
+    if (const auto* h = std::get_if<net::HelloItem>(&*item)) {
+      EXPECT_EQ(h->hello.gyroRate_hz, 0);
+    }
+    gyro += std::holds_alternative<net::GyroItem>(*item);
+    frames += std::holds_alternative<net::FrameItem>(*item);
+  }
+  EXPECT_EQ(frames, 6);
+  EXPECT_EQ(gyro, 0);
+  EXPECT_EQ(items.status().back(), "gyro left out (--no-gyro): the orientation comes from vision");
+}
+
+// The window's --camera and --no-gyro (openItems' arguments) reach the
+// recording it opens; a script takes neither, and says so.
+TEST(ItemSource, TheWindowsCameraFileAndNoGyroReachTheRecording) {
+  const fs::path dir = freshDir("camera-file");
+  std::ifstream in(kEuroc + "/mav0/cam0/sensor.yaml");
+  std::stringstream yaml;
+  yaml << in.rdbuf();
+  std::string text = yaml.str();
+  const std::string own = "intrinsics: [458.654, 457.296, 367.215, 248.375]";
+  ASSERT_NE(text.find(own), std::string::npos);
+  text.replace(text.find(own), own.size(), "intrinsics: [400.5, 401.5, 370.0, 250.0]");
+  std::ofstream(dir / "other.yaml") << text;
+  const auto items = openItems(kEuroc, 0, (dir / "other.yaml").string(), true);
+  const auto* recording = dynamic_cast<const RecordingItems*>(items.get());
+  ASSERT_NE(recording, nullptr);
+  EXPECT_EQ(recording->recording().camera().fx, 400.5);
+  EXPECT_EQ(recording->recording().camera().cy, 250.0);
+  EXPECT_EQ(items->status().back(), "gyro left out (--no-gyro): the orientation comes from vision");
+  EXPECT_EQ(openItems(kEuroc)->status().back().rfind("gyro 200 Hz", 0), 0u);
+  try {
+    openItems(kScript, 0, (dir / "other.yaml").string());
+    FAIL() << "a script took a camera file";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("--camera and --no-gyro are for recordings"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace
