@@ -8,7 +8,9 @@ set -eu
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 mkfifo "$dir/display"
-Xvfb -displayfd 3 -screen 0 1600x900x24 -nolisten tcp 3>"$dir/display" 2>"$dir/xvfb.log" &
+# -noreset: the server never regenerates (when its last client leaves, it would,
+# and a window connecting then finds no server).
+Xvfb -displayfd 3 -screen 0 1600x900x24 -nolisten tcp -noreset 3>"$dir/display" 2>"$dir/xvfb.log" &
 xvfb=$!
 display=""
 read -r display <"$dir/display" || :
@@ -26,7 +28,12 @@ done
 status=0
 DISPLAY=":$display" "$@" || status=$?
 if [ "$status" -ne 0 ]; then
-  echo "xvfb.sh: the command exited $status on display :$display; the server said:" >&2
+  alive=no
+  kill -0 "$xvfb" 2>/dev/null && alive=yes
+  socket=no
+  [ -S "/tmp/.X11-unix/X$display" ] && socket=yes
+  echo "xvfb.sh: the command exited $status on display :$display (server running: $alive," \
+    "socket: $socket); the server said:" >&2
   cat "$dir/xvfb.log" >&2
 fi
 kill "$xvfb" 2>/dev/null || :
