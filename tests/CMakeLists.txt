@@ -130,6 +130,18 @@ add_test(NAME live.send_live_record_replay_match_headless
           $<TARGET_FILE:microsnap-send> ${CMAKE_CURRENT_SOURCE_DIR}/scripts/live-pivot.msnap 57611
           ${CMAKE_CURRENT_BINARY_DIR}/live_roundtrip)
 set_tests_properties(live.send_live_record_replay_match_headless PROPERTIES TIMEOUT 300)
+# An image folder and a video file of a pivot, without a gyro: the route at the end
+# turns as the camera did (vision alone gives the orientation).
+add_executable(make_video make_video.cpp)
+target_link_libraries(make_video PRIVATE opencv_core opencv_imgcodecs opencv_videoio
+                      microsnap_warnings)
+add_test(NAME live.video_and_images_route_without_gyro
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/live_no_gyro.sh $<TARGET_FILE:microsnap>
+          $<TARGET_FILE:microsnap-send> $<TARGET_FILE:make_video>
+          ${CMAKE_CURRENT_SOURCE_DIR}/scripts/pivot-frames.msnap 57623
+          ${CMAKE_CURRENT_BINARY_DIR}/live_no_gyro)
+set_tests_properties(live.video_and_images_route_without_gyro PROPERTIES
+  PASS_REGULAR_EXPRESSION "an image folder and a video file route without a gyro")
 add_test(NAME live.image_folder_without_gyro
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/live_images.sh $<TARGET_FILE:microsnap>
           $<TARGET_FILE:microsnap-send> ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_excerpt/mav0/cam0/data
