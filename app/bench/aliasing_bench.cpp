@@ -5,7 +5,8 @@
 // with the bound on how far a closure may move the estimate turned off
 // (closureSlack_deg 360): every copied feature that matches the original
 // reaches the guard.  Per panorama, orientation source and seed: closures
-// accepted, false closures, loops closed, the route's error.  JSON lines.
+// accepted, false closures, loops closed, the route's error.  JSON lines;
+// exit 1 on a false closure, or when a run with the gyro never closed its loop.
 #include <filesystem>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
@@ -49,8 +50,9 @@ HeadlessScript aliasedPivot(const std::string& panorama, bool gyro, std::uint64_
   } else {
     s.gyro.rate_hz = 0;  // gyro none: vision gives the orientation
   }
-  s.motion.push_back({MotionSegment::Kind::Hold, 0, 0, 0, 0, 1, 0.5, 0});
-  s.motion.push_back({MotionSegment::Kind::Rotate, 30.0, 0, 0, 0, 1, 14.0, 0});
+  s.motion.push_back({.kind = MotionSegment::Kind::Hold, .duration_s = 0.5});
+  s.motion.push_back(
+      {.kind = MotionSegment::Kind::Rotate, .yawRate_deg_s = 30.0, .duration_s = 14.0});
   s.targets.push_back({TargetSelection::Kind::Bearing, 5.0, -5.0, -1, 0.5, 0});
   s.params.push_back({"closureSlack_deg", "360", 0});
   return s;
@@ -72,7 +74,7 @@ int runAliasingBench(const std::vector<std::string>& args) {
                             : fs::temp_directory_path() /
                                   ("microsnap-aliasing-" + std::to_string(getpid()));
   fs::create_directories(dir);
-  int falseTotal = 0;
+  int falseTotal = 0, gyroRuns = 0, gyroLoops = 0;
   for (std::size_t i = 0; i < panoramas.size(); ++i) {
     const fs::path aliased =
         dir / (std::to_string(i) + "_" + fs::path(panoramas[i]).stem().string() + "_aliased.jpg");
@@ -82,6 +84,10 @@ int runAliasingBench(const std::vector<std::string>& args) {
         const ExperimentSummary s =
             runExperiment(aliasedPivot(aliased.string(), gyro, static_cast<std::uint64_t>(seed)));
         falseTotal += s.falseClosures;
+        if (gyro) {
+          ++gyroRuns;
+          gyroLoops += s.loopClosures > 0 ? 1 : 0;
+        }
         std::cout << "{\"panorama\": " << jsonString(panoramas[i])
                   << ", \"orientation\": \"" << (gyro ? "gyro" : "vision")
                   << "\", \"seed\": " << seed << ", \"frames\": " << s.frames
@@ -96,9 +102,12 @@ int runAliasingBench(const std::vector<std::string>& args) {
     if (!keep) fs::remove(aliased);
   }
   if (!keep) fs::remove_all(dir);
+  // A gyro's pivot of 420 degrees that never closes its loop tested nothing:
+  // that fails the bench as a false closure does.
   std::cout << "{\"summary\": true, \"panoramas\": " << panoramas.size() << ", \"seeds\": " << seeds
-            << ", \"false_closures\": " << falseTotal << "}" << std::endl;
-  return falseTotal == 0 ? 0 : 1;
+            << ", \"false_closures\": " << falseTotal << ", \"gyro_runs_that_closed_the_loop\": "
+            << gyroLoops << ", \"gyro_runs\": " << gyroRuns << "}" << std::endl;
+  return falseTotal == 0 && gyroLoops == gyroRuns ? 0 : 1;
 }
 
 }  // namespace microsnap::app

@@ -57,7 +57,8 @@ Commands:
                         the context guard alone against aliasing: each panorama with a
                         quarter of it copied 120 degrees away, a 420-degree pivot with no
                         bound on closures (closureSlack_deg 360), with the gyro and with
-                        vision, seeds 1..N (3): false closures per run as JSON
+                        vision, seeds 1..N (3): false closures per run as JSON; exit 1
+                        on a false closure or a gyro run whose loop never closed
   help [params]         this text; with params, the parameters alone
 
 Options of live:
