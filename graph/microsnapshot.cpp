@@ -188,8 +188,13 @@ bool MicrosnapshotStage::contextAgrees(const Frame& f, const features::Bearing& 
   // The correction the closure implies: the smallest rotation taking the node's
   // direction onto the feature's (the gyro's drift since), applied to every
   // neighbour as a rigid rotation.
-  const cv::Matx33d correction =
-      smallestRotation(features::directionOf(graph_.bearing(candidate)), features::directionOf(b));
+  return contextAgrees(
+      f, candidate,
+      smallestRotation(features::directionOf(graph_.bearing(candidate)), features::directionOf(b)));
+}
+
+bool MicrosnapshotStage::contextAgrees(const Frame& f, Node candidate,
+                                       const cv::Matx33d& correction) const {
   const cv::Matx33d toImage = f.cameraToWorld.t() * correction;
   const Digraph& g = graph_.digraph();
   const float maxD2 = static_cast<float>(params_.matchDistance * params_.matchDistance);
@@ -279,11 +284,16 @@ MicrosnapshotStage::GraphMatch MicrosnapshotStage::matchGraph(
     return {};
   }
   if (recent) return {bestId, false, false};
+  // Beyond the drift the correction is large, and one feature's smallest
+  // rotation onto its node is not the estimate's error (it leaves the roll
+  // about the feature open): the joint test fits the correction first and
+  // checks each node's context with it.
+  if (moved > drift) return {bestId, true, true};
   if (!contextAgrees(f, b, n)) {
     ++report.closuresRejected;
     return {};
   }
-  return {bestId, true, moved > drift};
+  return {bestId, true, false};
 }
 
 // The joint test of the closures that would move the estimate further than the
@@ -326,8 +336,9 @@ std::vector<MicrosnapshotStage::Verdict> MicrosnapshotStage::confirmFarClosures(
       if (in.size() > best.size()) best = std::move(in);
     }
   }
-  if (best.empty()) best = supporters(smallestRotation(from[0], to[0]));
-  cv::Matx33d correction = cv::Matx33d::eye();
+  cv::Matx33d correction = smallestRotation(from[0], to[0]);
+  if (best.empty()) best = supporters(correction);
+  if (best.size() == 1) correction = smallestRotation(from[best[0]], to[best[0]]);
   if (best.size() >= 2) {
     std::vector<cv::Vec3d> f, t;
     for (const int j : best) {
@@ -337,6 +348,12 @@ std::vector<MicrosnapshotStage::Verdict> MicrosnapshotStage::confirmFarClosures(
     correction = fitRotation(f, t);
     best = supporters(correction);
   }
+  // Each supporter's graph neighbours, turned by the joint correction, must be
+  // found again (the guard of thesis section 4.2 as for closures within the drift).
+  std::erase_if(best, [&](int j) {
+    return !contextAgrees(current_, graph_.nodeFromId(far[static_cast<std::size_t>(j)].node),
+                          correction);
+  });
   if (static_cast<int>(best.size()) < std::max(1, params_.guardJointMin)) {
     farHypothesis_ = {};
     return verdict;

@@ -166,6 +166,8 @@ class MicrosnapshotStage {
   std::vector<Verdict> confirmFarClosures(const std::vector<FarClosure>& far, FrameIndex frame);
   bool staysWithItsNode(const features::Bearing& b, int node, std::int64_t t_ns) const;
   bool contextAgrees(const Frame& f, const features::Bearing& b, Node candidate) const;
+  // The same for a given correction (world to world) of the estimate.
+  bool contextAgrees(const Frame& f, Node candidate, const cv::Matx33d& correction) const;
   void connectToPrevious(const Frame& f, FrameReport& report);
   [[nodiscard]] bool bridgeable(std::int64_t t_ns) const;
   features::Bearing bearingOf(const Frame& f, const cv::Point2f& p) const;

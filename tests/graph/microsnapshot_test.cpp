@@ -268,6 +268,43 @@ TEST_F(FarClosure, AFrameWithoutThePlaceStartsTheCountAgain) {
   EXPECT_EQ(stage.graph().nodeCount(), 20);
 }
 
+// Spread over the image (elevations to +-20 degrees), one feature's smallest
+// rotation onto its node is not the 20-degree yaw the estimate drifted: the
+// context of each is checked with the correction fitted to them all.
+TEST_F(FarClosure, SpreadOverTheImageTheyAreCheckedWithTheJointCorrection) {
+  MicrosnapshotParams p;
+  p.closureSlack_deg = 30.0;
+  MicrosnapshotStage stage(kCamera, p);
+  const std::vector<Synthetic> f = makeFeatures(20, 21);
+  leave(stage, f);
+  int accepted = 0;
+  for (FrameIndex k = 29; k < 36; ++k) {
+    accepted += stage.process(frame(k, f, features::Orientation::fromDegrees(20, 0))).closuresAccepted;
+  }
+  EXPECT_EQ(accepted, 20);
+  EXPECT_EQ(stage.graph().nodeCount(), 20);
+}
+
+// Half the band comes back: the ten agree on one correction, but their graph
+// neighbours (the half that left before them) are not where it puts them.
+TEST_F(FarClosure, SupportersWhoseNeighboursAreMissingAreRefused) {
+  MicrosnapshotParams p;
+  p.closureSlack_deg = 30.0;
+  MicrosnapshotStage stage(kCamera, p);
+  const std::vector<Synthetic> f = band();
+  leave(stage, f);
+  const std::vector<Synthetic> half(f.begin(), f.begin() + 10);
+  int accepted = 0, unconfirmed = 0;
+  for (FrameIndex k = 29; k < 36; ++k) {
+    const FrameReport r = stage.process(frame(k, half, features::Orientation::fromDegrees(20, 0)));
+    accepted += r.closuresAccepted;
+    unconfirmed += r.closuresUnconfirmed;
+  }
+  EXPECT_EQ(accepted, 0);
+  EXPECT_EQ(unconfirmed, 10);
+  EXPECT_EQ(stage.graph().nodeCount(), 30);
+}
+
 TEST_F(FarClosure, AClosureWithinTheDriftNeedsNoJointTest) {
   // The same return with no drift: the closures move nothing and are
   // accepted in the first frame they are tested, as the context guard says.
