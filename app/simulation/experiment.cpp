@@ -212,7 +212,9 @@ std::string summaryJson(const HeadlessScript& script, const ExperimentSummary& s
     << ", \"route_error_mean_deg\": " << s.routeErrorMean_deg
     << ", \"route_error_max_deg\": " << s.routeErrorMax_deg
     << ", \"orientation_error_mean_deg\": " << s.orientationErrorMean_deg
-    << ", \"orientation_error_max_deg\": " << s.orientationErrorMax_deg;
+    << ", \"orientation_error_max_deg\": " << s.orientationErrorMax_deg
+    << ", \"view_covered_sq_deg\": " << s.viewCovered_sqdeg
+    << ", \"nodes_per_100_sq_deg\": " << s.nodesPer100SqDeg;
   if (s.gyroCalibration) {
     // The estimate, then the script's own gyro beside it.
     gyroCalibrationMember(o, *s.gyroCalibration);

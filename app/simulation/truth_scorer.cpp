@@ -78,6 +78,8 @@ void TruthScorer::add(const features::PinholeCamera& camera, const cv::Matx33d& 
   s_.orientationErrorFinal_deg = f.orientationError_deg;
   scoreObservations(camera, trueCameraToWorld, f);
   scoreRoute(trueCameraToWorld, f);
+  cover(camera, trueCameraToWorld);
+  lastNodes_ = f.pipeline.nodes;
   for (const Expectation& e : watched_) {
     if (e.kind == Expectation::Kind::RouteRotation && f.t_s + 1e-9 >= e.at_s &&
         std::none_of(atTimes_.begin(), atTimes_.end(),
@@ -155,7 +157,40 @@ void TruthScorer::scoreRoute(const cv::Matx33d& truthNow, FrameRecord& f) {
   havePreviousRoute_ = true;
 }
 
+// The 1-degree cells the view falls on, from its pixels 8 apart (at most 0.9
+// degree apart at the usual focal lengths) and its last row and column.
+void TruthScorer::cover(const features::PinholeCamera& camera, const cv::Matx33d& truthNow) {
+  constexpr int kStep = 8;
+  auto mark = [&](double x, double y) {
+    const features::Bearing b =
+        features::bearingOf(truthNow * camera.ray(cv::Point2d(x, y)));
+    const double az = std::floor(features::radToDeg(b.azimuth_rad) + 180.0);
+    const double el = std::floor(90.0 - features::radToDeg(b.elevation_rad));
+    if (!(az >= 0 && el >= 0)) return;  // NaN
+    const int a = std::min(359, static_cast<int>(az)), e = std::min(179, static_cast<int>(el));
+    covered_[static_cast<std::size_t>(e) * 360 + static_cast<std::size_t>(a)] = 1;
+  };
+  for (int y = 0;; y = std::min(y + kStep, camera.height - 1)) {
+    for (int x = 0;; x = std::min(x + kStep, camera.width - 1)) {
+      mark(x, y);
+      if (x == camera.width - 1) break;
+    }
+    if (y == camera.height - 1) break;
+  }
+}
+
 void TruthScorer::summarize(ExperimentSummary& s) const {
+  double area = 0;
+  for (int e = 0; e < 180; ++e) {
+    // The cell between elevations 90 - e and 89 - e: (sin top - sin bottom) rad of it.
+    const double cell = features::radToDeg(std::sin(features::degToRad(90.0 - e)) -
+                                           std::sin(features::degToRad(89.0 - e)));
+    int n = 0;
+    for (int a = 0; a < 360; ++a) n += covered_[static_cast<std::size_t>(e) * 360 + a];
+    area += n * cell;
+  }
+  s.viewCovered_sqdeg = area;
+  s.nodesPer100SqDeg = area > 0 ? 100.0 * lastNodes_ / area : 0.0;
   s.frames = s_.frames;
   s.closuresAccepted = s_.closuresAccepted;
   s.closuresRejected = s_.closuresRejected;
@@ -334,6 +369,8 @@ std::string RecordingScore::json() const {
     << ", \"orientation_error_max_deg\": " << s.orientationErrorMax_deg
     << ", \"orientation_error_final_deg\": " << s.orientationErrorFinal_deg
     << ", \"drift_deg_per_min\": " << s.drift_deg_per_min
+    << ", \"view_covered_sq_deg\": " << s.viewCovered_sqdeg
+    << ", \"nodes_per_100_sq_deg\": " << s.nodesPer100SqDeg
     << ", \"closures_accepted\": " << s.closuresAccepted
     << ", \"false_closures\": " << s.falseClosures << ", \"wrong_tracks\": " << s.wrongTracks
     << ", \"wrong_refinds\": " << s.wrongRefinds << ", \"loop_closures\": " << s.loopClosures

@@ -66,6 +66,11 @@ struct ExperimentSummary {
   double orientationErrorMean_deg = 0, orientationErrorMax_deg = 0;
   double orientationErrorFinal_deg = 0;
   double drift_deg_per_min = 0;  // the final error over the time scored (0 under a second)
+  // How much of the sphere the camera truly saw, square degrees (1-degree
+  // cells of azimuth and elevation, each weighted by its area): nodes per
+  // 100 of them measures how many nodes one place gets (duplicates).
+  double viewCovered_sqdeg = 0;
+  double nodesPer100SqDeg = 0;  // the graph's nodes at the last frame scored, per 100 of them
   // With a gyro: its bias and scale as estimated from vision by the end, and
   // where known (a script's gyro) the true ones.
   std::optional<graph::GyroCalibrationState> gyroCalibration;
@@ -110,6 +115,7 @@ class TruthScorer {
   void scoreObservations(const features::PinholeCamera& camera, const cv::Matx33d& truthNow,
                          FrameRecord& f);
   void scoreRoute(const cv::Matx33d& truthNow, FrameRecord& f);
+  void cover(const features::PinholeCamera& camera, const cv::Matx33d& truthNow);
   static void evaluateGyro(const Expectation& e, const ExperimentSummary& s, ExpectationResult& r);
 
   double sameBearing_deg_;
@@ -118,6 +124,8 @@ class TruthScorer {
   std::vector<features::Bearing> bearing_;
   std::vector<double> firstYawTurned_deg_;
   std::vector<char> known_;
+  std::vector<char> covered_ = std::vector<char>(360 * 180, 0);  // [elevation row][azimuth]
+  int lastNodes_ = 0;
   ExperimentSummary s_;  // the scores' members only
   double previousNetYaw_ = 0.0;
   bool havePreviousRoute_ = false;
