@@ -48,6 +48,15 @@ set_tests_properties(cli.bench_prints_json PROPERTIES
 add_test(NAME cli.bad_option_is_named COMMAND microsnap bench features --views many)
 set_tests_properties(cli.bad_option_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "--views expects a whole number in 2..10000, got 'many'")
+# bench aliasing with nothing to test, or nowhere to keep it: exit 2 naming why.
+add_test(NAME cli.bench_aliasing_needs_a_panorama
+  COMMAND sh -c "$<TARGET_FILE:microsnap> bench aliasing --panorama ,; test $? -eq 2")
+set_tests_properties(cli.bench_aliasing_needs_a_panorama PROPERTIES
+  PASS_REGULAR_EXPRESSION "--panorama names no file, got ','")
+add_test(NAME cli.bench_aliasing_keep_folder_that_cannot_be_made
+  COMMAND sh -c "$<TARGET_FILE:microsnap> bench aliasing --keep /proc/no/such; test $? -eq 2")
+set_tests_properties(cli.bench_aliasing_keep_folder_that_cannot_be_made PROPERTIES
+  PASS_REGULAR_EXPRESSION "--keep /proc/no/such: cannot be made")
 add_test(NAME cli.help_lists_the_parameters COMMAND microsnap help params)
 set_tests_properties(cli.help_lists_the_parameters PROPERTIES
   PASS_REGULAR_EXPRESSION "persistenceFrames +a whole number in \\[1, 100\\] frames \\(3\\)")

@@ -67,13 +67,22 @@ int runAliasingBench(const std::vector<std::string>& args) {
   for (std::string p; std::getline(list, p, ',');) {
     if (!p.empty()) panoramas.push_back(p);
   }
+  if (panoramas.empty()) {
+    throw UsageError("microsnap bench aliasing: --panorama names no file, got '" +
+                     o.text("panorama", "") + "'");
+  }
   const int seeds = o.integer("seeds", 3, 1, 100);
   // --keep DIR: the aliased panoramas stay in DIR, to be run by a script.
   const bool keep = o.has("keep");
   const fs::path dir = keep ? fs::path(o.text("keep", ""))
                             : fs::temp_directory_path() /
                                   ("microsnap-aliasing-" + std::to_string(getpid()));
-  fs::create_directories(dir);
+  std::error_code made;
+  fs::create_directories(dir, made);
+  if (made) {
+    throw UsageError("microsnap bench aliasing: " + std::string(keep ? "--keep " : "") +
+                     dir.string() + ": cannot be made (" + made.message() + ")");
+  }
   int falseTotal = 0, gyroRuns = 0, gyroLoops = 0;
   for (std::size_t i = 0; i < panoramas.size(); ++i) {
     const fs::path aliased =

@@ -53,12 +53,13 @@ Commands:
   bench ui [--frames N] [--script FILE] [--repeat N]
                         the window's frame time with 4k and 100k nodes, and the
                         processing rate with the window open against headless
-  bench aliasing [--panorama FILE[,FILE...]] [--seeds N]
+  bench aliasing [--panorama FILE[,FILE...]] [--seeds N] [--keep DIR]
                         the context guard alone against aliasing: each panorama with a
                         quarter of it copied 120 degrees away, a 420-degree pivot with no
                         bound on closures (closureSlack_deg 360), with the gyro and with
                         vision, seeds 1..N (3): false closures per run as JSON; exit 1
-                        on a false closure or a gyro run whose loop never closed
+                        on a false closure or a gyro run whose loop never closed;
+                        --keep DIR keeps the aliased panoramas there
   help [params]         this text; with params, the parameters alone
 
 Options of live:
