@@ -41,7 +41,7 @@ double angleBetween_deg(const cv::Matx33d& a, const cv::Matx33d& b) {
 }
 
 // The rotation R minimising the sum of |R from_i - to_i|^2 (Kabsch).
-cv::Matx33d fitRotation(const std::vector<cv::Vec3d>& from, const std::vector<cv::Vec3d>& to) {
+cv::Matx33d kabsch(const std::vector<cv::Vec3d>& from, const std::vector<cv::Vec3d>& to) {
   cv::Matx33d h = cv::Matx33d::zeros();
   for (std::size_t i = 0; i < from.size(); ++i) h += to[i] * from[i].t();
   cv::Mat w, u, vt;
@@ -332,7 +332,7 @@ std::vector<MicrosnapshotStage::Verdict> MicrosnapshotStage::confirmFarClosures(
   const std::size_t reach = std::max<std::size_t>(1, 2000 / n);
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < std::min(n, i + 1 + reach); ++j) {
-      std::vector<int> in = supporters(fitRotation({from[i], from[j]}, {to[i], to[j]}));
+      std::vector<int> in = supporters(kabsch({from[i], from[j]}, {to[i], to[j]}));
       if (in.size() > best.size()) best = std::move(in);
     }
   }
@@ -345,7 +345,7 @@ std::vector<MicrosnapshotStage::Verdict> MicrosnapshotStage::confirmFarClosures(
       f.push_back(from[j]);
       t.push_back(to[j]);
     }
-    correction = fitRotation(f, t);
+    correction = kabsch(f, t);
     best = supporters(correction);
   }
   // Each supporter's graph neighbours, turned by the joint correction, must be

@@ -13,12 +13,12 @@ double rollOf(const cv::Matx33d& cameraToWorld) {
   return std::atan2(-up[0], -up[1]);
 }
 
-void detectDerolled(features::Usurf& usurf, const cv::Mat& image,
+bool detectDerolled(features::Usurf& usurf, const cv::Mat& image,
                     const features::PinholeCamera& camera, double roll_rad, double minRoll_rad,
                     std::vector<cv::KeyPoint>& keypoints, cv::Mat& descriptors) {
   if (!(std::abs(roll_rad) >= minRoll_rad) || !(minRoll_rad < features::kPi) || image.empty()) {
     usurf.detectAndCompute(image, cv::noArray(), keypoints, descriptors);
-    return;
+    return false;
   }
   // A ray d of the unrolled camera is Rz(r)^T d in the rolled one, so the
   // unrolled view's pixel p shows the image's pixel K Rz(r)^T K^-1 p.
@@ -60,6 +60,7 @@ void detectDerolled(features::Usurf& usurf, const cv::Mat& image,
   for (std::size_t j = 0; j < kept.size(); ++j) {
     described.row(kept[j]).copyTo(descriptors.row(static_cast<int>(j)));
   }
+  return true;
 }
 
 }  // namespace microsnap::app

@@ -26,8 +26,8 @@ double rollOf(const cv::Matx33d& cameraToWorld);
 // the unrolled view.  A keypoint whose descriptor window reaches beyond the
 // image (the unrolled view's corners hold no picture) is dropped.  Below
 // `minRoll_rad` in magnitude (and always when it is pi or more) the image is
-// used as it is.
-void detectDerolled(features::Usurf& usurf, const cv::Mat& image,
+// used as it is.  Returns whether the image was turned.
+bool detectDerolled(features::Usurf& usurf, const cv::Mat& image,
                     const features::PinholeCamera& camera, double roll_rad, double minRoll_rad,
                     std::vector<cv::KeyPoint>& keypoints, cv::Mat& descriptors);
 

@@ -215,9 +215,8 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
                     : gyroNow;
   }
   const double roll = rollOf(graph::toMatx(predicted.normalized()));
-  const double derollFrom = features::degToRad(params_.derollFrom_deg);
-  detectDerolled(usurf_, image, camera_, roll, derollFrom, in.keypoints, in.descriptors);
-  if (std::abs(roll) >= derollFrom && derollFrom < features::kPi) {
+  if (detectDerolled(usurf_, image, camera_, roll, features::degToRad(params_.derollFrom_deg),
+                     in.keypoints, in.descriptors)) {
     f.derolled_deg = features::radToDeg(roll);
   }
   f.ms.features_ms = msSince(t0);

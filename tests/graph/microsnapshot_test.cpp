@@ -192,6 +192,27 @@ class FarClosure : public ::testing::Test {
     for (FrameIndex k = 5; k < 8; ++k) stage.process(frame(k, half));
     for (FrameIndex k = 8; k < 29; ++k) stage.process(frame(k, {}));
   }
+  // What frames 29-35 accepted and refused as unconfirmed when `seen` was
+  // left as leave() leaves it and `back` returns with the estimate drifted 20
+  // degrees, and the nodes after.
+  struct Returned {
+    int accepted = 0, unconfirmed = 0, nodes = 0;
+  };
+  static Returned returnDrifted(const std::vector<Synthetic>& seen,
+                                const std::vector<Synthetic>& back) {
+    MicrosnapshotParams p;
+    p.closureSlack_deg = 30.0;
+    MicrosnapshotStage stage(kCamera, p);
+    leave(stage, seen);
+    Returned out;
+    for (FrameIndex k = 29; k < 36; ++k) {
+      const FrameReport r = stage.process(frame(k, back, features::Orientation::fromDegrees(20, 0)));
+      out.accepted += r.closuresAccepted;
+      out.unconfirmed += r.closuresUnconfirmed;
+    }
+    out.nodes = stage.graph().nodeCount();
+    return out;
+  }
   static std::vector<FrameReport> run(MicrosnapshotParams p, int returning,
                                       int* nodes = nullptr) {
     p.closureSlack_deg = 30.0;
@@ -272,37 +293,20 @@ TEST_F(FarClosure, AFrameWithoutThePlaceStartsTheCountAgain) {
 // rotation onto its node is not the 20-degree yaw the estimate drifted: the
 // context of each is checked with the correction fitted to them all.
 TEST_F(FarClosure, SpreadOverTheImageTheyAreCheckedWithTheJointCorrection) {
-  MicrosnapshotParams p;
-  p.closureSlack_deg = 30.0;
-  MicrosnapshotStage stage(kCamera, p);
   const std::vector<Synthetic> f = makeFeatures(20, 21);
-  leave(stage, f);
-  int accepted = 0;
-  for (FrameIndex k = 29; k < 36; ++k) {
-    accepted += stage.process(frame(k, f, features::Orientation::fromDegrees(20, 0))).closuresAccepted;
-  }
-  EXPECT_EQ(accepted, 20);
-  EXPECT_EQ(stage.graph().nodeCount(), 20);
+  const Returned r = returnDrifted(f, f);
+  EXPECT_EQ(r.accepted, 20);
+  EXPECT_EQ(r.nodes, 20);
 }
 
 // Half the band comes back: the ten agree on one correction, but their graph
 // neighbours (the half that left before them) are not where it puts them.
 TEST_F(FarClosure, SupportersWhoseNeighboursAreMissingAreRefused) {
-  MicrosnapshotParams p;
-  p.closureSlack_deg = 30.0;
-  MicrosnapshotStage stage(kCamera, p);
   const std::vector<Synthetic> f = band();
-  leave(stage, f);
-  const std::vector<Synthetic> half(f.begin(), f.begin() + 10);
-  int accepted = 0, unconfirmed = 0;
-  for (FrameIndex k = 29; k < 36; ++k) {
-    const FrameReport r = stage.process(frame(k, half, features::Orientation::fromDegrees(20, 0)));
-    accepted += r.closuresAccepted;
-    unconfirmed += r.closuresUnconfirmed;
-  }
-  EXPECT_EQ(accepted, 0);
-  EXPECT_EQ(unconfirmed, 10);
-  EXPECT_EQ(stage.graph().nodeCount(), 30);
+  const Returned r = returnDrifted(f, {f.begin(), f.begin() + 10});
+  EXPECT_EQ(r.accepted, 0);
+  EXPECT_EQ(r.unconfirmed, 10);
+  EXPECT_EQ(r.nodes, 30);
 }
 
 TEST_F(FarClosure, AClosureWithinTheDriftNeedsNoJointTest) {
