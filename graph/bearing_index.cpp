@@ -26,18 +26,22 @@ void BearingIndex::place(int id, const features::Bearing& b) {
     slotInCell_.resize(static_cast<std::size_t>(id) + 1, -1);
   }
   const int cell = cellIndex(b);
-  const int old = cellOf_[id];
-  if (old == cell) return;
-  if (old >= 0) {  // swap-remove from the old cell
-    std::vector<int>& v = cells_[old];
-    const int slot = slotInCell_[id];
-    v[slot] = v.back();
-    slotInCell_[v[slot]] = slot;
-    v.pop_back();
-  }
+  if (cellOf_[id] == cell) return;
+  remove(id);
   cellOf_[id] = cell;
   slotInCell_[id] = static_cast<int>(cells_[cell].size());
   cells_[cell].push_back(id);
+}
+
+void BearingIndex::remove(int id) {
+  if (id < 0 || id >= static_cast<int>(cellOf_.size()) || cellOf_[id] < 0) return;
+  std::vector<int>& v = cells_[cellOf_[id]];  // swap-remove from its cell
+  const int slot = slotInCell_[id];
+  v[slot] = v.back();
+  slotInCell_[v[slot]] = slot;
+  v.pop_back();
+  cellOf_[id] = -1;
+  slotInCell_[id] = -1;
 }
 
 void BearingIndex::query(const features::Bearing& centre, double radius_deg,

@@ -15,6 +15,8 @@ class BearingIndex {
 
   // Places node `id` at `b`, moving it if it was elsewhere.
   void place(int id, const features::Bearing& b);
+  // Takes node `id` out (no-op when it is not placed).
+  void remove(int id);
   // Appends to `out` the ids of all nodes whose cell may lie within
   // `radius_deg` (yaw wrapped, pitch, the metric of rotation.h) of `centre`;
   // the caller filters by exact distance.  Each id appears once.

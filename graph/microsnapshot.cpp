@@ -1,6 +1,7 @@
 #include "graph/microsnapshot.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <opencv2/core.hpp>
@@ -232,23 +233,32 @@ bool MicrosnapshotStage::staysWithItsNode(const features::Bearing& b, int node,
          params_.refindRadius_deg + params_.gyroDrift_deg_s * std::max(0.0, since_s);
 }
 
-MicrosnapshotStage::GraphMatch MicrosnapshotStage::matchGraph(
-    const Frame& f, const Detection& d, const features::Bearing& b, const std::vector<int>& local,
-    const std::vector<char>& claimed, FrameReport& report) const {
-  float best = std::numeric_limits<float>::infinity(), second = best;
-  int bestId = -1;
+MicrosnapshotStage::GraphMatch MicrosnapshotStage::matchGraph(const Frame& f, const Detection& d,
+                                                              const features::Bearing& b,
+                                                              const std::vector<int>& local,
+                                                              const std::vector<char>& claimed,
+                                                              FrameReport& report) const {
+  // The closest few candidates by descriptor, closest first.
+  constexpr std::size_t kKept = 8;
+  struct Candidate {
+    float d2;
+    int id;
+  };
+  std::array<Candidate, kKept> top{};
+  std::size_t kept = 0;
   auto consider = [&](int id) {
     if (claimed[id]) return;
     const Node n = graph_.nodeFromId(id);
-    if (graph_.laplacian(n) != d.laplacian) return;
+    if (graph_.merged(n) || graph_.laplacian(n) != d.laplacian) return;
     const float d2 = distanceSquared(d.descriptor, graph_.descriptor(n));
-    if (d2 < best) {
-      second = best;
-      best = d2;
-      bestId = id;
-    } else if (d2 < second) {
-      second = d2;
+    if (kept == kKept && !(d2 < top[kKept - 1].d2)) return;
+    std::size_t k = std::min(kept, kKept - 1);
+    while (k > 0 && d2 < top[k - 1].d2) {
+      top[k] = top[k - 1];
+      --k;
     }
+    top[k] = {d2, id};
+    kept = std::min(kept + 1, kKept);
   };
   for (const int id : local) consider(id);
   // The wide pass: a slice of the whole graph, for closures far from the estimate.
@@ -266,9 +276,24 @@ MicrosnapshotStage::GraphMatch MicrosnapshotStage::matchGraph(
     }
   }
   const float maxD2 = static_cast<float>(params_.matchDistance * params_.matchDistance);
-  if (bestId < 0 || !(best < maxD2)) return {};
+  if (kept == 0 || !(top[0].d2 < maxD2)) return {};
+  const int bestId = top[0].id;
+  // The ratio test asks whether another place looks as alike; a candidate at
+  // the best one's own place (within samePlace_deg) is the same point seen
+  // again as a new node before (a duplicate), not a rival.
+  const features::Bearing& bestAt = graph_.bearing(graph_.nodeFromId(bestId));
+  float second = std::numeric_limits<float>::infinity();
+  std::vector<int> samePlace;
+  for (std::size_t k = 1; k < kept; ++k) {
+    if (bearingDistance_deg(graph_.bearing(graph_.nodeFromId(top[k].id)), bestAt) >
+        params_.samePlace_deg) {
+      second = top[k].d2;
+      break;
+    }
+    if (top[k].d2 < maxD2) samePlace.push_back(top[k].id);
+  }
   const double ratio2 = params_.matchRatio * params_.matchRatio;
-  if (std::isfinite(second) && best > ratio2 * second) return {};  // ambiguous
+  if (std::isfinite(second) && top[0].d2 > ratio2 * second) return {};  // ambiguous
 
   const Node n = graph_.nodeFromId(bestId);
   // Seen a moment ago and only its track broke: it must be where it was (up to
@@ -276,24 +301,23 @@ MicrosnapshotStage::GraphMatch MicrosnapshotStage::matchGraph(
   // the gyro's estimate may have drifted further, and the guard must agree.
   const bool recent = graph_.lastFrame(n) >= previous_.index - params_.persistenceFrames;
   const double since_s = secondsBetween(graph_.lastSeen_ns(n), f.t_ns);
-  const double drift =
-      params_.refindRadius_deg + params_.gyroDrift_deg_s * std::max(0.0, since_s);
+  const double drift = params_.refindRadius_deg + params_.gyroDrift_deg_s * std::max(0.0, since_s);
   const double moved = bearingDistance_deg(b, graph_.bearing(n));
   if (moved > drift + (recent ? 0.0 : params_.closureSlack_deg)) {
     ++report.closuresImplausible;
     return {};
   }
-  if (recent) return {bestId, false, false};
+  if (recent) return {bestId, false, false, samePlace};
   // Beyond the drift the correction is large, and one feature's smallest
   // rotation onto its node is not the estimate's error (it leaves the roll
   // about the feature open): the joint test fits the correction first and
   // checks each node's context with it.
-  if (moved > drift) return {bestId, true, true};
+  if (moved > drift) return {bestId, true, true, {}};
   if (!contextAgrees(f, b, n)) {
     ++report.closuresRejected;
     return {};
   }
-  return {bestId, true, false};
+  return {bestId, true, false, samePlace};
 }
 
 // The joint test of the closures that would move the estimate further than the
@@ -361,8 +385,8 @@ std::vector<MicrosnapshotStage::Verdict> MicrosnapshotStage::confirmFarClosures(
   const bool continues = farHypothesis_.frame >= 0 && farHypothesis_.frame == previous_.index &&
                          angleBetween_deg(farHypothesis_.correction, correction) <= tol;
   farHypothesis_ = {correction, frame, continues ? farHypothesis_.frames + 1 : 1};
-  const Verdict v = farHypothesis_.frames >= params_.guardConfirmFrames ? Verdict::Confirmed
-                                                                         : Verdict::Pending;
+  const Verdict v =
+      farHypothesis_.frames >= params_.guardConfirmFrames ? Verdict::Confirmed : Verdict::Pending;
   for (const int j : best) verdict[static_cast<std::size_t>(j)] = v;
   return verdict;
 }
@@ -382,9 +406,11 @@ void MicrosnapshotStage::connectToPrevious(const Frame& f, FrameReport& report) 
       acrossGap ? lastSeen_.observations : previous_.observations;
   std::vector<char> visibleNow(static_cast<std::size_t>(graph_.nodeCount()), 0);
   for (const Observation& o : f.observations) visibleNow[o.node] = 1;
-  std::vector<const Observation*> gone;
-  for (const Observation& o : before) {
-    if (!visibleNow[o.node]) gone.push_back(&o);
+  // A node merged since it was seen stands for the node it was merged into.
+  std::vector<Observation> gone;
+  for (Observation o : before) {
+    o.node = graph_.representative(o.node);
+    if (!visibleNow[o.node]) gone.push_back(o);
   }
   if (gone.empty()) return;
   const int k = std::min<int>(params_.connections, static_cast<int>(gone.size()));
@@ -393,7 +419,7 @@ void MicrosnapshotStage::connectToPrevious(const Frame& f, FrameReport& report) 
     for (int j = 0; j < k; ++j) {
       std::uniform_int_distribution<int> pick(j, static_cast<int>(gone.size()) - 1);
       std::swap(gone[j], gone[pick(rng_)]);
-      const Observation& departed = *gone[j];
+      const Observation& departed = gone[j];
       const bool fresh =
           graph_.connect(graph_.nodeFromId(departed.node), graph_.nodeFromId(now.node),
                          rotationBetween(departed.bearing, now.bearing));
@@ -452,8 +478,24 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
     ++report.refound;
     if (closure) ++report.closuresAccepted;
   };
+  // A point has one node per frame: a second detection of it (SURF finds
+  // some blobs at two scales) would otherwise become its duplicate.
+  const float maxD2 = static_cast<float>(params_.matchDistance * params_.matchDistance);
+  auto observedHere = [&](const Detection& d, const features::Bearing& b) {
+    return std::any_of(current_.observations.begin(), current_.observations.end(),
+                       [&](const Observation& o) {
+                         const Node n = graph_.nodeFromId(o.node);
+                         return graph_.laplacian(n) == d.laplacian &&
+                                bearingDistance_deg(o.bearing, b) <= params_.samePlace_deg &&
+                                distanceSquared(d.descriptor, graph_.descriptor(n)) < maxD2;
+                       });
+  };
   auto addNew = [&](int i, const features::Bearing& b) {
     const Detection& d = current_.detections[i];
+    if (observedHere(d, b)) {
+      ++report.duplicatesSkipped;
+      return;
+    }
     const Node n = graph_.addNode(d.descriptor, d.laplacian, b, in.frame, in.t_ns);
     claimed.push_back(0);
     index_.place(graph_.id(n), b);
@@ -468,6 +510,10 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
       far.push_back({i, m.node, b});
     } else if (m.node >= 0) {
       refound(i, m.node, m.closure, b);
+      for (const int other : m.samePlace) {
+        claimed[other] = 1;  // no other feature of this frame may take it
+        report.merges.emplace_back(other, m.node);
+      }
     } else {
       addNew(i, b);
     }
@@ -500,6 +546,11 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
     }
     index_.place(o.node, graph_.bearing(n));
   }
+  for (const auto& [gone, keep] : report.merges) {
+    graph_.merge(graph_.nodeFromId(keep), graph_.nodeFromId(gone));
+    index_.remove(gone);
+    index_.place(keep, graph_.bearing(graph_.nodeFromId(keep)));
+  }
   if (framesProcessed_ % params_.wideEvery == 0 && graph_.nodeCount() > 0) {
     wideCursor_ = (wideCursor_ + params_.wideSlice) % graph_.nodeCount();
   }
@@ -531,7 +582,8 @@ std::vector<RouteSource> MicrosnapshotStage::routeSources() const {
     // Where the last nodes seen are now: from this view's axis (the gyro's
     // orientation) to the bearings they were seen at.
     for (const Observation& o : lastSeen_.observations) {
-      s.push_back({graph_.nodeFromId(o.node), offsetOf(previous_, o.bearing)});
+      s.push_back(
+          {graph_.nodeFromId(graph_.representative(o.node)), offsetOf(previous_, o.bearing)});
     }
     return s;
   }
@@ -566,6 +618,7 @@ Node MicrosnapshotStage::nearestNode(const features::Bearing& b) const {
   double bestD = std::numeric_limits<double>::infinity();
   for (int id = 0; id < graph_.nodeCount(); ++id) {
     const Node n = graph_.nodeFromId(id);
+    if (graph_.merged(n)) continue;
     const double d = bearingDistance_deg(graph_.bearing(n), b);
     if (d < bestD) {
       bestD = d;

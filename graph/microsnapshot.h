@@ -9,6 +9,7 @@
 #include <random>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "features/camera_model.h"
@@ -27,6 +28,8 @@ struct MicrosnapshotParams {
   int maxPerFrame = 50;               // hard cap on persistent features per frame (strongest)
   double matchDistance = 0.30;        // L2 descriptor distance for "same feature" against the graph
   double matchRatio = 0.8;            // best must beat the second best by this ratio
+  double samePlace_deg = 0.3;         // nodes this close are one place: not rivals in the ratio
+                                      // test, and a point has one node per frame
   int connections = 7;                // arcs per feature to features that left the view
   double guardThreshold = 0.5;        // context agreement needed to accept a re-found feature
   int guardMinExpected = 3;           // fewer neighbours expected in view: not enough context
@@ -44,9 +47,9 @@ struct MicrosnapshotParams {
   int guardJointMin = 3;
   double guardJointTol_deg = 2.0;
   int guardConfirmFrames = 3;
-  double gapBridge_s = 5.0;           // featureless views up to this long are crossed by the
-                                      // gyro: the last nodes seen stand for the view
-  std::uint64_t seed = 1;             // for the random choice of connections
+  double gapBridge_s = 5.0;  // featureless views up to this long are crossed by the
+                             // gyro: the last nodes seen stand for the view
+  std::uint64_t seed = 1;    // for the random choice of connections
 
   // Sets a parameter by name from text (stageParamTable()'s rules); throws
   // std::invalid_argument naming it.
@@ -92,6 +95,11 @@ struct FrameReport {
   int closuresImplausible = 0;  // matches too far from the bearing the gyro allows
   int arcsAdded = 0, arcsUpdated = 0;
   int arcsAcrossGap = 0;  // of those, joining nodes across a featureless stretch (gyro only)
+  // Duplicates: nodes found to be one point with the node a feature re-found
+  // (merged into it: {gone, keep} ids), and features left without a node
+  // because a node of this frame already stands for their point.
+  std::vector<std::pair<int, int>> merges;
+  int duplicatesSkipped = 0;
   std::vector<Observation> observations;
   // Every persistent keypoint, considered or over the cap (ascending indices
   // into FrameInput::keypoints); those without an observation were not used.
@@ -124,7 +132,7 @@ class MicrosnapshotStage {
   // within +-60 degrees) with random descriptors, as if seen long ago, without
   // arcs.  They cost what real nodes cost to match against but never match.
   void addPriorNodes(int count, std::uint64_t seed);
-  // The node whose bearing estimate is nearest `b` (INVALID for an empty graph).
+  // The node, not merged, whose bearing estimate is nearest `b` (INVALID for an empty graph).
   [[nodiscard]] Node nearestNode(const features::Bearing& b) const;
 
  private:
@@ -150,9 +158,10 @@ class MicrosnapshotStage {
   void trackFromPrevious(Frame& f) const;
   std::vector<int> selectPersistent(const Frame& f, FrameReport& report) const;
   struct GraphMatch {
-    int node = -1;         // -1: no node, the detection becomes a new one
-    bool closure = false;  // a node not seen for a while: a loop closes
-    bool beyondDrift = false;  // a closure the joint test must confirm first
+    int node = -1;               // -1: no node, the detection becomes a new one
+    bool closure = false;        // a node not seen for a while: a loop closes
+    bool beyondDrift = false;    // a closure the joint test must confirm first
+    std::vector<int> samePlace;  // other nodes of the same point (duplicates), to merge
   };
   GraphMatch matchGraph(const Frame& f, const Detection& d, const features::Bearing& b,
                         const std::vector<int>& local, const std::vector<char>& claimed,

@@ -34,6 +34,10 @@ constexpr std::array kStageParams = {
     row<P, &P::matchRatio>(
         {"matchRatio", kReal, 0, 1, "", "the best match must beat the second best by this ratio"})
         .slider(0.5, 1),
+    row<P, &P::samePlace_deg>({"samePlace_deg", kReal, 0, 10, "deg",
+                               "nodes this close are one place: no rivals in the ratio test, "
+                               "one node per frame"})
+        .slider(0, 2),
     row<P, &P::connections>({"connections", kInt, 1, 1000, "arcs",
                              "arcs per new feature to features that left the view"})
         .slider(1, 20),

@@ -1,6 +1,7 @@
 #include "graph/view_graph.h"
 
 #include <algorithm>
+#include <vector>
 
 namespace microsnap::graph {
 
@@ -22,6 +23,7 @@ ViewGraph::ViewGraph()
       lastFrame_(g_),
       lastSeen_ns_(g_),
       observations_(g_),
+      mergedInto_(g_),
       rotation_(g_),
       count_(g_),
       length_(g_) {}
@@ -38,6 +40,7 @@ Node ViewGraph::addNode(const Descriptor& descriptor, int laplacian,
   lastFrame_[n] = frame;
   lastSeen_ns_[n] = t_ns;
   observations_[n] = 1;
+  mergedInto_[n] = -1;
   return n;
 }
 
@@ -78,16 +81,21 @@ void ViewGraph::tightenHeuristicScale(Arc a) {
 }
 
 bool ViewGraph::connect(Node from, Node to, const Rotation2& value) {
-  if (from == to) return false;
+  return connect(from, to, value, 1);
+}
+
+bool ViewGraph::connect(Node from, Node to, const Rotation2& value, int count) {
+  if (from == to || count < 1) return false;
   if (const auto existing = findArc(from, to)) {
     const Arc forward = *existing;
     const Arc backward = *findArc(to, from);
     const int n = count_[forward];
-    const Rotation2 mean{(rotation_[forward].dyaw_deg * n + value.dyaw_deg) / (n + 1),
-                         (rotation_[forward].dpitch_deg * n + value.dpitch_deg) / (n + 1)};
+    const int total = n + count;
+    const Rotation2 mean{(rotation_[forward].dyaw_deg * n + value.dyaw_deg * count) / total,
+                         (rotation_[forward].dpitch_deg * n + value.dpitch_deg * count) / total};
     setArc(forward, mean);
     setArc(backward, mean.inverse());
-    count_[forward] = count_[backward] = n + 1;
+    count_[forward] = count_[backward] = total;
     return false;
   }
   const Arc forward = g_.addArc(from, to);
@@ -95,8 +103,45 @@ bool ViewGraph::connect(Node from, Node to, const Rotation2& value) {
   arcs_ += 2;
   setArc(forward, value);
   setArc(backward, value.inverse());
-  count_[forward] = count_[backward] = 1;
+  count_[forward] = count_[backward] = count;
   return true;
+}
+
+bool ViewGraph::merge(Node keep, Node gone) {
+  if (keep == gone || merged(keep) || merged(gone)) return false;
+  struct Moved {
+    Node to;
+    Rotation2 value;
+    int count;
+  };
+  std::vector<Moved> moved;
+  std::vector<Arc> erased;
+  for (Digraph::OutArcIt a(g_, gone); a != lemon::INVALID; ++a) {
+    const Node k = g_.target(a);
+    if (k != keep) moved.push_back({k, rotation_[a], count_[a]});
+    erased.push_back(a);
+    erased.push_back(*findArc(k, gone));
+  }
+  for (const Arc a : erased) g_.erase(a);
+  arcs_ -= static_cast<int>(erased.size());
+  for (const Moved& m : moved) connect(keep, m.to, m.value, m.count);
+  directionSum_[keep] += directionSum_[gone];
+  bearing_[keep] = features::bearingOf(directionSum_[keep]);
+  firstFrame_[keep] = std::min(firstFrame_[keep], firstFrame_[gone]);
+  lastFrame_[keep] = std::max(lastFrame_[keep], lastFrame_[gone]);
+  lastSeen_ns_[keep] = std::max(lastSeen_ns_[keep], lastSeen_ns_[gone]);
+  observations_[keep] += observations_[gone];
+  mergedInto_[gone] = id(keep);
+  ++mergedNodes_;
+  for (Digraph::OutArcIt a(g_, keep); a != lemon::INVALID; ++a) tightenHeuristicScale(a);
+  return true;
+}
+
+int ViewGraph::representative(int id) const {
+  if (!valid(id)) return id;
+  // Chains stay short: a merged node is never merged again, only its keeper.
+  while (mergedInto_[nodeFromId(id)] >= 0) id = mergedInto_[nodeFromId(id)];
+  return id;
 }
 
 }  // namespace microsnap::graph

@@ -48,10 +48,27 @@ class ViewGraph {
   // they exist, moves both values to the count-weighted mean of all
   // observations.  Returns true when the arcs were new.
   bool connect(Node from, Node to, const Rotation2& value);
+  // The same with `count` observations of value at once.
+  bool connect(Node from, Node to, const Rotation2& value, int count);
   [[nodiscard]] std::optional<Arc> findArc(Node from, Node to) const;
 
+  // `gone` and `keep` are one physical point (a track that broke and came back
+  // as a new node): keep takes gone's observations (its bearing becomes the
+  // mean of both sets) and its arcs (count-weighted into keep's own to the
+  // same neighbours); the arcs between the two go.  Gone stays as an id
+  // without arcs that stands for keep (representative()), so ids already
+  // handed out (a route's target, a window's click) still mean the place.
+  // Returns false, changing nothing, when they are one node or either is merged.
+  bool merge(Node keep, Node gone);
+  // The node an id stands for: itself, or the node it was merged into.
+  [[nodiscard]] int representative(int id) const;
+  [[nodiscard]] bool merged(Node n) const { return mergedInto_[n] >= 0; }
+
   [[nodiscard]] const Digraph& digraph() const { return g_; }
+  // Ids run from 0 to nodeCount() - 1; liveNodeCount() of them are not merged.
   [[nodiscard]] int nodeCount() const { return nodes_; }
+  [[nodiscard]] int liveNodeCount() const { return nodes_ - mergedNodes_; }
+  [[nodiscard]] int mergedNodeCount() const { return mergedNodes_; }
   [[nodiscard]] int arcCount() const { return arcs_; }
   [[nodiscard]] int id(Node n) const { return Digraph::id(n); }
   [[nodiscard]] Node nodeFromId(int id) const { return Digraph::nodeFromId(id); }
@@ -91,11 +108,13 @@ class ViewGraph {
   Digraph::NodeMap<FrameIndex> lastFrame_;
   Digraph::NodeMap<std::int64_t> lastSeen_ns_;
   Digraph::NodeMap<int> observations_;
+  Digraph::NodeMap<int> mergedInto_;  // -1: live
   Digraph::ArcMap<Rotation2> rotation_;
   Digraph::ArcMap<int> count_;
   Digraph::ArcMap<double> length_;
   int nodes_ = 0;
   int arcs_ = 0;
+  int mergedNodes_ = 0;
   double heuristicScale_ = 1.0;
 };
 

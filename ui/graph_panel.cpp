@@ -121,6 +121,7 @@ void drawNodeCells(const Canvas& c, const ViewSnapshot& s) {
             rows = static_cast<int>(c.size.y / kCell) + 1;
   std::vector<std::uint8_t> cells(static_cast<std::size_t>(cols) * rows, 0);
   for (const NodeView& n : s.nodes) {
+    if (n.merged) continue;
     forEachPointCopy(c, bearingOf(n), [&](const ImVec2& p) {
       const int cx = static_cast<int>((p.x - c.origin.x) / kCell),
                 cy = static_cast<int>((p.y - c.origin.y) / kCell);
@@ -156,6 +157,7 @@ int drawNodes(const Canvas& c, const ViewSnapshot& s) {
   const float r = std::clamp(c.g.pxPerDeg * 0.35f, 1.5f, 5.0f);
   if (s.nodes.size() <= kDirectNodes) {
     for (const NodeView& n : s.nodes) {
+      if (n.merged) continue;
       forEachPointCopy(c, bearingOf(n),
                        [&](const ImVec2& p) { square(c.dl, p, r * 0.7f, kNodeColour); });
     }
@@ -219,6 +221,7 @@ int nodeNear(const ViewSnapshot& s, const Canvas& c, const ImVec2& at, float rad
   int best = -1;
   float bestD2 = radius_px * radius_px;
   for (const NodeView& n : s.nodes) {
+    if (n.merged) continue;
     const ImVec2 p = c.at({unwrapNear(n.azimuth_deg, az), n.elevation_deg});
     const float dx = p.x - at.x, dy = p.y - at.y, d2 = dx * dx + dy * dy;
     if (d2 < bestD2) {
@@ -252,7 +255,7 @@ void nodeTooltip(const ViewSnapshot& s, UiState& ui) {
 // The line above the canvas: counts, Fit, Follow.
 void header(const ViewSnapshot& s, UiState& ui) {
   GraphView& g = ui.graph;
-  ImGui::Text("%zu nodes, %zu arcs (%zu drawn), %zu in view.", s.nodes.size(), s.arcCount,
+  ImGui::Text("%zu nodes, %zu arcs (%zu drawn), %zu in view.", s.liveNodes, s.arcCount,
               ui.graphDrawn.arcs, s.inView.size());
   ImGui::SameLine();
   if (ImGui::Button("Fit")) {

@@ -30,7 +30,8 @@ struct NodeView {
   int id = 0;
   float azimuth_deg = 0, elevation_deg = 0;  // bearing estimate; azimuth in (-180, 180]
   int observations = 0;
-  int degree = 0;  // outgoing arcs
+  int degree = 0;       // outgoing arcs
+  bool merged = false;  // found to be another node's point: not drawn, its id stands for that one
 };
 
 struct RouteView {
@@ -113,6 +114,7 @@ struct ViewSnapshot {
 
   // The graph.
   std::vector<NodeView> nodes;            // index = node id
+  std::size_t liveNodes = 0;              // of them, not merged: the graph's node count
   std::vector<std::pair<int, int>> arcs;  // node ids; one entry per arc pair (a < b)
   std::size_t arcCount = 0;               // directed arcs in the graph
   float viewAzimuth_deg = 0, viewElevation_deg = 0;

@@ -20,7 +20,7 @@ void statsPanel(const ViewSnapshot& s) {
   ImGui::Text(
       "%.1f frames/s   %zu nodes   %zu arcs   closures accepted %lld, refused by the "
       "guard %lld, implausible %lld",
-      fps, s.nodes.size(), s.arcCount, static_cast<long long>(s.closuresAccepted),
+      fps, s.liveNodes, s.arcCount, static_cast<long long>(s.closuresAccepted),
       static_cast<long long>(s.closuresRejected), static_cast<long long>(s.closuresImplausible));
   if (!s.framesPerSecond.empty()) {
     ImGui::PlotLines("frames/s", s.framesPerSecond.data(),

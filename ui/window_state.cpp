@@ -76,7 +76,7 @@ void writeState(const std::string& path, const ViewSnapshot& s, const UiState& u
   std::ofstream out(path);
   out.precision(7);
   out << "{\"frame\": " << s.frame << ", \"processed\": " << s.processed
-      << ", \"sequence\": " << s.sequence << ", \"nodes\": " << s.nodes.size()
+      << ", \"sequence\": " << s.sequence << ", \"nodes\": " << s.liveNodes
       << ", \"clicked_node\": " << ui.clickedNode;
   routeMembers(out, s, ui);
   graphMembers(out, s, ui);

@@ -7,11 +7,12 @@
 // reaches the guard.  Per panorama, orientation source and seed: closures
 // accepted, false closures, loops closed, the route's error.  JSON lines;
 // exit 1 on a false closure, or when a run with the gyro never closed its loop.
+#include <unistd.h>
+
 #include <filesystem>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
-#include <unistd.h>
 
 #include "app/cli/commands.h"
 #include "app/report/json.h"
@@ -33,7 +34,8 @@ void writeAliased(const std::string& in, const fs::path& out) {
   }
   cv::Mat aliased = pano.clone();
   const int w = pano.cols, quarter = w / 4;
-  pano.colRange(5 * w / 12, 5 * w / 12 + quarter).copyTo(aliased.colRange(w / 12, w / 12 + quarter));
+  pano.colRange(5 * w / 12, 5 * w / 12 + quarter)
+      .copyTo(aliased.colRange(w / 12, w / 12 + quarter));
   if (!cv::imwrite(out.string(), aliased, {cv::IMWRITE_JPEG_QUALITY, 88})) {
     throw std::runtime_error(out.string() + ": cannot be written");
   }
@@ -74,16 +76,16 @@ int runAliasingBench(const std::vector<std::string>& args) {
   const int seeds = o.integer("seeds", 3, 1, 100);
   // --keep DIR: the aliased panoramas stay in DIR, to be run by a script.
   const bool keep = o.has("keep");
-  const fs::path dir = keep ? fs::path(o.text("keep", ""))
-                            : fs::temp_directory_path() /
-                                  ("microsnap-aliasing-" + std::to_string(getpid()));
+  const fs::path dir =
+      keep ? fs::path(o.text("keep", ""))
+           : fs::temp_directory_path() / ("microsnap-aliasing-" + std::to_string(getpid()));
   std::error_code made;
   fs::create_directories(dir, made);
   if (made) {
     throw UsageError("microsnap bench aliasing: " + std::string(keep ? "--keep " : "") +
                      dir.string() + ": cannot be made (" + made.message() + ")");
   }
-  int falseTotal = 0, gyroRuns = 0, gyroLoops = 0;
+  int falseTotal = 0, falseMerges = 0, gyroRuns = 0, gyroLoops = 0;
   for (std::size_t i = 0; i < panoramas.size(); ++i) {
     const fs::path aliased =
         dir / (std::to_string(i) + "_" + fs::path(panoramas[i]).stem().string() + "_aliased.jpg");
@@ -93,16 +95,19 @@ int runAliasingBench(const std::vector<std::string>& args) {
         const ExperimentSummary s =
             runExperiment(aliasedPivot(aliased.string(), gyro, static_cast<std::uint64_t>(seed)));
         falseTotal += s.falseClosures;
+        falseMerges += s.falseMerges;
         if (gyro) {
           ++gyroRuns;
           gyroLoops += s.loopClosures > 0 ? 1 : 0;
         }
-        std::cout << "{\"panorama\": " << jsonString(panoramas[i])
-                  << ", \"orientation\": \"" << (gyro ? "gyro" : "vision")
-                  << "\", \"seed\": " << seed << ", \"frames\": " << s.frames
-                  << ", \"nodes\": " << s.nodes << ", \"closures_accepted\": " << s.closuresAccepted
+        std::cout << "{\"panorama\": " << jsonString(panoramas[i]) << ", \"orientation\": \""
+                  << (gyro ? "gyro" : "vision") << "\", \"seed\": " << seed
+                  << ", \"frames\": " << s.frames << ", \"nodes\": " << s.nodes
+                  << ", \"closures_accepted\": " << s.closuresAccepted
                   << ", \"closures_rejected\": " << s.closuresRejected
                   << ", \"false_closures\": " << s.falseClosures
+                  << ", \"nodes_merged\": " << s.nodesMerged
+                  << ", \"false_merges\": " << s.falseMerges
                   << ", \"loop_closures\": " << s.loopClosures
                   << ", \"first_loop_closure_at_deg\": " << s.firstLoopClosureAt_deg
                   << ", \"route_error_mean_deg\": " << s.routeErrorMean_deg << "}" << std::endl;
@@ -112,11 +117,13 @@ int runAliasingBench(const std::vector<std::string>& args) {
   }
   if (!keep) fs::remove_all(dir);
   // A gyro's pivot of 420 degrees that never closes its loop tested nothing:
-  // that fails the bench as a false closure does.
+  // that fails the bench as a false closure does, and so does a merge of two
+  // places.
   std::cout << "{\"summary\": true, \"panoramas\": " << panoramas.size() << ", \"seeds\": " << seeds
-            << ", \"false_closures\": " << falseTotal << ", \"gyro_runs_that_closed_the_loop\": "
-            << gyroLoops << ", \"gyro_runs\": " << gyroRuns << "}" << std::endl;
-  return falseTotal == 0 && gyroLoops == gyroRuns ? 0 : 1;
+            << ", \"false_closures\": " << falseTotal << ", \"false_merges\": " << falseMerges
+            << ", \"gyro_runs_that_closed_the_loop\": " << gyroLoops
+            << ", \"gyro_runs\": " << gyroRuns << "}" << std::endl;
+  return falseTotal == 0 && falseMerges == 0 && gyroLoops == gyroRuns ? 0 : 1;
 }
 
 }  // namespace microsnap::app

@@ -13,12 +13,12 @@
 #include "app/cli/commands.h"
 #include "app/cli/stream_options.h"
 #include "app/report/json.h"
+#include "app/simulation/experiment.h"
+#include "app/simulation/truth_scorer.h"
 #include "app/stream/item_source.h"
 #include "app/stream/queue_items.h"
 #include "app/stream/source_thread.h"
 #include "app/stream/stream_processor.h"
-#include "app/simulation/experiment.h"
-#include "app/simulation/truth_scorer.h"
 #include "app/window_session/ui_session.h"
 #include "net/handoff_queue.h"
 
@@ -148,9 +148,8 @@ int runReplay(const std::vector<std::string>& args) {
   // A recording with ground truth: every frame scored as headless scores a script.
   RecordingScore truth(items.recording(), samePlace_deg,
                        expected ? expected->expectations : std::vector<Expectation>{});
-  processor.setFrameHook([&](const Pipeline& p, const PipelineFrame& f) {
-    truth.add(p, f, items.secondsOf(f.t_ns));
-  });
+  processor.setFrameHook(
+      [&](const Pipeline& p, const PipelineFrame& f) { truth.add(p, f, items.secondsOf(f.t_ns)); });
   const auto wallStart = Clock::now();
   {
     SourceThread reader(items, speed, queue);
@@ -163,7 +162,7 @@ int runReplay(const std::vector<std::string>& args) {
       if (progress && frame && Clock::now() - lastDraw > std::chrono::milliseconds(100)) {
         const auto* p = processor.pipeline();
         drawProgress(processor.counts().frames, framesListed, items.secondsOf(t_ns), total_s,
-                     p ? p->stage().graph().nodeCount() : 0);
+                     p ? p->stage().graph().liveNodeCount() : 0);
         lastDraw = Clock::now();
       }
     }
@@ -172,7 +171,7 @@ int runReplay(const std::vector<std::string>& args) {
   if (progress) {
     const auto* p = processor.pipeline();
     drawProgress(processor.counts().frames, framesListed, total_s, total_s,
-                 p ? p->stage().graph().nodeCount() : 0);
+                 p ? p->stage().graph().liveNodeCount() : 0);
     std::cerr << "\n";
   }
   for (const std::string& p : items.problems()) std::cerr << "warning: " << p << "\n";
@@ -191,8 +190,7 @@ int runReplay(const std::vector<std::string>& args) {
               << ", \"passed\": " << (passed ? "true" : "false")
               << ", \"expectations\": " << expectationsJson(results);
   }
-  std::cout
-            << ", \"wall_s\": " << wall_s
+  std::cout << ", \"wall_s\": " << wall_s
             << ", \"fps\": " << (wall_s > 0 ? processor.counts().frames / wall_s : 0.0) << "}"
             << std::endl;
   const auto& c = processor.counts();

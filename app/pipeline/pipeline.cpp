@@ -48,8 +48,7 @@ Pipeline::Pipeline(const features::PinholeCamera& camera, const PipelineParams& 
   visionOrientation_ = origin.start.normalized();
 }
 
-std::string Pipeline::problemWith(const features::PinholeCamera& camera,
-                                  const StreamOrigin& origin,
+std::string Pipeline::problemWith(const features::PinholeCamera& camera, const StreamOrigin& origin,
                                   const std::array<double, 4>* distortion) {
   if (const std::string why = net::cameraProblem(camera.width, camera.height, camera.fx, camera.fy,
                                                  camera.cx, camera.cy, distortion);
@@ -82,8 +81,8 @@ void Pipeline::setLensDistortion(const std::array<double, 4>& k1k2p1p2, double k
   // Undistorting onto the same K keeps the pinhole model the stage uses; the
   // maps are computed once, each frame costs one remap.
   const cv::Matx33d K = camera_.K();
-  const cv::Mat d = (cv::Mat_<double>(1, 5) << k1k2p1p2[0], k1k2p1p2[1], k1k2p1p2[2], k1k2p1p2[3],
-                     k3);
+  const cv::Mat d =
+      (cv::Mat_<double>(1, 5) << k1k2p1p2[0], k1k2p1p2[1], k1k2p1p2[2], k1k2p1p2[3], k3);
   cv::initUndistortRectifyMap(K, d, cv::noArray(), K, cv::Size(camera_.width, camera_.height),
                               CV_16SC2, undistortX_, undistortY_);
 }
@@ -243,9 +242,9 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
       const double dt = graph::secondsBetween(*previousFrame_ns, t_ns);
       const Eigen::Vector3d step = visionRate_ * dt;
       if (step.norm() > 0) {
-        visionOrientation_ =
-            (visionOrientation_ * Eigen::Quaterniond(Eigen::AngleAxisd(step.norm(), step.normalized())))
-                .normalized();
+        visionOrientation_ = (visionOrientation_ *
+                              Eigen::Quaterniond(Eigen::AngleAxisd(step.norm(), step.normalized())))
+                                 .normalized();
       }
       f.visionCoasted = true;
     }
@@ -284,7 +283,7 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
   f.ms.persistence_ms = f.report.persistence_ms;
   f.ms.matching_ms = f.report.matching_ms;
   f.ms.insertion_ms = f.report.insertion_ms;
-  f.nodes = stage_.graph().nodeCount();
+  f.nodes = stage_.graph().liveNodeCount();
   f.arcs = stage_.graph().arcCount();
 
   f.keypoints = std::move(in.keypoints);
@@ -331,6 +330,8 @@ void Pipeline::route(PipelineFrame& f) {
   f.routeAcrossGap = false;
   f.ms.route_ms = 0;
   if (target_ < 0 || !stage_.graph().valid(target_)) return;
+  // A target merged into another node (one point seen twice) is that node.
+  target_ = stage_.graph().representative(target_);
   const auto t0 = Clock::now();
   f.target = target_;
   f.route = planner_.find(stage_.graph(), stage_.routeSources(), stage_.graph().nodeFromId(target_),
@@ -385,6 +386,7 @@ std::string graphDigest(const graph::ViewGraph& g) {
     mix(static_cast<std::uint64_t>(g.laplacian(n)));
     mix(static_cast<std::uint64_t>(g.firstFrame(n)));
     mix(static_cast<std::uint64_t>(g.observations(n)));
+    mix(static_cast<std::uint64_t>(g.representative(id)));
     for (float v : g.descriptor(n)) mix(std::bit_cast<std::uint32_t>(v));
   }
   for (graph::Digraph::ArcIt a(d); a != lemon::INVALID; ++a) {

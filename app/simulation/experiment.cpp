@@ -30,7 +30,9 @@ PipelineParams pipelineParamsOf(const HeadlessScript& script) {
   return params;
 }
 
-TargetPlan targetPlanOf(const HeadlessScript& script) { return targetPlanOf(script.targets); }
+TargetPlan targetPlanOf(const HeadlessScript& script) {
+  return targetPlanOf(script.targets);
+}
 
 TargetPlan targetPlanOf(const std::vector<TargetSelection>& targets) {
   std::vector<TargetRequest> requests;
@@ -124,7 +126,7 @@ class Experiment {
   }
 
   void finish() {
-    s_.nodes = graph().nodeCount();
+    s_.nodes = graph().liveNodeCount();
     s_.arcs = graph().arcCount();
     s_.heuristicScale = graph().heuristicScale();
     s_.graphDigest = graphDigest(graph());
@@ -181,9 +183,9 @@ std::string frameJson(const FrameRecord& f) {
     << ", \"yaw_turned_deg\": " << f.yawTurned_deg
     << ", \"orientation_error_deg\": " << f.orientationError_deg << ", ";
   reportMembers(o, f.pipeline);
-  o << ", \"false_closures\": " << f.falseClosures << ", \"wrong_tracks\": " << f.wrongTracks
-    << ", \"wrong_refinds\": " << f.wrongRefinds << ", \"loop_closures\": " << f.loopClosures
-    << ", ";
+  o << ", \"false_closures\": " << f.falseClosures << ", \"false_merges\": " << f.falseMerges
+    << ", \"wrong_tracks\": " << f.wrongTracks << ", \"wrong_refinds\": " << f.wrongRefinds
+    << ", \"loop_closures\": " << f.loopClosures << ", ";
   routeMember(o, f.pipeline, false, [&](std::ostream& out) {
     out << ", \"true_yaw_deg\": " << f.route.trueYaw_deg
         << ", \"true_pitch_deg\": " << f.route.truePitch_deg
@@ -205,7 +207,8 @@ std::string summaryJson(const HeadlessScript& script, const ExperimentSummary& s
     << ", \"closures_accepted\": " << s.closuresAccepted
     << ", \"closures_rejected\": " << s.closuresRejected
     << ", \"closures_implausible\": " << s.closuresImplausible
-    << ", \"false_closures\": " << s.falseClosures << ", \"wrong_tracks\": " << s.wrongTracks
+    << ", \"false_closures\": " << s.falseClosures << ", \"nodes_merged\": " << s.nodesMerged
+    << ", \"false_merges\": " << s.falseMerges << ", \"wrong_tracks\": " << s.wrongTracks
     << ", \"wrong_refinds\": " << s.wrongRefinds << ", \"loop_closures\": " << s.loopClosures
     << ", \"first_loop_closure_at_deg\": " << s.firstLoopClosureAt_deg
     << ", \"route_switch_at_deg\": " << s.routeSwitchAt_deg

@@ -116,6 +116,17 @@ void TruthScorer::scoreObservations(const features::PinholeCamera& camera,
       ++f.loopClosures;
     }
   }
+  // A merge says two nodes are one point: two places if their first
+  // sightings' true bearings are farther apart than the bound.
+  for (const auto& [gone, keep] : f.report.merges) {
+    const auto a = static_cast<std::size_t>(gone), b = static_cast<std::size_t>(keep);
+    if (a < known_.size() && b < known_.size() && known_[a] && known_[b] &&
+        graph::bearingDistance_deg(bearing_[a], bearing_[b]) > sameBearing_deg_) {
+      ++f.falseMerges;
+    }
+  }
+  s_.nodesMerged += static_cast<int>(f.report.merges.size());
+  s_.falseMerges += f.falseMerges;
   s_.falseClosures += f.falseClosures;
   s_.wrongTracks += f.wrongTracks;
   s_.wrongRefinds += f.wrongRefinds;
@@ -162,8 +173,7 @@ void TruthScorer::scoreRoute(const cv::Matx33d& truthNow, FrameRecord& f) {
 void TruthScorer::cover(const features::PinholeCamera& camera, const cv::Matx33d& truthNow) {
   constexpr int kStep = 8;
   auto mark = [&](double x, double y) {
-    const features::Bearing b =
-        features::bearingOf(truthNow * camera.ray(cv::Point2d(x, y)));
+    const features::Bearing b = features::bearingOf(truthNow * camera.ray(cv::Point2d(x, y)));
     const double az = std::floor(features::radToDeg(b.azimuth_rad) + 180.0);
     const double el = std::floor(90.0 - features::radToDeg(b.elevation_rad));
     if (!(az >= 0 && el >= 0)) return;  // NaN
@@ -196,6 +206,8 @@ void TruthScorer::summarize(ExperimentSummary& s) const {
   s.closuresRejected = s_.closuresRejected;
   s.closuresImplausible = s_.closuresImplausible;
   s.falseClosures = s_.falseClosures;
+  s.nodesMerged = s_.nodesMerged;
+  s.falseMerges = s_.falseMerges;
   s.loopClosures = s_.loopClosures;
   s.wrongTracks = s_.wrongTracks;
   s.wrongRefinds = s_.wrongRefinds;
@@ -225,9 +237,9 @@ ExpectationResult TruthScorer::evaluate(const Expectation& e, const ExperimentSu
       } else {
         const double net = it->second.route.route.net.dyaw_deg;
         r.passed = std::abs(net - e.value_deg) <= e.tolerance_deg;
-        r.detail = "route yaw " + fmt(net) + " deg at t=" + fmt(it->second.t_s) +
-                   " s (expected " + fmt(e.value_deg) + " +- " + fmt(e.tolerance_deg) +
-                   "; true " + fmt(it->second.route.trueYaw_deg) + ")";
+        r.detail = "route yaw " + fmt(net) + " deg at t=" + fmt(it->second.t_s) + " s (expected " +
+                   fmt(e.value_deg) + " +- " + fmt(e.tolerance_deg) + "; true " +
+                   fmt(it->second.route.trueYaw_deg) + ")";
       }
       break;
     }
@@ -238,10 +250,13 @@ ExpectationResult TruthScorer::evaluate(const Expectation& e, const ExperimentSu
                      : "no loop closed";
       break;
     case Expectation::Kind::NoFalseClosures:
-      r.passed = s.falseClosures == 0;
+      // A false merge joins two places as a false closure does.
+      r.passed = s.falseClosures == 0 && s.falseMerges == 0;
       r.detail = std::to_string(s.falseClosures) + " false closures of " +
-                 std::to_string(s.closuresAccepted) + " accepted (places more than " +
-                 fmt(sameBearing_deg_) + " deg apart)";
+                 std::to_string(s.closuresAccepted) + " accepted, " +
+                 std::to_string(s.falseMerges) + " false merges of " +
+                 std::to_string(s.nodesMerged) + " (places more than " + fmt(sameBearing_deg_) +
+                 " deg apart)";
       break;
     case Expectation::Kind::RouteErrorBelow:
       r.passed = s.routeFrames > 0 && s.routeErrorMean_deg <= e.value_deg;
@@ -285,9 +300,9 @@ void TruthScorer::evaluateGyro(const Expectation& e, const ExperimentSummary& s,
                   fmt(100.0 * c.scaleSigma[i]) + " %)";
       continue;
     }
-    const double error = bias
-                             ? features::radToDeg(std::abs(c.bias_rad_s[i] - s.gyroTrue->bias_rad_s[i]))
-                             : 100.0 * std::abs(c.scale[i] - s.gyroTrue->scale);
+    const double error =
+        bias ? features::radToDeg(std::abs(c.bias_rad_s[i] - s.gyroTrue->bias_rad_s[i]))
+             : 100.0 * std::abs(c.scale[i] - s.gyroTrue->scale);
     worst = std::max(worst, error);
     each += std::string(each.empty() ? "" : ", ") + axes[i] + " " + fmt(error);
     ++judged;
@@ -372,7 +387,8 @@ std::string RecordingScore::json() const {
     << ", \"view_covered_sq_deg\": " << s.viewCovered_sqdeg
     << ", \"nodes_per_100_sq_deg\": " << s.nodesPer100SqDeg
     << ", \"closures_accepted\": " << s.closuresAccepted
-    << ", \"false_closures\": " << s.falseClosures << ", \"wrong_tracks\": " << s.wrongTracks
+    << ", \"false_closures\": " << s.falseClosures << ", \"nodes_merged\": " << s.nodesMerged
+    << ", \"false_merges\": " << s.falseMerges << ", \"wrong_tracks\": " << s.wrongTracks
     << ", \"wrong_refinds\": " << s.wrongRefinds << ", \"loop_closures\": " << s.loopClosures
     << ", \"first_loop_closure_at_deg\": " << s.firstLoopClosureAt_deg
     << ", \"route_frames\": " << s.routeFrames

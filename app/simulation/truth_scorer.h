@@ -43,6 +43,7 @@ struct FrameRecord {
   int wrongTracks = 0;    // continued observations farther than the bound from their node's place
   int wrongRefinds = 0;   // short-gap re-finds farther than the bound from their node's place
   int loopClosures = 0;   // accepted closures of nodes first seen >= 180 deg of turning ago
+  int falseMerges = 0;    // duplicates merged whose first sightings were of two places
   RouteRecord route;
   StageTimes ms;
 };
@@ -58,8 +59,9 @@ struct ExperimentSummary {
   int nodes = 0, arcs = 0;
   int closuresAccepted = 0, closuresRejected = 0, closuresImplausible = 0;
   int falseClosures = 0, loopClosures = 0, wrongTracks = 0, wrongRefinds = 0;
-  double firstLoopClosureAt_deg = -1;  // yaw turned when the first loop closed
-  double routeSwitchAt_deg = -1;       // yaw turned when the route jumped to the short way
+  int nodesMerged = 0, falseMerges = 0;  // duplicates merged; of them, of two places
+  double firstLoopClosureAt_deg = -1;    // yaw turned when the first loop closed
+  double routeSwitchAt_deg = -1;         // yaw turned when the route jumped to the short way
   double routeErrorMean_deg = 0, routeErrorMax_deg = 0;
   int routeFrames = 0;
   // The orientation estimate (gyro or vision) against the truth, over the frames.

@@ -13,7 +13,8 @@ void reportMembers(std::ostream& o, const PipelineFrame& f) {
     << ", \"closures_rejected\": " << r.closuresRejected
     << ", \"closures_unconfirmed\": " << r.closuresUnconfirmed
     << ", \"closures_pending\": " << r.closuresPending
-    << ", \"closures_implausible\": " << r.closuresImplausible;
+    << ", \"closures_implausible\": " << r.closuresImplausible
+    << ", \"merged\": " << r.merges.size() << ", \"duplicates_skipped\": " << r.duplicatesSkipped;
   if (f.derolled_deg != 0) o << ", \"derolled_deg\": " << f.derolled_deg;
   // A stream without a gyroscope: what vision measured of the turn since the
   // previous frame (held: it could not, and why).
@@ -22,8 +23,8 @@ void reportMembers(std::ostream& o, const PipelineFrame& f) {
     o << ", \"vision\": {\"ok\": " << (v.ok ? "true" : "false") << ", \"matches\": " << v.matches
       << ", \"inliers\": " << v.inliers;
     if (v.ok) {
-      o << ", \"turn_deg\": " << features::radToDeg(v.previousFromCurrent.angularDistance(
-                                   Eigen::Quaterniond::Identity()))
+      o << ", \"turn_deg\": "
+        << features::radToDeg(v.previousFromCurrent.angularDistance(Eigen::Quaterniond::Identity()))
         << ", \"sigma_deg\": " << v.sigma_deg;
     } else {
       o << ", \"why\": " << jsonString(v.why)
@@ -43,10 +44,10 @@ void reportMembers(std::ostream& o, const PipelineFrame& f) {
 void gyroCalibrationMember(std::ostream& o, const graph::GyroCalibrationState& c) {
   const Eigen::Vector3d b = c.bias_rad_s * (180.0 / features::kPi);
   o << ", \"gyro_calibration\": {\"applied\": " << (c.applied ? "true" : "false")
-    << ", \"intervals\": " << c.intervals << ", \"bias_deg_s\": [" << b.x() << ", " << b.y()
-    << ", " << b.z() << "], \"scale\": [" << c.scale.x() << ", " << c.scale.y() << ", "
-    << c.scale.z() << "], \"scale_sigma\": [" << c.scaleSigma.x() << ", " << c.scaleSigma.y()
-    << ", " << c.scaleSigma.z() << "]}";
+    << ", \"intervals\": " << c.intervals << ", \"bias_deg_s\": [" << b.x() << ", " << b.y() << ", "
+    << b.z() << "], \"scale\": [" << c.scale.x() << ", " << c.scale.y() << ", " << c.scale.z()
+    << "], \"scale_sigma\": [" << c.scaleSigma.x() << ", " << c.scaleSigma.y() << ", "
+    << c.scaleSigma.z() << "]}";
 }
 
 void routeMember(std::ostream& o, const PipelineFrame& f, bool across,
@@ -71,9 +72,9 @@ void routeMember(std::ostream& o, const PipelineFrame& f, bool across,
 
 void stageTimesMember(std::ostream& o, const StageTimes& ms) {
   o << "\"ms\": {\"decode\": " << ms.decode_ms << ", \"features\": " << ms.features_ms
-    << ", \"vision\": " << ms.vision_ms
-    << ", \"persistence\": " << ms.persistence_ms << ", \"matching\": " << ms.matching_ms
-    << ", \"insertion\": " << ms.insertion_ms << ", \"route\": " << ms.route_ms << "}";
+    << ", \"vision\": " << ms.vision_ms << ", \"persistence\": " << ms.persistence_ms
+    << ", \"matching\": " << ms.matching_ms << ", \"insertion\": " << ms.insertion_ms
+    << ", \"route\": " << ms.route_ms << "}";
 }
 
 }  // namespace microsnap::app

@@ -86,8 +86,8 @@ void StreamProcessor::onHello(const net::HelloItem& item) {
   auto warn = [&](const std::string& what) {
     if (warning_) warning_(what);
   };
-  const std::string session = "session " + std::to_string(item.session) + " of '" + h.name +
-                              "' (" + item.sender + ")";
+  const std::string session =
+      "session " + std::to_string(item.session) + " of '" + h.name + "' (" + item.sender + ")";
   switch (d.verdict) {
     case SessionRule::Hello::Ignored:
       // The graph is in the first hello's camera and world frame; a sender that
@@ -236,9 +236,9 @@ std::string StreamProcessor::summaryMembers() const {
       << ", \"gyro_implausible\": " << pipeline_->gyroImplausible()
       << ", \"gyro_rejected\": " << pipeline_->gyroRejected();
     if (!pipeline_->visionOrientation()) gyroCalibrationMember(o, pipeline_->gyroCalibration());
-    o << ", \"nodes\": " << g.nodeCount()
-      << ", \"arcs\": " << g.arcCount() << ", \"target\": " << pipeline_->target()
-      << ", \"graph_digest\": \"" << graphDigest(g) << "\"";
+    o << ", \"nodes\": " << g.liveNodeCount() << ", \"arcs\": " << g.arcCount()
+      << ", \"target\": " << pipeline_->target() << ", \"graph_digest\": \"" << graphDigest(g)
+      << "\"";
   } else {
     o << ", \"camera\": null, \"nodes\": 0, \"arcs\": 0";
   }

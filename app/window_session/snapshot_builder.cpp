@@ -57,7 +57,9 @@ void graphOf(const Pipeline& p, ui::ViewSnapshot& s) {
     v.azimuth_deg = static_cast<float>(features::radToDeg(g.bearing(n).azimuth_rad));
     v.elevation_deg = static_cast<float>(features::radToDeg(g.bearing(n).elevation_rad));
     v.observations = g.observations(n);
+    v.merged = g.merged(n);
   }
+  s.liveNodes = static_cast<std::size_t>(g.liveNodeCount());
   s.arcCount = static_cast<std::size_t>(g.arcCount());
   s.arcs.reserve(s.arcCount / 2);
   for (graph::Digraph::ArcIt a(d); a != lemon::INVALID; ++a) {

@@ -8,8 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 
-#include "app/simulation/experiment.h"
 #include "app/send/send.h"
+#include "app/simulation/experiment.h"
 #include "app/stream/stream_processor.h"
 #include "net/handoff_queue.h"
 #include "net/receiver_core.h"
@@ -86,7 +86,7 @@ TEST(LivePipeline, StreamBuildsTheHeadlessGraphAndRoutes) {
   EXPECT_EQ(sent.skipped, headless.droppedFrames);  // the script's own frame loss
   ASSERT_NE(processor.pipeline(), nullptr);
   EXPECT_EQ(graphDigest(processor.pipeline()->stage().graph()), headless.graphDigest);
-  EXPECT_EQ(processor.pipeline()->stage().graph().nodeCount(), headless.nodes);
+  EXPECT_EQ(processor.pipeline()->stage().graph().liveNodeCount(), headless.nodes);
   // The script's target from its time on, in both: the same route every frame.
   const auto liveRoutes = routesOf(liveLines), headlessRoutes = routesOf(headlessLines);
   EXPECT_GT(headlessRoutes.size(), 100u);

@@ -233,7 +233,7 @@ TEST(ParamTable, SettingsPanelShowsTableRowsWithTheirBounds) {
   for (const auto& r : graph::stageParamTable()) {
     EXPECT_EQ(shown.contains(std::string(r.info.name)), r.info.inSettings()) << r.info.name;
   }
-  EXPECT_EQ(settings.size(), 19U);  // all but wideSlice and seed
+  EXPECT_EQ(settings.size(), 20U);  // all but wideSlice and seed
 }
 
 // The detector commands' U-SURF options say the pipeline's values and the
@@ -258,9 +258,9 @@ TEST(ParamTable, HelpGivesTheUsurfOptionsThePipelinesDefaults) {
     (void)usurfParamsFrom(
         Options("cmd", {"--octaves", std::to_string(U::kMaxOctaves + 1)}, kUsurfOptions));
   });
-  EXPECT_NE(tooMany.find("--octaves expects a whole number in 1.." +
-                         std::to_string(U::kMaxOctaves)),
-            std::string::npos)
+  EXPECT_NE(
+      tooMany.find("--octaves expects a whole number in 1.." + std::to_string(U::kMaxOctaves)),
+      std::string::npos)
       << tooMany;
 }
 

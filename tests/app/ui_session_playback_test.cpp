@@ -46,7 +46,7 @@ TEST(UiSession, PlaysAScriptToTheHeadlessGraph) {
   const auto snap = s.slot.latest();
   ASSERT_TRUE(snap);
   EXPECT_EQ(snap->sourcePosition, snap->sourceFrames);
-  EXPECT_EQ(static_cast<int>(snap->nodes.size()), headless.nodes);
+  EXPECT_EQ(static_cast<int>(snap->liveNodes), headless.nodes);
 }
 
 TEST(UiSession, EveryNodeHasAThumbnailThatNeverChanges) {
@@ -151,9 +151,9 @@ TEST(UiSession, SeekingForwardWhilePausedProcessesUpToThere) {
   // Every delivered frame up to it was processed, in order.
   std::vector<graph::FrameIndex> processed;
   for (const auto& f : frames) processed.push_back(f.index);
-  EXPECT_EQ(processed, std::vector<graph::FrameIndex>(
-                           delivered.begin(),
-                           std::find(delivered.begin(), delivered.end(), last) + 1));
+  EXPECT_EQ(processed,
+            std::vector<graph::FrameIndex>(
+                delivered.begin(), std::find(delivered.begin(), delivered.end(), last) + 1));
   EXPECT_FALSE(s.controls.finished);
 }
 
@@ -221,10 +221,10 @@ double midStreamRecordingReplayed(const std::string& script, const std::string& 
 TEST(UiSession, ARecordingStartedMidStreamKeepsTheMapsWorldFrame) {
   // The gyro's turn alone: the replay starts where the session was and
   // integrates the same readings.
-  EXPECT_LT(midStreamRecordingReplayed(std::string(MICROSNAP_TEST_SCRIPTS) +
-                                           "/short-turn-gyro-only.msnap",
-                                       "record-mid-gyro"),
-            0.01)
+  EXPECT_LT(
+      midStreamRecordingReplayed(
+          std::string(MICROSNAP_TEST_SCRIPTS) + "/short-turn-gyro-only.msnap", "record-mid-gyro"),
+      0.01)
       << "degrees between the session's and the replay's orientation";
   // Fused with vision: the fusion's learnt variances are not in the
   // recording, so its replay learns them again from its own first frames;

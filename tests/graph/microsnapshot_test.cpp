@@ -169,6 +169,126 @@ TEST(Microsnapshot, AFeatureSeenAgainAfterAGapIsReFoundNotAdded) {
   EXPECT_EQ(refound, 6);
 }
 
+// Duplicates: one physical point with two nodes.  A twin is a second
+// detection of a feature a pixel away whose descriptor differs a little (SURF
+// finds some blobs at two scales; a track that broke comes back slightly
+// changed).
+std::vector<float> nudged(const std::vector<float>& d, std::uint64_t seed, float by) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> g(0, 1);
+  std::vector<float> e(d.size());
+  float n = 0;
+  for (float& v : e) {
+    v = g(rng);
+    n += v * v;
+  }
+  std::vector<float> out(d.size());
+  float m = 0;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    out[i] = d[i] + by * e[i] / std::sqrt(n);
+    m += out[i] * out[i];
+  }
+  for (float& v : out) v /= std::sqrt(m);
+  return out;
+}
+
+std::vector<float> midway(const std::vector<float>& a, const std::vector<float>& b) {
+  std::vector<float> out(a.size());
+  float m = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    out[i] = a[i] + b[i];
+    m += out[i] * out[i];
+  }
+  for (float& v : out) v /= std::sqrt(m);
+  return out;
+}
+
+TEST(Duplicates, APointDetectedTwiceInAFrameGetsOneNode) {
+  auto run = [](double samePlace_deg, int& skipped) {
+    MicrosnapshotParams p;
+    p.samePlace_deg = samePlace_deg;
+    MicrosnapshotStage stage(kCamera, p);
+    auto f = makeFeatures(10, 31);
+    f.push_back({f[0].pt + cv::Point2f(0.8f, 0.3f), nudged(f[0].descriptor, 1, 0.05f)});
+    skipped = 0;
+    for (int k = 0; k < 5; ++k) skipped += stage.process(frame(k, f)).duplicatesSkipped;
+    return stage.graph().nodeCount();
+  };
+  int skipped = 0;
+  EXPECT_EQ(run(0.3, skipped), 10);
+  EXPECT_EQ(skipped, 3);             // frames 2, 3 and 4: the twin is left out each time
+  EXPECT_EQ(run(0.0, skipped), 11);  // "one place" no wider than a point: the old duplicate
+  EXPECT_EQ(skipped, 0);
+}
+
+// Frames 0-3 see ten features and a twin of the first as a node of its own
+// (samePlace_deg 0 lets it be made); frame 4 sees neither the first nor its
+// twin; from frame 5 the first comes back alone, its descriptor midway
+// between the two nodes', so each is as good a match as the other.
+struct TwinReturn {
+  MicrosnapshotStage stage;
+  std::vector<FrameReport> reports;
+  // `apart_px`: the twin's distance to the right of the first, or to its left
+  // when that leaves the image.
+  explicit TwinReturn(double samePlaceAfter_deg, float apart_px = 0.85f)
+      : stage(kCamera, [] {
+          MicrosnapshotParams p;
+          p.samePlace_deg = 0;
+          return p;
+        }()) {
+    auto f = makeFeatures(10, 32);
+    const float dx = f[0].pt.x + apart_px < 600.0f ? apart_px : -apart_px;
+    const Synthetic twin{f[0].pt + cv::Point2f(dx, 0.3f), nudged(f[0].descriptor, 2, 0.05f)};
+    std::vector<Synthetic> withTwin = f;
+    withTwin.push_back(twin);
+    for (int k = 0; k < 4; ++k) stage.process(frame(k, withTwin));
+    const std::vector<Synthetic> without(f.begin() + 1, f.end());
+    stage.process(frame(4, without));
+    MicrosnapshotParams p = stage.params();
+    p.samePlace_deg = samePlaceAfter_deg;
+    stage.setParams(p);
+    std::vector<Synthetic> back = f;
+    back[0].descriptor = midway(f[0].descriptor, twin.descriptor);
+    for (int k = 5; k < 9; ++k) reports.push_back(stage.process(frame(k, back)));
+  }
+};
+
+TEST(Duplicates, AReFoundPointMergesItsDuplicateInsteadOfMakingAThird) {
+  TwinReturn t(0.3);
+  const ViewGraph& g = t.stage.graph();
+  ASSERT_EQ(g.nodeCount(), 11);  // no node was added
+  EXPECT_EQ(g.liveNodeCount(), 10);
+  const FrameReport& back = t.reports[2];  // frame 7: the first is persistent again
+  EXPECT_EQ(back.refound, 1);
+  EXPECT_EQ(back.added, 0);
+  ASSERT_EQ(back.merges.size(), 1u);
+  const auto [gone, keep] = back.merges[0];
+  EXPECT_TRUE((gone == 10 && keep == 0) || (gone == 0 && keep == 10)) << gone << " " << keep;
+  EXPECT_EQ(g.representative(gone), keep);
+  // Each was made in frame 2 and seen in 3; then frames 7 and 8.
+  EXPECT_EQ(g.observations(g.nodeFromId(keep)), 2 + 2 + 2);
+  // The merged id is matched no more: later frames re-find the keeper alone.
+  EXPECT_TRUE(t.reports[3].merges.empty());
+  for (const Observation& o : t.reports[3].observations) EXPECT_NE(o.node, gone);
+}
+
+TEST(Duplicates, WithoutSamePlaceTheTwinsAreAmbiguousAndAThirdNodeIsMade) {
+  TwinReturn t(0.0);
+  EXPECT_EQ(t.stage.graph().nodeCount(), 12);
+  EXPECT_EQ(t.stage.graph().liveNodeCount(), 12);
+  EXPECT_EQ(t.reports[2].added, 1);
+  EXPECT_TRUE(t.reports[2].merges.empty());
+}
+
+TEST(Duplicates, ALookAlikeElsewhereIsStillARival) {
+  // The twin 150 px away (about 14 degrees): two places alike, as aliasing
+  // makes them; the ratio test must still refuse to choose.
+  TwinReturn t(0.3, 150.0f);
+  EXPECT_EQ(t.stage.graph().nodeCount(), 12);
+  EXPECT_EQ(t.reports[2].added, 1);
+  EXPECT_TRUE(t.reports[2].merges.empty());
+}
+
 // A closure that would move the estimate 20 degrees, where the drift since
 // allows 1.5: the scene is seen again after a second away, and the estimate
 // has drifted 20 degrees in yaw meanwhile (the slack is opened to 30 so the
@@ -206,15 +326,15 @@ class FarClosure : public ::testing::Test {
     leave(stage, seen);
     Returned out;
     for (FrameIndex k = 29; k < 36; ++k) {
-      const FrameReport r = stage.process(frame(k, back, features::Orientation::fromDegrees(20, 0)));
+      const FrameReport r =
+          stage.process(frame(k, back, features::Orientation::fromDegrees(20, 0)));
       out.accepted += r.closuresAccepted;
       out.unconfirmed += r.closuresUnconfirmed;
     }
     out.nodes = stage.graph().nodeCount();
     return out;
   }
-  static std::vector<FrameReport> run(MicrosnapshotParams p, int returning,
-                                      int* nodes = nullptr) {
+  static std::vector<FrameReport> run(MicrosnapshotParams p, int returning, int* nodes = nullptr) {
     p.closureSlack_deg = 30.0;
     MicrosnapshotStage stage(kCamera, p);
     const std::vector<Synthetic> f = band();
@@ -349,8 +469,8 @@ class FeaturelessGap : public ::testing::Test {
   // Frames 0-4 see set A at yaw 0; 5-9 see nothing while the camera turns on;
   // from 10 on set B at yaw 60 (nodes from frame 12, after three frames).
   static features::Orientation at(FrameIndex k) {
-    return {features::degToRad(std::min<double>(60.0, std::max<FrameIndex>(0, k - 4) * 10.0)),
-            0.0, 0.0};
+    return {features::degToRad(std::min<double>(60.0, std::max<FrameIndex>(0, k - 4) * 10.0)), 0.0,
+            0.0};
   }
   FrameReport step(MicrosnapshotStage& stage, FrameIndex k) {
     const std::vector<Synthetic> none;
@@ -413,10 +533,9 @@ TEST_F(FeaturelessGap, WithoutTheBridgeTheTargetIsUnreachableAndItIsSaidWhy) {
   EXPECT_FALSE(r.reachable);
   EXPECT_EQ(r.why, Route::Unreachable::NotJoined);
   EXPECT_EQ(r.settled, 12);  // the view's island: set B
-  EXPECT_EQ(planner_.find(stage.graph(), stage.routeSources(), lemon::INVALID,
-                          RouteAlgorithm::AStar)
-                .why,
-            Route::Unreachable::NoTarget);
+  EXPECT_EQ(
+      planner_.find(stage.graph(), stage.routeSources(), lemon::INVALID, RouteAlgorithm::AStar).why,
+      Route::Unreachable::NoTarget);
 }
 
 }  // namespace

@@ -3,6 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
+#include "graph/bearing_index.h"
+
 namespace microsnap::graph {
 namespace {
 
@@ -94,6 +99,80 @@ TEST(ViewGraph, HeuristicScaleBoundsEveryArc) {
         bearingDistance_deg(g.bearing(g.digraph().source(arc)), g.bearing(g.digraph().target(arc)));
     EXPECT_LE(g.heuristicScale() * between, g.lengthMap()[arc] + 1e-9);
   }
+}
+
+TEST(ViewGraph, AMergedNodeGivesItsObservationsAndArcsToTheNodeItJoins) {
+  ViewGraph g;
+  const Node a = g.addNode(unit(0), 1, bearingDeg(0, 0), 0, 0);
+  const Node b = g.addNode(unit(0), 1, bearingDeg(0.2, 0), 4, 40);  // a's point, seen again
+  const Node c = g.addNode(unit(1), 1, bearingDeg(10, 0), 0, 0);
+  const Node d = g.addNode(unit(2), 1, bearingDeg(5, 5), 4, 40);
+  g.connect(a, c, {10, 0});
+  for (const double v : {11.0, 12.0, 13.0}) g.connect(b, c, {v, 0});  // count 3, mean 12
+  g.connect(b, d, {5, 5});
+  g.connect(a, b, {0.1, 0});
+  g.observe(b, bearingDeg(0.4, 0), 5, 50);
+  ASSERT_EQ(g.arcCount(), 8);
+
+  ASSERT_TRUE(g.merge(a, b));
+  EXPECT_TRUE(g.merged(b));
+  EXPECT_FALSE(g.merged(a));
+  EXPECT_EQ(g.nodeCount(), 4);  // ids stay
+  EXPECT_EQ(g.liveNodeCount(), 3);
+  EXPECT_EQ(g.mergedNodeCount(), 1);
+  EXPECT_EQ(g.representative(g.id(b)), g.id(a));
+  EXPECT_EQ(g.representative(g.id(c)), g.id(c));
+  EXPECT_EQ(g.arcCount(), 4);  // a-c and a-d, both ways
+  EXPECT_FALSE(g.findArc(a, b));
+  EXPECT_FALSE(g.findArc(b, c));
+  EXPECT_EQ(lemon::countOutArcs(g.digraph(), b), 0);
+  const Arc ac = *g.findArc(a, c);
+  EXPECT_EQ(g.count(ac), 4);
+  EXPECT_NEAR(g.rotation(ac).dyaw_deg, (10.0 + 3 * 12.0) / 4, 1e-12);
+  EXPECT_NEAR(g.rotation(*g.findArc(c, a)).dyaw_deg, -(10.0 + 3 * 12.0) / 4, 1e-12);
+  const Arc ad = *g.findArc(a, d);
+  EXPECT_EQ(g.count(ad), 1);
+  EXPECT_DOUBLE_EQ(g.rotation(ad).dpitch_deg, 5.0);
+  // The bearing is the mean of all three observations; frames and times span both.
+  EXPECT_EQ(g.observations(a), 3);
+  EXPECT_NEAR(features::radToDeg(g.bearing(a).azimuth_rad), 0.2, 1e-3);
+  EXPECT_EQ(g.firstFrame(a), 0);
+  EXPECT_EQ(g.lastFrame(a), 5);
+  EXPECT_EQ(g.lastSeen_ns(a), 50);
+  for (Digraph::ArcIt arc(g.digraph()); arc != lemon::INVALID; ++arc) {
+    const double between =
+        bearingDistance_deg(g.bearing(g.digraph().source(arc)), g.bearing(g.digraph().target(arc)));
+    EXPECT_LE(g.heuristicScale() * between, g.lengthMap()[arc] + 1e-9);
+  }
+  // Nothing merges twice, nor into itself, nor into a merged node.
+  EXPECT_FALSE(g.merge(a, b));
+  EXPECT_FALSE(g.merge(a, a));
+  EXPECT_FALSE(g.merge(b, c));
+  EXPECT_EQ(g.liveNodeCount(), 3);
+  // A keeper merged in turn: the first id follows it.
+  ASSERT_TRUE(g.merge(c, a));
+  EXPECT_EQ(g.representative(g.id(b)), g.id(c));
+  EXPECT_EQ(g.representative(-1), -1);  // not an id: itself
+}
+
+TEST(BearingIndex, ARemovedNodeIsNoLongerFound) {
+  BearingIndex index(5.0);
+  index.place(0, bearingDeg(10, 0));
+  index.place(1, bearingDeg(11, 0));
+  index.place(2, bearingDeg(12, 1));
+  index.remove(1);
+  index.remove(1);   // twice: nothing
+  index.remove(7);   // never placed: nothing
+  index.remove(-3);  // not an id: nothing
+  std::vector<int> found;
+  index.query(bearingDeg(11, 0), 3.0, found);
+  std::sort(found.begin(), found.end());
+  EXPECT_EQ(found, (std::vector<int>{0, 2}));
+  index.place(1, bearingDeg(11, 0));  // and may come back
+  found.clear();
+  index.query(bearingDeg(11, 0), 3.0, found);
+  std::sort(found.begin(), found.end());
+  EXPECT_EQ(found, (std::vector<int>{0, 1, 2}));
 }
 
 TEST(Rotation, WrapsYawAcrossTheSeam) {
