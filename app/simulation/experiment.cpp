@@ -118,7 +118,8 @@ class Experiment {
     f.report = frame.report;
     f.ms = frame.ms;
     f.ms.render_ms = items_.render_ms();
-    scorer_.add(pipeline.camera(), features::cameraToWorld(truthNow), f);
+    scorer_.add(pipeline.camera(), features::cameraToWorld(truthNow), f,
+                {truth.position_m, truth.roomRadius_m});
     f.nodes = frame.nodes;
     f.arcs = frame.arcs;
     times_.push_back(f.ms);

@@ -31,6 +31,7 @@ Angles offsetWithin(const MotionSegment& s, double u_s) {
               s.rollAmplitude_deg * std::sin(phase_rad)};
     }
     case MotionSegment::Kind::Hold:
+    case MotionSegment::Kind::Move:  // goes, without turning
       break;
   }
   return {};
@@ -49,6 +50,7 @@ Angles rateWithin(const MotionSegment& s, double u_s) {
               s.rollAmplitude_deg * omega_rad_s * std::cos(phase_rad)};
     }
     case MotionSegment::Kind::Hold:
+    case MotionSegment::Kind::Move:  // goes, without turning
       break;
   }
   return {};
@@ -63,6 +65,10 @@ void checkSegment(const MotionSegment& s) {
   if (s.kind == MotionSegment::Kind::Sway && !(s.period_s > 0.0 && std::isfinite(s.period_s))) {
     throw std::invalid_argument(where + "sway period must be finite and > 0, got " +
                                 std::to_string(s.period_s));
+  }
+  if (s.kind == MotionSegment::Kind::Move &&
+      !(std::isfinite(s.dx_m) && std::isfinite(s.dy_m) && std::isfinite(s.dz_m))) {
+    throw std::invalid_argument(where + "a move's displacement must be finite");
   }
 }
 
@@ -95,12 +101,15 @@ MotionProfile::MotionProfile(const features::Orientation& start,
   double yaw_deg = features::radToDeg(start_.yaw_rad);
   double pitch_deg = features::radToDeg(start_.pitch_rad);
   double roll_deg = features::radToDeg(start_.roll_rad);
+  cv::Vec3d position_m(0, 0, 0);
   for (const MotionSegment& s : segments_) {
     checkSegment(s);
     segmentStart_s_.push_back(t_s);
     yawAtStart_deg_.push_back(yaw_deg);
     pitchAtStart_deg_.push_back(pitch_deg);
     rollAtStart_deg_.push_back(roll_deg);
+    positionAtStart_m_.push_back(position_m);
+    if (s.kind == MotionSegment::Kind::Move) position_m += cv::Vec3d(s.dx_m, s.dy_m, s.dz_m);
     // The next segment carries on from wherever this one ends.
     const Angles end = offsetWithin(s, s.duration_s);
     yaw_deg += end.yaw_deg;
@@ -123,6 +132,21 @@ features::Orientation MotionProfile::orientationAt(double t_s) const {
   return {degToRad(yawAtStart_deg_[i] + offset.yaw_deg),
           degToRad(pitchAtStart_deg_[i] + offset.pitch_deg),
           degToRad(rollAtStart_deg_[i] + offset.roll_deg)};
+}
+
+cv::Vec3d MotionProfile::positionAt_m(double t_s) const {
+  if (segments_.empty()) return {0, 0, 0};
+  const double t = std::clamp(t_s, 0.0, duration_s());
+  const std::size_t i = segmentAt(segmentStart_s_, t);
+  const MotionSegment& s = segments_[i];
+  if (s.kind != MotionSegment::Kind::Move || !(s.duration_s > 0)) {
+    // Not moving, or a zero-length move: where it ends (the next segment's start).
+    return s.kind == MotionSegment::Kind::Move
+               ? positionAtStart_m_[i] + cv::Vec3d(s.dx_m, s.dy_m, s.dz_m)
+               : positionAtStart_m_[i];
+  }
+  const double u = std::min(t - segmentStart_s_[i], s.duration_s) / s.duration_s;
+  return positionAtStart_m_[i] + u * cv::Vec3d(s.dx_m, s.dy_m, s.dz_m);
 }
 
 Eigen::Vector3d MotionProfile::bodyRate_rad_s(double t_s) const {

@@ -2,6 +2,7 @@
 // gyroscope that would measure it.
 #pragma once
 
+#include <opencv2/core/matx.hpp>
 #include <random>
 #include <vector>
 
@@ -24,6 +25,10 @@ class MotionProfile {
   // Angular velocity in the camera frame (x right, y down, z forward), rad/s:
   // R(t + dt) = R(t) * exp([w]x dt) for R = features::cameraToWorld.
   [[nodiscard]] Eigen::Vector3d bodyRate_rad_s(double t_s) const;
+  // Where the camera's centre is, metres from where it started, in the world
+  // frame (x right, y down, z forward at yaw 0): `move` segments go there in
+  // a straight line at a constant speed.
+  [[nodiscard]] cv::Vec3d positionAt_m(double t_s) const;
   // Total yaw turned since the start (signed, unwrapped), degrees.
   [[nodiscard]] double yawTurned_deg(double t_s) const;
 
@@ -32,6 +37,7 @@ class MotionProfile {
   std::vector<MotionSegment> segments_;
   std::vector<double> segmentStart_s_;  // start time of each segment
   std::vector<double> yawAtStart_deg_, pitchAtStart_deg_, rollAtStart_deg_;
+  std::vector<cv::Vec3d> positionAtStart_m_;
 };
 
 // Gyro readings of `motion` for times in (t0_s, t1_s], at the model's rate on

@@ -83,4 +83,40 @@ cv::Mat PanoramaCamera::render(const features::Orientation& o) const {
   return view;
 }
 
+Bearing PanoramaCamera::pointSeen(const cv::Vec3d& position_m, const cv::Vec3d& d,
+                                  double radius_m) {
+  // |p + s d| = R with |d| = 1: s = -p.d + sqrt((p.d)^2 - |p|^2 + R^2), the
+  // positive root while p is inside the sphere.
+  const cv::Vec3d u = d / cv::norm(d);
+  const double pd = position_m.dot(u);
+  const double s = -pd + std::sqrt(pd * pd - position_m.dot(position_m) + radius_m * radius_m);
+  return features::bearingOf(position_m + s * u);
+}
+
+cv::Mat PanoramaCamera::render(const features::Orientation& o, const cv::Vec3d& position_m,
+                               double radius_m) const {
+  if (position_m == cv::Vec3d(0, 0, 0)) return render(o);
+  if (!(radius_m > 0) || !(cv::norm(position_m) < radius_m)) {
+    throw std::invalid_argument("PanoramaCamera: the camera must be inside the panorama's sphere");
+  }
+  const cv::Matx33d r = cameraToWorld(o);
+  cv::Mat mapX(camera_.height, camera_.width, CV_32FC1);
+  cv::Mat mapY(camera_.height, camera_.width, CV_32FC1);
+  const double maxV = panorama_.rows - 1.0;
+  for (int y = 0; y < camera_.height; ++y) {
+    const auto* ray = rays_.ptr<cv::Vec3f>(y);
+    float* mx = mapX.ptr<float>(y);
+    float* my = mapY.ptr<float>(y);
+    for (int x = 0; x < camera_.width; ++x) {
+      const cv::Point2d at =
+          panoramaPixelOf(pointSeen(position_m, r * cv::Vec3d(ray[x]), radius_m));
+      mx[x] = static_cast<float>(at.x);
+      my[x] = static_cast<float>(std::clamp(at.y, 0.0, maxV));
+    }
+  }
+  cv::Mat view;
+  cv::remap(panorama_, view, mapX, mapY, cv::INTER_LINEAR, cv::BORDER_WRAP);
+  return view;
+}
+
 }  // namespace microsnap::app

@@ -22,6 +22,18 @@ class PanoramaCamera {
   // The grayscale view (CV_8UC1, camera size) with bilinear sampling; the
   // panorama wraps around at azimuth +-180 degrees.
   [[nodiscard]] cv::Mat render(const features::Orientation& o) const;
+  // The view from `position_m` (metres from the centre, world frame), the
+  // panorama painted on a sphere of `radius_m` about the centre: each ray is
+  // followed to the sphere and the panorama read at that point's bearing from
+  // the centre, so near and far directions shift differently as the camera
+  // moves (parallax).  |position| must be below the radius
+  // (std::invalid_argument otherwise); at the centre it is render(o).
+  [[nodiscard]] cv::Mat render(const features::Orientation& o, const cv::Vec3d& position_m,
+                               double radius_m) const;
+  // The point of the sphere a ray from `position_m` in world direction `d`
+  // meets, as its bearing from the centre (what the panorama shows there).
+  [[nodiscard]] static features::Bearing pointSeen(const cv::Vec3d& position_m, const cv::Vec3d& d,
+                                                   double radius_m);
 
   [[nodiscard]] const features::PinholeCamera& camera() const { return camera_; }
   [[nodiscard]] const cv::Mat& panorama() const { return panorama_; }

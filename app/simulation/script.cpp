@@ -72,6 +72,7 @@ std::string outOfRange(const std::string& token, const Range& r) {
 // A script is an experiment of minutes: an hour of motion at 240 fps is 864000
 // frames already.  Longer durations are typos (or 1e300), not experiments.
 constexpr double kMaxMotion_s = 3600.0;
+constexpr double kRoomFraction = 0.8;  // how far from the centre a move may take the camera
 const Range kDuration{0.0, kMaxMotion_s, true, false};
 const Range kTime{0.0, kMaxMotion_s, false, false};
 const Range kAngle{-3600.0, 3600.0};          // ten turns either way
@@ -220,6 +221,8 @@ class Parser {
         {"rotate", {&Parser::rotate, false}},
         {"hold", {&Parser::hold, false}},
         {"sway", {&Parser::sway, false}},
+        {"room", {&Parser::room, true}},
+        {"move", {&Parser::move, false}},
         {"target", {&Parser::target, false}},
         {"expect", {&Parser::expect, false}},
         {"param", {&Parser::param, false}},
@@ -384,6 +387,21 @@ class Parser {
     script_.motion.push_back(m);
   }
 
+  void room(Line& line) {
+    line.expectArgs(1, "1 number (radius, metres)");
+    script_.roomRadius_m = line.real(0, "radius", {0.5, 1000.0});
+  }
+
+  void move(Line& line) {
+    line.expectArgs(4, "4 numbers (dx, dy, dz: metres; duration)");
+    MotionSegment m{.kind = MotionSegment::Kind::Move, .line = line.number()};
+    m.dx_m = line.real(0, "dx", {-1000.0, 1000.0});
+    m.dy_m = line.real(1, "dy", {-1000.0, 1000.0});
+    m.dz_m = line.real(2, "dz", {-1000.0, 1000.0});
+    m.duration_s = line.real(3, "duration", kDuration);
+    script_.motion.push_back(m);
+  }
+
   void featureless(Line& line) {
     line.expectArgs(2, "2 numbers (from, to: seconds)");
     HeadlessScript::Featureless f{.from_s = line.real(0, "from", kTime),
@@ -484,8 +502,10 @@ class Parser {
       throw ScriptError(script_.path, lastLine, "the script has no panorama line");
     }
     if (script_.motion.empty()) {
-      throw ScriptError(script_.path, lastLine, "the script has no motion (rotate, hold or sway)");
+      throw ScriptError(script_.path, lastLine,
+                        "the script has no motion (rotate, hold, sway or move)");
     }
+    checkMoves();
     double total = 0;
     for (const MotionSegment& m : script_.motion) {
       total += m.duration_s;
@@ -496,6 +516,32 @@ class Parser {
       }
     }
     checkTimes();
+  }
+
+  // A move needs the room it moves in, and must stay well inside it (the
+  // panorama's sphere): a straight path is farthest from the centre at an end.
+  void checkMoves() const {
+    double x = 0, y = 0, z = 0;
+    for (const MotionSegment& m : script_.motion) {
+      if (m.kind != MotionSegment::Kind::Move) continue;
+      if (script_.roomRadius_m <= 0) {
+        throw ScriptError(script_.path, m.line,
+                          "move: the camera can only move in a room: give its radius first "
+                          "('room RADIUS', metres: the panorama's distance)");
+      }
+      x += m.dx_m;
+      y += m.dy_m;
+      z += m.dz_m;
+      const double from = std::sqrt(x * x + y * y + z * z);
+      if (from > kRoomFraction * script_.roomRadius_m) {
+        throw ScriptError(script_.path, m.line,
+                          "move: this takes the camera " + number(from) +
+                              " m from the room's centre; it must stay within " +
+                              number(kRoomFraction * script_.roomRadius_m) + " m (" +
+                              number(100 * kRoomFraction) + "% of the room's radius " +
+                              number(script_.roomRadius_m) + " m)");
+      }
+    }
   }
 
   // Report the earliest line whose time lies beyond the motion.

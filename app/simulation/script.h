@@ -27,7 +27,7 @@ struct GyroModel {
 };
 
 struct MotionSegment {
-  enum class Kind { Rotate, Hold, Sway };
+  enum class Kind { Rotate, Hold, Sway, Move };
   Kind kind = Kind::Hold;
   double yawRate_deg_s = 0.0;  // Rotate
   double pitchRate_deg_s = 0.0;
@@ -36,6 +36,9 @@ struct MotionSegment {
   double pitchAmplitude_deg = 0.0;  // roll += C sin(2 pi t / P)
   double rollAmplitude_deg = 0.0;
   double period_s = 1.0;
+  // Move: the camera's centre goes this far in a straight line, metres in the
+  // world frame (x right, y down, z forward at yaw 0), without turning.
+  double dx_m = 0.0, dy_m = 0.0, dz_m = 0.0;
   double duration_s = 0.0;
   int line = 0;
 };
@@ -85,6 +88,10 @@ struct HeadlessScript {
   double frameDropProbability = 0.0;
   GyroModel gyro;
   double startYaw_deg = 0.0, startPitch_deg = 0.0, startRoll_deg = 0.0;
+  // The panorama painted on a sphere of this radius (metres) about its
+  // centre, where the camera starts: what a `move` needs to show parallax.
+  // 0: at infinity (no move allowed), the camera only turns.
+  double roomRadius_m = 0.0;
   std::vector<MotionSegment> motion;
   // Times [from, to) in which the view shows nothing to track (a ceiling, a
   // covered lens): frames render flat grey while the motion and the gyro go on.

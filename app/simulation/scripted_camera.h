@@ -35,7 +35,8 @@ class ScriptedCamera {
   // view is featureless.
   [[nodiscard]] cv::Mat render(double t_s) const {
     if (script_.isFeatureless(t_s)) return cv::Mat(camera_.height, camera_.width, CV_8UC1, 128);
-    return pano_.render(motion_.orientationAt(t_s));
+    return pano_.render(motion_.orientationAt(t_s), motion_.positionAt_m(t_s),
+                        script_.roomRadius_m);
   }
   [[nodiscard]] const features::PinholeCamera& camera() const { return camera_; }
   [[nodiscard]] const MotionProfile& motion() const { return motion_; }

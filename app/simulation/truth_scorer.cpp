@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "app/report/json.h"
+#include "app/simulation/panorama_camera.h"
 
 namespace microsnap::app {
 
@@ -67,8 +68,19 @@ bool ExperimentSummary::passed() const {
                      [](const ExpectationResult& e) { return e.passed; });
 }
 
+features::Bearing TruthScorer::placeOf(const cv::Vec3d& worldRay) const {
+  if (at_.roomRadius_m <= 0) return features::bearingOf(worldRay);
+  return PanoramaCamera::pointSeen(at_.position_m, worldRay, at_.roomRadius_m);
+}
+
+features::Bearing TruthScorer::seenFromHere(const features::Bearing& place) const {
+  if (at_.roomRadius_m <= 0) return place;
+  return features::bearingOf(at_.roomRadius_m * features::directionOf(place) - at_.position_m);
+}
+
 void TruthScorer::add(const features::PinholeCamera& camera, const cv::Matx33d& trueCameraToWorld,
-                      FrameRecord& f) {
+                      FrameRecord& f, const TrueViewpoint& at) {
+  at_ = at;
   if (s_.frames == 0) first_s_ = f.t_s;
   last_s_ = f.t_s;
   ++s_.frames;
@@ -95,7 +107,7 @@ void TruthScorer::scoreObservations(const features::PinholeCamera& camera,
   const std::vector<cv::KeyPoint>& keypoints = f.pipeline.keypoints;
   for (const graph::Observation& o : f.report.observations) {
     const features::Bearing actual =
-        features::bearingOf(truthNow * camera.ray(cv::Point2d(keypoints[o.keypoint].pt)));
+        placeOf(truthNow * camera.ray(cv::Point2d(keypoints[o.keypoint].pt)));
     const auto id = static_cast<std::size_t>(o.node);
     if (o.kind == graph::Association::New || id >= known_.size() || !known_[id]) {
       bearing_.resize(std::max(bearing_.size(), id + 1));
@@ -150,7 +162,8 @@ void TruthScorer::scoreRoute(const cv::Matx33d& truthNow, FrameRecord& f) {
   const auto id = static_cast<std::size_t>(target);
   if (!f.route.route.reachable || id >= known_.size() || !known_[id]) return;
   // The true rotation, on the route's branch (the long way round reads -300).
-  const graph::Rotation2 want = graph::rotationBetween(opticalAxis(truthNow), bearing_[id]);
+  const graph::Rotation2 want =
+      graph::rotationBetween(opticalAxis(truthNow), seenFromHere(bearing_[id]));
   const double net = f.route.route.net.dyaw_deg;
   f.route.trueYaw_deg = want.dyaw_deg + 360.0 * std::round((net - want.dyaw_deg) / 360.0);
   f.route.truePitch_deg = want.dpitch_deg;
@@ -173,7 +186,7 @@ void TruthScorer::scoreRoute(const cv::Matx33d& truthNow, FrameRecord& f) {
 void TruthScorer::cover(const features::PinholeCamera& camera, const cv::Matx33d& truthNow) {
   constexpr int kStep = 8;
   auto mark = [&](double x, double y) {
-    const features::Bearing b = features::bearingOf(truthNow * camera.ray(cv::Point2d(x, y)));
+    const features::Bearing b = placeOf(truthNow * camera.ray(cv::Point2d(x, y)));
     const double az = std::floor(features::radToDeg(b.azimuth_rad) + 180.0);
     const double el = std::floor(90.0 - features::radToDeg(b.elevation_rad));
     if (!(az >= 0 && el >= 0)) return;  // NaN

@@ -91,6 +91,14 @@ struct ExperimentSummary {
 // [{"line", "kind", "passed", "detail"}, ...] as the summaries print them.
 std::string expectationsJson(const std::vector<ExpectationResult>& results);
 
+// Where the camera is, for a virtual camera that moves inside its panorama's
+// sphere (a script's `room` and `move`); the default is the centre of a
+// sphere at infinity, where only the orientation matters.
+struct TrueViewpoint {
+  cv::Vec3d position_m{0, 0, 0};
+  double roomRadius_m = 0;  // 0: at infinity
+};
+
 class TruthScorer {
  public:
   // Two observations of one node whose true bearings differ by more than
@@ -102,8 +110,12 @@ class TruthScorer {
   // Scores one processed frame: `f.pipeline`, `f.report`, `f.t_s` and
   // `f.yawTurned_deg` set; `trueCameraToWorld` in the estimate's world.
   // Fills f's scores and its route's truth.
+  // A camera away from the centre (`at`) sees each point of the sphere at a
+  // bearing of its own; a node's place is then the point's bearing from the
+  // centre, and the route's true rotation is to where the target's point
+  // is seen from here.
   void add(const features::PinholeCamera& camera, const cv::Matx33d& trueCameraToWorld,
-           FrameRecord& f);
+           FrameRecord& f, const TrueViewpoint& at = {});
   // The scores over every frame added, into s (the other members are the caller's).
   void summarize(ExperimentSummary& s) const;
   // Judged on the scores so far; `s` as summarize() left it.
@@ -120,7 +132,13 @@ class TruthScorer {
   void cover(const features::PinholeCamera& camera, const cv::Matx33d& truthNow);
   static void evaluateGyro(const Expectation& e, const ExperimentSummary& s, ExpectationResult& r);
 
+  // The place a ray of the view falls on (the panorama's point, as its
+  // bearing from the centre), and the bearing a place is seen at from here.
+  [[nodiscard]] features::Bearing placeOf(const cv::Vec3d& worldRay) const;
+  [[nodiscard]] features::Bearing seenFromHere(const features::Bearing& place) const;
+
   double sameBearing_deg_;
+  TrueViewpoint at_;  // the frame being added's
   // By node id: the true bearing and yaw turned at the first observation;
   // known is false for nodes never observed (a benchmark's prior nodes).
   std::vector<features::Bearing> bearing_;

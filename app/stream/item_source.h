@@ -24,6 +24,10 @@ namespace microsnap::app {
 struct FrameTruth {
   features::Orientation camera;  // camera-to-world, as the script's motion has it
   double yawTurned_deg = 0;      // yaw the motion has turned since its start
+  // A script's camera that moves in its room: where it is (metres from the
+  // panorama's centre) and the room's radius (0: it only turns).
+  cv::Vec3d position_m{0, 0, 0};
+  double roomRadius_m = 0;
 };
 
 class ItemSource {

@@ -107,5 +107,69 @@ TEST(PanoramaCamera, WrapsAroundAt180Degrees) {
   EXPECT_GT(cv::mean(across)[0], 5.0);  // a real picture, not a black frame
 }
 
+// A panorama with one bright spot at `spot`, and the camera that renders it.
+cv::Mat panoramaWithSpotAt(const Bearing& spot) {
+  cv::Mat pano(512, 1024, CV_8UC1, cv::Scalar(20));
+  const cv::Point2d at = app::PanoramaCamera(pano, kCamera).panoramaPixelOf(spot);
+  cv::circle(pano, cv::Point(cvRound(at.x), cvRound(at.y)), 2, cv::Scalar(250), cv::FILLED);
+  return pano;
+}
+
+cv::Point2d centroidOfBright(const cv::Mat& view) {
+  const cv::Moments m = cv::moments(view > 128, true);
+  if (m.m00 < 10.0) return {-1, -1};
+  return {m.m10 / m.m00, m.m01 / m.m00};
+}
+
+TEST(PanoramaCamera, AtTheCentreOfItsRoomTheViewIsTheTurningCamerasOne) {
+  const app::PanoramaCamera cam(test::bundledPanorama().panorama(), kCamera);
+  const Orientation o = Orientation::fromDegrees(-30, 8, 3);
+  cv::Mat diff;
+  cv::absdiff(cam.render(o), cam.render(o, cv::Vec3d(0, 0, 0), 5.0), diff);
+  EXPECT_EQ(cv::countNonZero(diff), 0);
+}
+
+TEST(PanoramaCamera, ARayFromAnywhereInsideMeetsTheSphereAtThePointItWasAimedAt) {
+  const double radius = 5.0;
+  for (const cv::Vec3d& p : {cv::Vec3d(1.5, 0, 0), cv::Vec3d(-2, 1, 3), cv::Vec3d(0, 0, -4.9)}) {
+    for (const Bearing& b : {Bearing{degToRad(40), degToRad(10)}, Bearing{degToRad(-170), 0.0},
+                             Bearing{0.0, degToRad(-60)}}) {
+      const cv::Vec3d point = radius * directionOf(b);
+      const Bearing seen = app::PanoramaCamera::pointSeen(p, point - p, radius);
+      EXPECT_NEAR(seen.azimuth_rad, b.azimuth_rad, 1e-9) << p;
+      EXPECT_NEAR(seen.elevation_rad, b.elevation_rad, 1e-9) << p;
+    }
+  }
+  // Looking straight ahead from 2.5 m right of the centre of a 5 m room, the
+  // ray meets the sphere 30 degrees right of the centre's forward direction.
+  const Bearing ahead = app::PanoramaCamera::pointSeen({2.5, 0, 0}, {0, 0, 1}, 5.0);
+  EXPECT_NEAR(radToDeg(ahead.azimuth_rad), 30.0, 1e-9);
+  EXPECT_NEAR(radToDeg(ahead.elevation_rad), 0.0, 1e-9);
+}
+
+TEST(PanoramaCamera, AMovedCameraSeesThePointWhereParallaxPutsIt) {
+  const Bearing spot{degToRad(40), degToRad(10)};
+  const app::PanoramaCamera cam(panoramaWithSpotAt(spot), kCamera);
+  const Orientation o = Orientation::fromDegrees(25, 0);
+  const double radius = 5.0;
+  const cv::Vec3d p(1.5, 0.3, -0.5);
+  const cv::Point2d moved = centroidOfBright(cam.render(o, p, radius));
+  const auto expected = kCamera.pixelOf(bearingOf(radius * directionOf(spot) - p), o);
+  const auto fromCentre = kCamera.pixelOf(spot, o);
+  ASSERT_TRUE(expected && fromCentre);
+  EXPECT_LT(std::hypot(moved.x - expected->x, moved.y - expected->y), 1.5)
+      << moved << " vs " << *expected;
+  // And the shift is real: far more than the tolerance above.
+  EXPECT_GT(std::hypot(expected->x - fromCentre->x, expected->y - fromCentre->y), 50.0);
+}
+
+TEST(PanoramaCamera, ACameraOutsideItsRoomIsRefused) {
+  const app::PanoramaCamera cam(test::bundledPanorama().panorama(), kCamera);
+  const Orientation o = Orientation::fromDegrees(0, 0);
+  EXPECT_THROW((void)cam.render(o, cv::Vec3d(5, 0, 0), 5.0), std::invalid_argument);
+  EXPECT_THROW((void)cam.render(o, cv::Vec3d(0, 1, 0), 0.0), std::invalid_argument);
+  EXPECT_THROW((void)cam.render(o, cv::Vec3d(std::nan(""), 0, 0), 5.0), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace microsnap::features

@@ -43,6 +43,14 @@ MotionSegment hold(double duration_s) {
   return s;
 }
 
+MotionSegment move(double dx_m, double dy_m, double dz_m, double duration_s) {
+  return {.kind = MotionSegment::Kind::Move,
+          .dx_m = dx_m,
+          .dy_m = dy_m,
+          .dz_m = dz_m,
+          .duration_s = duration_s};
+}
+
 MotionSegment sway(double yawAmplitude_deg, double pitchAmplitude_deg, double period_s,
                    double duration_s) {
   MotionSegment s;
@@ -143,6 +151,37 @@ TEST(MotionProfile, YawTurnedPassesThreeSixty) {
 TEST(MotionProfile, RejectsNegativeDurationsAndPeriods) {
   EXPECT_THROW(MotionProfile({}, {rotate(10, 0, -1)}), std::invalid_argument);
   EXPECT_THROW(MotionProfile({}, {sway(1, 1, 0, 1)}), std::invalid_argument);
+  EXPECT_THROW(MotionProfile({}, {move(std::nan(""), 0, 0, 1)}), std::invalid_argument);
+  EXPECT_THROW(MotionProfile({}, {move(0, 0, HUGE_VAL, 1)}), std::invalid_argument);
+}
+
+TEST(MotionProfile, MovesGoStraightAtAConstantSpeedWithoutTurning) {
+  const MotionProfile motion(
+      Orientation::fromDegrees(10, -5),
+      {rotate(30, 0, 2), move(1.5, 0, -0.6, 3), hold(1), move(-0.5, 0.2, 0, 1), rotate(-30, 0, 1)});
+  EXPECT_DOUBLE_EQ(motion.duration_s(), 8.0);
+  const auto expectAt = [&](double t_s, cv::Vec3d want) {
+    const cv::Vec3d p = motion.positionAt_m(t_s);
+    EXPECT_LT(cv::norm(p - want), 1e-12) << "at " << t_s << " s: " << p << " vs " << want;
+  };
+  expectAt(0, {0, 0, 0});
+  expectAt(2, {0, 0, 0});  // turning does not move
+  expectAt(3, {0.5, 0, -0.2});
+  expectAt(5, {1.5, 0, -0.6});
+  expectAt(5.5, {1.5, 0, -0.6});  // held
+  expectAt(6.5, {1.25, 0.1, -0.6});
+  expectAt(7, {1.0, 0.2, -0.6});
+  expectAt(8, {1.0, 0.2, -0.6});
+  expectAt(99, {1.0, 0.2, -0.6});  // clamped to the end
+  expectAt(-1, {0, 0, 0});         // and to the start
+  // The orientation stays where the first turn left it while moving.
+  expectDegrees(motion.orientationAt(2), 70, -5, 0);
+  expectDegrees(motion.orientationAt(4), 70, -5, 0);
+  expectDegrees(motion.orientationAt(6.5), 70, -5, 0);
+  EXPECT_NEAR(motion.bodyRate_rad_s(4).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(motion.yawTurned_deg(8), 30.0, 1e-9);
+  // Nothing but turns: never moves.
+  EXPECT_EQ(MotionProfile({}, {rotate(30, 0, 2)}).positionAt_m(1), cv::Vec3d(0, 0, 0));
 }
 
 // The mixed script of the headless runs: a long yaw turn, a climbing turn,

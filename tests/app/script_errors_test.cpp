@@ -264,9 +264,9 @@ TEST(ScriptErrors, RepeatableKeywordsMayRepeat) {
 
 TEST(ScriptErrors, NoMotion) {
   EXPECT_EQ(scriptErrorOf("panorama p.jpg\nfps 24\n# nothing moves\n"),
-            "scripts/test.msnap:3: the script has no motion (rotate, hold or sway)");
+            "scripts/test.msnap:3: the script has no motion (rotate, hold, sway or move)");
   EXPECT_EQ(scriptErrorOf("panorama p.jpg"),
-            "scripts/test.msnap:1: the script has no motion (rotate, hold or sway)");
+            "scripts/test.msnap:1: the script has no motion (rotate, hold, sway or move)");
 }
 
 TEST(ScriptErrors, MissingPanorama) {
@@ -391,6 +391,41 @@ TEST(ExpectationFile, RefusesScriptLinesAndBadExpectationsByLine) {
             std::string::npos);
   EXPECT_EQ(test::messageOf<ScriptError>([] { (void)loadExpectations("/no/such.expect"); }),
             "/no/such.expect:0: no such expectation file");
+}
+
+TEST(ScriptErrors, MoveNeedsARoomAndStaysWellInsideIt) {
+  EXPECT_EQ(errorOfLine("move 1 0 0 2"),
+            "scripts/test.msnap:3: move: the camera can only move in a room: give its radius "
+            "first ('room RADIUS', metres: the panorama's distance)");
+  // 80% of a 5 m room is 4 m: the path's far end is what counts, summed over the moves.
+  EXPECT_EQ(errorOfLine("room 5\nmove 3 0 0 1\nmove 0 3 0 1"),
+            "scripts/test.msnap:5: move: this takes the camera 4.24264 m from the room's centre; "
+            "it must stay within 4 m (80% of the room's radius 5 m)");
+  EXPECT_EQ(errorOfLine("room 5\nmove 4 0 0 1\nmove -4 0 0 1"), "");
+  EXPECT_EQ(errorOfLine("room 5\nmove 0 0 -4.01 1"),
+            "scripts/test.msnap:4: move: this takes the camera 4.01 m from the room's centre; it "
+            "must stay within 4 m (80% of the room's radius 5 m)");
+}
+
+TEST(ScriptErrors, RoomAndMoveValuesAreBounded) {
+  const auto at3 = [](const std::string& m) { return "scripts/test.msnap:3: " + m; };
+  EXPECT_EQ(errorOfLine("room"), at3("room: expected 1 number (radius, metres), got 0"));
+  EXPECT_EQ(errorOfLine("room 5 6"), at3("room: expected 1 number (radius, metres), got 2"));
+  EXPECT_EQ(errorOfLine("room 0.4"), at3("room: radius: '0.4' is out of range [0.5, 1000]"));
+  EXPECT_EQ(errorOfLine("room 1e300"), at3("room: radius: '1e300' is out of range [0.5, 1000]"));
+  EXPECT_EQ(errorOfLine("room nan"), at3("room: radius: expected a finite number, got 'nan'"));
+  EXPECT_EQ(errorOfLine("room 5\nroom 6"),
+            "scripts/test.msnap:4: room: given twice (first at line 3)");
+  EXPECT_EQ(errorOfLine("move 1 0 0"),
+            at3("move: expected 4 numbers (dx, dy, dz: metres; duration), got 3"));
+  EXPECT_EQ(errorOfLine("move 1 0 0 1 2"),
+            at3("move: expected 4 numbers (dx, dy, dz: metres; duration), got 5"));
+  EXPECT_EQ(errorOfLine("move nan 0 0 1"), at3("move: dx: expected a finite number, got 'nan'"));
+  EXPECT_EQ(errorOfLine("move 0 -inf 0 1"), at3("move: dy: expected a finite number, got '-inf'"));
+  EXPECT_EQ(errorOfLine("move 0 0 1001 1"), at3("move: dz: '1001' is out of range [-1000, 1000]"));
+  EXPECT_EQ(errorOfLine("move 0 0 1 -1"), at3("move: duration: '-1' is out of range (0, 3600]"));
+  EXPECT_EQ(errorOfLine("move 0 0 1 3601"),
+            at3("move: duration: '3601' is out of range (0, 3600]"));
 }
 
 }  // namespace
