@@ -1,5 +1,6 @@
 #include "graph/gyro_calibration.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "features/camera_model.h"
@@ -8,6 +9,7 @@ namespace microsnap::graph {
 
 void GyroCalibration::addInterval(const Eigen::Quaterniond& gyro, const Eigen::Quaterniond& vision,
                                   double dt_s) {
+  state_.lastSkipped = true;  // until the interval is taken below
   if (!(dt_s > 0) || !std::isfinite(dt_s)) return;
   const Eigen::Vector3d g = rotationVectorOf(gyro), v = rotationVectorOf(vision);
   if (!g.allFinite() || !v.allFinite()) return;
@@ -17,6 +19,40 @@ void GyroCalibration::addInterval(const Eigen::Quaterniond& gyro, const Eigen::Q
     ++state_.skipped;
     return;
   }
+  if (!state_.applied) {
+    take({g, v, dt_s});
+    return;
+  }
+  // What the estimate leaves of the gyro's turn, as a rate.
+  const Eigen::Vector3d r = (g - state_.scale.cwiseProduct(v) - state_.bias_rad_s * dt_s) / dt_s;
+  if (unexplained(r, v.norm() / dt_s)) {
+    // The intervals awaiting judgement came while the gap built up: dropped too.
+    state_.skipped += 1 + static_cast<int>(pending_.size());
+    pending_.clear();
+    state_.pending = 0;
+    if (++skippedInARow_ >= params_.relearnAfter) {
+      const GyroCalibrationState before = state_;
+      *this = GyroCalibration(params_);
+      state_.skipped = before.skipped;
+      state_.restarts = before.restarts + 1;
+      state_.lastSkipped = true;
+    }
+    return;
+  }
+  skippedInARow_ = 0;
+  state_.lastSkipped = false;
+  // Into the fit once every window it falls in has been judged.
+  pending_.push_back({g, v, dt_s});
+  if (pending_.size() >= static_cast<std::size_t>(std::max(1, params_.residualWindow))) {
+    take(pending_.front());
+    pending_.pop_front();
+  }
+  state_.pending = static_cast<int>(pending_.size());
+}
+
+void GyroCalibration::take(const Interval& i) {
+  const Eigen::Vector3d &g = i.gyro, &v = i.vision;
+  const double dt_s = i.dt_s;
   const double l = params_.forgetting;
   vv_ = l * vv_ + v.cwiseProduct(v);
   vt_ = l * vt_ + v * dt_s;
@@ -27,7 +63,39 @@ void GyroCalibration::addInterval(const Eigen::Quaterniond& gyro, const Eigen::Q
   n_ = l * n_ + 1.0;
   turned_ += v.cwiseAbs();
   ++state_.intervals;
+  state_.lastSkipped = false;
   solve();
+}
+
+bool GyroCalibration::unexplained(const Eigen::Vector3d& residual_rad_s, double rate_rad_s) {
+  const auto window = static_cast<std::size_t>(std::max(1, params_.residualWindow));
+  if (recentResidual_.size() < window) {
+    recentResidual_.push_back(residual_rad_s);
+    recentRate_.push_back(rate_rad_s);
+  } else {
+    recentResidual_[recentNext_] = residual_rad_s;
+    recentRate_[recentNext_] = rate_rad_s;
+    recentNext_ = (recentNext_ + 1) % window;
+  }
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  double meanRate = 0;
+  for (std::size_t i = 0; i < recentResidual_.size(); ++i) {
+    mean += recentResidual_[i];
+    meanRate += recentRate_[i];
+  }
+  mean /= static_cast<double>(recentResidual_.size());
+  meanRate /= static_cast<double>(recentResidual_.size());
+  const double rms = residualWeight_ > 0 ? std::sqrt(residualSq_ / residualWeight_) : 0.0;
+  const double gate = std::max(features::degToRad(params_.minResidual_deg_s) +
+                                   params_.scaleSlack * std::min(meanRate, rate_rad_s),
+                               params_.residualGate * rms);
+  if (mean.norm() > gate) return true;
+  // The scatter the gate allows for is that of the averages it judges, and
+  // only of those it took: a lasting gap must not widen its own gate.
+  constexpr double kRecent = 0.99;  // about the last 100 intervals
+  residualSq_ = kRecent * residualSq_ + mean.squaredNorm();
+  residualWeight_ = kRecent * residualWeight_ + 1.0;
+  return false;
 }
 
 void GyroCalibration::solve() {

@@ -270,7 +270,9 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
       fusedOrientation_ = gyro;
     } else {
       const Eigen::Quaterniond gyroTurn = gyroAtLastFrame_->conjugate() * gyro;
-      const bool measured = f.vision->ok;
+      // Vision the calibrated gyro cannot explain (the calibration skipped
+      // it: parallax of a moving camera read as a turn) is not fused either.
+      const bool measured = f.vision->ok && !calibration_.state().lastSkipped;
       f.fusion = fusion_.fuse(gyroTurn, measured ? &f.vision->previousFromCurrent : nullptr,
                               f.vision->sigma_deg);
       fusedOrientation_ = (*fusedOrientation_ * f.fusion->previousFromCurrent).normalized();

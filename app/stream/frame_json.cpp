@@ -44,10 +44,12 @@ void reportMembers(std::ostream& o, const PipelineFrame& f) {
 void gyroCalibrationMember(std::ostream& o, const graph::GyroCalibrationState& c) {
   const Eigen::Vector3d b = c.bias_rad_s * (180.0 / features::kPi);
   o << ", \"gyro_calibration\": {\"applied\": " << (c.applied ? "true" : "false")
-    << ", \"intervals\": " << c.intervals << ", \"bias_deg_s\": [" << b.x() << ", " << b.y() << ", "
-    << b.z() << "], \"scale\": [" << c.scale.x() << ", " << c.scale.y() << ", " << c.scale.z()
-    << "], \"scale_sigma\": [" << c.scaleSigma.x() << ", " << c.scaleSigma.y() << ", "
-    << c.scaleSigma.z() << "]}";
+    << ", \"intervals\": " << c.intervals << ", \"skipped\": " << c.skipped
+    << ", \"restarts\": " << c.restarts
+    << ", \"last_skipped\": " << (c.lastSkipped ? "true" : "false") << ", \"bias_deg_s\": ["
+    << b.x() << ", " << b.y() << ", " << b.z() << "], \"scale\": [" << c.scale.x() << ", "
+    << c.scale.y() << ", " << c.scale.z() << "], \"scale_sigma\": [" << c.scaleSigma.x() << ", "
+    << c.scaleSigma.y() << ", " << c.scaleSigma.z() << "]}";
 }
 
 void routeMember(std::ostream& o, const PipelineFrame& f, bool across,
