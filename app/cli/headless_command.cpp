@@ -49,6 +49,12 @@ int runHeadless(const std::vector<std::string>& args) {
   ExperimentSummary summary;
   try {
     script = loadScript(args[0]);
+    if (o.has("record") && script.moves()) {
+      std::cerr << script.path
+                << ": the camera moves ('move'): the recording holds no ground truth "
+                   "(replay scores a turning camera's orientation, and would count the "
+                   "moving camera's parallax as false closures)\n";
+    }
     summary = runExperiment(
         script,
         [&](const FrameRecord& f) {

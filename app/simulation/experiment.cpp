@@ -78,7 +78,10 @@ class Experiment {
         }
         if (recorder) {
           recorder->take(*item);
-          if (frame) {
+          // The recorded truth is an orientation (EuRoC's, scored as a
+          // turning camera's): a moving camera's would score its parallax
+          // as false closures, so none is written for it.
+          if (frame && !script_.moves()) {
             const std::int64_t t_ns = std::get<net::FrameItem>(*item).capture_ns;
             recorder->addTruth(t_ns, graph::toQuaternion(items_.truthAt(t_ns)->camera));
           }

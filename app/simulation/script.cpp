@@ -28,6 +28,11 @@ bool HeadlessScript::isFeatureless(double t_s) const {
                      [&](const Featureless& f) { return t_s >= f.from_s && t_s < f.to_s; });
 }
 
+bool HeadlessScript::moves() const {
+  return std::any_of(motion.begin(), motion.end(),
+                     [](const MotionSegment& m) { return m.kind == MotionSegment::Kind::Move; });
+}
+
 double HeadlessScript::duration_s() const {
   double total = 0.0;
   for (const MotionSegment& m : motion) total += m.duration_s;

@@ -106,6 +106,7 @@ struct HeadlessScript {
   std::vector<ScriptParam> params;
 
   [[nodiscard]] double duration_s() const;  // sum of the motion segments
+  [[nodiscard]] bool moves() const;         // any `move` segment
 };
 
 // Parses script text; `path` names it in errors and anchors relative panorama
