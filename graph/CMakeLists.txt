@@ -8,7 +8,7 @@ add_library(microsnap_graph STATIC
   param_table.cpp
   route.cpp
   view_graph.cpp
-  vision_rotation.cpp rotation_fusion.cpp)
+  vision_rotation.cpp rotation_fusion.cpp clock_offset.cpp)
 microsnap_expose(microsnap_graph graph)
 find_package(opengv REQUIRED CONFIG)  # Debian: libopengv-dev (rotation-only RANSAC)
 target_link_libraries(microsnap_graph
