@@ -112,6 +112,9 @@ add_test(NAME headless.featureless_gap
 # The same without a gyro: vision's last rate carries the turn across the gap.
 add_test(NAME headless.featureless_gap_vision
   COMMAND microsnap headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/featureless-vision.msnap --quiet)
+# A gyro whose clock runs 40 ms late: the pipeline estimates the offset within 5 ms.
+add_test(NAME headless.clock_offset
+  COMMAND microsnap headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/clock-offset.msnap --quiet)
 # No command: the window's options need a display (exit 2 naming the option
 # without one); any other option is named.
 add_test(NAME cli.window_options_need_a_display

@@ -124,6 +124,25 @@ void Pipeline::addGyro(const graph::GyroSample& sample) {
   if (!lastGyro_ || sample.t_ns > lastGyro_->t_ns) lastGyro_ = sample;
   feedTrackers(sample);
   ++gyroReadings_;
+  if (estimatingClockOffset() && offsetGyro_.size() < kMaxClockOffsetReadings) {
+    offsetGyro_.push_back(sample);
+  }
+}
+
+void Pipeline::collectClockOffset(const PipelineFrame& f, std::int64_t t_ns) {
+  if (!estimatingClockOffset()) return;
+  if (f.vision && f.vision->ok && visionFrom_ns_) {
+    offsetVision_.push_back(
+        {*visionFrom_ns_, t_ns, graph::rotationVectorOf(f.vision->previousFromCurrent)});
+  }
+  if (f.vision && f.vision->reference) visionFrom_ns_ = t_ns;
+  if (offsetVision_.empty() ||
+      graph::secondsBetween(offsetVision_.front().from_ns, t_ns) < kClockOffsetWindow_s) {
+    return;
+  }
+  clockOffset_ = graph::estimateClockOffset(offsetGyro_, offsetVision_);
+  offsetGyro_.clear();
+  offsetVision_.clear();
 }
 
 graph::FrameIndex Pipeline::indexFor(std::int64_t t_ns) {
@@ -263,6 +282,7 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
     }
     rawAtLastFrame_ = raw;
     f.gyroCalibration = calibration_.state();
+    collectClockOffset(f, t_ns);
     // The calibrated gyro predicts the interval's turn, vision measures it:
     // fused on SO(3), unless fusion is off (the gyro's alone).
     const Eigen::Quaterniond gyro = tracker_.orientationAt(t_ns);

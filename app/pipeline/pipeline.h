@@ -15,8 +15,9 @@
 #include "app/pipeline/target_plan.h"
 #include "features/camera_model.h"
 #include "features/usurf.h"
-#include "graph/microsnapshot.h"
+#include "graph/clock_offset.h"
 #include "graph/gyro_calibration.h"
+#include "graph/microsnapshot.h"
 #include "graph/orientation_tracker.h"
 #include "graph/param_table.h"
 #include "graph/rotation_fusion.h"
@@ -193,8 +194,24 @@ class Pipeline {
   // Readings integrated into no frame yet (bounded: see OrientationTracker::kMaxPending).
   [[nodiscard]] std::size_t gyroPending() const { return tracker_.pendingSamples(); }
   [[nodiscard]] std::int64_t gyroImplausible() const { return gyroImplausible_; }
+  // With a gyroscope: its clock against the camera's (graph/clock_offset.h),
+  // estimated from the raw readings and vision's turns of the first
+  // kClockOffsetWindow_s of frames, and of each window after it until one
+  // shows it (a still or steadily turning camera cannot).  Reported, not yet
+  // applied.  None before the first window is complete.
+  [[nodiscard]] const std::optional<graph::ClockOffset>& clockOffset() const {
+    return clockOffset_;
+  }
+  static constexpr double kClockOffsetWindow_s = 10.0;
+  static constexpr std::size_t kMaxClockOffsetReadings = 200000;  // 10 s at 20 kHz
 
  private:
+  // Keeps the frame's interval for the clock offset's estimate, and makes it
+  // once the window is complete.
+  void collectClockOffset(const PipelineFrame& f, std::int64_t t_ns);
+  [[nodiscard]] bool estimatingClockOffset() const {
+    return !visionDrives_ && !(clockOffset_ && clockOffset_->ok);
+  }
   graph::FrameIndex indexFor(std::int64_t t_ns);
   void applyPlan(double t_s);
   void route(PipelineFrame& f);
@@ -217,6 +234,12 @@ class Pipeline {
   std::optional<std::int64_t> visionMeasured_ns_;
   graph::OrientationTracker rawTracker_;
   graph::GyroCalibration calibration_;
+  // The clock offset's window: raw readings, vision's turns from the frame it
+  // measured from (the last reference) to the frame; and the estimate.
+  std::vector<graph::GyroSample> offsetGyro_;
+  std::vector<graph::VisionInterval> offsetVision_;
+  std::optional<std::int64_t> visionFrom_ns_;
+  std::optional<graph::ClockOffset> clockOffset_;
   std::optional<Eigen::Quaterniond> rawAtLastFrame_;
   graph::RotationFusion fusion_;
   std::optional<Eigen::Quaterniond> fusedOrientation_, gyroAtLastFrame_;

@@ -137,6 +137,7 @@ class Experiment {
     scorer_.summarize(s_);
     if (!processor_.pipeline()->visionOrientation()) {
       s_.gyroCalibration = processor_.pipeline()->gyroCalibration();
+      s_.clockOffset = processor_.pipeline()->clockOffset();
       const GyroModel& g = script_.gyro;
       s_.gyroTrue = ExperimentSummary::GyroTruth{
           Eigen::Vector3d(features::degToRad(g.bias_deg_s[0]), features::degToRad(g.bias_deg_s[1]),
@@ -227,8 +228,10 @@ std::string summaryJson(const HeadlessScript& script, const ExperimentSummary& s
     gyroCalibrationMember(o, *s.gyroCalibration);
     const GyroModel& g = script.gyro;
     o << ", \"gyro_true\": {\"bias_deg_s\": [" << g.bias_deg_s[0] << ", " << g.bias_deg_s[1] << ", "
-      << g.bias_deg_s[2] << "], \"scale\": " << g.scale << "}";
+      << g.bias_deg_s[2] << "], \"scale\": " << g.scale << ", \"offset_ms\": " << g.offset_ms
+      << "}";
   }
+  if (s.clockOffset) clockOffsetMember(o, *s.clockOffset);
   o << ", \"route_frames\": " << s.routeFrames << ", \"heuristic_scale\": " << s.heuristicScale
     << ", \"graph_digest\": \"" << s.graphDigest << "\""
     << ", \"median_ms\": {\"render\": " << s.medianMs.render_ms

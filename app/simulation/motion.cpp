@@ -193,7 +193,7 @@ std::optional<graph::GyroSample> readGyro(const MotionProfile& motion, const Gyr
   if (dropped) return std::nullopt;
   const cv::Vec3d error_deg_s = model.bias_deg_s + noise_deg_s;
   graph::GyroSample sample;
-  sample.t_ns = std::llround(t_s * 1e9);
+  sample.t_ns = std::llround((t_s + model.offset_ms / 1000.0) * 1e9);
   sample.rate_rad_s =
       model.scale * motion.bodyRate_rad_s(t_s) +
       Eigen::Vector3d(degToRad(error_deg_s[0]), degToRad(error_deg_s[1]), degToRad(error_deg_s[2]));

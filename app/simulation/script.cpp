@@ -42,8 +42,8 @@ double HeadlessScript::duration_s() const {
 namespace {
 
 constexpr const char* kExpectKinds =
-    "route_rotation, loop_closed, no_false_closures, route_error, orientation_error, gyro_bias or "
-    "gyro_scale";
+    "route_rotation, loop_closed, no_false_closures, route_error, orientation_error, gyro_bias, "
+    "gyro_scale or clock_offset";
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -316,8 +316,9 @@ class Parser {
     for (std::size_t i = 1; i < line.args();) {
       const std::string& option = line.arg(i);
       const std::size_t n = option == "bias" ? 3 : 1;
-      if (option != "noise" && option != "bias" && option != "scale" && option != "drop") {
-        line.fail("unknown option '" + option + "' (expected noise, bias, scale or drop)");
+      if (option != "noise" && option != "bias" && option != "scale" && option != "drop" &&
+          option != "offset") {
+        line.fail("unknown option '" + option + "' (expected noise, bias, scale, drop or offset)");
       }
       if (!seen.insert(option).second) line.fail("option '" + option + "' given twice");
       if (line.args() - i - 1 < n) {
@@ -327,6 +328,7 @@ class Parser {
       if (option == "noise") g.noise_deg_s = line.real(i + 1, "noise", {0.0, 100.0});
       if (option == "scale") g.scale = line.real(i + 1, "scale", {0.0, 10.0, true, false});
       if (option == "drop") g.dropProbability = line.real(i + 1, "drop", kProbability);
+      if (option == "offset") g.offset_ms = line.real(i + 1, "offset", {-250.0, 250.0});
       if (option == "bias") {
         for (int axis = 0; axis < 3; ++axis) {
           g.bias_deg_s[axis] =
@@ -479,6 +481,11 @@ class Parser {
       e.kind = kind == "gyro_bias" ? Expectation::Kind::GyroBiasWithin
                                    : Expectation::Kind::GyroScaleWithin;
       e.value_deg = line.real(2, "tolerance", {0.0, 100.0, true, false});
+    } else if (kind == "clock_offset") {
+      requireShape(line, line.args() == 4 && line.arg(2) == "within", "MS within TOL");
+      e.kind = Expectation::Kind::ClockOffsetWithin;
+      e.value_deg = line.real(1, "offset", {-2000.0, 2000.0});
+      e.tolerance_deg = line.real(3, "tolerance", {0.0, 1000.0, true, false});
     } else {
       line.setSubject("expect");
       line.fail("expected " + std::string(kExpectKinds) + ", got '" + kind + "'");

@@ -24,6 +24,8 @@ struct GyroModel {
   cv::Vec3d bias_deg_s{0.0, 0.0, 0.0};  // constant, camera axes x (right), y (down), z (fwd)
   double scale = 1.0;                   // measured = scale * true + bias + noise
   double dropProbability = 0.0;         // each sample lost with this probability
+  // The gyro's clock minus the camera's: a reading taken at t is stamped t + offset.
+  double offset_ms = 0.0;
 };
 
 struct MotionSegment {
@@ -55,13 +57,15 @@ struct TargetSelection {
 
 struct Expectation {
   enum class Kind {
-    RouteRotation,   // the route's net yaw rotation at time at_s is value_deg +- tolerance_deg
-    LoopClosedBy,    // a loop closure is accepted before the camera has turned value_deg in yaw
+    RouteRotation,    // the route's net yaw rotation at time at_s is value_deg +- tolerance_deg
+    LoopClosedBy,     // a loop closure is accepted before the camera has turned value_deg in yaw
     NoFalseClosures,  // no accepted closure merges bearings more than 1 degree apart
     RouteErrorBelow,  // the route's mean error against the true rotation is at most value_deg
-    OrientationErrorBelow,  // the orientation estimate is never farther than value_deg from the truth
-    GyroBiasWithin,   // the gyro calibration's final bias is within value_deg deg/s per axis
-    GyroScaleWithin   // its final scale, on the axes it fitted, is within value_deg percent
+    OrientationErrorBelow,  // the orientation estimate is never farther than value_deg from the
+                            // truth
+    GyroBiasWithin,         // the gyro calibration's final bias is within value_deg deg/s per axis
+    GyroScaleWithin,        // its final scale, on the axes it fitted, is within value_deg percent
+    ClockOffsetWithin  // the gyro's clock offset was estimated as value_deg ms +- tolerance_deg
   };
   Kind kind = Kind::NoFalseClosures;
   double value_deg = 0.0;

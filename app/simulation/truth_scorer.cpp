@@ -45,6 +45,8 @@ const char* kindName(Expectation::Kind k) {
       return "gyro_bias";
     case Expectation::Kind::GyroScaleWithin:
       return "gyro_scale";
+    case Expectation::Kind::ClockOffsetWithin:
+      return "clock_offset";
   }
   return "?";
 }
@@ -287,6 +289,17 @@ ExpectationResult TruthScorer::evaluate(const Expectation& e, const ExperimentSu
     case Expectation::Kind::GyroScaleWithin:
       evaluateGyro(e, s, r);
       break;
+    case Expectation::Kind::ClockOffsetWithin:
+      if (!s.clockOffset) {
+        r.detail = "no clock offset estimated (no gyro, or fewer than 10 s of frames)";
+      } else if (!s.clockOffset->ok) {
+        r.detail = "the clock offset could not be estimated: " + s.clockOffset->why;
+      } else {
+        r.passed = std::abs(s.clockOffset->offset_ms - e.value_deg) <= e.tolerance_deg;
+        r.detail = "gyro clock offset " + fmt(s.clockOffset->offset_ms) + " ms (expected " +
+                   fmt(e.value_deg) + " +- " + fmt(e.tolerance_deg) + ")";
+      }
+      break;
   }
   return r;
 }
@@ -362,6 +375,7 @@ RecordingScore::RecordingScore(const Recording& recording, double sameBearing_de
 }
 
 void RecordingScore::add(const Pipeline& pipeline, const PipelineFrame& f, double t_s) {
+  clockOffset_ = pipeline.clockOffset();
   const auto truth = truth_.at(f);
   if (!truth) return;
   FrameRecord r;
@@ -376,6 +390,7 @@ void RecordingScore::add(const Pipeline& pipeline, const PipelineFrame& f, doubl
 ExperimentSummary RecordingScore::summary() const {
   ExperimentSummary s;
   scorer_.summarize(s);
+  s.clockOffset = clockOffset_;
   return s;
 }
 

@@ -76,6 +76,7 @@ struct ExperimentSummary {
   // With a gyro: its bias and scale as estimated from vision by the end, and
   // where known (a script's gyro) the true ones.
   std::optional<graph::GyroCalibrationState> gyroCalibration;
+  std::optional<graph::ClockOffset> clockOffset;  // the pipeline's estimate, once made
   struct GyroTruth {
     Eigen::Vector3d bias_rad_s = Eigen::Vector3d::Zero();
     double scale = 1.0;
@@ -204,6 +205,7 @@ class RecordingScore {
   RecordingTruth truth_;
   TruthScorer scorer_;
   std::vector<Expectation> expectations_;
+  std::optional<graph::ClockOffset> clockOffset_;  // the pipeline's, as of the last frame
 };
 
 }  // namespace microsnap::app

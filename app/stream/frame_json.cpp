@@ -52,6 +52,16 @@ void gyroCalibrationMember(std::ostream& o, const graph::GyroCalibrationState& c
     << c.scaleSigma.y() << ", " << c.scaleSigma.z() << "]}";
 }
 
+void clockOffsetMember(std::ostream& o, const graph::ClockOffset& c) {
+  o << ", \"clock_offset\": {\"ok\": " << (c.ok ? "true" : "false");
+  if (c.ok) {
+    o << ", \"offset_ms\": " << c.offset_ms << ", \"residual_deg\": " << c.residual_deg;
+  } else {
+    o << ", \"why\": " << jsonString(c.why);
+  }
+  o << ", \"intervals\": " << c.intervals << "}";
+}
+
 void routeMember(std::ostream& o, const PipelineFrame& f, bool across,
                  const std::function<void(std::ostream&)>& truth) {
   o << "\"route\": ";

@@ -20,6 +20,9 @@ void reportMembers(std::ostream& o, const PipelineFrame& f);
 // ', "gyro_calibration": {"applied", "intervals", "bias_deg_s": [x, y, z],
 // "scale": [x, y, z]}' (camera axes: x right, y down, z forward).
 void gyroCalibrationMember(std::ostream& o, const graph::GyroCalibrationState& c);
+// ", \"clock_offset\": {...}": the gyro's clock against the camera's, as
+// estimated ("ok", "offset_ms", "residual_deg", "intervals") or why not.
+void clockOffsetMember(std::ostream& o, const graph::ClockOffset& c);
 
 // "route": null, or the route to the frame's target: reachable or why not,
 // length, net rotation, hops, settled.  `across` adds "across_gap";

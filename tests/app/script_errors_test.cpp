@@ -85,9 +85,10 @@ TEST(ScriptErrors, MissingArgument) {
   EXPECT_EQ(errorOfLine("expect loop_closed 400"),
             "scripts/test.msnap:3: expect loop_closed: expected 'loop_closed by ANGLE', got "
             "'loop_closed 400'");
-  EXPECT_EQ(errorOfLine("expect"),
-            "scripts/test.msnap:3: expect: expected route_rotation, loop_closed, "
-            "no_false_closures, route_error, orientation_error, gyro_bias or gyro_scale");
+  EXPECT_EQ(
+      errorOfLine("expect"),
+      "scripts/test.msnap:3: expect: expected route_rotation, loop_closed, "
+      "no_false_closures, route_error, orientation_error, gyro_bias, gyro_scale or clock_offset");
   EXPECT_EQ(errorOfLine("expect route_error 3"),
             "scripts/test.msnap:3: expect route_error: expected 'route_error below DEG', got "
             "'route_error 3'");
@@ -209,11 +210,11 @@ TEST(ScriptErrors, NumberOutOfRange) {
 
 TEST(ScriptErrors, UnknownGyroOption) {
   EXPECT_EQ(errorOfLine("gyro 200 nosie 0.1"),
-            "scripts/test.msnap:3: gyro: unknown option 'nosie' (expected noise, bias, scale or "
-            "drop)");
+            "scripts/test.msnap:3: gyro: unknown option 'nosie' (expected noise, bias, scale, "
+            "drop or offset)");
   EXPECT_EQ(errorOfLine("gyro 200 0.1"),
-            "scripts/test.msnap:3: gyro: unknown option '0.1' (expected noise, bias, scale or "
-            "drop)");
+            "scripts/test.msnap:3: gyro: unknown option '0.1' (expected noise, bias, scale, "
+            "drop or offset)");
 }
 
 TEST(ScriptErrors, GyroOptionGivenTwice) {
@@ -224,9 +225,11 @@ TEST(ScriptErrors, GyroOptionGivenTwice) {
 TEST(ScriptErrors, MalformedTargetOrExpectKind) {
   EXPECT_EQ(errorOfLine("target landmark 3"),
             "scripts/test.msnap:3: target: expected 'bearing' or 'node', got 'landmark'");
-  EXPECT_EQ(errorOfLine("expect closure"),
-            "scripts/test.msnap:3: expect: expected route_rotation, loop_closed, "
-            "no_false_closures, route_error, orientation_error, gyro_bias or gyro_scale, got 'closure'");
+  EXPECT_EQ(
+      errorOfLine("expect closure"),
+      "scripts/test.msnap:3: expect: expected route_rotation, loop_closed, "
+      "no_false_closures, route_error, orientation_error, gyro_bias, gyro_scale or clock_offset, "
+      "got 'closure'");
 }
 
 TEST(ScriptErrors, ParamNameMustBeIdentifierLike) {
@@ -426,6 +429,34 @@ TEST(ScriptErrors, RoomAndMoveValuesAreBounded) {
   EXPECT_EQ(errorOfLine("move 0 0 1 -1"), at3("move: duration: '-1' is out of range (0, 3600]"));
   EXPECT_EQ(errorOfLine("move 0 0 1 3601"),
             at3("move: duration: '3601' is out of range (0, 3600]"));
+}
+
+TEST(ScriptErrors, TheGyrosClockOffsetAndItsExpectationAreBounded) {
+  const auto at3 = [](const std::string& m) { return "scripts/test.msnap:3: " + m; };
+  EXPECT_EQ(errorOfLine("gyro 200 offset 250.5"),
+            at3("gyro: offset: '250.5' is out of range [-250, 250]"));
+  EXPECT_EQ(errorOfLine("gyro 200 offset nan"),
+            at3("gyro: offset: expected a finite number, got 'nan'"));
+  EXPECT_EQ(errorOfLine("gyro 200 offset"), at3("gyro: offset expects 1 number, got 0"));
+  EXPECT_EQ(errorOfLine("gyro 200 offset 1 offset 2"), at3("gyro: option 'offset' given twice"));
+  EXPECT_EQ(
+      errorOfLine("expect clock_offset 40"),
+      at3("expect clock_offset: expected 'clock_offset MS within TOL', got 'clock_offset 40'"));
+  EXPECT_EQ(errorOfLine("expect clock_offset 2001 within 5"),
+            at3("expect clock_offset: offset: '2001' is out of range [-2000, 2000]"));
+  EXPECT_EQ(errorOfLine("expect clock_offset 40 within 0"),
+            at3("expect clock_offset: tolerance: '0' is out of range (0, 1000]"));
+  EXPECT_EQ(errorOfLine("expect clock_offset -inf within 5"),
+            at3("expect clock_offset: offset: expected a finite number, got '-inf'"));
+  const HeadlessScript s = parseScript(std::string(kMinimal) +
+                                           "gyro 200 offset -12.5\n"
+                                           "expect clock_offset -12 within 2\n",
+                                       kPath);
+  EXPECT_EQ(s.gyro.offset_ms, -12.5);
+  ASSERT_EQ(s.expectations.size(), 1u);
+  EXPECT_EQ(s.expectations[0].kind, Expectation::Kind::ClockOffsetWithin);
+  EXPECT_EQ(s.expectations[0].value_deg, -12.0);
+  EXPECT_EQ(s.expectations[0].tolerance_deg, 2.0);
 }
 
 }  // namespace
