@@ -90,7 +90,7 @@ echo "== the tests under the sanitizers ($(elapsed))"
 # here); under the sanitizers they would cost minutes and find nothing new.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-asan" --output-on-failure -j "$jobs" \
-  -E '^(headless\.(pivot|handheld|aliased|aliased-guard-only|featureless_gap|pivot-vision|handheld-vision|gyro-calibration|translation)|replay\.recorded_script_scored_like_headless|live\.send_live_record_replay_match_headless)$'
+  -E '^(headless\.(pivot|handheld|aliased|aliased-guard-only|featureless_gap|pivot-vision|handheld-vision|gyro-calibration|translation|clock_offset)|ClockOffsetPipeline\..*|replay\.recorded_script_scored_like_headless|live\.send_live_record_replay_match_headless)$'
 
 
 echo "== libFuzzer: 10 s per target from the seed corpus (tests/fuzz/) ($(elapsed))"

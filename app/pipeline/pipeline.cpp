@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -143,6 +144,24 @@ void Pipeline::collectClockOffset(const PipelineFrame& f, std::int64_t t_ns) {
   clockOffset_ = graph::estimateClockOffset(offsetGyro_, offsetVision_);
   offsetGyro_.clear();
   offsetVision_.clear();
+  if (clockOffset_->ok && std::abs(clockOffset_->offset_ms) >= kApplyClockOffset_ms) {
+    // From the next frame on, its orientation is the gyro's at the frame's
+    // time on the gyro's clock: the readings stay in their order, and the
+    // next frame takes in what the offset had left out.
+    clockShift_ns_ = std::llround(clockOffset_->offset_ms * 1e6);
+    clockShiftedSinceFrame_ = true;
+  }
+}
+
+std::int64_t Pipeline::onGyroClock(std::int64_t t_ns) const {
+  std::int64_t out = 0;
+  // Frames are within a day of the origin and the shift within 250 ms: an
+  // overflow cannot come from a stream the pipeline took; saturate anyway.
+  if (__builtin_add_overflow(t_ns, clockShift_ns_, &out)) {
+    return clockShift_ns_ > 0 ? std::numeric_limits<std::int64_t>::max()
+                              : std::numeric_limits<std::int64_t>::min();
+  }
+  return out;
 }
 
 graph::FrameIndex Pipeline::indexFor(std::int64_t t_ns) {
@@ -227,7 +246,7 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
   // without one the last estimate (roll changes little in a frame).
   Eigen::Quaterniond predicted = visionOrientation_;
   if (!visionDrives_) {
-    const Eigen::Quaterniond gyroNow = tracker_.orientationAt(t_ns);
+    const Eigen::Quaterniond gyroNow = tracker_.orientationAt(onGyroClock(t_ns));
     predicted = fusedOrientation_ && gyroAtLastFrame_
                     ? *fusedOrientation_ * (gyroAtLastFrame_->conjugate() * gyroNow)
                     : gyroNow;
@@ -275,17 +294,18 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
   } else {
     // The raw gyro's turn over the same interval against vision's: the
     // calibration's measure.  The orientation is the corrected readings'.
-    const Eigen::Quaterniond raw = rawTracker_.orientationAt(t_ns);
-    if (rawAtLastFrame_ && f.vision->ok && previousFrame_ns) {
+    const Eigen::Quaterniond raw = rawTracker_.orientationAt(onGyroClock(t_ns));
+    // The frame after the clock's shift took in the offset's readings too:
+    // its interval is not vision's.
+    if (rawAtLastFrame_ && f.vision->ok && previousFrame_ns && !clockShiftedSinceFrame_) {
       calibration_.addInterval(rawAtLastFrame_->conjugate() * raw, f.vision->previousFromCurrent,
                                graph::secondsBetween(*previousFrame_ns, t_ns));
     }
     rawAtLastFrame_ = raw;
     f.gyroCalibration = calibration_.state();
-    collectClockOffset(f, t_ns);
     // The calibrated gyro predicts the interval's turn, vision measures it:
     // fused on SO(3), unless fusion is off (the gyro's alone).
-    const Eigen::Quaterniond gyro = tracker_.orientationAt(t_ns);
+    const Eigen::Quaterniond gyro = tracker_.orientationAt(onGyroClock(t_ns));
     if (!fusedOrientation_ || !params_.fuseVision) {
       fusedOrientation_ = gyro;
     } else {
@@ -299,6 +319,8 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
     }
     gyroAtLastFrame_ = gyro;
     in.cameraToWorld = graph::toMatx(*fusedOrientation_);
+    clockShiftedSinceFrame_ = false;
+    collectClockOffset(f, t_ns);  // after every lookup of this frame: a shift applies from the next
   }
   f.cameraToWorld = in.cameraToWorld;
   f.report = stage_.process(in);

@@ -197,18 +197,26 @@ class Pipeline {
   // With a gyroscope: its clock against the camera's (graph/clock_offset.h),
   // estimated from the raw readings and vision's turns of the first
   // kClockOffsetWindow_s of frames, and of each window after it until one
-  // shows it (a still or steadily turning camera cannot).  Reported, not yet
-  // applied.  None before the first window is complete.
+  // shows it (a still or steadily turning camera cannot).  None before the
+  // first window is complete.  An offset of kApplyClockOffset_ms or more is
+  // applied from then on: each reading's time less the offset (below it, an
+  // eighth of a frame at 24 fps, within what the estimate can tell from 0,
+  // nothing changes): a frame's orientation is then the gyro's at the frame's
+  // time plus the offset.
   [[nodiscard]] const std::optional<graph::ClockOffset>& clockOffset() const {
     return clockOffset_;
   }
+  // The shift applied to the readings' times, ms (0: none).
+  [[nodiscard]] double clockShift_ms() const { return static_cast<double>(clockShift_ns_) / 1e6; }
   static constexpr double kClockOffsetWindow_s = 10.0;
+  static constexpr double kApplyClockOffset_ms = 5.0;
   static constexpr std::size_t kMaxClockOffsetReadings = 200000;  // 10 s at 20 kHz
 
  private:
   // Keeps the frame's interval for the clock offset's estimate, and makes it
   // once the window is complete.
   void collectClockOffset(const PipelineFrame& f, std::int64_t t_ns);
+  [[nodiscard]] std::int64_t onGyroClock(std::int64_t t_ns) const;  // a frame's time, shifted
   [[nodiscard]] bool estimatingClockOffset() const {
     return !visionDrives_ && !(clockOffset_ && clockOffset_->ok);
   }
@@ -240,6 +248,8 @@ class Pipeline {
   std::vector<graph::VisionInterval> offsetVision_;
   std::optional<std::int64_t> visionFrom_ns_;
   std::optional<graph::ClockOffset> clockOffset_;
+  std::int64_t clockShift_ns_ = 0;
+  bool clockShiftedSinceFrame_ = false;
   std::optional<Eigen::Quaterniond> rawAtLastFrame_;
   graph::RotationFusion fusion_;
   std::optional<Eigen::Quaterniond> fusedOrientation_, gyroAtLastFrame_;

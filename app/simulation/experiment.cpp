@@ -138,6 +138,7 @@ class Experiment {
     if (!processor_.pipeline()->visionOrientation()) {
       s_.gyroCalibration = processor_.pipeline()->gyroCalibration();
       s_.clockOffset = processor_.pipeline()->clockOffset();
+      s_.clockShift_ms = processor_.pipeline()->clockShift_ms();
       const GyroModel& g = script_.gyro;
       s_.gyroTrue = ExperimentSummary::GyroTruth{
           Eigen::Vector3d(features::degToRad(g.bias_deg_s[0]), features::degToRad(g.bias_deg_s[1]),
@@ -231,7 +232,7 @@ std::string summaryJson(const HeadlessScript& script, const ExperimentSummary& s
       << g.bias_deg_s[2] << "], \"scale\": " << g.scale << ", \"offset_ms\": " << g.offset_ms
       << "}";
   }
-  if (s.clockOffset) clockOffsetMember(o, *s.clockOffset);
+  if (s.clockOffset) clockOffsetMember(o, *s.clockOffset, s.clockShift_ms);
   o << ", \"route_frames\": " << s.routeFrames << ", \"heuristic_scale\": " << s.heuristicScale
     << ", \"graph_digest\": \"" << s.graphDigest << "\""
     << ", \"median_ms\": {\"render\": " << s.medianMs.render_ms

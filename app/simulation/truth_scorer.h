@@ -77,6 +77,7 @@ struct ExperimentSummary {
   // where known (a script's gyro) the true ones.
   std::optional<graph::GyroCalibrationState> gyroCalibration;
   std::optional<graph::ClockOffset> clockOffset;  // the pipeline's estimate, once made
+  double clockShift_ms = 0;                       // and the shift it applied
   struct GyroTruth {
     Eigen::Vector3d bias_rad_s = Eigen::Vector3d::Zero();
     double scale = 1.0;

@@ -52,10 +52,11 @@ void gyroCalibrationMember(std::ostream& o, const graph::GyroCalibrationState& c
     << c.scaleSigma.y() << ", " << c.scaleSigma.z() << "]}";
 }
 
-void clockOffsetMember(std::ostream& o, const graph::ClockOffset& c) {
+void clockOffsetMember(std::ostream& o, const graph::ClockOffset& c, double applied_ms) {
   o << ", \"clock_offset\": {\"ok\": " << (c.ok ? "true" : "false");
   if (c.ok) {
-    o << ", \"offset_ms\": " << c.offset_ms << ", \"residual_deg\": " << c.residual_deg;
+    o << ", \"offset_ms\": " << c.offset_ms << ", \"residual_deg\": " << c.residual_deg
+      << ", \"applied_ms\": " << applied_ms;
   } else {
     o << ", \"why\": " << jsonString(c.why);
   }

@@ -21,8 +21,9 @@ void reportMembers(std::ostream& o, const PipelineFrame& f);
 // "scale": [x, y, z]}' (camera axes: x right, y down, z forward).
 void gyroCalibrationMember(std::ostream& o, const graph::GyroCalibrationState& c);
 // ", \"clock_offset\": {...}": the gyro's clock against the camera's, as
-// estimated ("ok", "offset_ms", "residual_deg", "intervals") or why not.
-void clockOffsetMember(std::ostream& o, const graph::ClockOffset& c);
+// estimated ("ok", "offset_ms", "residual_deg", "intervals", and the shift
+// "applied_ms" to the readings' times) or why not.
+void clockOffsetMember(std::ostream& o, const graph::ClockOffset& c, double applied_ms);
 
 // "route": null, or the route to the frame's target: reachable or why not,
 // length, net rotation, hops, settled.  `across` adds "across_gap";

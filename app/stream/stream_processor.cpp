@@ -236,7 +236,9 @@ std::string StreamProcessor::summaryMembers() const {
       << ", \"gyro_implausible\": " << pipeline_->gyroImplausible()
       << ", \"gyro_rejected\": " << pipeline_->gyroRejected();
     if (!pipeline_->visionOrientation()) gyroCalibrationMember(o, pipeline_->gyroCalibration());
-    if (pipeline_->clockOffset()) clockOffsetMember(o, *pipeline_->clockOffset());
+    if (pipeline_->clockOffset()) {
+      clockOffsetMember(o, *pipeline_->clockOffset(), pipeline_->clockShift_ms());
+    }
     o << ", \"nodes\": " << g.liveNodeCount() << ", \"arcs\": " << g.arcCount()
       << ", \"target\": " << pipeline_->target() << ", \"graph_digest\": \"" << graphDigest(g)
       << "\"";
