@@ -10,7 +10,6 @@
 namespace microsnap::graph {
 namespace {
 
-constexpr std::size_t kMaxIntervals = 2400;  // the latest, 100 s at 24 fps: bounds the work
 constexpr int kContrastSteps = 10;
 
 // The gyro's rates, linear between readings, and their integral from the
@@ -95,7 +94,9 @@ ClockOffset estimateClockOffset(const std::vector<GyroSample>& gyro,
     if (from - max_s < 0 || to + max_s > g.span_s()) continue;
     used.push_back({from, to, v.turn_rad});
   }
-  if (used.size() > kMaxIntervals) used.erase(used.begin(), used.end() - kMaxIntervals);
+  if (used.size() > kMaxClockOffsetIntervals) {
+    used.erase(used.begin(), used.end() - static_cast<std::ptrdiff_t>(kMaxClockOffsetIntervals));
+  }
   for (const Interval& i : used) turned += i.turn.norm();
   out.intervals = static_cast<int>(used.size());
   if (used.empty()) {

@@ -52,6 +52,10 @@ struct ClockOffset {
   std::string why;      // when not ok
 };
 
+// At most this many vision intervals are compared (the latest): 100 s at 24
+// fps, which bounds the work (about 0.2 s at the finest step).
+inline constexpr std::size_t kMaxClockOffsetIntervals = 2400;
+
 // `gyro` in time order on its own clock (non-finite or non-increasing
 // samples are left out); `vision` on the camera's.  std::invalid_argument
 // for parameters out of their ranges.

@@ -137,8 +137,11 @@ void Pipeline::collectClockOffset(const PipelineFrame& f, std::int64_t t_ns) {
         {*visionFrom_ns_, t_ns, graph::rotationVectorOf(f.vision->previousFromCurrent)});
   }
   if (f.vision && f.vision->reference) visionFrom_ns_ = t_ns;
+  // The window is complete after kClockOffsetWindow_s, or after as many
+  // intervals as the estimate takes (frames closer than 24 fps apart).
   if (offsetVision_.empty() ||
-      graph::secondsBetween(offsetVision_.front().from_ns, t_ns) < kClockOffsetWindow_s) {
+      (graph::secondsBetween(offsetVision_.front().from_ns, t_ns) < kClockOffsetWindow_s &&
+       offsetVision_.size() < graph::kMaxClockOffsetIntervals)) {
     return;
   }
   clockOffset_ = graph::estimateClockOffset(offsetGyro_, offsetVision_);

@@ -149,5 +149,20 @@ TEST(ClockOffset, ParametersOutOfRangeAreRefused) {
   }
 }
 
+TEST(ClockOffset, AtMostTheLatestIntervalsAreCompared) {
+  Streams s = streams(40.0);
+  s.vision.clear();
+  // Intervals 3 ms apart: 3000 inside the span, more than the bound.
+  for (int k = 0; k < 3000; ++k) {
+    const double a = 0.5 + k * 0.003, b = a + 0.003;
+    s.vision.push_back(
+        {std::llround(a * kSecond), std::llround(b * kSecond), turnUntil(b) - turnUntil(a)});
+  }
+  const ClockOffset o = estimateClockOffset(s.gyro, s.vision);
+  ASSERT_TRUE(o.ok) << o.why;
+  EXPECT_EQ(o.intervals, static_cast<int>(kMaxClockOffsetIntervals));
+  EXPECT_NEAR(o.offset_ms, 40.0, 5.0);
+}
+
 }  // namespace
 }  // namespace microsnap::graph
