@@ -21,6 +21,7 @@ void GyroCalibration::addInterval(const Eigen::Quaterniond& gyro, const Eigen::Q
   }
   if (!state_.applied) {
     take({g, v, dt_s});
+    state_.lastSkipped = false;
     return;
   }
   // What the estimate leaves of the gyro's turn, as a rate.
@@ -63,28 +64,25 @@ void GyroCalibration::take(const Interval& i) {
   n_ = l * n_ + 1.0;
   turned_ += v.cwiseAbs();
   ++state_.intervals;
-  state_.lastSkipped = false;
   solve();
 }
 
 bool GyroCalibration::unexplained(const Eigen::Vector3d& residual_rad_s, double rate_rad_s) {
   const auto window = static_cast<std::size_t>(std::max(1, params_.residualWindow));
-  if (recentResidual_.size() < window) {
-    recentResidual_.push_back(residual_rad_s);
-    recentRate_.push_back(rate_rad_s);
+  if (recent_.size() < window) {
+    recent_.push_back({residual_rad_s, rate_rad_s});
   } else {
-    recentResidual_[recentNext_] = residual_rad_s;
-    recentRate_[recentNext_] = rate_rad_s;
+    recent_[recentNext_] = {residual_rad_s, rate_rad_s};
     recentNext_ = (recentNext_ + 1) % window;
   }
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   double meanRate = 0;
-  for (std::size_t i = 0; i < recentResidual_.size(); ++i) {
-    mean += recentResidual_[i];
-    meanRate += recentRate_[i];
+  for (const Recent& r : recent_) {
+    mean += r.residual_rad_s;
+    meanRate += r.rate_rad_s;
   }
-  mean /= static_cast<double>(recentResidual_.size());
-  meanRate /= static_cast<double>(recentResidual_.size());
+  mean /= static_cast<double>(recent_.size());
+  meanRate /= static_cast<double>(recent_.size());
   const double rms = residualWeight_ > 0 ? std::sqrt(residualSq_ / residualWeight_) : 0.0;
   const double gate = std::max(features::degToRad(params_.minResidual_deg_s) +
                                    params_.scaleSlack * std::min(meanRate, rate_rad_s),

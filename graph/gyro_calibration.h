@@ -102,8 +102,11 @@ class GyroCalibration {
   double residualSq_ = 0, residualWeight_ = 0;        // the window means taken, (rad/s)^2, weighted
   // The last residualWindow intervals' residual and turn rates (taken or
   // skipped), rad/s, oldest overwritten first.
-  std::vector<Eigen::Vector3d> recentResidual_;
-  std::vector<double> recentRate_;
+  struct Recent {
+    Eigen::Vector3d residual_rad_s;
+    double rate_rad_s;
+  };
+  std::vector<Recent> recent_;
   std::size_t recentNext_ = 0;
   std::deque<Interval> pending_;  // judged fit, awaiting the later windows' judgement
   int skippedInARow_ = 0;

@@ -26,6 +26,11 @@ std::string errorOfLine(const std::string& line) {
   return scriptErrorOf(kMinimal + line + "\n");
 }
 
+// The message a mistake on line 3 gets.
+std::string at3(const std::string& what) {
+  return std::string(kPath) + ":3: " + what;
+}
+
 TEST(ScriptError, MessageStartsWithFileAndLine) {
   const ScriptError e("dir/x.msnap", 12, "fps: something");
   EXPECT_STREQ(e.what(), "dir/x.msnap:12: fps: something");
@@ -158,7 +163,6 @@ TEST(ScriptErrors, NotANumber) {
 }
 
 TEST(ScriptErrors, NumberOutOfRange) {
-  const auto at3 = [](const std::string& what) { return "scripts/test.msnap:3: " + what; };
   EXPECT_EQ(errorOfLine("fps 0"), at3("fps: '0' is out of range (0, 240]"));
   EXPECT_EQ(errorOfLine("fps 240.5"), at3("fps: '240.5' is out of range (0, 240]"));
   EXPECT_EQ(errorOfLine("fps 1e999"), at3("fps: '1e999' is out of range (0, 240]"));
@@ -306,24 +310,23 @@ namespace {
 // Values no experiment means were once accepted and gave empty or wrong
 // results with exit 0 (`hold 1e300`, `start 1e308 -5`): each is refused by line.
 TEST(ScriptBounds, AbsurdValuesAreRefusedByLine) {
-  const std::string at3 = std::string(kPath) + ":3: ";
-  EXPECT_EQ(errorOfLine("hold 1e300"), at3 + "hold: duration: '1e300' is out of range (0, 3600]");
-  EXPECT_EQ(errorOfLine("start 1e308 -5"), at3 + "start: yaw: '1e308' is out of range [-360, 360]");
-  EXPECT_EQ(errorOfLine("start 0 -5 400"), at3 + "start: roll: '400' is out of range [-180, 180]");
+  EXPECT_EQ(errorOfLine("hold 1e300"), at3("hold: duration: '1e300' is out of range (0, 3600]"));
+  EXPECT_EQ(errorOfLine("start 1e308 -5"), at3("start: yaw: '1e308' is out of range [-360, 360]"));
+  EXPECT_EQ(errorOfLine("start 0 -5 400"), at3("start: roll: '400' is out of range [-180, 180]"));
   EXPECT_EQ(errorOfLine("rotate 30 0 1e300"),
-            at3 + "rotate: duration: '1e300' is out of range (0, 3600]");
+            at3("rotate: duration: '1e300' is out of range (0, 3600]"));
   EXPECT_EQ(errorOfLine("sway 5 5 1e300 2"),
-            at3 + "sway: period: '1e300' is out of range (0, 3600]");
+            at3("sway: period: '1e300' is out of range (0, 3600]"));
   EXPECT_EQ(errorOfLine("gyro 200 bias 1e300 0 0"),
-            at3 + "gyro: bias x: '1e300' is out of range [-100, 100]");
+            at3("gyro: bias x: '1e300' is out of range [-100, 100]"));
   EXPECT_EQ(errorOfLine("gyro 200 noise 1e300"),
-            at3 + "gyro: noise: '1e300' is out of range [0, 100]");
+            at3("gyro: noise: '1e300' is out of range [0, 100]"));
   EXPECT_EQ(errorOfLine("camera 640 480 179.9"),
-            at3 + "camera: field of view: '179.9' is out of range [1, 179]");
+            at3("camera: field of view: '179.9' is out of range [1, 179]"));
   EXPECT_EQ(errorOfLine("expect route_rotation 1e300 within 5 at 1"),
-            at3 + "expect route_rotation: rotation: '1e300' is out of range [-3600, 3600]");
+            at3("expect route_rotation: rotation: '1e300' is out of range [-3600, 3600]"));
   EXPECT_EQ(errorOfLine("target node 1 at 1e300"),
-            at3 + "target node: time: '1e300' is out of range [0, 3600]");
+            at3("target node: time: '1e300' is out of range [0, 3600]"));
   // Each segment may be long; together they may not be longer than an hour.
   EXPECT_EQ(scriptErrorOf("panorama p.jpg\nhold 3000\nrotate 10 0 601\n"),
             std::string(kPath) +
@@ -384,8 +387,9 @@ TEST(ExpectationFile, RefusesScriptLinesAndBadExpectationsByLine) {
             std::string::npos);
   EXPECT_NE(expectationErrorOf("nonsense 1\n").find("r.expect:1: unknown keyword 'nonsense'"),
             std::string::npos);
-  EXPECT_EQ(expectationErrorOf("expect gyro_bias 0.05\n"),
-            "r.expect:1: expect gyro_bias: expected 'gyro_bias within DEG_S', got 'gyro_bias 0.05'");
+  EXPECT_EQ(
+      expectationErrorOf("expect gyro_bias 0.05\n"),
+      "r.expect:1: expect gyro_bias: expected 'gyro_bias within DEG_S', got 'gyro_bias 0.05'");
   EXPECT_NE(expectationErrorOf("expect gyro_scale within nan\n").find("r.expect:1: "),
             std::string::npos);
   EXPECT_NE(expectationErrorOf("expect gyro_scale within 0\n").find("r.expect:1: "),
@@ -411,7 +415,6 @@ TEST(ScriptErrors, MoveNeedsARoomAndStaysWellInsideIt) {
 }
 
 TEST(ScriptErrors, RoomAndMoveValuesAreBounded) {
-  const auto at3 = [](const std::string& m) { return "scripts/test.msnap:3: " + m; };
   EXPECT_EQ(errorOfLine("room"), at3("room: expected 1 number (radius, metres), got 0"));
   EXPECT_EQ(errorOfLine("room 5 6"), at3("room: expected 1 number (radius, metres), got 2"));
   EXPECT_EQ(errorOfLine("room 0.4"), at3("room: radius: '0.4' is out of range [0.5, 1000]"));
@@ -432,7 +435,6 @@ TEST(ScriptErrors, RoomAndMoveValuesAreBounded) {
 }
 
 TEST(ScriptErrors, TheGyrosClockOffsetAndItsExpectationAreBounded) {
-  const auto at3 = [](const std::string& m) { return "scripts/test.msnap:3: " + m; };
   EXPECT_EQ(errorOfLine("gyro 200 offset 250.5"),
             at3("gyro: offset: '250.5' is out of range [-250, 250]"));
   EXPECT_EQ(errorOfLine("gyro 200 offset nan"),
