@@ -90,10 +90,13 @@ Eigen::Quaterniond OrientationTracker::orientationAt(std::int64_t t_ns) {
   const std::int64_t target_ns = std::max(t_ns, now_);
   while (now_ < target_ns || (!pending_.empty() && pending_.front().t_ns <= now_)) {
     if (pending_.empty()) {
-      // Past the last sample its rate holds (zero if there never was one).
-      if (rateKnown_) rotateBy(q_, lastRate_, secondsBetween(now_, target_ns));
-      now_ = target_ns;
-      break;
+      // Past the last sample its rate holds (zero if there never was one), as
+      // a prediction: the state stays at the last sample, so that readings
+      // still on their way for this stretch (a gyro that lags the camera)
+      // are integrated when they come instead of refused.
+      Eigen::Quaterniond predicted = q_;
+      if (rateKnown_) rotateBy(predicted, lastRate_, secondsBetween(now_, target_ns));
+      return predicted;
     }
     const GyroSample& next = pending_.front();
     // Midpoint rule: the mean of the rates at both ends of the interval, held

@@ -39,14 +39,17 @@ Eigen::Quaterniond fromRotationVector(const Eigen::Vector3d& v);
 // Integrates gyro samples into the camera-to-world orientation.  Between two
 // samples the rate is the mean of both (midpoint rule); after the last sample
 // the last rate holds (a lost reading falls back to the last one, as in the
-// thesis).  Samples must come in time order; older ones are ignored and counted.
+// thesis), as a prediction that a later sample replaces.  Samples must come in
+// time order; older ones are ignored and counted.
 class OrientationTracker {
  public:
   OrientationTracker(const Eigen::Quaterniond& start, std::int64_t start_ns);
 
   void addGyro(const GyroSample& sample);
   // Orientation at t_ns >= the last queried time (frames come in order); the
-  // tracker advances its state to t_ns.
+  // tracker advances its state to t_ns, or to its last sample when t_ns is
+  // past it (beyond, the orientation is predicted, and a sample that comes
+  // later for that stretch is still taken).
   Eigen::Quaterniond orientationAt(std::int64_t t_ns);
 
   // Samples kept waiting for a query; beyond, the older half is integrated at once.

@@ -136,13 +136,19 @@ TEST(OrientationTracker, OutOfOrderSamplesAreCountedAndIgnored) {
   const std::int64_t t_ns = samples.back().t_ns + kStep_ns / 2;
   EXPECT_LT(clean.orientationAt(t_ns).angularDistance(messy.orientationAt(t_ns)), 1e-15);
 
-  // A sample newer than the last but older than a time already integrated
-  // would rewrite orientations handed out before: it is ignored too.
-  messy.addGyro({t_ns - 1, {9, 9, 9}});
-  EXPECT_EQ(messy.outOfOrderSamples(), 4);
-  EXPECT_LT(
-      clean.orientationAt(t_ns + kStep_ns).angularDistance(messy.orientationAt(t_ns + kStep_ns)),
-      1e-15);
+  // A query past the last sample predicts with the last rate and keeps the
+  // state at that sample: a sample that comes afterwards for that stretch (a
+  // gyro lagging the camera) is taken, and integrates as if it had come first.
+  OrientationTracker late(Eigen::Quaterniond::Identity(), 0);
+  for (const GyroSample& s : samples) late.addGyro(s);
+  const GyroSample extra{t_ns - 1, {0.5, -0.2, 0.3}};
+  clean.addGyro(extra);
+  const Eigen::Quaterniond predicted = late.orientationAt(t_ns);
+  late.addGyro(extra);
+  EXPECT_EQ(late.outOfOrderSamples(), 0);
+  EXPECT_GT(predicted.angularDistance(late.orientationAt(t_ns)), 1e-6);  // the sample counted
+  EXPECT_LT(clean.orientationAt(t_ns + kStep_ns).angularDistance(late.orientationAt(t_ns + kStep_ns)),
+            1e-15);
 }
 
 TEST(OrientationTracker, LongestGapBetweenAcceptedSamples) {
