@@ -22,7 +22,9 @@ over UDP, with the protocol of docs/PROTOCOL.md.
 Sources (exactly one):
   --script FILE         the virtual camera over a panorama, moved by a headless script
                         (docs/HEADLESS.md): exact ground truth, simulated gyro
-  --camera INDEX|URL    a camera through OpenCV's VideoCapture (no gyro)
+  --camera INDEX|URL    a camera through OpenCV's VideoCapture: an index, or a URL such
+                        as a phone camera app's MJPEG (http://phone:8080/video) or RTSP
+                        stream; no gyro unless --gyro-udp or --gyro-iio gives one
   --video FILE          a video file (no gyro)
   --images DIR          the image files of a folder, in name order (no gyro)
   --recording DIR       an EuRoC/ASL recording: its frames and gyro at their timestamps
@@ -49,7 +51,91 @@ Options:
                         (by default loss above 10% or queueing above 100 ms lowers
                         the quality 15 points a second, 4 steps, then the frame rate)
   --quiet               no progress line
+
+A gyroscope beside --camera (docs/PHONE_GYRO.md): its readings are stamped as they
+arrive, on the clock the frames are stamped with, and the receiver estimates the
+latency between the two (`clock_offset` in its summary):
+  --gyro-udp PORT       read a phone sensor app's text lines on this UDP port
+  --gyro-format F       what the app sends (needed with --gyro-udp): sensorstream
+                        (Sensorstream IMU+GPS), hyperimu (HyperIMU) or csv (per line
+                        gx,gy,gz or t_s,gx,gy,gz; '#' starts a comment line)
+  --gyro-columns N|auto hyperimu: the 0-based field of the gyro's x value, y and z
+                        following it (auto: a line of 3 values, or a timestamp and 3)
+  --gyro-units rad|deg  the app's rates in rad/s (the default) or deg/s
+  --gyro-bind ADDR      listen on this address only (default: every address)
+  --gyro-iio DEVICE     poll a Linux IIO gyroscope: /sys/bus/iio/devices/iio:deviceN,
+                        or auto (the first device with in_anglvel_x_raw)
+  --gyro-rate HZ        the gyro's nominal rate, 1..2000 (100); IIO: the poll rate
+  --gyro-axes X,Y,Z     the camera's x (right), y (down) and z (forward) as signed
+                        device axes (x,-y,-z: a phone's rear camera, the phone upright;
+                        Android's axes are x right, y up, z out of the screen)
 )";
+
+// The gyroscope beside a camera, each option only where it means something.
+SendConfig::Gyro gyroFrom(const Options& o, SendConfig::Source source) {
+  SendConfig::Gyro g;
+  const bool udp = o.has("gyro-udp"), iio = o.has("gyro-iio");
+  if (udp && iio) throw UsageError("microsnap-send: give one gyroscope, --gyro-udp or --gyro-iio");
+  for (const char* name : {"gyro-format", "gyro-columns", "gyro-units", "gyro-bind"}) {
+    if (!udp && o.has(name)) {
+      throw UsageError(std::string("microsnap-send: --") + name + " goes with --gyro-udp");
+    }
+  }
+  for (const char* name : {"gyro-rate", "gyro-axes"}) {
+    if (!udp && !iio && o.has(name)) {
+      throw UsageError(std::string("microsnap-send: --") + name +
+                       " goes with --gyro-udp or --gyro-iio");
+    }
+  }
+  if (!udp && !iio) return g;
+  if (source != SendConfig::Source::Camera) {
+    throw UsageError(
+        "microsnap-send: --gyro-udp and --gyro-iio go with --camera (a script and a recording "
+        "bring their own gyro; a video or an image folder has no clock to match readings to)");
+  }
+  g.rate_hz = o.real("gyro-rate", 100, 1, 2000);
+  if (o.has("gyro-axes")) {
+    try {
+      g.axes = parseAxisMap(o.text("gyro-axes", ""));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("microsnap-send: --gyro-axes ") + e.what());
+    }
+  }
+  if (iio) {
+    g.input = SendConfig::Gyro::Input::Iio;
+    g.device = o.text("gyro-iio", "");
+    if (g.device.empty()) throw UsageError("microsnap-send: --gyro-iio expects a device or auto");
+    return g;
+  }
+  g.input = SendConfig::Gyro::Input::Udp;
+  g.port = static_cast<std::uint16_t>(o.integer("gyro-udp", 0, 1, 65535));
+  const std::string format = o.text("gyro-format", "");
+  const std::optional<GyroFormat> f = gyroFormatNamed(format);
+  if (!f) {
+    throw UsageError(
+        "microsnap-send: --gyro-udp needs --gyro-format sensorstream, hyperimu or "
+        "csv" +
+        (format.empty() ? std::string() : ", got '" + format + "'"));
+  }
+  g.format.format = *f;
+  if (o.has("gyro-columns")) {
+    if (*f != GyroFormat::Hyperimu) {
+      throw UsageError("microsnap-send: --gyro-columns goes with --gyro-format hyperimu");
+    }
+    if (o.text("gyro-columns", "") != "auto")
+      g.format.column = o.integer("gyro-columns", -1, 0, 511);
+  }
+  const std::string units = o.text("gyro-units", "rad");
+  if (units != "rad" && units != "deg") {
+    throw UsageError("microsnap-send: --gyro-units expects rad or deg, got '" + units + "'");
+  }
+  g.format.degrees = units == "deg";
+  g.bind = o.text("gyro-bind", "");
+  if (o.has("gyro-bind") && !net::parseIpAddress(g.bind)) {
+    throw UsageError("microsnap-send: --gyro-bind expects an IP address, got '" + g.bind + "'");
+  }
+  return g;
+}
 
 SendConfig configFrom(const Options& o) {
   SendConfig c;
@@ -102,6 +188,7 @@ SendConfig configFrom(const Options& o) {
     throw UsageError("microsnap-send: --name is longer than 64 bytes");
   }
   c.maxFrames = o.integer("max-frames", 0, 1, 100000000);
+  c.gyro = gyroFrom(o, c.source);
   return c;
 }
 
@@ -115,10 +202,13 @@ int runSendCommand(const std::vector<std::string>& args) {
   SendConfig config;
   bool quiet = false;
   try {
-    const Options o("microsnap-send", args,
-                    {"script", "camera", "video", "images", "recording", "to", "key-file",
-                     "quality", "fps", "speed", "size", "hfov", "name", "max-frames", "fec"},
-                    {"quiet", "one-way", "no-adapt"});
+    const Options o(
+        "microsnap-send", args,
+        {"script",     "camera",     "video",    "images",    "recording",   "to",
+         "key-file",   "quality",    "fps",      "speed",     "size",        "hfov",
+         "name",       "max-frames", "fec",      "gyro-udp",  "gyro-format", "gyro-columns",
+         "gyro-units", "gyro-bind",  "gyro-iio", "gyro-rate", "gyro-axes"},
+        {"quiet", "one-way", "no-adapt"});
     config = configFrom(o);
     config.answers = !o.flag("one-way");
     config.rate = fecOption(o, "microsnap-send");
@@ -160,6 +250,7 @@ int runSendCommand(const std::vector<std::string>& args) {
                   << " frames left out by the rate control, last quality " << r.quality;
       }
       std::cerr << "\n";
+      for (const std::string& line : r.gyroInput) std::cerr << line << "\n";
     }
     return r.frames > 0 ? 0 : 1;
   } catch (const std::exception& e) {

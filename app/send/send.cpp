@@ -10,6 +10,8 @@
 #include "app/pipeline/image_decode.h"
 #include "app/recording/recording.h"
 #include "app/send/capture_items.h"
+#include "app/send/gyro_items.h"
+#include "app/send/iio_gyro.h"
 #include "app/simulation/script_items.h"
 #include "app/stream/pacer.h"
 
@@ -29,8 +31,20 @@ std::unique_ptr<ItemSource> openSource(const SendConfig& c) {
           c.quality > 0 ? c.quality : (script.jpegQuality > 0 ? script.jpegQuality : 90);
       return std::make_unique<ScriptItems>(std::move(script));
     }
-    case SendConfig::Source::Camera:
-      return std::make_unique<CaptureItems>(c.location, true, c);
+    case SendConfig::Source::Camera: {
+      auto camera = std::make_unique<CaptureItems>(c.location, true, c);
+      const SendConfig::Gyro& g = c.gyro;
+      std::unique_ptr<GyroFeed> gyro;
+      if (g.input == SendConfig::Gyro::Input::Udp) {
+        gyro = std::make_unique<UdpGyroFeed>(GyroUdpConfig{g.bind, g.port, g.format}, g.rate_hz,
+                                             g.axes);
+      } else if (g.input == SendConfig::Gyro::Input::Iio) {
+        gyro = std::make_unique<IioGyroFeed>(IioGyro(g.device), g.rate_hz, g.axes);
+      } else {
+        return camera;
+      }
+      return std::make_unique<GyroMergedItems>(std::move(camera), std::move(gyro), g.rate_hz);
+    }
     case SendConfig::Source::Video:
       return std::make_unique<CaptureItems>(c.location, false, c);
     case SendConfig::Source::Images:
@@ -204,6 +218,7 @@ SendReport runSend(const SendConfig& config, net::Sender* sender,
   sendGyro();
   if (!shift_ns) report.problems.push_back("the source gave no frames");
   report.skipped += source->skipped();
+  if (config.gyro.input != SendConfig::Gyro::Input::None) report.gyroInput = source->status();
   report.problems.insert(report.problems.end(), source->problems().begin(),
                          source->problems().end());
   // The last frames' Nacks come within the receiver's retry rounds (about 25 ms):

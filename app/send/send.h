@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "app/send/gyro_lines.h"
 #include "net/protocol.h"
 #include "net/sender.h"
 
@@ -40,6 +41,19 @@ struct SendConfig {
   // reports, the JPEG quality and frame rate lowered while the link loses or
   // queues (net/rate_control.h).
   net::RateControl::Params rate;
+  // A gyroscope beside a camera (Source::Camera only): a phone's sensor app
+  // streaming lines over UDP, or a Linux IIO device (docs/PHONE_GYRO.md).
+  struct Gyro {
+    enum class Input { None, Udp, Iio };
+    Input input = Input::None;
+    std::string bind;        // UDP: the address listened on; empty: every address
+    std::uint16_t port = 0;  // UDP
+    GyroLineFormat format;   // UDP
+    std::string device;      // IIO: a device's folder, or "auto"
+    double rate_hz = 100;    // nominal: the hello's gyro rate, and IIO's poll rate
+    AxisMap axes;            // the device's axes onto the camera's
+  };
+  Gyro gyro;
 };
 
 struct SendReport {
@@ -53,6 +67,7 @@ struct SendReport {
   net::SenderStats net;
   double seconds = 0;
   std::vector<std::string> problems;  // what was skipped and why
+  std::vector<std::string> gyroInput;  // a camera's gyroscope: what it gave and refused
 };
 
 // The stream size for a source of `source` pixels: `config`'s when set, else
