@@ -33,8 +33,10 @@ add_library(microsnap_net STATIC
   receiver_answers.cpp
   receiver_core.cpp
   receiver_stats.cpp
-  sender.cpp)
+  sender.cpp
+  web_certificate.cpp
+  web_server.cpp)
 microsnap_expose(microsnap_net net)
 target_link_libraries(microsnap_net
   PUBLIC microsnap_limits Boost::headers Threads::Threads
-  PRIVATE OpenSSL::Crypto PkgConfig::ISAL microsnap_warnings)
+  PRIVATE OpenSSL::SSL OpenSSL::Crypto PkgConfig::ISAL microsnap_warnings)

@@ -32,6 +32,15 @@ class ArrivalClock {
   // A read found the socket empty: every datagram from now on arrives after this.
   void socketEmpty() { blockedSinceEmpty_ns_ = 0; }
 
+  // The arrival of a datagram that came another way than the socket (a web
+  // page's, read whole from its WebSocket): when it was read, kept monotone
+  // with the socket's arrivals; the time blocked since the socket was last
+  // empty is the socket's datagrams' business, not its.
+  Arrival readNow(std::int64_t mono_ns, std::int64_t wall_ns) {
+    last_ns_ = std::max(last_ns_, mono_ns);
+    return {last_ns_, wall_ns};
+  }
+
   // The arrival of a datagram read at `mono_ns` / `wall_ns` (steady and real
   // clocks read together), with the kernel's real-time stamp when it gave one.
   // Monotone: never before the previous arrival.

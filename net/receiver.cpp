@@ -4,6 +4,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <atomic>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/udp.hpp>
 #include <boost/asio/ip/v6_only.hpp>
@@ -71,6 +72,9 @@ struct Receiver::Impl {
   ReceiverConfig config;
   HandoffQueue& queue;
   HandoffQueue* copy;
+  // Before io: its connections' handlers, destroyed with io, hold its state.
+  std::unique_ptr<WebServer> web;
+  std::atomic<int> linesWaiting{0};
   asio::io_context io;
   udp::socket socket;
   asio::steady_timer timer;
@@ -129,6 +133,16 @@ struct Receiver::Impl {
     return true;
   }
 
+  // A datagram from a page, as one from the socket: its arrival now, its
+  // answers due (the socket's wake-ups send them too).
+  void onPageDatagram(std::span<const std::uint8_t> datagram, const PeerAddress& from) {
+    core->onDatagram(datagram, from, arrivals.readNow(steadyNow_ns(), wallNow_ns()));
+    answer();
+  }
+
+  // Where the followed session's datagrams come from.
+  [[nodiscard]] std::optional<PeerAddress> senderAddress() const { return core->senderAddress(); }
+
   void receive() {
     socket.async_wait(udp::socket::wait_read, [this](const boost::system::error_code& ec) {
       if (ec == asio::error::operation_aborted || !socket.is_open()) return;
@@ -157,6 +171,7 @@ struct Receiver::Impl {
   }
 
   void sendAnswer(const std::vector<std::uint8_t>& datagram, const PeerAddress& to) {
+    if (web && web->answer(datagram, to)) return;
     boost::system::error_code ec;  // an answer lost is a Nack lost: the deadline covers it
     socket.send_to(asio::buffer(datagram), endpointOf(to, socket), 0, ec);
   }
@@ -179,6 +194,11 @@ struct Receiver::Impl {
   void publish() {
     ReceiverStats s = core->stats();
     s.framesQueueDropped = queue.droppedFrames();
+    if (web) {
+      s.web = web->stats();
+      const auto sender = senderAddress();
+      s.senderIsPage = sender && web->isPage(*sender);
+    }
     s.threadCpu_s = threadCpu_s();
     std::lock_guard lock(statsMutex);
     s.socketBufferBytes = stats.socketBufferBytes;
@@ -244,6 +264,13 @@ void Receiver::start() {
   m.core.emplace(
       std::move(core), [&m](StreamItem item) { m.push(std::move(item)); },
       [&m](std::vector<std::uint8_t> d, const PeerAddress& to) { m.sendAnswer(d, to); });
+  if (m.config.web) {
+    m.web = std::make_unique<WebServer>(
+        m.io, *m.config.web, [&m](std::span<const std::uint8_t> d, const PeerAddress& from) {
+          m.onPageDatagram(d, from);
+        });
+    m.web->start();
+  }
   m.receive();
   m.tick();
   m.thread = std::thread([&m] { m.io.run(); });
@@ -255,6 +282,7 @@ void Receiver::stop() {
   asio::post(m.io, [&m] {
     boost::system::error_code ignored;
     m.socket.close(ignored);
+    if (m.web) m.web->stop();
     m.timer.cancel();
     m.nackTimer.cancel();
     m.core->stop();
@@ -278,6 +306,23 @@ std::string Receiver::boundEndpoint() const {
 ReceiverStats Receiver::stats() const {
   std::lock_guard lock(impl_->statsMutex);
   return impl_->stats;
+}
+
+const WebServer* Receiver::web() const {
+  return impl_->web.get();
+}
+
+void Receiver::toPages(std::string line) {
+  Impl& m = *impl_;
+  if (!m.web || !m.thread.joinable()) return;
+  if (m.linesWaiting.fetch_add(1) >= static_cast<int>(kMaxWebQueuedMessages)) {
+    --m.linesWaiting;
+    return;
+  }
+  asio::post(m.io, [&m, line = std::move(line)] {
+    --m.linesWaiting;
+    m.web->broadcast(line);
+  });
 }
 
 double Receiver::silence_s() const {

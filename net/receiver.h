@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "net/handoff_queue.h"
@@ -15,6 +16,7 @@
 #include "net/reassembler.h"
 #include "net/receiver_core.h"
 #include "net/receiver_stats.h"
+#include "net/web_server.h"
 
 namespace microsnap::net {
 
@@ -29,6 +31,10 @@ struct ReceiverConfig {
   AnswerParams answers;             // Nacks back to the sender (receiver_core.h)
   bool allowUnbound = false;        // keyed: take senders that cannot be bound (receiver_core.h)
   int socketBufferBytes = 4 << 20;  // asked of the kernel (it may grant less)
+  // Also serve the web sender page (net/web_server.h): its WebSockets'
+  // datagrams go into the same core as the socket's, and are answered over
+  // the WebSocket they came by.
+  std::optional<WebConfig> web;
 };
 
 class Receiver {
@@ -53,6 +59,13 @@ class Receiver {
   // Seconds since the current session's last accepted datagram arrived; a
   // negative value before any session.
   [[nodiscard]] double silence_s() const;
+
+  // With the web page served: the server (its URL, token and certificate;
+  // read them after start()), and a text line for every page connected
+  // (from any thread; while more than kMaxWebQueuedMessages wait for the
+  // receiver's thread, the new one is dropped).
+  [[nodiscard]] const WebServer* web() const;
+  void toPages(std::string line);
 
  private:
   struct Impl;

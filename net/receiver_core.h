@@ -99,6 +99,8 @@ class ReceiverCore {
 
   // The counts so far (frames_unseen and the reassembler's counts brought up to date).
   [[nodiscard]] ReceiverStats stats() const;
+  // Where the current session's datagrams come from (none before a session).
+  [[nodiscard]] std::optional<PeerAddress> senderAddress() const { return senderAddress_; }
   // The arrival time of the current session's last accepted datagram.
   [[nodiscard]] std::optional<std::int64_t> lastAccepted_ns() const;
   // Bytes held for frames in flight (bounded, whatever the fragments claim).

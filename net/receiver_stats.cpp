@@ -67,9 +67,9 @@ std::string ReceiverStats::json() const {
     << ", \"fragments_asked\": " << fragmentsAsked << ", \"frames_asked\": " << framesAsked
     << ", \"acks_sent\": " << acksSent << ", \"unbound\": " << unbound
     << ", \"parity_shards\": " << parityShards << ", \"fragments_rebuilt\": " << fragmentsRebuilt
-    << ", \"parity_unneeded\": " << parityUnneeded
-    << ", \"reports_sent\": " << reportsSent << ", \"link_loss\": " << linkLoss
-    << ", \"link_delay_ms\": " << linkDelay_ms << ", \"link_frame_rate_hz\": " << linkFrameRate_hz
+    << ", \"parity_unneeded\": " << parityUnneeded << ", \"reports_sent\": " << reportsSent
+    << ", \"link_loss\": " << linkLoss << ", \"link_delay_ms\": " << linkDelay_ms
+    << ", \"link_frame_rate_hz\": " << linkFrameRate_hz
     << ", \"link_frame_bytes\": " << linkFrameBytes
     << ", \"nominal_frame_rate_hz\": " << nominalFrameRate_hz
     << ", \"duplicate_fragments\": " << duplicateFragments
@@ -78,18 +78,31 @@ std::string ReceiverStats::json() const {
     << ", \"gyro_stale\": " << gyroStale << ", \"gyro_implausible\": " << gyroImplausible
     << ", \"gyro_rebases\": " << gyroRebases << ", \"has_gyro\": " << (hasGyro ? "true" : "false")
     << ", \"session\": " << session << ", \"sender\": " << jsonText(sender)
-    << ", \"sender_name\": " << jsonText(senderName) << ", \"seconds\": " << seconds
+    << ", \"sender_name\": " << jsonText(senderName) << ", \"sender_transport\": "
+    << (sender.empty() ? "null"
+        : senderIsPage ? "\"websocket\""
+                       : "\"udp\"")
+    << ", \"seconds\": " << seconds
     << ", \"datagrams_per_s\": " << (seconds > 0 ? static_cast<double>(datagrams) / seconds : 0.0)
     << ", \"frames_per_s\": " << (seconds > 0 ? static_cast<double>(framesComplete) / seconds : 0.0)
     << ", \"thread_cpu_s\": " << threadCpu_s << ", \"socket_buffer_bytes\": " << socketBufferBytes
-    << "}";
+    << ", \"web\": " << (web ? web->json() : "null") << "}";
   return o.str();
 }
 
 std::vector<std::string> ReceiverStats::lines() const {
   using std::to_string;
   std::vector<std::string> out;
-  out.push_back(sender.empty() ? "waiting for a sender" : "sender " + senderName + " at " + sender);
+  out.push_back(sender.empty() ? "waiting for a sender"
+                               : "sender " + senderName + " at " + sender +
+                                     (senderIsPage ? " (web page, WebSocket)" : " (UDP)"));
+  if (web) {
+    out.push_back("web: " + to_string(web->websocketsOpen) + " page" +
+                  (web->websocketsOpen == 1 ? "" : "s") + " connected, " +
+                  to_string(web->upgradesRefused + web->connectionsRefused + web->messagesRefused) +
+                  " refused" +
+                  (web->lastRefusal.empty() ? "" : " (last: " + web->lastRefusal + ")"));
+  }
   out.push_back(to_string(framesComplete) + " frames complete, " +
                 to_string(framesDroppedTotal()) + " dropped, " + to_string(framesUnseen) +
                 " unseen, " + to_string(framesQueueDropped) + " dropped by the queue");

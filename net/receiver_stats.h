@@ -4,11 +4,13 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "net/protocol.h"
 #include "net/reassembler.h"
+#include "net/web_server.h"
 
 namespace microsnap::net {
 
@@ -63,6 +65,10 @@ struct ReceiverStats {
   std::string sender;      // address:port of the current session
   std::string senderName;  // from its hello
   bool hasGyro = false;    // its hello announced a gyroscope
+  // With the web page served (live --web): whether the session's sender is a
+  // page (its datagrams come over a WebSocket), and the web server's counts.
+  bool senderIsPage = false;
+  std::optional<WebStats> web;
   std::uint32_t byeFramesSent = 0, byeGyroSent = 0;
   double seconds = 0;         // from the first datagram to the last
   double threadCpu_s = 0;     // CPU time of the receiver thread
