@@ -6,6 +6,7 @@
 // recording a frame.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include <thread>
 
 #include "app/cli/commands.h"
+#include "app/cli/page_line.h"
 #include "app/cli/stream_options.h"
 #include "app/report/json.h"
 #include "app/stream/queue_items.h"
@@ -129,7 +131,11 @@ std::string whyNoFrame(const net::ReceiverStats& s, const StreamCounts& c) {
     if (n > 0) causes.push_back(std::to_string(n) + " " + what);
   };
   const auto rejected = [&](net::Reject r) { return s.rejected[static_cast<std::size_t>(r)]; };
-  if (s.datagrams == 0) return "no datagram arrived (is the sender sending to this port?)";
+  if (s.datagrams == 0) {
+    return s.web ? "no datagram arrived (is the sender sending to this port, or the web page open "
+                   "and streaming?)"
+                 : "no datagram arrived (is the sender sending to this port?)";
+  }
   add(s.foreignAddress, "datagrams from an address other than --accept-from");
   add(rejected(net::Reject::BadVersion),
       "datagrams of another protocol version (both ends need the same microsnap)");
@@ -153,14 +159,89 @@ std::string whyNoFrame(const net::ReceiverStats& s, const StreamCounts& c) {
   return out;
 }
 
+// `--web` alone is `--web 8443`: its port may be left out.
+std::vector<std::string> withWebPort(std::vector<std::string> args) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--web" && (i + 1 == args.size() || args[i + 1].starts_with("--"))) {
+      args.insert(args.begin() + static_cast<std::ptrdiff_t>(i) + 1, "8443");
+    }
+  }
+  return args;
+}
+
+// --web's options as the receiver's web configuration; nullopt without --web.
+std::optional<net::WebConfig> webConfigFrom(const Options& o) {
+  const bool any = o.has("web-bind") || o.has("web-cert-dir") || o.has("web-root") ||
+                   o.has("web-token") || o.flag("web-http");
+  if (!o.has("web")) {
+    if (any)
+      throw UsageError(
+          "--web-bind, --web-cert-dir, --web-root, --web-token and --web-http need --web");
+    return std::nullopt;
+  }
+  if (o.has("key-file")) {
+    throw UsageError(
+        "--web with --key-file: a page cannot sign its datagrams with the key file's key (its "
+        "WebSocket is authenticated by the run's token, over TLS); use one of the two");
+  }
+  net::WebConfig web;
+  web.port = static_cast<std::uint16_t>(o.integer("web", 8443, 0, 65535));
+  web.tls = !o.flag("web-http");
+  web.bindAddress = o.text("web-bind", "");
+  web.certificateDir = o.text("web-cert-dir", "");
+  web.root = o.text("web-root", std::string(MICROSNAP_ASSETS_DIR) + "/web");
+  web.token = o.text("web-token", "");
+  if (o.has("web-token")) {
+    const bool plain = std::all_of(web.token.begin(), web.token.end(), [](char c) {
+      return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9');
+    });
+    if (web.token.size() < 8 || web.token.size() > 64 || !plain) {
+      throw UsageError("--web-token expects 8..64 lowercase letters and digits, got '" +
+                       web.token.substr(0, 80) + "'");
+    }
+  }
+  return web;
+}
+
+// Where a phone opens the page: the server's URL with this machine's
+// addresses in place of "every address", and the token after '#' (kept out
+// of requests and logs; the page hands it to its WebSocket).
+void announceWeb(const net::WebServer& web) {
+  std::string url = web.url();
+  const std::string token = "/#token=" + web.token();
+  std::cerr << "web sender page: ";
+  const auto port = std::to_string(web.port());
+  if (url.find("[::]") != std::string::npos || url.find("0.0.0.0") != std::string::npos) {
+    const std::string scheme = url.substr(0, url.find("://") + 3);
+    bool first = true;
+    for (const std::string& a : net::interfaceAddresses()) {
+      std::cerr << (first ? "" : "  or ") << scheme
+                << (a.find(':') != std::string::npos ? "[" + a + "]" : a) << ":" << port << token;
+      first = false;
+    }
+    std::cerr << (first ? "" : "  or ") << scheme << "localhost:" << port << token << "\n";
+  } else {
+    std::cerr << url << token << "\n";
+  }
+  if (!web.fingerprint().empty()) {
+    std::cerr << "web certificate " << (web.certificateMade() ? "made" : "kept")
+              << ", SHA-256 fingerprint " << web.fingerprint()
+              << " (the browser shows it: check it before you accept the certificate)\n";
+  }
+  std::cerr << std::flush;
+}
+
 }  // namespace
 
-int runLive(const std::vector<std::string>& args) {
-  std::set<std::string> valueOptions = {"bind", "port",  "accept-from", "key-file",
-                                        "record", "idle", "queue",       "deadline"};
+int runLive(const std::vector<std::string>& givenArgs) {
+  const std::vector<std::string> args = withWebPort(givenArgs);
+  std::set<std::string> valueOptions = {
+      "bind",     "port", "accept-from", "key-file",     "record",   "idle",     "queue",
+      "deadline", "web",  "web-bind",    "web-cert-dir", "web-root", "web-token"};
   valueOptions.insert(kStreamOptions.begin(), kStreamOptions.end());
   valueOptions.insert(kUiOptionNames.begin(), kUiOptionNames.end());
-  const Options o("microsnap live", args, valueOptions, {"quiet", "ui", "no-ui", "no-answers", "allow-unbound"});
+  const Options o("microsnap live", args, valueOptions,
+                  {"quiet", "ui", "no-ui", "no-answers", "allow-unbound", "web-http"});
   const bool withUi = o.flag("ui") && !o.flag("no-ui");
   net::ReceiverConfig config;
   config.bindAddress = o.text("bind", "");  // every address, IPv6 and IPv4
@@ -168,6 +249,7 @@ int runLive(const std::vector<std::string>& args) {
   config.acceptFrom = o.text("accept-from", "");
   config.answers.enabled = !o.flag("no-answers");
   config.allowUnbound = o.flag("allow-unbound");
+  config.web = webConfigFrom(o);
   if (o.has("deadline")) {
     config.answers.deadline_ns = static_cast<std::int64_t>(o.real("deadline", 0, 1, 1000) * 1e6);
   }
@@ -206,18 +288,25 @@ int runLive(const std::vector<std::string>& args) {
   std::cerr << "listening on " << receiver.boundEndpoint()
             << (config.key.empty() ? "" : " (authenticated)")
             << (recordDir.empty() ? "" : ", recording to " + recordDir) << std::endl;
+  if (receiver.web()) announceWeb(*receiver.web());
 
   gStop = false;
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   const bool quiet = o.flag("quiet");
+  const bool web = receiver.web() != nullptr;
   StreamProcessor processor(
       params, target,
-      quiet ? StreamProcessor::LineSink{}
-            : [](const std::string& line) { std::cout << line << "\n"; },
+      quiet && !web ? StreamProcessor::LineSink{}
+                    : [&](const std::string& line) {
+                        if (!quiet) std::cout << line << "\n";
+                        if (!web) return;
+                        if (auto page = pageLine(line)) receiver.toPages(std::move(*page));
+                      },
       [](const std::string& w) { std::cerr << "warning: " << w << "\n"; });
   if (withUi) {
-    const std::string name = "live " + receiver.boundEndpoint();
+    const std::string name = "live " + receiver.boundEndpoint() +
+                             (web ? " and the web page at " + receiver.web()->url() : "");
     runStreamWithUi(
         processor, queue, name, [&] { return receiver.stats().lines(); },
         windowOptionsFrom(o), &gStop);

@@ -23,9 +23,10 @@ Commands:
                         summary; exit 0 expectations hold, 1 one failed, 2 bad script;
                         --record writes the stream to DIR as a recording with the virtual
                         camera's truth as its ground truth (replay it with --expect)
-  live [--port P] [--record DIR] [--target AZ,EL] ...
-                        receive a microsnap-send stream over UDP and map it live:
-                        JSON per frame and a summary (docs/PROTOCOL.md)
+  live [--port P] [--web [PORT]] [--record DIR] [--target AZ,EL] ...
+                        receive a microsnap-send stream over UDP (and with --web a
+                        phone's browser over HTTPS) and map it live: JSON per frame
+                        and a summary (docs/PROTOCOL.md, docs/WEB_SENDER.md)
   replay DIR [--fast | --speed X] [--start S] [--target AZ,EL] [--expect FILE] ...
                         a recording in the EuRoC/ASL layout (ours or a public EuRoC
                         sequence) or a TUM RGB-D sequence (rgb.txt, groundtruth.txt)
@@ -80,6 +81,15 @@ Options of live:
                         keyed, sessions are not bound to this receiver)
   --allow-unbound       keyed: also take senders that cannot read answers (microsnap-send
                         --one-way), whose captured sessions could be replayed here
+  --web [PORT]          also serve the web sender page over HTTPS on PORT (8443): a
+                        phone opens the address printed (with its #token=) and streams
+                        its camera and gyroscope; the route shows on its screen
+  --web-bind ADDR       the page's address (default: every address; --web-http: 127.0.0.1)
+  --web-cert-dir DIR    where the self-signed certificate is kept (made on first use):
+                        $XDG_CONFIG_HOME/microsnap/web or ~/.config/microsnap/web
+  --web-token TOKEN     the token a page must present, 8..64 of a-z 0-9 (default: random)
+  --web-http            plain HTTP, on a loopback address only (tests on this machine)
+  --web-root DIR        the page's files (default: the build's assets/web)
   --quiet               the summary only
   Exit status: 0 when at least one frame was mapped; 1 when none was, with the reason
   (nothing arrived, another protocol version or key, another session holding the
