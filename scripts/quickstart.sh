@@ -21,7 +21,11 @@ jobs=$(nproc 2>/dev/null || echo 2)
 packages=(g++ cmake make pkg-config libopencv-dev liblemon-dev libeigen3-dev libgtest-dev
   libbenchmark-dev libboost-dev libssl-dev libimgui-dev libglfw3-dev libgl-dev libgl1-mesa-dri
   libturbojpeg0-dev nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libisal-dev libopengv-dev xvfb xauth)
-test_packages=(clang libclang-rt-14-dev jq)  # the test command: libFuzzer for a short fuzz, jq for the shell tests' JSON
+# The test command: libFuzzer for a short fuzz, jq for the shell tests' JSON,
+# chromium for the web sender's test in a real browser (with Node.js, unless
+# one is installed already).
+test_packages=(clang libclang-rt-14-dev jq chromium)
+command -v node >/dev/null 2>&1 || test_packages+=(nodejs npm)
 
 install_missing() {
   local missing=()
@@ -46,6 +50,15 @@ build() {  # build DIR [cmake options...]
 
 install_missing
 
+# The browser test's Node.js packages (puppeteer-core), as tests/web/package-lock.json pins them.
+install_node_packages() {
+  local web="$root/tests/web"
+  if [ ! -d "$web/node_modules/puppeteer-core" ] || [ "$web/package-lock.json" -nt "$web/node_modules" ]; then
+    echo "== installing the browser test's npm packages into tests/web/node_modules"
+    npm ci --prefix "$web" --no-audit --no-fund --loglevel=error
+  fi
+}
+
 if [ "$mode" = run ]; then
   build "$root/build" -DCMAKE_BUILD_TYPE=Release
   exec "$root/build/app/microsnap"  # the window when there is a display, else the told demo
@@ -54,6 +67,7 @@ fi
 start=$(date +%s)
 elapsed() { echo "$(($(date +%s) - start)) s"; }
 
+install_node_packages
 echo "== Release build, warnings as errors"
 build "$root/build" -DCMAKE_BUILD_TYPE=Release -DMICROSNAP_WERROR=ON
 # One run, verbose into a log: failures are shown, and the figures the tests
@@ -90,7 +104,7 @@ echo "== the tests under the sanitizers ($(elapsed))"
 # here); under the sanitizers they would cost minutes and find nothing new.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-asan" --output-on-failure -j "$jobs" \
-  -E '^(headless\.(pivot|handheld|aliased|aliased-guard-only|featureless_gap|pivot-vision|handheld-vision|gyro-calibration|translation|clock_offset)|ClockOffsetPipeline\..*|replay\.recorded_script_scored_like_headless|live\.send_live_record_replay_match_headless)$'
+  -E '^(headless\.(pivot|handheld|aliased|aliased-guard-only|featureless_gap|pivot-vision|handheld-vision|gyro-calibration|translation|clock_offset)|ClockOffsetPipeline\..*|replay\.recorded_script_scored_like_headless|live\.send_live_record_replay_match_headless|web\.browser_sender)$'
 
 
 echo "== libFuzzer: 10 s per target from the seed corpus (tests/fuzz/) ($(elapsed))"

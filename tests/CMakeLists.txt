@@ -145,6 +145,17 @@ add_test(NAME live.send_live_record_replay_match_headless
 set_tests_properties(live.send_live_record_replay_match_headless PROPERTIES TIMEOUT 300)
 # An image folder and a video file of a pivot, without a gyro: the route at the end
 # turns as the camera did (vision alone gives the orientation).
+add_executable(make_y4m make_y4m.cpp)
+target_link_libraries(make_y4m PRIVATE opencv_core opencv_imgcodecs microsnap_warnings)
+# The web sender page in headless chromium against microsnap-send's stream of
+# the same motion.  It keeps a browser and microsnap busy in real time for
+# about 40 s: it takes both cores.
+add_test(NAME web.browser_sender
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/web_sender.sh $<TARGET_FILE:microsnap>
+          $<TARGET_FILE:microsnap-send> $<TARGET_FILE:make_y4m>
+          ${CMAKE_CURRENT_BINARY_DIR}/web_sender)
+set_tests_properties(web.browser_sender PROPERTIES PROCESSORS 2 TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "the web sender streams like microsnap-send")
 add_executable(make_video make_video.cpp)
 target_link_libraries(make_video PRIVATE opencv_core opencv_imgcodecs opencv_videoio
                       microsnap_warnings)
