@@ -179,7 +179,6 @@ graph::FrameIndex Pipeline::indexFor(std::int64_t t_ns) {
 }
 
 void Pipeline::feedTrackers(const graph::GyroSample& raw) {
-  if (!firstGyro_ns_) firstGyro_ns_ = raw.t_ns;
   rawTracker_.addGyro(raw);
   tracker_.addGyro(calibration_.corrected(raw));
 }
@@ -301,11 +300,7 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
     const Eigen::Quaterniond raw = rawTracker_.orientationAt(onGyroClock(t_ns));
     // The frame after the clock's shift took in the offset's readings too:
     // its interval is not vision's.
-    // Before the gyro's first reading its rate is unknown (held at zero): an
-    // interval that began before it is not the gyro's turn either.
-    const bool gyroThroughout =
-        previousFrame_ns && firstGyro_ns_ && *firstGyro_ns_ <= onGyroClock(*previousFrame_ns);
-    if (rawAtLastFrame_ && f.vision->ok && gyroThroughout && !clockShiftedSinceFrame_) {
+    if (rawAtLastFrame_ && f.vision->ok && previousFrame_ns && !clockShiftedSinceFrame_) {
       calibration_.addInterval(rawAtLastFrame_->conjugate() * raw, f.vision->previousFromCurrent,
                                graph::secondsBetween(*previousFrame_ns, t_ns));
     }

@@ -251,7 +251,6 @@ class Pipeline {
   std::int64_t clockShift_ns_ = 0;
   bool clockShiftedSinceFrame_ = false;
   std::optional<Eigen::Quaterniond> rawAtLastFrame_;
-  std::optional<std::int64_t> firstGyro_ns_;  // the first reading fed to the trackers
   graph::RotationFusion fusion_;
   std::optional<Eigen::Quaterniond> fusedOrientation_, gyroAtLastFrame_;
   void feedTrackers(const graph::GyroSample& raw);
