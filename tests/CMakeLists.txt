@@ -174,6 +174,23 @@ add_test(NAME live.bad_key_file_is_named
   COMMAND sh -c "$<TARGET_FILE:microsnap> live --key-file ${CMAKE_CURRENT_BINARY_DIR}/no-such.key; test $? -eq 2")
 set_tests_properties(live.bad_key_file_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "cannot read key file '.*no-such.key'")
+# The web page's options: each refusal names what is wrong, before anything listens.
+add_test(NAME live.web_options_need_web
+  COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --web-token abcdefgh; test $? -eq 2")
+set_tests_properties(live.web_options_need_web PROPERTIES
+  PASS_REGULAR_EXPRESSION "--web-token and --web-http need --web")
+add_test(NAME live.web_refuses_a_key_file
+  COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --web --key-file /etc/hostname; test $? -eq 2")
+set_tests_properties(live.web_refuses_a_key_file PROPERTIES
+  PASS_REGULAR_EXPRESSION "--web with --key-file: a page cannot sign")
+add_test(NAME live.web_token_is_bounded
+  COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --web 0 --web-token 'NO/TOKEN'; test $? -eq 2")
+set_tests_properties(live.web_token_is_bounded PROPERTIES
+  PASS_REGULAR_EXPRESSION "--web-token expects 8..64 lowercase letters and digits, got 'NO/TOKEN'")
+add_test(NAME live.web_plain_http_only_on_loopback
+  COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --web 0 --web-http --web-bind 0.0.0.0; test $? -eq 1")
+set_tests_properties(live.web_plain_http_only_on_loopback PROPERTIES
+  PASS_REGULAR_EXPRESSION "--web-http serves the page without TLS.*not 0.0.0.0")
 # A key file that is no small regular file is named at once, never read or waited on.
 add_test(NAME live.key_file_that_is_a_device_is_named
   COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --key-file /dev/zero; test $? -eq 2")

@@ -161,7 +161,7 @@ TEST(ReceiverStatsLines, SayTheCountsIncludingTheAnswers) {
   s.framesAsked = 1;
   const std::vector<std::string> unkeyed = s.lines();
   ASSERT_EQ(unkeyed.size(), 5u);
-  EXPECT_EQ(unkeyed[0], "sender tablet at 10.0.0.7:5000");
+  EXPECT_EQ(unkeyed[0], "sender tablet at 10.0.0.7:5000 (UDP)");
   EXPECT_EQ(unkeyed[1], "120 frames complete, 3 dropped, 2 unseen, 1 dropped by the queue");
   EXPECT_EQ(unkeyed[2], "7996 datagrams, 4 refused, 5 other session");
   EXPECT_EQ(unkeyed[3], "gyro: 988 readings, 6 lost");
