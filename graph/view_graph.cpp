@@ -137,6 +137,36 @@ bool ViewGraph::merge(Node keep, Node gone) {
   return true;
 }
 
+ViewGraph::NodeState ViewGraph::state(Node n) const {
+  return {descriptor_[n], laplacian_[n],   directionSum_[n], bearing_[n],   firstFrame_[n],
+          lastFrame_[n],  lastSeen_ns_[n], observations_[n], mergedInto_[n]};
+}
+
+Node ViewGraph::restoreNode(const NodeState& s) {
+  const Node n = g_.addNode();
+  ++nodes_;
+  descriptor_[n] = s.descriptor;
+  laplacian_[n] = static_cast<std::int8_t>(s.laplacian);
+  directionSum_[n] = s.directionSum;
+  bearing_[n] = s.bearing;
+  firstFrame_[n] = s.firstFrame;
+  lastFrame_[n] = s.lastFrame;
+  lastSeen_ns_[n] = s.lastSeen_ns;
+  observations_[n] = s.observations;
+  mergedInto_[n] = s.mergedInto;
+  if (s.mergedInto >= 0) ++mergedNodes_;
+  return n;
+}
+
+Arc ViewGraph::restoreArc(Node from, Node to, const Rotation2& value, int count) {
+  const Arc a = g_.addArc(from, to);
+  ++arcs_;
+  rotation_[a] = value;
+  length_[a] = value.length_deg();
+  count_[a] = count;
+  return a;
+}
+
 int ViewGraph::representative(int id) const {
   if (!valid(id)) return id;
   // Chains stay short: a merged node is never merged again, only its keeper.

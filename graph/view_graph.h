@@ -64,6 +64,27 @@ class ViewGraph {
   [[nodiscard]] int representative(int id) const;
   [[nodiscard]] bool merged(Node n) const { return mergedInto_[n] >= 0; }
 
+  // A node's whole state, as a map file keeps it (app/map_file/), and the
+  // graph rebuilt from such states: nodes in id order, then every arc on its
+  // own (each has its reverse among them) in the reverse of the order ArcIt
+  // gave when saved, so that each node's out-arcs come in the saved order and
+  // the rebuilt graph routes, matches and digests as the saved one did.
+  struct NodeState {
+    Descriptor descriptor{};
+    int laplacian = 0;
+    cv::Vec3d directionSum;  // the sum of its observations' unit directions
+    features::Bearing bearing;
+    FrameIndex firstFrame = 0, lastFrame = 0;
+    std::int64_t lastSeen_ns = 0;
+    int observations = 1;
+    int mergedInto = -1;  // the keeper's id, or -1
+  };
+  [[nodiscard]] NodeState state(Node n) const;
+  Node restoreNode(const NodeState& s);
+  Arc restoreArc(Node from, Node to, const Rotation2& value, int count);
+  // The A* bound's scale as it was saved (restoring arcs only tightens it).
+  void restoreHeuristicScale(double scale) { heuristicScale_ = scale; }
+
   [[nodiscard]] const Digraph& digraph() const { return g_; }
   // Ids run from 0 to nodeCount() - 1; liveNodeCount() of them are not merged.
   [[nodiscard]] int nodeCount() const { return nodes_; }
