@@ -1,10 +1,12 @@
 # app/: what wires the layers into the two executables, one library per job,
 # each depending only on those listed before it:
-#   recording, pipeline  <-  stream  <-  simulation  <-  cli options
+#   recording, map_file, pipeline  <-  stream  <-  simulation  <-  cli options
 #   <-  send, window_session  <-  bench, cli commands  <-  microsnap, microsnap-send
 
-# The EuRoC/ASL recording reader and writer (recording/README.md).
+# The EuRoC/ASL recording reader and writer (recording/README.md), and the
+# map files (map_file/README.md).
 add_subdirectory(recording)
+add_subdirectory(map_file)
 
 foreach(folder report pipeline stream simulation send window_session bench cli)
   add_subdirectory(${folder})

@@ -20,7 +20,8 @@ jobs=$(nproc 2>/dev/null || echo 2)
 
 packages=(g++ cmake make pkg-config libopencv-dev liblemon-dev libeigen3-dev libgtest-dev
   libbenchmark-dev libboost-dev libssl-dev libimgui-dev libglfw3-dev libgl-dev libgl1-mesa-dri
-  libturbojpeg0-dev nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libisal-dev libopengv-dev xvfb xauth)
+  libturbojpeg0-dev libsqlite3-dev nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libisal-dev
+  libopengv-dev xvfb xauth)
 # The test command: libFuzzer for a short fuzz, jq for the shell tests' JSON,
 # chromium for the web sender's test in a real browser (with Node.js, unless
 # one is installed already).

@@ -31,7 +31,8 @@ microsnap_layer_tests(features microsnap_features microsnap_test_images)
 microsnap_layer_tests(graph microsnap_graph)
 microsnap_layer_tests(net microsnap_net microsnap_limits)
 microsnap_layer_tests(ui microsnap_ui)
-microsnap_layer_tests(app microsnap_app microsnap_net microsnap_test_images)
+find_package(SQLite3 REQUIRED)  # the map file tests damage maps as hostile files would
+microsnap_layer_tests(app microsnap_app microsnap_net microsnap_test_images SQLite::SQLite3)
 
 # The commands as a user runs them.
 add_test(NAME cli.demo_writes_png
@@ -174,6 +175,15 @@ add_test(NAME live.bad_key_file_is_named
   COMMAND sh -c "$<TARGET_FILE:microsnap> live --key-file ${CMAKE_CURRENT_BINARY_DIR}/no-such.key; test $? -eq 2")
 set_tests_properties(live.bad_key_file_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "cannot read key file '.*no-such.key'")
+# headless --save: the run's graph kept in a map file, or the file named when it cannot be.
+add_test(NAME headless.save_writes_a_map
+  COMMAND sh -c "rm -f ${CMAKE_CURRENT_BINARY_DIR}/pivot-frames.map && $<TARGET_FILE:microsnap> headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/pivot-frames.msnap --quiet --save ${CMAKE_CURRENT_BINARY_DIR}/pivot-frames.map >/dev/null && test -s ${CMAKE_CURRENT_BINARY_DIR}/pivot-frames.map")
+set_tests_properties(headless.save_writes_a_map PROPERTIES
+  PASS_REGULAR_EXPRESSION "saved the map \\([0-9]+ nodes, [0-9]+ arcs\\) to .*pivot-frames.map")
+add_test(NAME headless.save_to_a_folder_that_is_none_is_named
+  COMMAND sh -c "$<TARGET_FILE:microsnap> headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/pivot-frames.msnap --quiet --save /proc/no/such.map >/dev/null; test $? -eq 2")
+set_tests_properties(headless.save_to_a_folder_that_is_none_is_named PROPERTIES
+  PASS_REGULAR_EXPRESSION "error: --save: map '/proc/no/such.map': cannot write")
 # The web page's options: each refusal names what is wrong, before anything listens.
 add_test(NAME live.web_options_need_web
   COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --web-token abcdefgh; test $? -eq 2")

@@ -19,7 +19,7 @@ target_compile_definitions(microsnap_commands PRIVATE
   MICROSNAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 target_link_libraries(microsnap_commands
   PUBLIC microsnap_options microsnap_window_session microsnap_send microsnap_simulation
-         microsnap_net
+         microsnap_net microsnap_map_file
   PRIVATE microsnap_warnings)
 
 add_executable(microsnap main.cpp)

@@ -5,6 +5,7 @@
 
 #include "app/cli/commands.h"
 #include "app/cli/stream_options.h"
+#include "app/map_file/map_file.h"
 #include "app/simulation/experiment.h"
 #include "app/simulation/script.h"
 #include "app/window_session/ui_session.h"
@@ -39,12 +40,17 @@ int runHeadless(const std::vector<std::string>& args) {
   const std::set<std::string> uiValues(kUiOptionNames.begin(), kUiOptionNames.end());
   std::set<std::string> values = uiValues;
   values.insert("record");
+  values.insert("save");
   const Options o("microsnap headless", {args.begin() + 1, args.end()}, values,
                   {"quiet", "ui", "no-ui"});
   if (o.has("record") && o.flag("ui") && !o.flag("no-ui")) {
     throw UsageError("microsnap headless: --record writes a run without the window");
   }
+  if (o.has("save") && o.flag("ui") && !o.flag("no-ui")) {
+    throw UsageError("microsnap headless: --save keeps the map of a run without the window");
+  }
   if (o.flag("ui") && !o.flag("no-ui")) return runHeadlessUi(args[0], windowOptionsFrom(o));
+  const std::string savePath = o.text("save", "");
   HeadlessScript script;
   ExperimentSummary summary;
   try {
@@ -60,12 +66,24 @@ int runHeadless(const std::vector<std::string>& args) {
         [&](const FrameRecord& f) {
           if (!o.flag("quiet")) std::cout << frameJson(f) << "\n";
         },
-        o.text("record", ""));
+        o.text("record", ""),
+        [&](const graph::ViewGraph& g) {
+          if (savePath.empty()) return;
+          MapInfo info;
+          info.source = "microsnap headless " + script.path;
+          info.params = pipelineParamsOf(script).stage.toString();
+          saveMap(g, savePath, info);
+          std::cerr << "saved the map (" << g.nodeCount() << " nodes, " << g.arcCount()
+                    << " arcs) to " << savePath << "\n";
+        });
   } catch (const ScriptError& e) {
     std::cerr << e.what() << "\n";
     return 2;
   } catch (const RecordingError& e) {  // --record's folder
     std::cerr << "error: --record: " << e.what() << "\n";
+    return 2;
+  } catch (const MapError& e) {  // --save's file
+    std::cerr << "error: --save: " << e.what() << "\n";
     return 2;
   } catch (const std::runtime_error& e) {  // the panorama could not be read
     std::cerr << args[0] << ": " << e.what() << "\n";

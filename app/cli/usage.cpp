@@ -18,11 +18,12 @@ Commands:
                         the route to a target as the camera turns, the loop closing
   demo features         U-SURF on views of the bundled panorama:
                         features and time per view, annotated PNG
-  headless SCRIPT [--quiet] [--record DIR]
+  headless SCRIPT [--quiet] [--record DIR] [--save MAP]
                         a scripted experiment (docs/HEADLESS.md): JSON per frame and a
                         summary; exit 0 expectations hold, 1 one failed, 2 bad script;
                         --record writes the stream to DIR as a recording with the virtual
-                        camera's truth as its ground truth (replay it with --expect)
+                        camera's truth as its ground truth (replay it with --expect);
+                        --save keeps the map in the SQLite file MAP (docs/MAP_FILE.md)
   live [--port P] [--web [PORT]] [--record DIR] [--target AZ,EL] ...
                         receive a microsnap-send stream over UDP (and with --web a
                         phone's browser over HTTPS) and map it live: JSON per frame

@@ -67,7 +67,8 @@ class Experiment {
   }
 
   ExperimentSummary run(const std::function<void(const FrameRecord&)>& onFrame,
-                        const std::string& recordDir) {
+                        const std::string& recordDir,
+                        const std::function<void(const graph::ViewGraph&)>& atEnd) {
     onFrame_ = onFrame;
     std::optional<StreamRecorder> recorder;
     while (auto item = items_.next()) {
@@ -100,6 +101,7 @@ class Experiment {
     s_.droppedFrames = items_.dropped();
     s_.gyroSamples = static_cast<int>(items_.gyroReadings());
     finish();
+    if (atEnd) atEnd(graph());
     return s_;
   }
 
@@ -178,8 +180,9 @@ class Experiment {
 
 ExperimentSummary runExperiment(const HeadlessScript& script,
                                 const std::function<void(const FrameRecord&)>& onFrame,
-                                const std::string& recordDir) {
-  return Experiment(script).run(onFrame, recordDir);
+                                const std::string& recordDir,
+                                const std::function<void(const graph::ViewGraph&)>& atEnd) {
+  return Experiment(script).run(onFrame, recordDir, atEnd);
 }
 
 std::string frameJson(const FrameRecord& f) {

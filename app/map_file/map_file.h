@@ -1,0 +1,49 @@
+// Maps that outlive the process: a view graph kept in an SQLite file (schema
+// in docs/MAP_FILE.md) and read back as it was, so that it routes, matches and
+// digests as the saved one did.
+//
+// Saving is atomic: the map is written to MAP.partial beside MAP, made
+// durable (fsync), and only then renamed over MAP; a process killed during a
+// save leaves the old MAP as it was.  Loading checks every row: a file that is
+// not a map, a map of another schema version, or a field out of its bounds is
+// refused with a MapError naming the file, the table, the row and the field.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include "graph/view_graph.h"
+
+namespace microsnap::app {
+
+inline constexpr int kMapSchemaVersion = 1;
+// Beyond these a map is refused before its rows are read (a hostile file may
+// claim anything; a real map of a long session holds about 100k nodes).
+inline constexpr std::int64_t kMaxMapNodes = 10'000'000;
+inline constexpr std::int64_t kMaxMapArcs = 100'000'000;
+
+struct MapError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// What a map says of itself besides its graph.
+struct MapInfo {
+  std::string source;   // what made it: a script, a recording, a live sender
+  std::string params;   // the stage's parameters when it was saved
+  std::string created;  // UTC, ISO 8601
+  std::int64_t nodes = 0, arcs = 0;
+};
+
+// Writes `g` to `path` atomically (above).  `progress` (tests) is called with
+// the rows written so far, every 1000 rows.  Throws MapError naming the file
+// when it cannot be written; the old map, if any, is then untouched.
+void saveMap(const graph::ViewGraph& g, const std::string& path, const MapInfo& info,
+             const std::function<void(std::int64_t rows)>& progress = {});
+
+// Reads the map at `path` into `into`, which must be empty.  Throws MapError
+// (above); `into` is then left empty.
+MapInfo loadMap(const std::string& path, graph::ViewGraph& into);
+
+}  // namespace microsnap::app
