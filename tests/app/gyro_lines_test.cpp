@@ -170,7 +170,8 @@ TEST(AxisMap, ARotationOfSignedAxesAndNothingElse) {
       {"x,--y,z", "axis 2 '-y' is not x, y or z"},
       {"", "'' is not three signed axes"},
   };
-  for (const auto& [text, why] : refused) {
+  for (const auto& entry : refused) {
+    const std::string text = entry.first, why = entry.second;  // a lambda may not capture a binding
     const std::string message =
         test::messageOf<std::invalid_argument>([&] { (void)parseAxisMap(text); });
     EXPECT_NE(message.find(why), std::string::npos) << text << ": " << message;
