@@ -72,13 +72,15 @@ struct Receiver::Impl {
   ReceiverConfig config;
   HandoffQueue& queue;
   HandoffQueue* copy;
-  // Before io: its connections' handlers, destroyed with io, hold its state.
-  std::unique_ptr<WebServer> web;
   std::atomic<int> linesWaiting{0};
   asio::io_context io;
   udp::socket socket;
   asio::steady_timer timer;
   asio::steady_timer nackTimer;  // armed for the core's next due Nack
+  // After io, so destroyed before it: the server's acceptor and timer need
+  // io's services; handlers still queued hold its state, which io's shutdown
+  // then releases.
+  std::unique_ptr<WebServer> web;
   std::thread thread;
   std::array<std::uint8_t, 65536> buffer{};  // larger than any datagram: oversize is seen
   std::optional<ReceiverCore> core;          // touched by the receiver thread only
