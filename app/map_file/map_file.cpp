@@ -4,12 +4,14 @@
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <map>
 #include <memory>
 #include <numbers>
+#include <numeric>
 #include <vector>
 
 namespace microsnap::app {
@@ -322,7 +324,6 @@ MapInfo loadMap(const std::string& path, graph::ViewGraph& into) {
 
   std::vector<ArcRow> arcRows;
   arcRows.reserve(static_cast<std::size_t>(arcs));
-  std::map<std::pair<int, int>, std::size_t> byEnds;
   {
     const Statement q =
         prepare(db.get(), path,
@@ -348,19 +349,33 @@ MapInfo loadMap(const std::string& path, graph::ViewGraph& into) {
         bad("dyaw_deg or dpitch_deg is not within [-720, 720]");
       }
       if (a.count < 1) bad("count is below 1");
-      if (!byEnds.emplace(std::pair(a.source, a.target), arcRows.size()).second) {
-        bad("a second arc from " + std::to_string(source) + " to " + std::to_string(target));
-      }
       arcRows.push_back(a);
     }
     if (rc != SQLITE_DONE) fail(path, sqliteError(db.get()));
   }
-  // Every arc has its reverse, of the inverse value and the same count.
+  // The arcs by their ends: no two between the same nodes, and each with its
+  // reverse, of the inverse value and the same count.
+  std::vector<std::uint32_t> byEnds(arcRows.size());
+  std::iota(byEnds.begin(), byEnds.end(), 0u);
+  const auto ends = [&](std::uint32_t i) {
+    return std::pair(arcRows[i].source, arcRows[i].target);
+  };
+  std::sort(byEnds.begin(), byEnds.end(),
+            [&](std::uint32_t x, std::uint32_t y) { return ends(x) < ends(y); });
+  for (std::size_t k = 1; k < byEnds.size(); ++k) {
+    if (ends(byEnds[k]) == ends(byEnds[k - 1])) {
+      fail(path, "arcs: a second arc from " + std::to_string(arcRows[byEnds[k]].source) + " to " +
+                     std::to_string(arcRows[byEnds[k]].target));
+    }
+  }
   for (const ArcRow& a : arcRows) {
-    const auto back = byEnds.find({a.target, a.source});
-    if (back == byEnds.end() || arcRows[back->second].count != a.count ||
-        arcRows[back->second].value.dyaw_deg != -a.value.dyaw_deg ||
-        arcRows[back->second].value.dpitch_deg != -a.value.dpitch_deg) {
+    const std::pair<int, int> reverse(a.target, a.source);
+    const auto back = std::lower_bound(
+        byEnds.begin(), byEnds.end(), reverse,
+        [&](std::uint32_t i, const std::pair<int, int>& e) { return ends(i) < e; });
+    const ArcRow* r = back != byEnds.end() && ends(*back) == reverse ? &arcRows[*back] : nullptr;
+    if (!r || r->count != a.count || r->value.dyaw_deg != -a.value.dyaw_deg ||
+        r->value.dpitch_deg != -a.value.dpitch_deg) {
       fail(path, "the arc from " + std::to_string(a.source) + " to " + std::to_string(a.target) +
                      " has no reverse of the inverse rotation and the same count");
     }

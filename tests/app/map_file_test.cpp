@@ -226,6 +226,9 @@ TEST(MapFile, EachFieldOutOfItsBoundsIsNamed) {
       {"UPDATE arcs SET count = 0 WHERE seq = 1;", "arcs row seq 1: count is below 1"},
       {"UPDATE arcs SET dyaw_deg = 1e9 WHERE seq = 2;", "arcs row seq 2: dyaw_deg"},
       {"UPDATE arcs SET dyaw_deg = dyaw_deg + 1 WHERE seq = 3;", "has no reverse"},
+      {"INSERT INTO arcs SELECT seq + 100000, source, target, dyaw_deg, dpitch_deg, count FROM arcs"
+       " WHERE seq = 0;",
+       "arcs: a second arc from"},
       {"UPDATE meta SET value = 'abc' WHERE key = 'heuristic_scale';", "heuristic_scale"},
       {"DELETE FROM meta WHERE key = 'format';", "is not a microsnap map"},
   };
