@@ -40,6 +40,22 @@ std::uint64_t ReceiverStats::framesDroppedTotal() const {
   return std::accumulate(framesDropped.begin(), framesDropped.end(), std::uint64_t{0});
 }
 
+// The web server's counts as the receiver's summary shows them (beside
+// ReceiverStats::json, whose text escaping they share).
+std::string WebStats::json() const {
+  auto n = [](std::uint64_t v) { return std::to_string(v); };
+  return "{\"connections\": " + n(connections) +
+         ", \"connections_refused\": " + n(connectionsRefused) +
+         ", \"tls_handshakes_failed\": " + n(handshakesFailed) + ", \"requests\": " + n(requests) +
+         ", \"not_found\": " + n(notFound) + ", \"bad_requests\": " + n(badRequests) +
+         ", \"upgrades_refused\": " + n(upgradesRefused) + ", \"pages\": " + n(websockets) +
+         ", \"pages_open\": " + std::to_string(websocketsOpen) + ", \"messages\": " + n(messages) +
+         ", \"message_bytes\": " + n(messageBytes) +
+         ", \"messages_refused\": " + n(messagesRefused) + ", \"text_sent\": " + n(textSent) +
+         ", \"text_dropped\": " + n(textDropped) +
+         ", \"last_refusal\": " + (lastRefusal.empty() ? "null" : jsonText(lastRefusal)) + "}";
+}
+
 std::string ReceiverStats::json() const {
   std::ostringstream o;
   o.precision(6);

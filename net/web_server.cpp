@@ -682,23 +682,4 @@ std::vector<std::string> interfaceAddresses() {
   return out;
 }
 
-std::string WebStats::json() const {
-  auto n = [](std::uint64_t v) { return std::to_string(v); };
-  std::string escaped;
-  for (const char c : lastRefusal) {
-    if (c == '"' || c == '\\') escaped += '\\';
-    if (static_cast<unsigned char>(c) >= 0x20) escaped += c;
-  }
-  return "{\"connections\": " + n(connections) +
-         ", \"connections_refused\": " + n(connectionsRefused) +
-         ", \"tls_handshakes_failed\": " + n(handshakesFailed) + ", \"requests\": " + n(requests) +
-         ", \"not_found\": " + n(notFound) + ", \"bad_requests\": " + n(badRequests) +
-         ", \"upgrades_refused\": " + n(upgradesRefused) + ", \"pages\": " + n(websockets) +
-         ", \"pages_open\": " + std::to_string(websocketsOpen) + ", \"messages\": " + n(messages) +
-         ", \"message_bytes\": " + n(messageBytes) +
-         ", \"messages_refused\": " + n(messagesRefused) + ", \"text_sent\": " + n(textSent) +
-         ", \"text_dropped\": " + n(textDropped) +
-         ", \"last_refusal\": " + (lastRefusal.empty() ? "null" : "\"" + escaped + "\"") + "}";
-}
-
 }  // namespace microsnap::net
