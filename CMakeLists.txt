@@ -71,6 +71,7 @@ target_link_libraries(lemon_graph INTERFACE ${LEMON_LIBRARIES})
 
 add_subdirectory(features)
 add_subdirectory(graph)
+add_subdirectory(place)
 add_subdirectory(net)
 add_subdirectory(ui)
 add_subdirectory(app)

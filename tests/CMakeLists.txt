@@ -29,6 +29,7 @@ endfunction()
 
 microsnap_layer_tests(features microsnap_features microsnap_test_images)
 microsnap_layer_tests(graph microsnap_graph)
+microsnap_layer_tests(place microsnap_place)
 microsnap_layer_tests(net microsnap_net microsnap_limits)
 microsnap_layer_tests(ui microsnap_ui)
 find_package(SQLite3 REQUIRED)  # the map file tests damage maps as hostile files would

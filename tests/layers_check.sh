@@ -8,8 +8,8 @@ set -euo pipefail
 root=${1:?usage: layers_check.sh ROOT}
 cd "$root"
 status=0
-layers='features|graph|net|ui|app'
-for dir in $(find features graph net ui app -name '*.h' -o -name '*.cpp' 2>/dev/null |
+layers='features|graph|place|net|ui|app'
+for dir in $(find features graph place net ui app -name '*.h' -o -name '*.cpp' 2>/dev/null |
   xargs -r -n1 dirname | sort -u); do
   readme="$dir/README.md"
   rule=$(grep -m1 '^Project includes:' "$readme" 2>/dev/null || true)

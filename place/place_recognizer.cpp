@@ -1,0 +1,171 @@
+#include "place/place_recognizer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <opencv2/features2d.hpp>
+
+#include "graph/vision_rotation.h"
+
+namespace microsnap::place {
+
+namespace {
+
+constexpr double kDegPerRad = 180.0 / M_PI;
+
+// The keyframes to verify: the whole memory when it is small or has no
+// words, else the `count` most similar by their words.
+std::vector<std::pair<int, double>> shortlist(const KeyframeMemory& memory, const Keyframe& query,
+                                              const PlaceRecognitionParams& p) {
+  std::vector<std::pair<int, double>> out;
+  const int n = memory.size();
+  if (memory.vocabulary().empty() || n <= p.bruteForceBelow) {
+    const BowVector bag =
+        memory.vocabulary().empty()
+            ? BowVector{}
+            : memory.vocabulary().bag(memory.vocabulary().quantize(query.descriptors));
+    for (int i = 0; i < n; ++i) {
+      out.emplace_back(i, bag.empty() ? 0.0 : similarity(bag, memory.words(i)));
+    }
+    return out;
+  }
+  const BowVector bag = memory.vocabulary().bag(memory.vocabulary().quantize(query.descriptors));
+  // Scores through the inverted index: only keyframes that share a word.
+  std::vector<double> score(static_cast<std::size_t>(n), 0.0);
+  for (const auto& [w, x] : bag) {
+    for (int i : memory.holders(w)) {
+      const BowVector& kb = memory.words(i);
+      const auto it = std::lower_bound(kb.begin(), kb.end(), std::make_pair(w, -1.0f));
+      if (it != kb.end() && it->first == w) score[static_cast<std::size_t>(i)] += x * it->second;
+    }
+  }
+  std::vector<int> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  const int k = std::min(n, std::max(1, p.candidates));
+  std::partial_sort(order.begin(), order.begin() + k, order.end(), [&](int a, int b) {
+    const double sa = score[static_cast<std::size_t>(a)], sb = score[static_cast<std::size_t>(b)];
+    return sa != sb ? sa > sb : a < b;
+  });
+  for (int j = 0; j < k; ++j) out.emplace_back(order[j], score[static_cast<std::size_t>(order[j])]);
+  return out;
+}
+
+// Pairs (query feature, keyframe feature) that are each other's nearest,
+// clearly nearer than the second, close enough, of the same Laplacian sign.
+std::vector<std::pair<int, int>> matchOneToOne(const Keyframe& query, const Keyframe& kf,
+                                               const PlaceRecognitionParams& p) {
+  std::vector<std::pair<int, int>> out;
+  if (query.descriptors.rows < 2 || kf.descriptors.rows < 2) return out;
+  cv::BFMatcher matcher(cv::NORM_L2);
+  std::vector<std::vector<cv::DMatch>> forward;
+  std::vector<cv::DMatch> backward;
+  matcher.knnMatch(query.descriptors, kf.descriptors, forward, 2);
+  matcher.match(kf.descriptors, query.descriptors, backward);
+  for (const auto& m : forward) {
+    if (m.size() < 2 || m[0].distance > p.matchDistance) continue;
+    if (m[0].distance > p.matchRatio * m[1].distance) continue;
+    const int q = m[0].queryIdx, t = m[0].trainIdx;
+    if (backward[static_cast<std::size_t>(t)].trainIdx != q) continue;
+    if (query.laplacians[static_cast<std::size_t>(q)] !=
+        kf.laplacians[static_cast<std::size_t>(t)]) {
+      continue;
+    }
+    out.emplace_back(q, t);
+  }
+  return out;
+}
+
+PlaceCandidate verify(const KeyframeMemory& memory, int index, double similarity,
+                      const Keyframe& query, double fx, const PlaceRecognitionParams& p) {
+  const Keyframe& kf = memory[index];
+  PlaceCandidate c;
+  c.keyframe = index;
+  c.similarity = similarity;
+  const auto pairs = matchOneToOne(query, kf, p);
+  c.matches = static_cast<int>(pairs.size());
+  std::vector<Eigen::Vector3d> kfRays, queryRays;
+  kfRays.reserve(pairs.size());
+  queryRays.reserve(pairs.size());
+  for (const auto& [q, t] : pairs) {
+    kfRays.push_back(kf.rays[static_cast<std::size_t>(t)].cast<double>());
+    queryRays.push_back(query.rays[static_cast<std::size_t>(q)].cast<double>());
+  }
+  const graph::VisionRotation fit = graph::fitRotation(kfRays, queryRays, p.inlier_deg / kDegPerRad,
+                                                       p.minInliers, p.maxIterations);
+  if (!fit.ok) return c;
+  c.inliers = fit.inliers;
+  c.cameraToWorld = (kf.cameraToWorld * fit.previousFromCurrent).normalized();
+  // Seed 000's offset along the image's y axis, on the rays (y / z at fx).
+  double offset = 0;
+  for (std::size_t i = 0; i < kfRays.size(); ++i) {
+    offset += std::abs(kfRays[i].y() / kfRays[i].z() - queryRays[i].y() / queryRays[i].z());
+  }
+  c.meanOffsetY_px = kfRays.empty() ? 0.0 : fx * offset / static_cast<double>(kfRays.size());
+  return c;
+}
+
+}  // namespace
+
+double angleBetween_deg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  return a.angularDistance(b) * kDegPerRad;
+}
+
+double headingError_deg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  const Eigen::Vector3d za = a * Eigen::Vector3d::UnitZ(), zb = b * Eigen::Vector3d::UnitZ();
+  const double d = std::atan2(za.x(), za.z()) - std::atan2(zb.x(), zb.z());
+  return std::abs(std::remainder(d, 2.0 * M_PI)) * kDegPerRad;
+}
+
+PlaceEstimate recognize(const KeyframeMemory& memory, const Keyframe& query, double fx,
+                        const PlaceRecognitionParams& p) {
+  PlaceEstimate out;
+  if (memory.size() == 0) {
+    out.why = "the memory holds no keyframe";
+    return out;
+  }
+  if (static_cast<int>(query.rays.size()) < p.minInliers) {
+    out.why = std::to_string(query.rays.size()) + " features in the frame (" +
+              std::to_string(p.minInliers) + " needed)";
+    return out;
+  }
+  for (const auto& [i, s] : shortlist(memory, query, p)) {
+    out.candidates.push_back(verify(memory, i, s, query, fx, p));
+  }
+  // The answer the most inliers support; ties to the smaller y offset (seed 000).
+  const PlaceCandidate* best = nullptr;
+  for (const PlaceCandidate& c : out.candidates) {
+    if (c.inliers == 0) continue;
+    if (!best || c.inliers > best->inliers ||
+        (c.inliers == best->inliers && c.meanOffsetY_px < best->meanOffsetY_px)) {
+      best = &c;
+    }
+  }
+  if (!best) {
+    out.why = "no keyframe of " + std::to_string(out.candidates.size()) + " verified had " +
+              std::to_string(p.minInliers) + " inliers";
+    return out;
+  }
+  out.cameraToWorld = best->cameraToWorld;
+  out.keyframe = best->keyframe;
+  out.inliers = best->inliers;
+  for (const PlaceCandidate& c : out.candidates) {
+    if (c.inliers == 0) continue;
+    if (angleBetween_deg(c.cameraToWorld, best->cameraToWorld) <= p.agree_deg) {
+      ++out.supporting;
+    } else {
+      out.rivalInliers = std::max(out.rivalInliers, c.inliers);
+    }
+  }
+  const double uncontested = 1.0 - static_cast<double>(out.rivalInliers) / out.inliers;
+  const double support =
+      std::min(1.0, static_cast<double>(out.inliers) / std::max(1, p.fullSupport));
+  out.certainty = std::clamp(uncontested * support, 0.0, 1.0);
+  out.known = out.certainty >= p.certaintyThreshold;
+  if (!out.known) {
+    out.why = "certainty " + std::to_string(out.certainty).substr(0, 4) + " below " +
+              std::to_string(p.certaintyThreshold).substr(0, 4);
+  }
+  return out;
+}
+
+}  // namespace microsnap::place

@@ -1,0 +1,65 @@
+// "Where am I?": a frame's features localized against the keyframe memory.
+// The keyframes whose visual words resemble the frame's most (tf-idf cosine,
+// the k nearest) are verified one by one: descriptors matched one to one
+// (each the other's nearest, clearly nearer than the second: spatially
+// consistent pairs), then the rotation that aligns the matched rays fitted by
+// RANSAC.  A verified keyframe gives the frame's orientation in the map's
+// frame: its own orientation times that rotation.  The answer is the one the
+// most inliers support; its certainty falls as a rival answer (another
+// orientation, an aliased place) comes near its support, and as its support
+// is small, and below a threshold the answer is "unknown".
+// Deterministic; no threads (relocalizer.h runs it on one).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "place/keyframe_memory.h"
+
+namespace microsnap::place {
+
+struct PlaceRecognitionParams {
+  int candidates = 6;          // keyframes verified, the best by their words (seed 002: k = 4)
+  int bruteForceBelow = 32;    // a memory this small, or without words, is verified whole
+  double matchRatio = 0.8;     // the nearest descriptor must beat the second by this
+  double matchDistance = 0.4;  // L2 between U-SURF descriptors, at most
+  double inlier_deg = 0.3;     // a pair fits the rotation when its rays are this close after it
+  int minInliers = 15;         // fewer: the keyframe is not where the camera looks
+  int maxIterations = 200;     // RANSAC
+  double agree_deg = 3.0;      // two keyframes' answers this close are one answer
+  int fullSupport = 40;        // inliers that make an uncontested answer certain
+  double certaintyThreshold = 0.2;  // below: "unknown" (seed 002's)
+};
+
+struct PlaceCandidate {
+  int keyframe = -1;
+  double similarity = 0;  // of the words
+  int matches = 0, inliers = 0;
+  double meanOffsetY_px = 0;  // seed 000's second criterion: the matched features' mean
+                              // |y| offset, at the camera's focal length
+  Eigen::Quaterniond cameraToWorld = Eigen::Quaterniond::Identity();
+};
+
+struct PlaceEstimate {
+  bool known = false;  // an answer with certainty at or above the threshold
+  Eigen::Quaterniond cameraToWorld = Eigen::Quaterniond::Identity();
+  double certainty = 0;  // [0, 1]
+  int keyframe = -1;     // the answer's keyframe with the most inliers
+  int inliers = 0;
+  int rivalInliers = 0;                    // the best of the answers that disagree with it
+  int supporting = 0;                      // the keyframes that agree with it
+  std::vector<PlaceCandidate> candidates;  // in the order verified
+  std::string why;                         // when not known
+};
+
+// `query.cameraToWorld` is ignored (it is what is sought).
+PlaceEstimate recognize(const KeyframeMemory& memory, const Keyframe& query, double fx,
+                        const PlaceRecognitionParams& params = {});
+
+// The angle between two orientations, degrees; and between their headings
+// (the optical axes' azimuths about the world's y axis), degrees in [0, 180].
+double angleBetween_deg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
+double headingError_deg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
+
+}  // namespace microsnap::place
