@@ -78,9 +78,10 @@ int main(int argc, char** argv) {
       if (what == "net") return runNetBench(rest);
       if (what == "ui") return runUiBench(rest);
       if (what == "aliasing") return runAliasingBench(rest);
+      if (what == "map") return runMapBench(rest);
       throw UsageError(
           "microsnap bench: expected 'bench features', 'bench pipeline', 'bench route', "
-          "'bench net', 'bench ui' or 'bench aliasing'");
+          "'bench net', 'bench ui', 'bench aliasing' or 'bench map'");
     }
     throw UsageError("microsnap: unknown command '" + args[0] + "'");
   } catch (const UsageError& e) {

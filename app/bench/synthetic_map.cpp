@@ -1,0 +1,47 @@
+#include "app/bench/synthetic_map.h"
+
+#include <algorithm>
+#include <numbers>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "graph/rotation.h"
+
+namespace microsnap::app {
+
+void buildSyntheticMap(graph::ViewGraph& g, int nodes, int arcsPerNode, std::uint64_t seed) {
+  if (g.nodeCount() != 0) throw std::logic_error("buildSyntheticMap: the graph is not empty");
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> azimuth(-std::numbers::pi, std::numbers::pi);
+  std::uniform_real_distribution<double> elevation(-0.7, 0.7);
+  std::uniform_real_distribution<float> value(-0.25f, 0.25f);
+  for (int i = 0; i < nodes; ++i) {
+    graph::Descriptor d;
+    for (float& v : d) v = value(rng);
+    const features::Bearing b{azimuth(rng), elevation(rng)};
+    const graph::Node n = g.addNode(d, i % 2 ? 1 : -1, b, i, 1000LL * i);
+    if (i % 3 == 0) {
+      g.observe(n, {b.azimuth_rad * 0.999, b.elevation_rad}, i + 1, 1000LL * i + 500);
+    }
+  }
+  // Each node picks its partners among the next `window` ids, without repeats.
+  const int partners = std::max(1, arcsPerNode / 2);
+  const int window = 8 * partners;
+  std::vector<int> offsets(static_cast<std::size_t>(window));
+  for (int i = 0; i < nodes; ++i) {
+    std::iota(offsets.begin(), offsets.end(), 1);
+    for (int k = 0; k < partners; ++k) {  // the first `partners` steps of a shuffle
+      std::uniform_int_distribution<int> pick(k, window - 1);
+      std::swap(offsets[static_cast<std::size_t>(k)], offsets[static_cast<std::size_t>(pick(rng))]);
+      const int j = i + offsets[static_cast<std::size_t>(k)];
+      if (j >= nodes) continue;
+      const graph::Node from = g.nodeFromId(i), to = g.nodeFromId(j);
+      g.connect(from, to, graph::rotationBetween(g.bearing(from), g.bearing(to)), 1 + (i + j) % 4);
+    }
+  }
+  for (int i = 1000; i < nodes; i += 1000) g.merge(g.nodeFromId(i - 1), g.nodeFromId(i));
+}
+
+}  // namespace microsnap::app

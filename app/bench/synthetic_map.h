@@ -1,0 +1,21 @@
+// A synthetic view graph of a chosen size, the same for the same arguments:
+// what the map-file bench saves and loads, and what its tests check at a size
+// no scripted run reaches quickly.
+#pragma once
+
+#include <cstdint>
+
+#include "graph/view_graph.h"
+
+namespace microsnap::app {
+
+// Fills the empty `g` with `nodes` nodes (random bearings, descriptors within
+// [-1, 1], a second observation on every third node) and about arcsPerNode
+// out-arcs per node: each node is joined both ways to arcsPerNode / 2 others
+// among the next 4 * arcsPerNode ids, as a camera joins the features it sees
+// together, which were made at about the same time.  One node in a thousand
+// is then merged into its predecessor, so that the graph also holds merged
+// ids and the gaps that erased arcs leave.  Everything comes from `seed`.
+void buildSyntheticMap(graph::ViewGraph& g, int nodes, int arcsPerNode, std::uint64_t seed = 1);
+
+}  // namespace microsnap::app
