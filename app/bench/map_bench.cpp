@@ -48,11 +48,13 @@ int runMapBench(const std::vector<std::string>& args) {
   const double build_s = secondsSince(t0);
   const std::string digest = graphDigest(g);
 
+  MapInfo info;
+  info.source = "microsnap bench map";
   std::vector<double> save, load;
   bool same = true;
   for (int r = 0; r < repeat; ++r) {
     const auto ts = std::chrono::steady_clock::now();
-    saveMap(g, path, {"microsnap bench map", "", "", 0, 0});
+    saveMap(g, path, info);
     save.push_back(secondsSince(ts));
     graph::ViewGraph back;
     const auto tl = std::chrono::steady_clock::now();

@@ -18,7 +18,9 @@
 
 namespace microsnap::app {
 
-inline constexpr int kMapSchemaVersion = 1;
+// Version 2 keeps each node's arcs in its row (docs/MAP_FILE.md); maps of
+// version 1 (an arcs table) are refused, naming both versions.
+inline constexpr int kMapSchemaVersion = 2;
 // Beyond these a map is refused before its rows are read (a hostile file may
 // claim anything; a real map of a long session holds about 100k nodes).
 inline constexpr std::int64_t kMaxMapNodes = 10'000'000;
@@ -34,10 +36,11 @@ struct MapInfo {
   std::string params;   // the stage's parameters when it was saved
   std::string created;  // UTC, ISO 8601
   std::int64_t nodes = 0, arcs = 0;
+  int schemaVersion = kMapSchemaVersion;
 };
 
 // Writes `g` to `path` atomically (above).  `progress` (tests) is called with
-// the rows written so far, every 1000 rows.  Throws MapError naming the file
+// the rows written so far, every 1000 rows (a row is a node with its arcs).  Throws MapError naming the file
 // when it cannot be written; the old map, if any, is then untouched.
 void saveMap(const graph::ViewGraph& g, const std::string& path, const MapInfo& info,
              const std::function<void(std::int64_t rows)>& progress = {});
@@ -45,5 +48,11 @@ void saveMap(const graph::ViewGraph& g, const std::string& path, const MapInfo& 
 // Reads the map at `path` into `into`, which must be empty.  Throws MapError
 // (above); `into` is then left empty.
 MapInfo loadMap(const std::string& path, graph::ViewGraph& into);
+
+// What the map at `path` says of itself (its meta table), without reading
+// its rows: the counts are those the map claims.  A map of another schema
+// version is described too (schemaVersion tells which); a file that is not a
+// map throws MapError.
+MapInfo readMapInfo(const std::string& path);
 
 }  // namespace microsnap::app

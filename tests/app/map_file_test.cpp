@@ -11,9 +11,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
+#include "app/bench/synthetic_map.h"
 #include "app/pipeline/pipeline.h"
 #include "app/simulation/experiment.h"
 #include "app/simulation/script.h"
@@ -193,12 +197,90 @@ TEST(MapFile, AMapOfAnotherSchemaVersionIsRefused) {
   MapDir dir;
   graph::ViewGraph g;
   buildMapGraph(g, 12);
-  saveMap(g, dir.file("v2.map"), {});
-  editMap(dir.file("v2.map"), "UPDATE meta SET value = '2' WHERE key = 'schema_version';");
+  saveMap(g, dir.file("v1.map"), {});
+  editMap(dir.file("v1.map"), "UPDATE meta SET value = '1' WHERE key = 'schema_version';");
   EXPECT_NE(
-      mapRefusal(dir.file("v2.map")).find("schema version '2'; this microsnap reads version 1"),
+      mapRefusal(dir.file("v1.map")).find("schema version '1'; this microsnap reads version 2"),
       std::string::npos)
-      << mapRefusal(dir.file("v2.map"));
+      << mapRefusal(dir.file("v1.map"));
+  // Its meta is still told, version and all.
+  EXPECT_EQ(readMapInfo(dir.file("v1.map")).schemaVersion, 1);
+  editMap(dir.file("v1.map"), "UPDATE meta SET value = '3' WHERE key = 'schema_version';");
+  EXPECT_NE(mapRefusal(dir.file("v1.map")).find("schema version '3'"), std::string::npos);
+}
+
+TEST(MapFile, ItsInfoIsReadWithoutItsRows) {
+  MapDir dir;
+  graph::ViewGraph g;
+  buildMapGraph(g, 40);
+  MapInfo info;
+  info.source = "test source";
+  info.params = "a=1";
+  saveMap(g, dir.file("room.map"), info);
+  const MapInfo read = readMapInfo(dir.file("room.map"));
+  EXPECT_EQ(read.source, "test source");
+  EXPECT_EQ(read.params, "a=1");
+  EXPECT_EQ(read.nodes, 40);
+  EXPECT_EQ(read.arcs, g.arcCount());
+  EXPECT_EQ(read.schemaVersion, kMapSchemaVersion);
+  EXPECT_EQ(read.created.size(), std::string("2026-01-01T00:00:00Z").size()) << read.created;
+}
+
+TEST(MapFile, ALargeSyntheticMapLoadsAsItWasSaved) {
+  MapDir dir;
+  graph::ViewGraph g;
+  buildSyntheticMap(g, 5000, 24, 7);
+  ASSERT_GT(g.mergedNodeCount(), 0);
+  saveMap(g, dir.file("big.map"), {});
+  graph::ViewGraph back;
+  const MapInfo read = loadMap(dir.file("big.map"), back);
+  EXPECT_EQ(read.arcs, g.arcCount());
+  expectSameGraph(g, back);
+}
+
+// One record of a node row's arcs blob (docs/MAP_FILE.md): its byte offset
+// and the offsets of its fields within.
+constexpr std::size_t kRecord = 24, kTarget = 0, kDyaw = 4, kCount = 20;
+
+// Rewrites node `id`'s arcs blob through `edit`, as a hostile file would.
+void editArcs(const std::string& path, int id, const std::function<void(std::string&)>& edit) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* q = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT arcs FROM nodes WHERE id = ?", -1, &q, nullptr),
+            SQLITE_OK);
+  sqlite3_bind_int(q, 1, id);
+  ASSERT_EQ(sqlite3_step(q), SQLITE_ROW);
+  std::string bytes(static_cast<const char*>(sqlite3_column_blob(q, 0)),
+                    static_cast<std::size_t>(sqlite3_column_bytes(q, 0)));
+  sqlite3_finalize(q);
+  edit(bytes);
+  ASSERT_EQ(sqlite3_prepare_v2(db, "UPDATE nodes SET arcs = ? WHERE id = ?", -1, &q, nullptr),
+            SQLITE_OK);
+  sqlite3_bind_blob(q, 1, bytes.data(), static_cast<int>(bytes.size()), SQLITE_TRANSIENT);
+  sqlite3_bind_int(q, 2, id);
+  ASSERT_EQ(sqlite3_step(q), SQLITE_DONE);
+  sqlite3_finalize(q);
+  sqlite3_close(db);
+}
+
+template <typename T>
+std::function<void(std::string&)> setField(std::size_t record, std::size_t field, T value) {
+  return [=](std::string& bytes) {
+    ASSERT_LE((record + 1) * kRecord, bytes.size());
+    std::memcpy(bytes.data() + record * kRecord + field, &value, sizeof value);
+  };
+}
+
+template <typename T>
+std::function<void(std::string&)> addToField(std::size_t record, std::size_t field, T delta) {
+  return [=](std::string& bytes) {
+    ASSERT_LE((record + 1) * kRecord, bytes.size());
+    T v;
+    std::memcpy(&v, bytes.data() + record * kRecord + field, sizeof v);
+    v += delta;
+    std::memcpy(bytes.data() + record * kRecord + field, &v, sizeof v);
+  };
 }
 
 TEST(MapFile, EachFieldOutOfItsBoundsIsNamed) {
@@ -222,22 +304,44 @@ TEST(MapFile, EachFieldOutOfItsBoundsIsNamed) {
        "1;",
        "merges form a cycle"},
       {"DELETE FROM nodes WHERE id = 4;", "nodes row id 5: ids must run 0, 1, 2"},
-      {"UPDATE arcs SET target = 99999 WHERE seq = 0;", "arcs row seq 0: source"},
-      {"UPDATE arcs SET count = 0 WHERE seq = 1;", "arcs row seq 1: count is below 1"},
-      {"UPDATE arcs SET dyaw_deg = 1e9 WHERE seq = 2;", "arcs row seq 2: dyaw_deg"},
-      {"UPDATE arcs SET dyaw_deg = dyaw_deg + 1 WHERE seq = 3;", "has no reverse"},
-      {"INSERT INTO arcs SELECT seq + 100000, source, target, dyaw_deg, dpitch_deg, count FROM arcs"
-       " WHERE seq = 0;",
-       "arcs: a second arc from"},
+      {"UPDATE nodes SET arcs = x'0000' WHERE id = 3;",
+       "nodes row id 3: arcs is 2 bytes, not a whole number of 24-byte records"},
+      {"UPDATE nodes SET arcs = 'abc' WHERE id = 3;", "nodes row id 3: arcs is not a blob"},
+      {"UPDATE meta SET value = '99' WHERE key = 'arcs';", "meta says 12 nodes and 99 arcs"},
       {"UPDATE meta SET value = 'abc' WHERE key = 'heuristic_scale';", "heuristic_scale"},
       {"DELETE FROM meta WHERE key = 'format';", "is not a microsnap map"},
+      {"DROP TABLE nodes;", "no such table: nodes (not a microsnap map?)"},
   };
+  const std::string path = dir.file("bad.map");
   for (const auto& [sql, expected] : damages) {
-    const std::string path = dir.file("bad.map");
     fs::copy_file(good, path, fs::copy_options::overwrite_existing);
     editMap(path, sql);
     EXPECT_NE(mapRefusal(path).find(expected), std::string::npos)
         << sql << " gave " << mapRefusal(path);
+  }
+  // The arcs' records, field by field.  Node 3 has arcs to 2, 4 and 8.
+  const struct {
+    int node;
+    std::function<void(std::string&)> edit;
+    const char* expected;
+  } arcDamages[] = {
+      {3, setField<std::int32_t>(0, kTarget, 99999),
+       "nodes row id 3: arcs record 0: target 99999 is not another node's id"},
+      {3, setField<std::int32_t>(1, kTarget, 3), "nodes row id 3: arcs record 1: target 3"},
+      {3, setField<std::int32_t>(1, kCount, 0), "nodes row id 3: arcs record 1: count is below 1"},
+      {3, setField<double>(2, kDyaw, 1e9), "nodes row id 3: arcs record 2: dyaw_deg"},
+      {3, setField<double>(2, kDyaw + 8, std::nan("")), "nodes row id 3: arcs record 2: dyaw_deg"},
+      {3, addToField<double>(0, kDyaw, 1.0), "has no reverse"},
+      {3, addToField<std::int32_t>(0, kCount, 1), "has no reverse"},
+      {3, [](std::string& b) { b.append(b.substr(0, kRecord)); },
+       "nodes row id 3: arcs record 3: a second arc to"},
+      {3, [](std::string& b) { b.erase(0, kRecord); }, "has no reverse"},
+  };
+  for (const auto& d : arcDamages) {
+    fs::copy_file(good, path, fs::copy_options::overwrite_existing);
+    editArcs(path, d.node, d.edit);
+    EXPECT_NE(mapRefusal(path).find(d.expected), std::string::npos)
+        << d.expected << " but got " << mapRefusal(path);
   }
 }
 
