@@ -447,6 +447,16 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
   std::erase_if(local, [&](int id) {
     return bearingDistance_deg(graph_.bearing(graph_.nodeFromId(id)), axis) > localRadius_deg_;
   });
+  {
+    const double inscribed_deg = features::radToDeg(std::atan(0.5 * camera_.height / camera_.fy));
+    for (const int id : local) {
+      const Node n = graph_.nodeFromId(id);
+      if (!graph_.merged(n) && graph_.lastFrame(n) < in.frame &&
+          bearingDistance_deg(graph_.bearing(n), axis) <= inscribed_deg) {
+        ++report.inView;
+      }
+    }
+  }
   std::vector<char> claimed(static_cast<std::size_t>(graph_.nodeCount()), 0);
   auto associate = [&](int i, int node, Association kind, const features::Bearing& b) {
     Detection& d = current_.detections[i];
@@ -570,6 +580,22 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
   framesWithoutNodes_ = previous_.observations.empty() ? framesWithoutNodes_ + 1 : 0;
   ++framesProcessed_;
   return report;
+}
+
+void MicrosnapshotStage::resetTracks() {
+  previous_ = Frame{};
+  current_ = Frame{};
+  lastSeen_ = Seen{};
+  framesWithoutNodes_ = 0;
+  farHypothesis_ = Hypothesis{};
+}
+
+void MicrosnapshotStage::reindex() {
+  for (int id = 0; id < graph_.nodeCount(); ++id) {
+    const Node n = graph_.nodeFromId(id);
+    if (!graph_.merged(n)) index_.place(id, graph_.bearing(n));
+  }
+  wideCursor_ = 0;
 }
 
 bool MicrosnapshotStage::sourcesAcrossGap() const {

@@ -8,6 +8,7 @@
 #include <opencv2/core/types.hpp>
 #include <random>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -94,6 +95,10 @@ struct FrameReport {
                                 // in a row: the feature waits, without a node, for the next
   int closuresImplausible = 0;  // matches too far from the bearing the gyro allows
   int arcsAdded = 0, arcsUpdated = 0;
+  // Nodes the map has well inside this view (within the image's inscribed
+  // circle at the estimated orientation), seen before this frame: what the
+  // frame should re-find if the estimate is right.
+  int inView = 0;
   int arcsAcrossGap = 0;  // of those, joining nodes across a featureless stretch (gyro only)
   // Duplicates: nodes found to be one point with the node a feature re-found
   // (merged into it: {gone, keep} ids), and features left without a node
@@ -132,6 +137,22 @@ class MicrosnapshotStage {
   // within +-60 degrees) with random descriptors, as if seen long ago, without
   // arcs.  They cost what real nodes cost to match against but never match.
   void addPriorNodes(int count, std::uint64_t seed);
+  // Forgets the frames before (their tracks, the featureless bridge, the
+  // closures waiting for confirmation): the next frame starts new tracks.
+  // For an orientation that jumped (relocalized), where the old tracks'
+  // predictions no longer hold.
+  void resetTracks();
+  // Fills the graph, which must still be empty (std::logic_error
+  // otherwise), with what `load` makes of it (a map file), and places its
+  // nodes in the bearing index.
+  template <typename Load>
+  void restoreGraph(Load load) {
+    if (graph_.nodeCount() != 0 || framesProcessed_ != 0) {
+      throw std::logic_error("MicrosnapshotStage: a map is restored into a new stage only");
+    }
+    load(graph_);
+    reindex();
+  }
   // The node, not merged, whose bearing estimate is nearest `b` (INVALID for an empty graph).
   [[nodiscard]] Node nearestNode(const features::Bearing& b) const;
 
@@ -154,6 +175,7 @@ class MicrosnapshotStage {
     std::vector<Observation> observations;
   };
 
+  void reindex();
   void loadDetections(const FrameInput& in, Frame& f) const;
   void trackFromPrevious(Frame& f) const;
   std::vector<int> selectPersistent(const Frame& f, FrameReport& report) const;

@@ -87,10 +87,16 @@ add_test(NAME docs.say_what_the_data_holds
 # the pivot rolling 30 degrees by the time the loop comes round; translation the
 # camera moving 1.5 m inside a 5 m room (parallax) between two circles.
 foreach(script pivot handheld aliased aliased-guard-only pivot-vision handheld-vision
-               gyro-calibration gyro-calibration-roll pivot-roll translation)
+               gyro-calibration gyro-calibration-roll pivot-roll translation kidnap)
   add_test(NAME headless.${script}
     COMMAND microsnap headless ${PROJECT_SOURCE_DIR}/assets/scripts/${script}.msnap --quiet)
 endforeach()
+# Kidnapped into a view the map never saw: lost, every answer unknown, no
+# frame mapped from then on, and the relocalization expected fails (exit 1).
+add_test(NAME headless.kidnap_to_an_unmapped_view_stays_lost
+  COMMAND sh -c "$<TARGET_FILE:microsnap> headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/kidnap-unmapped.msnap --quiet; test $? -eq 1")
+set_tests_properties(headless.kidnap_to_an_unmapped_view_stays_lost PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"frames_not_mapped\": 3[0-9], \"relocalization_answers\": [0-9]+, \"relocalizations\": 0.*\"kind\": \"relocalized\", \"passed\": false, \"detail\": \"lost at t=5.4")
 # The guard alone on a scene it was never tuned on, aliased (a quarter copied
 # 120 degrees away), with the gyro and with vision: exit 1 on any false closure
 # (before closures beyond the drift needed joint support, one per run).

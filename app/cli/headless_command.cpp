@@ -67,8 +67,9 @@ int runHeadless(const std::vector<std::string>& args) {
           if (!o.flag("quiet")) std::cout << frameJson(f) << "\n";
         },
         o.text("record", ""),
-        [&](const graph::ViewGraph& g) {
+        [&](const Pipeline& p) {
           if (savePath.empty()) return;
+          const graph::ViewGraph& g = p.stage().graph();
           MapInfo info;
           info.source = "microsnap headless " + script.path;
           info.params = pipelineParamsOf(script).stage.toString();

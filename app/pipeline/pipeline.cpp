@@ -21,6 +21,14 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Tracking is lost on a frame with this many features or more, that the map
+// has this many nodes in view of, re-finding none of them; at once when the
+// frame before re-found kLostAfterFound or more (a view cannot change that
+// much in a frame unless the camera was moved unseen).
+constexpr int kLostMinFeatures = 40;
+constexpr int kLostMinInView = 10;
+constexpr int kLostAfterFound = 5;
+
 std::string fmt(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.3f", v);
@@ -37,7 +45,8 @@ Pipeline::Pipeline(const features::PinholeCamera& camera, const PipelineParams& 
       tracker_(origin.start, origin.origin_ns),
       rawTracker_(origin.start, origin.origin_ns),
       usurf_(params.usurf),
-      stage_(camera, params.stage) {
+      stage_(camera, params.stage),
+      memory_(params.keyframes) {
   if (const std::string why = problemWith(camera, origin); !why.empty()) {
     throw std::invalid_argument(why);
   }
@@ -254,7 +263,7 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
                     ? *fusedOrientation_ * (gyroAtLastFrame_->conjugate() * gyroNow)
                     : gyroNow;
   }
-  const double roll = rollOf(graph::toMatx(predicted.normalized()));
+  const double roll = rollOf(graph::toMatx((mapFromOdometry_ * predicted).normalized()));
   if (detectDerolled(usurf_, image, camera_, roll, features::degToRad(params_.derollFrom_deg),
                      in.keypoints, in.descriptors)) {
     f.derolled_deg = features::radToDeg(roll);
@@ -293,7 +302,6 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
       visionReference_ = visionOrientation_;
       visionReference_ns_ = t_ns;
     }
-    in.cameraToWorld = graph::toMatx(visionOrientation_);
   } else {
     // The raw gyro's turn over the same interval against vision's: the
     // calibration's measure.  The orientation is the corrected readings'.
@@ -321,15 +329,29 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
       fusedOrientation_ = (*fusedOrientation_ * f.fusion->previousFromCurrent).normalized();
     }
     gyroAtLastFrame_ = gyro;
-    in.cameraToWorld = graph::toMatx(*fusedOrientation_);
     clockShiftedSinceFrame_ = false;
     collectClockOffset(f, t_ns);  // after every lookup of this frame: a shift applies from the next
   }
+  // The odometry (the gyro's, fused with vision's, or vision's alone) is in
+  // its own frame; the map's is that re-anchored by the last relocalization.
+  const Eigen::Quaterniond odometry = visionDrives_ ? visionOrientation_ : *fusedOrientation_;
+  takeAnswer(f);
+  in.cameraToWorld = graph::toMatx((mapFromOdometry_ * odometry).normalized());
   f.cameraToWorld = in.cameraToWorld;
-  f.report = stage_.process(in);
-  f.ms.persistence_ms = f.report.persistence_ms;
-  f.ms.matching_ms = f.report.matching_ms;
-  f.ms.insertion_ms = f.report.insertion_ms;
+  if (localization_.state == Localization::Tracking) {
+    f.report = stage_.process(in);
+    f.ms.persistence_ms = f.report.persistence_ms;
+    f.ms.matching_ms = f.report.matching_ms;
+    f.ms.insertion_ms = f.report.insertion_ms;
+    watchTracking(f, in, odometry);
+  } else {
+    f.mapped = false;
+    f.report.frame = f.index;
+    f.report.raw = static_cast<int>(in.keypoints.size());
+    if (!query_) askWhere(f, in, odometry);
+  }
+  f.localization = localization_;
+  f.keyframes = memory_.size();
   f.nodes = stage_.graph().liveNodeCount();
   f.arcs = stage_.graph().arcCount();
 
@@ -337,6 +359,118 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
   applyPlan(fromOrigin_s);
   route(f);
   return result;
+}
+
+const char* localizationName(Localization l) {
+  switch (l) {
+    case Localization::Tracking:
+      return "localized";
+    case Localization::Relocalizing:
+      return "relocalizing";
+    case Localization::Lost:
+      return "lost";
+  }
+  return "?";
+}
+
+void Pipeline::restoreMap(
+    const std::function<void(graph::ViewGraph&, place::KeyframeMemory&)>& load) {
+  if (lastFrame_ns_ || memory_.size() != 0) {
+    throw std::logic_error("Pipeline: a map is restored before the first frame only");
+  }
+  stage_.restoreGraph([&](graph::ViewGraph& g) { load(g, memory_); });
+  if (memory_.size() > 0) {
+    localization_.state = Localization::Relocalizing;
+    localization_.lostBecause = "a saved map was loaded";
+  }
+}
+
+place::Keyframe Pipeline::keyframeOf(const graph::FrameInput& in) const {
+  place::Keyframe k;
+  k.frame = in.frame;
+  k.t_ns = in.t_ns;
+  k.cameraToWorld = graph::toQuaternion(in.cameraToWorld);
+  const auto n = std::min<std::size_t>(in.keypoints.size(), place::kMaxKeyframeFeatures);
+  k.rays.reserve(n);
+  k.laplacians.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const cv::KeyPoint& p = in.keypoints[i];
+    const cv::Vec3d r = camera_.ray(cv::Point2d(p.pt.x, p.pt.y));
+    k.rays.push_back(Eigen::Vector3d(r[0], r[1], r[2]).normalized().cast<float>());
+    k.laplacians.push_back(
+        static_cast<std::int8_t>(p.class_id > 0 ? 1 : (p.class_id < 0 ? -1 : 0)));
+  }
+  k.descriptors = in.descriptors.rowRange(0, static_cast<int>(n)).clone();
+  return k;
+}
+
+void Pipeline::askWhere(const PipelineFrame& f, const graph::FrameInput& in,
+                        const Eigen::Quaterniond& odometry) {
+  Query q;
+  q.frame = f.index;
+  q.answerAt = f.index + std::max(0, params_.relocalizeFrames);
+  q.odometry = odometry;
+  // The memory does not change while the query runs: keyframes are kept only
+  // while tracking, and the answer is taken before tracking resumes.
+  q.answer = std::async(std::launch::async, [memory = &memory_, query = keyframeOf(in),
+                                             fx = camera_.fx, params = params_.place] {
+    const auto t0 = Clock::now();
+    place::PlaceEstimate e = place::recognize(*memory, query, fx, params);
+    return std::make_pair(std::move(e), msSince(t0));
+  });
+  query_ = std::move(q);
+  // A query made at once is answered within this frame (relocalizeFrames 0).
+  if (params_.relocalizeFrames <= 0) takeAnswer(f);
+}
+
+void Pipeline::takeAnswer(const PipelineFrame& f) {
+  if (!query_ || f.index < query_->answerAt) return;
+  auto [estimate, ms] = query_->answer.get();
+  const Query q = std::move(*query_);
+  query_.reset();
+  ++localization_.queries;
+  localization_.lastQuery_ms = ms;
+  localization_.answered = q.frame;
+  estimate.candidates.clear();  // what each frame carries stays small
+  if (estimate.known) {
+    // The answer holds for the query's frame; the odometry has turned on
+    // since, and that turn carries over: the map's frame from the
+    // odometry's is the answer against the odometry at that frame.
+    const Eigen::Quaterniond before = (mapFromOdometry_ * q.odometry).normalized();
+    mapFromOdometry_ = (estimate.cameraToWorld * q.odometry.conjugate()).normalized();
+    localization_.lastCorrection_deg = place::angleBetween_deg(before, estimate.cameraToWorld);
+    ++localization_.relocalizations;
+    localization_.state = Localization::Tracking;
+    stage_.resetTracks();
+    unfound_ = 0;
+    lastFound_ = 0;
+  } else {
+    localization_.state = Localization::Lost;
+  }
+  localization_.last = std::move(estimate);
+}
+
+void Pipeline::watchTracking(PipelineFrame& f, const graph::FrameInput& in,
+                             const Eigen::Quaterniond& odometry) {
+  const graph::FrameReport& r = f.report;
+  const int found = r.continued + r.refound;
+  // A view with features, that the map has nodes in, re-finding none: the
+  // orientation is not where the map thinks (the camera was moved without
+  // the gyro seeing it, or the view is covered by something new).
+  const bool unfound = r.raw >= kLostMinFeatures && r.inView >= kLostMinInView && found == 0;
+  unfound_ = unfound ? unfound_ + 1 : 0;
+  const int foundBefore = lastFound_;
+  const bool suddenly = unfound && foundBefore >= kLostAfterFound;
+  lastFound_ = found;
+  if (unfound && memory_.size() > 0 && (suddenly || unfound_ >= params_.lostAfterFrames)) {
+    localization_.state = Localization::Relocalizing;
+    localization_.lostBecause =
+        std::to_string(r.inView) + " nodes in view, none re-found" +
+        (suddenly ? " (the frame before re-found " + std::to_string(foundBefore) + ")" : "");
+    askWhere(f, in, odometry);
+    return;
+  }
+  if (!unfound && memory_.offer(keyframeOf(in))) f.keyframe = true;
 }
 
 void Pipeline::setTargetPlan(TargetPlan plan) {
@@ -377,6 +511,12 @@ void Pipeline::route(PipelineFrame& f) {
   f.routeAcrossGap = false;
   f.ms.route_ms = 0;
   if (target_ < 0 || !stage_.graph().valid(target_)) return;
+  if (localization_.state != Localization::Tracking) {
+    f.target = target_;
+    f.routeWhy = "where the camera looks in the map is not known yet (" +
+                 std::string(localizationName(localization_.state)) + ")";
+    return;
+  }
   // A target merged into another node (one point seen twice) is that node.
   target_ = stage_.graph().representative(target_);
   const auto t0 = Clock::now();

@@ -7,6 +7,8 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <functional>
+#include <future>
 #include <optional>
 #include <span>
 #include <string>
@@ -23,6 +25,8 @@
 #include "graph/rotation_fusion.h"
 #include "graph/route.h"
 #include "graph/vision_rotation.h"
+#include "place/keyframe_memory.h"
+#include "place/place_recognizer.h"
 
 namespace microsnap::app {
 
@@ -45,6 +49,18 @@ struct PipelineParams {
   // U-SURF describes the view turned upright (app/pipeline/derolled_features.h)
   // when the estimate's roll is at least this; 180: never.
   double derollFrom_deg = 5.0;
+  // The keyframe memory (every spacing_deg of new view) and "where am I?"
+  // against it (place/).
+  place::KeyframeMemoryParams keyframes;
+  place::PlaceRecognitionParams place;
+  // A relocalization runs on its own thread; its answer is taken this many
+  // frames after the frame it localizes (waited for if not ready), so that
+  // every mode takes it at the same frame and runs repeat exactly.
+  int relocalizeFrames = 3;
+  // Tracking is lost when a frame with features re-finds none of the nodes
+  // the map has in its view: at once after a frame that re-found some, else
+  // after this many such frames in a row.
+  int lostAfterFrames = 12;
 
   // Sets a pipeline or stage parameter by name (pipelineParamTable()'s rules,
   // then graph::stageParamTable()'s); std::invalid_argument if unknown or bad.
@@ -76,6 +92,26 @@ struct StreamOrigin {
   double gyroRate_hz = 0;   // nominal; 0: no gyroscope
 };
 
+// Whether the orientation is known in the map's frame.
+enum class Localization {
+  Tracking,      // known: frames are mapped
+  Relocalizing,  // lost; the first answer from the keyframe memory is on its way
+  Lost,          // the last answer was "unknown"; the next is on its way
+};
+const char* localizationName(Localization l);  // "localized", "relocalizing", "lost"
+
+struct LocalizationState {
+  Localization state = Localization::Tracking;
+  std::string lostBecause;  // what made tracking lost (a map loaded, a view not re-found)
+  // The last answer taken, and the frame it localized (-1: none yet).
+  std::optional<place::PlaceEstimate> last;
+  graph::FrameIndex answered = -1;
+  double lastQuery_ms = 0;        // its time on its thread
+  double lastCorrection_deg = 0;  // how far the answer moved the orientation
+  int queries = 0;                // answers taken
+  int relocalizations = 0;        // of them, known: the orientation re-anchored
+};
+
 struct PipelineFrame {
   graph::FrameIndex index = 0;  // from the timestamps: lost frames leave gaps
   std::int64_t t_ns = 0;
@@ -100,6 +136,12 @@ struct PipelineFrame {
   graph::Route route;
   std::string routeWhy;         // when a target is set and unreachable: why, in words
   bool routeAcrossGap = false;  // the route starts from the last nodes seen (featureless view)
+  // Whether the stage mapped this frame (not while lost), and where the
+  // localization stands after it; whether it became a keyframe.
+  bool mapped = true;
+  LocalizationState localization;
+  bool keyframe = false;
+  int keyframes = 0;
   StageTimes ms;
 };
 
@@ -176,6 +218,13 @@ class Pipeline {
   [[nodiscard]] int target() const { return target_; }
 
   [[nodiscard]] const graph::MicrosnapshotStage& stage() const { return stage_; }
+  [[nodiscard]] const place::KeyframeMemory& keyframes() const { return memory_; }
+  [[nodiscard]] const LocalizationState& localization() const { return localization_; }
+  // Starts on a saved map: `load` fills the (still empty) graph and keyframe
+  // memory before the first frame; the orientation is then unknown in the
+  // map's frame until the first frame is relocalized.  std::logic_error
+  // after a frame.
+  void restoreMap(const std::function<void(graph::ViewGraph&, place::KeyframeMemory&)>& load);
   // Sets a stage parameter by name from the next frame on (std::invalid_argument if bad).
   void setStageParam(const std::string& name, const std::string& value);
   [[nodiscard]] const features::PinholeCamera& camera() const { return camera_; }
@@ -223,6 +272,14 @@ class Pipeline {
   graph::FrameIndex indexFor(std::int64_t t_ns);
   void applyPlan(double t_s);
   void route(PipelineFrame& f);
+  // Relocalization: takes an answer that is due, sends a query when lost,
+  // watches a mapped frame for a loss, keeps keyframes.
+  void takeAnswer(const PipelineFrame& f);
+  void askWhere(const PipelineFrame& f, const graph::FrameInput& in,
+                const Eigen::Quaterniond& odometry);
+  void watchTracking(PipelineFrame& f, const graph::FrameInput& in,
+                     const Eigen::Quaterniond& odometry);
+  place::Keyframe keyframeOf(const graph::FrameInput& in) const;
 
   features::PinholeCamera camera_;
   PipelineParams params_;
@@ -256,6 +313,19 @@ class Pipeline {
   void feedTrackers(const graph::GyroSample& raw);
   features::Usurf usurf_;
   graph::MicrosnapshotStage stage_;
+  place::KeyframeMemory memory_;
+  LocalizationState localization_;
+  // The map's frame from the odometry's (the gyro's or vision's): identity
+  // until a relocalization re-anchors it.
+  Eigen::Quaterniond mapFromOdometry_ = Eigen::Quaterniond::Identity();
+  struct Query {
+    graph::FrameIndex frame = 0, answerAt = 0;
+    Eigen::Quaterniond odometry;  // the odometry's orientation at the frame
+    std::future<std::pair<place::PlaceEstimate, double>> answer;  // and its time, ms
+  };
+  std::optional<Query> query_;
+  int unfound_ = 0;    // mapped frames in a row that re-found nothing in view
+  int lastFound_ = 0;  // nodes the last mapped frame continued or re-found
   graph::RoutePlanner planner_;
   int target_ = -1;
   TargetPlan plan_;

@@ -28,14 +28,30 @@ constexpr std::array kPipelineParams = {
     row<P, &P::routeAlgorithm>({"routeAlgorithm", graph::ParamType::Choice, 0, 1, "",
                                 "LEMON's Dijkstra or an exact A* (routes of the same length)",
                                 kRouteAlgorithms}),
-    row<P, &P::fuseVision>({"fuseVision", graph::ParamType::Integer, 0, 1, "",
-                            "with a gyro: 1 fuses its turn with vision's on SO(3), 0 the gyro's alone"}),
+    row<P, &P::fuseVision>(
+        {"fuseVision", graph::ParamType::Integer, 0, 1, "",
+         "with a gyro: 1 fuses its turn with vision's on SO(3), 0 the gyro's alone"}),
     row<P, &P::visionCoast_s>({"visionCoast_s", graph::ParamType::Real, 0, 60, "s",
                                "without a gyro: vision's last rate carries the turn this long "
                                "when it cannot measure"}),
     row<P, &P::derollFrom_deg>({"derollFrom_deg", graph::ParamType::Real, 0, 180, "deg",
                                 "U-SURF describes the view turned upright from this much roll "
                                 "(180: never)"}),
+    row<P, &P::keyframes, &place::KeyframeMemoryParams::spacing_deg>(
+        {"keyframeSpacing_deg", graph::ParamType::Real, 0.5, 90, "deg",
+         "a frame is kept as a keyframe when it looks this far from every kept one"}),
+    row<P, &P::place, &place::PlaceRecognitionParams::certaintyThreshold>(
+        {"placeCertainty", graph::ParamType::Real, 0, 1, "",
+         "relocalization: answers below this certainty are \"unknown\""}),
+    row<P, &P::place, &place::PlaceRecognitionParams::candidates>(
+        {"placeCandidates", graph::ParamType::Integer, 1, 100, "keyframes",
+         "relocalization: keyframes verified, the best by their visual words"}),
+    row<P, &P::relocalizeFrames>({"relocalizeFrames", graph::ParamType::Integer, 0, 100, "frames",
+                                  "a relocalization's answer is taken this many frames after "
+                                  "its frame"}),
+    row<P, &P::lostAfterFrames>({"lostAfterFrames", graph::ParamType::Integer, 1, 10000, "frames",
+                                 "tracking is lost after this many frames re-finding none of "
+                                 "the nodes in view"}),
     row<P, &P::priorNodes>({"priorNodes", graph::ParamType::Integer, 0, 1e7, "nodes",
                             "benchmarks: random nodes added before the first frame"}),
 };

@@ -68,7 +68,7 @@ class Experiment {
 
   ExperimentSummary run(const std::function<void(const FrameRecord&)>& onFrame,
                         const std::string& recordDir,
-                        const std::function<void(const graph::ViewGraph&)>& atEnd) {
+                        const std::function<void(const Pipeline&)>& atEnd) {
     onFrame_ = onFrame;
     std::optional<StreamRecorder> recorder;
     while (auto item = items_.next()) {
@@ -101,7 +101,7 @@ class Experiment {
     s_.droppedFrames = items_.dropped();
     s_.gyroSamples = static_cast<int>(items_.gyroReadings());
     finish();
-    if (atEnd) atEnd(graph());
+    if (atEnd) atEnd(*processor_.pipeline());
     return s_;
   }
 
@@ -137,6 +137,11 @@ class Experiment {
     s_.heuristicScale = graph().heuristicScale();
     s_.graphDigest = graphDigest(graph());
     scorer_.summarize(s_);
+    const LocalizationState& l = processor_.pipeline()->localization();
+    s_.relocalizationQueries = l.queries;
+    s_.relocalizations = l.relocalizations;
+    s_.lastQuery_ms = l.lastQuery_ms;
+    s_.keyframes = processor_.pipeline()->keyframes().size();
     if (!processor_.pipeline()->visionOrientation()) {
       s_.gyroCalibration = processor_.pipeline()->gyroCalibration();
       s_.clockOffset = processor_.pipeline()->clockOffset();
@@ -181,7 +186,7 @@ class Experiment {
 ExperimentSummary runExperiment(const HeadlessScript& script,
                                 const std::function<void(const FrameRecord&)>& onFrame,
                                 const std::string& recordDir,
-                                const std::function<void(const graph::ViewGraph&)>& atEnd) {
+                                const std::function<void(const Pipeline&)>& atEnd) {
   return Experiment(script).run(onFrame, recordDir, atEnd);
 }
 
@@ -226,7 +231,10 @@ std::string summaryJson(const HeadlessScript& script, const ExperimentSummary& s
     << ", \"orientation_error_mean_deg\": " << s.orientationErrorMean_deg
     << ", \"orientation_error_max_deg\": " << s.orientationErrorMax_deg
     << ", \"view_covered_sq_deg\": " << s.viewCovered_sqdeg
-    << ", \"nodes_per_100_sq_deg\": " << s.nodesPer100SqDeg;
+    << ", \"nodes_per_100_sq_deg\": " << s.nodesPer100SqDeg << ", \"keyframes\": " << s.keyframes
+    << ", \"frames_not_mapped\": " << s.framesNotMapped
+    << ", \"relocalization_answers\": " << s.relocalizationQueries
+    << ", \"relocalizations\": " << s.relocalizations;
   if (s.gyroCalibration) {
     // The estimate, then the script's own gyro beside it.
     gyroCalibrationMember(o, *s.gyroCalibration);

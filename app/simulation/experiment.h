@@ -31,11 +31,11 @@ TargetPlan targetPlanOf(const std::vector<TargetSelection>& targets);
 // With `recordDir`, the stream is also written there as a recording in the
 // EuRoC layout, with the virtual camera's truth at every frame as its ground
 // truth (RecordingError when it cannot be written, or the folder holds one).
-// `atEnd` sees the graph as the run leaves it (to save it as a map).
+// `atEnd` sees the pipeline as the run leaves it (its graph and keyframes, to save them as a map).
 ExperimentSummary runExperiment(const HeadlessScript& script,
                                 const std::function<void(const FrameRecord&)>& onFrame = {},
                                 const std::string& recordDir = {},
-                                const std::function<void(const graph::ViewGraph&)>& atEnd = {});
+                                const std::function<void(const Pipeline&)>& atEnd = {});
 
 // One JSON object on one line.
 std::string frameJson(const FrameRecord& f);

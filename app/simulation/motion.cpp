@@ -95,7 +95,8 @@ std::size_t segmentAt(const std::vector<double>& starts_s, double t_s) {
 }  // namespace
 
 MotionProfile::MotionProfile(const features::Orientation& start,
-                             std::vector<MotionSegment> segments)
+                             std::vector<MotionSegment> segments,
+                             const std::vector<Kidnap>& kidnaps)
     : start_(start), segments_(std::move(segments)) {
   double t_s = 0.0;
   double yaw_deg = features::radToDeg(start_.yaw_rad);
@@ -117,6 +118,25 @@ MotionProfile::MotionProfile(const features::Orientation& start,
     roll_deg += end.roll_deg;
     t_s += s.duration_s;
   }
+  // Each kidnap's jump: from where the motion (and the jumps before) had the
+  // camera to where the kidnap puts it, the yaw the short way round.
+  double dyaw = 0, dpitch = 0, droll = 0;
+  for (const Kidnap& k : kidnaps) {
+    if (!std::isfinite(k.at_s) || !std::isfinite(k.yaw_deg) || !std::isfinite(k.pitch_deg) ||
+        !std::isfinite(k.roll_deg) || (!jumps_.empty() && k.at_s < jumps_.back().at_s)) {
+      throw std::invalid_argument("kidnap at line " + std::to_string(k.line) +
+                                  ": finite values, in time order");
+    }
+    const features::Orientation before = segmentsAt(k.at_s);
+    const double yawNow = features::radToDeg(before.yaw_rad) + dyaw;
+    const Jump j{k.at_s, std::remainder(k.yaw_deg - yawNow, 360.0),
+                 k.pitch_deg - (features::radToDeg(before.pitch_rad) + dpitch),
+                 k.roll_deg - (features::radToDeg(before.roll_rad) + droll)};
+    dyaw += j.yaw_deg;
+    dpitch += j.pitch_deg;
+    droll += j.roll_deg;
+    jumps_.push_back(j);
+  }
 }
 
 double MotionProfile::duration_s() const {
@@ -124,6 +144,18 @@ double MotionProfile::duration_s() const {
 }
 
 features::Orientation MotionProfile::orientationAt(double t_s) const {
+  features::Orientation o = segmentsAt(t_s);
+  const double t = segments_.empty() ? t_s : std::clamp(t_s, 0.0, duration_s());
+  for (const Jump& j : jumps_) {
+    if (j.at_s > t) break;
+    o.yaw_rad += degToRad(j.yaw_deg);
+    o.pitch_rad += degToRad(j.pitch_deg);
+    o.roll_rad += degToRad(j.roll_deg);
+  }
+  return o;
+}
+
+features::Orientation MotionProfile::segmentsAt(double t_s) const {
   if (segments_.empty()) return start_;
   const double t = std::clamp(t_s, 0.0, duration_s());
   const std::size_t i = segmentAt(segmentStart_s_, t);

@@ -17,7 +17,10 @@ namespace microsnap::app {
 // degrees).
 class MotionProfile {
  public:
-  MotionProfile(const features::Orientation& start, std::vector<MotionSegment> segments);
+  // Kidnaps (in time order) put the camera at their orientation at once,
+  // from their time on; the motion goes on from there.
+  MotionProfile(const features::Orientation& start, std::vector<MotionSegment> segments,
+                const std::vector<Kidnap>& kidnaps = {});
 
   [[nodiscard]] double duration_s() const;
   // Clamped to [0, duration]: before the start the start, after the end the end.
@@ -38,6 +41,11 @@ class MotionProfile {
   std::vector<double> segmentStart_s_;  // start time of each segment
   std::vector<double> yawAtStart_deg_, pitchAtStart_deg_, rollAtStart_deg_;
   std::vector<cv::Vec3d> positionAtStart_m_;
+  struct Jump {
+    double at_s = 0, yaw_deg = 0, pitch_deg = 0, roll_deg = 0;  // added from at_s on
+  };
+  std::vector<Jump> jumps_;
+  [[nodiscard]] features::Orientation segmentsAt(double t_s) const;  // without the jumps
 };
 
 // Gyro readings of `motion` for times in (t0_s, t1_s], at the model's rate on

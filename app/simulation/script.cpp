@@ -11,6 +11,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <random>
 #include <set>
 #include <sstream>
 #include <string_view>
@@ -43,7 +44,7 @@ namespace {
 
 constexpr const char* kExpectKinds =
     "route_rotation, loop_closed, no_false_closures, route_error, orientation_error, gyro_bias, "
-    "gyro_scale or clock_offset";
+    "gyro_scale, clock_offset or relocalized";
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -206,6 +207,13 @@ class Parser {
       if (!tokens.empty()) parseLine(Line(script_.path, number, std::move(tokens)));
     }
     finish(std::max(number, 1));
+    // A kidnap without `to`: a yaw drawn from the script's seed and the
+    // line, so that the same script kidnaps the same way every run.
+    for (Kidnap& k : script_.kidnaps) {
+      if (!std::isnan(k.yaw_deg)) continue;
+      std::mt19937_64 rng(script_.seed * 1000003u + static_cast<std::uint64_t>(k.line));
+      k.yaw_deg = std::uniform_real_distribution<double>(-180.0, 180.0)(rng);
+    }
     return std::move(script_);
   }
 
@@ -232,6 +240,8 @@ class Parser {
         {"expect", {&Parser::expect, false}},
         {"param", {&Parser::param, false}},
         {"featureless", {&Parser::featureless, false}},
+        {"kidnap", {&Parser::kidnap, false}},
+        {"map", {&Parser::map, true}},
     };
     return kKeywords;
   }
@@ -272,6 +282,35 @@ class Parser {
     script_.panorama = p.is_absolute()
                            ? p.string()
                            : (std::filesystem::path(script_.path).parent_path() / p).string();
+  }
+
+  void map(Line& line) {
+    line.expectArgs(1, "1 argument (the saved map's path)");
+    const std::filesystem::path p(line.arg(0));
+    script_.map = p.is_absolute()
+                      ? p.string()
+                      : (std::filesystem::path(script_.path).parent_path() / p).string();
+  }
+
+  // kidnap T, or kidnap T to YAW PITCH [ROLL]; in time order.
+  void kidnap(Line& line) {
+    if (line.args() != 1 && line.args() != 4 && line.args() != 5) {
+      line.fail("expected 'kidnap T' or 'kidnap T to YAW PITCH [ROLL]', got '" + line.rest() + "'");
+    }
+    Kidnap k{.at_s = line.real(0, "time", kTime), .line = line.number()};
+    if (line.args() == 1) {
+      k.yaw_deg = std::numeric_limits<double>::quiet_NaN();  // drawn once the seed is known
+    } else {
+      if (line.arg(1) != "to") line.fail("expected 'to' after the time, got '" + line.arg(1) + "'");
+      k.yaw_deg = line.real(2, "yaw", {-360.0, 360.0});
+      k.pitch_deg = line.real(3, "pitch", {-60.0, 60.0});
+      if (line.args() == 5) k.roll_deg = line.real(4, "roll", {-180.0, 180.0});
+    }
+    if (!script_.kidnaps.empty() && k.at_s <= script_.kidnaps.back().at_s) {
+      line.fail("kidnaps come in time order: this one is not after the one at line " +
+                std::to_string(script_.kidnaps.back().line));
+    }
+    script_.kidnaps.push_back(k);
   }
 
   void camera(Line& line) {
@@ -481,6 +520,12 @@ class Parser {
       e.kind = kind == "gyro_bias" ? Expectation::Kind::GyroBiasWithin
                                    : Expectation::Kind::GyroScaleWithin;
       e.value_deg = line.real(2, "tolerance", {0.0, 100.0, true, false});
+    } else if (kind == "relocalized") {
+      requireShape(line, line.args() == 5 && line.arg(1) == "within" && line.arg(3) == "by",
+                   "within DEG by T");
+      e.kind = Expectation::Kind::RelocalizedBy;
+      e.value_deg = line.real(2, "tolerance", {0.0, 180.0, true, false});
+      e.at_s = line.real(4, "time", kTime);
     } else if (kind == "clock_offset") {
       requireShape(line, line.args() == 4 && line.arg(2) == "within", "MS within TOL");
       e.kind = Expectation::Kind::ClockOffsetWithin;
@@ -570,6 +615,9 @@ class Parser {
     }
     for (const HeadlessScript::Featureless& f : script_.featureless) {
       if (f.from_s > duration + slack) late.emplace(f.line, std::pair{"featureless", f.from_s});
+    }
+    for (const Kidnap& k : script_.kidnaps) {
+      if (k.at_s > duration + slack) late.emplace(k.line, std::pair{"kidnap", k.at_s});
     }
     if (late.empty()) return;
     const auto& [line, what] = *late.begin();

@@ -45,6 +45,16 @@ struct MotionSegment {
   int line = 0;
 };
 
+// The camera moved to another orientation at once, which the gyro does not
+// see (a robot picked up and put down elsewhere): `kidnap T [to YAW PITCH
+// [ROLL]]`, without `to` at a yaw drawn from the script's seed (pitch and
+// roll 0).
+struct Kidnap {
+  double at_s = 0.0;
+  double yaw_deg = 0.0, pitch_deg = 0.0, roll_deg = 0.0;  // where the camera looks after it
+  int line = 0;
+};
+
 struct TargetSelection {
   enum class Kind { Bearing, Node };
   Kind kind = Kind::Bearing;
@@ -65,7 +75,9 @@ struct Expectation {
                             // truth
     GyroBiasWithin,         // the gyro calibration's final bias is within value_deg deg/s per axis
     GyroScaleWithin,        // its final scale, on the axes it fitted, is within value_deg percent
-    ClockOffsetWithin  // the gyro's clock offset was estimated as value_deg ms +- tolerance_deg
+    ClockOffsetWithin,  // the gyro's clock offset was estimated as value_deg ms +- tolerance_deg
+    RelocalizedBy       // by at_s, the orientation was relocalized (after the last loss) and is
+                        // within value_deg of the truth there
   };
   Kind kind = Kind::NoFalseClosures;
   double value_deg = 0.0;
@@ -97,6 +109,9 @@ struct HeadlessScript {
   // 0: at infinity (no move allowed), the camera only turns.
   double roomRadius_m = 0.0;
   std::vector<MotionSegment> motion;
+  std::vector<Kidnap> kidnaps;  // in time order
+  // `map FILE`: the run starts on this saved map (resolved like the panorama).
+  std::string map;
   // Times [from, to) in which the view shows nothing to track (a ceiling, a
   // covered lens): frames render flat grey while the motion and the gyro go on.
   struct Featureless {

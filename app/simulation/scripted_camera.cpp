@@ -11,7 +11,7 @@ ScriptedCamera::ScriptedCamera(const HeadlessScript& script)
       pano_(PanoramaCamera::load(script.panorama, camera_)),
       start_(features::Orientation::fromDegrees(script.startYaw_deg, script.startPitch_deg,
                                                 script.startRoll_deg)),
-      motion_(start_, script.motion),
+      motion_(start_, script.motion, script.kidnaps),
       frames_(static_cast<int>(std::floor(motion_.duration_s() * script.fps + 1e-9)) + 1) {
   restart();
 }

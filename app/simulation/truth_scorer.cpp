@@ -47,6 +47,8 @@ const char* kindName(Expectation::Kind k) {
       return "gyro_scale";
     case Expectation::Kind::ClockOffsetWithin:
       return "clock_offset";
+    case Expectation::Kind::RelocalizedBy:
+      return "relocalized";
   }
   return "?";
 }
@@ -94,8 +96,11 @@ void TruthScorer::add(const features::PinholeCamera& camera, const cv::Matx33d& 
   scoreRoute(trueCameraToWorld, f);
   cover(camera, trueCameraToWorld);
   lastNodes_ = f.pipeline.nodes;
+  if (!f.pipeline.mapped) ++s_.framesNotMapped;
   for (const Expectation& e : watched_) {
-    if (e.kind == Expectation::Kind::RouteRotation && f.t_s + 1e-9 >= e.at_s &&
+    const bool atTime =
+        e.kind == Expectation::Kind::RouteRotation || e.kind == Expectation::Kind::RelocalizedBy;
+    if (atTime && f.t_s + 1e-9 >= e.at_s &&
         std::none_of(atTimes_.begin(), atTimes_.end(),
                      [&](const auto& p) { return p.first == e.at_s; })) {
       atTimes_.emplace_back(e.at_s, f);
@@ -217,6 +222,7 @@ void TruthScorer::summarize(ExperimentSummary& s) const {
   s.viewCovered_sqdeg = area;
   s.nodesPer100SqDeg = area > 0 ? 100.0 * lastNodes_ / area : 0.0;
   s.frames = s_.frames;
+  s.framesNotMapped = s_.framesNotMapped;
   s.closuresAccepted = s_.closuresAccepted;
   s.closuresRejected = s_.closuresRejected;
   s.closuresImplausible = s_.closuresImplausible;
@@ -289,6 +295,24 @@ ExpectationResult TruthScorer::evaluate(const Expectation& e, const ExperimentSu
     case Expectation::Kind::GyroScaleWithin:
       evaluateGyro(e, s, r);
       break;
+    case Expectation::Kind::RelocalizedBy: {
+      const auto it = std::find_if(atTimes_.begin(), atTimes_.end(),
+                                   [&](const auto& p) { return p.first == e.at_s; });
+      if (it == atTimes_.end()) {
+        r.detail = "no frame at t=" + fmt(e.at_s) + " s";
+        break;
+      }
+      const FrameRecord& f = it->second;
+      const LocalizationState& l = f.pipeline.localization;
+      const bool localized = l.state == Localization::Tracking && l.relocalizations > 0;
+      r.passed = localized && f.orientationError_deg <= e.value_deg;
+      r.detail = std::string(localized ? "relocalized" : localizationName(l.state)) +
+                 " at t=" + fmt(f.t_s) + " s after " + std::to_string(l.relocalizations) + " of " +
+                 std::to_string(l.queries) + " answers, orientation error " +
+                 fmt(f.orientationError_deg) + " deg (at most " + fmt(e.value_deg) + " expected)";
+      if (l.last) r.detail += ", last certainty " + fmt(l.last->certainty);
+      break;
+    }
     case Expectation::Kind::ClockOffsetWithin:
       if (!s.clockOffset) {
         r.detail = "no clock offset estimated (no gyro, or fewer than 10 s of frames)";

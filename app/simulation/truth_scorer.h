@@ -78,6 +78,10 @@ struct ExperimentSummary {
   std::optional<graph::GyroCalibrationState> gyroCalibration;
   std::optional<graph::ClockOffset> clockOffset;  // the pipeline's estimate, once made
   double clockShift_ms = 0;                       // and the shift it applied
+  // Relocalization: frames not mapped (lost), answers taken and of them
+  // known, the keyframes kept, and the last answer's time on its thread.
+  int framesNotMapped = 0, relocalizationQueries = 0, relocalizations = 0, keyframes = 0;
+  double lastQuery_ms = 0;
   struct GyroTruth {
     Eigen::Vector3d bias_rad_s = Eigen::Vector3d::Zero();
     double scale = 1.0;

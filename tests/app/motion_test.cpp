@@ -84,6 +84,25 @@ TEST(MotionProfile, SegmentsChainFromWhereThePreviousEnded) {
   expectDegrees(motion.orientationAt(99), 25, 1, 3);
 }
 
+TEST(MotionProfile, AKidnapPutsTheCameraThereAtOnceAndTheGyroNeverSeesIt) {
+  const std::vector<Kidnap> kidnaps = {{.at_s = 1.0, .yaw_deg = 170, .pitch_deg = -5, .line = 5},
+                                       {.at_s = 2.5, .yaw_deg = -100, .pitch_deg = 10, .line = 6}};
+  const MotionProfile motion(Orientation::fromDegrees(0, 0), {rotate(10, 0, 2), rotate(-20, 0, 2)},
+                             kidnaps);
+  expectDegrees(motion.orientationAt(0.999), 9.99, 0, 0);
+  expectDegrees(motion.orientationAt(1.0), 170, -5, 0);
+  expectDegrees(motion.orientationAt(2.0), 180, -5, 0);  // the turn goes on from there
+  // The second kidnap: -100 the short way from where the first left it.
+  EXPECT_NEAR(std::remainder(radToDeg(motion.orientationAt(2.5).yaw_rad) + 100, 360), 0, 1e-9);
+  EXPECT_NEAR(radToDeg(motion.orientationAt(2.5).pitch_rad), 10, 1e-9);
+  // The body rate is the turn's alone, at the kidnapped pitch.
+  const Eigen::Vector3d w = motion.bodyRate_rad_s(1.5);
+  EXPECT_NEAR(w.norm(), degToRad(10), 1e-12);
+  // Kidnaps out of order or not finite are refused.
+  EXPECT_THROW(MotionProfile({}, {hold(3)}, {kidnaps[1], kidnaps[0]}), std::invalid_argument);
+  EXPECT_THROW(MotionProfile({}, {hold(3)}, {{.at_s = 1, .yaw_deg = NAN}}), std::invalid_argument);
+}
+
 TEST(MotionProfile, RollTurnsAndSwaysAndChainsOn) {
   const MotionProfile motion(Orientation::fromDegrees(0, 0, 5),
                              {rolling(rotate(10, 0, 2), -15), rolling(sway(0, 0, 4, 4), 30)});

@@ -48,6 +48,37 @@ TEST(ScriptError, CarriesTheFileAndLineOfTheMistake) {
   }
 }
 
+TEST(ScriptErrors, KidnapsMapsAndRelocalizedExpectations) {
+  EXPECT_EQ(errorOfLine("kidnap"),
+            at3("kidnap: expected 'kidnap T' or 'kidnap T to YAW PITCH [ROLL]', got ''"));
+  EXPECT_EQ(errorOfLine("kidnap 2 at 10 0"), at3("kidnap: expected 'to' after the time, got 'at'"));
+  EXPECT_NE(errorOfLine("kidnap nan").find("time"), std::string::npos);
+  EXPECT_NE(errorOfLine("kidnap 2 to 10 61").find("pitch"), std::string::npos);
+  EXPECT_NE(errorOfLine("kidnap 2 to 1e400 0").find("yaw"), std::string::npos);
+  EXPECT_EQ(errorOfLine("kidnap 11"), at3("kidnap: time 11 s is beyond the end of the motion (10 s)"));
+  EXPECT_EQ(scriptErrorOf(std::string(kMinimal) + "kidnap 5\nkidnap 4\n"),
+            at3("kidnap: kidnaps come in time order: this one is not after the one at line 3")
+                .replace(std::string(kPath).size() + 1, 1, "4"));
+  EXPECT_EQ(errorOfLine("map"), at3("map: expected 1 argument (the saved map's path), got 0"));
+  EXPECT_EQ(scriptErrorOf(std::string(kMinimal) + "map a.map\nmap b.map\n"),
+            std::string(kPath) + ":4: map: given twice (first at line 3)");
+  EXPECT_EQ(errorOfLine("expect relocalized within 5"),
+            at3("expect relocalized: expected 'relocalized within DEG by T', got 'relocalized "
+                "within 5'"));
+  EXPECT_NE(errorOfLine("expect relocalized within -1 by 2").find("tolerance"), std::string::npos);
+  // A kidnap without `to` is drawn from the seed: the same script, the same yaw.
+  const HeadlessScript a = parseScript(std::string(kMinimal) + "kidnap 5\nmap m.map\n", kPath);
+  const HeadlessScript b = parseScript(std::string(kMinimal) + "kidnap 5\nmap m.map\n", kPath);
+  const HeadlessScript c =
+      parseScript(std::string(kMinimal) + "seed 2\nkidnap 5\nmap m.map\n", kPath);
+  ASSERT_EQ(a.kidnaps.size(), 1u);
+  EXPECT_EQ(a.kidnaps[0].yaw_deg, b.kidnaps[0].yaw_deg);
+  EXPECT_NE(a.kidnaps[0].yaw_deg, c.kidnaps[0].yaw_deg);
+  EXPECT_GE(a.kidnaps[0].yaw_deg, -180.0);
+  EXPECT_LT(a.kidnaps[0].yaw_deg, 180.0);
+  EXPECT_EQ(a.map, "scripts/m.map");  // beside the script, as the panorama
+}
+
 TEST(ScriptErrors, UnknownKeyword) {
   EXPECT_EQ(errorOfLine("rotat 10 0 1"), "scripts/test.msnap:3: unknown keyword 'rotat'");
   EXPECT_EQ(errorOfLine("FPS 30"),
