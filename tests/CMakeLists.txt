@@ -191,6 +191,62 @@ add_test(NAME headless.save_to_a_folder_that_is_none_is_named
   COMMAND sh -c "$<TARGET_FILE:microsnap> headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/pivot-frames.msnap --quiet --save /proc/no/such.map >/dev/null; test $? -eq 2")
 set_tests_properties(headless.save_to_a_folder_that_is_none_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "error: --save: map '/proc/no/such.map': cannot write")
+# microsnap map info / export on a map headless made (the fixture): each
+# command's output, and each refusal (exit 2) naming what is wrong.
+set(map_cli ${CMAKE_CURRENT_BINARY_DIR}/map_cli)
+add_test(NAME map.a_map_to_read
+  COMMAND sh -c "rm -rf ${map_cli} && mkdir -p ${map_cli} && $<TARGET_FILE:microsnap> headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/pivot-frames.msnap --quiet --save ${map_cli}/pivot.map >/dev/null")
+set_tests_properties(map.a_map_to_read PROPERTIES FIXTURES_SETUP map_cli)
+add_test(NAME map.info_tells_the_meta
+  COMMAND microsnap map info ${map_cli}/pivot.map)
+set_tests_properties(map.info_tells_the_meta PROPERTIES FIXTURES_REQUIRED map_cli
+  PASS_REGULAR_EXPRESSION "schema:    2\nsource:    microsnap headless [^\n]*pivot-frames.msnap\ncreated:   20[0-9-]+T[0-9:]+Z\nnodes:     [1-9][0-9]+\narcs:      [1-9][0-9]+\n")
+find_program(XMLLINT xmllint)  # Debian: libxml2-utils; without it the GraphML is checked by the unit test alone
+set(xml_check "true")
+if(XMLLINT)
+  set(xml_check "${XMLLINT} --noout ${map_cli}/pivot.graphml")
+endif()
+add_test(NAME map.export_graphml
+  COMMAND sh -c "rm -f ${map_cli}/pivot.graphml && $<TARGET_FILE:microsnap> map export ${map_cli}/pivot.map --format graphml --out ${map_cli}/pivot.graphml && ${xml_check} && grep -c '<node id=' ${map_cli}/pivot.graphml")
+set_tests_properties(map.export_graphml PROPERTIES FIXTURES_REQUIRED map_cli
+  PASS_REGULAR_EXPRESSION "exported the map \\(([0-9]+) nodes, [0-9]+ arcs\\) as graphml to [^\n]*pivot.graphml\n[1-9][0-9]+\n")
+add_test(NAME map.export_csv_writes_a_folder
+  COMMAND sh -c "rm -rf ${map_cli}/csv && $<TARGET_FILE:microsnap> map export ${map_cli}/pivot.map --format csv --out ${map_cli}/csv && head -1 ${map_cli}/csv/nodes.csv ${map_cli}/csv/arcs.csv")
+set_tests_properties(map.export_csv_writes_a_folder PROPERTIES FIXTURES_REQUIRED map_cli
+  PASS_REGULAR_EXPRESSION "as csv to [^\n]*csv\n.*nodes.csv <==\nid,azimuth_deg,elevation_deg,laplacian,observations,first_frame,last_frame,merged_into\n.*arcs.csv <==\nsource,target,dyaw_deg,dpitch_deg,count,length_deg")
+add_test(NAME map.export_lgf
+  COMMAND sh -c "rm -f ${map_cli}/pivot.lgf && $<TARGET_FILE:microsnap> map export ${map_cli}/pivot.map --format lgf --out ${map_cli}/pivot.lgf && head -2 ${map_cli}/pivot.lgf")
+set_tests_properties(map.export_lgf PROPERTIES FIXTURES_REQUIRED map_cli
+  PASS_REGULAR_EXPRESSION "as lgf to [^\n]*pivot.lgf\n@nodes\nlabel\tazimuth_deg\televation_deg")
+add_test(NAME map.export_keeps_an_existing_file
+  COMMAND sh -c "echo mine > ${map_cli}/kept.lgf && $<TARGET_FILE:microsnap> map export ${map_cli}/pivot.map --format lgf --out ${map_cli}/kept.lgf; test $? -eq 2 && grep -x mine ${map_cli}/kept.lgf")
+set_tests_properties(map.export_keeps_an_existing_file PROPERTIES FIXTURES_REQUIRED map_cli
+  PASS_REGULAR_EXPRESSION "error: microsnap map export: --out: '[^']*kept.lgf' exists \\(--force replaces it\\)")
+add_test(NAME map.export_to_a_folder_that_is_none_is_named
+  COMMAND sh -c "$<TARGET_FILE:microsnap> map export ${map_cli}/pivot.map --format lgf --out /proc/no/such.lgf; test $? -eq 2")
+set_tests_properties(map.export_to_a_folder_that_is_none_is_named PROPERTIES FIXTURES_REQUIRED map_cli
+  PASS_REGULAR_EXPRESSION "error: microsnap map export: --out: cannot write '/proc/no/such.lgf': No such file or directory")
+add_test(NAME map.export_needs_a_format
+  COMMAND sh -c "$<TARGET_FILE:microsnap> map export ${map_cli}/pivot.map --out x.xml; test $? -eq 2")
+set_tests_properties(map.export_needs_a_format PROPERTIES
+  PASS_REGULAR_EXPRESSION "error: microsnap map export: --format is needed: graphml, csv or lgf")
+add_test(NAME map.export_names_an_unknown_format
+  COMMAND sh -c "$<TARGET_FILE:microsnap> map export ${map_cli}/pivot.map --format xml --out x.xml; test $? -eq 2")
+set_tests_properties(map.export_names_an_unknown_format PROPERTIES
+  PASS_REGULAR_EXPRESSION "--format expects graphml, csv or lgf, got 'xml'")
+add_test(NAME map.info_of_a_missing_file_is_named
+  COMMAND sh -c "$<TARGET_FILE:microsnap> map info ${map_cli}/none.map; test $? -eq 2")
+set_tests_properties(map.info_of_a_missing_file_is_named PROPERTIES
+  PASS_REGULAR_EXPRESSION "error: microsnap map info: map '[^']*none.map': missing")
+add_test(NAME map.export_of_a_file_that_is_no_map_is_named
+  COMMAND sh -c "$<TARGET_FILE:microsnap> map export ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt --format csv --out ${map_cli}/never; test $? -eq 2 && test ! -e ${map_cli}/never")
+set_tests_properties(map.export_of_a_file_that_is_no_map_is_named PROPERTIES
+  PASS_REGULAR_EXPRESSION "error: microsnap map export: map '[^']*CMakeLists.txt': file is not a database")
+# bench map on a small graph: the loaded digest is the saved one (no timing is checked).
+add_test(NAME map.bench_loads_the_digest_it_saved
+  COMMAND microsnap bench map --nodes 3000 --arcs-per-node 16 --repeat 1 --dir ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(map.bench_loads_the_digest_it_saved PROPERTIES
+  PASS_REGULAR_EXPRESSION "map bench: 3000 nodes, [0-9]+ arcs .*digest +[0-9a-f]+ \\(every load gave the same\\)")
 # The web page's options: each refusal names what is wrong, before anything listens.
 add_test(NAME live.web_options_need_web
   COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --web-token abcdefgh; test $? -eq 2")

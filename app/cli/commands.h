@@ -35,6 +35,10 @@ int runHeadless(const std::vector<std::string>& args);
 // microsnap live: receive a sender's UDP stream and map it (docs/PROTOCOL.md).
 int runLive(const std::vector<std::string>& args);
 
+// microsnap map info MAP, map export MAP --format F --out PATH: a map file's
+// meta, and its view graph for other tools (docs/MAP_FILE.md).
+int runMap(const std::vector<std::string>& args);
+
 // microsnap relay: a UDP relay through a lossy link (net/link_proxy.h).
 int runRelay(const std::vector<std::string>& args);
 

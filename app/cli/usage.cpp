@@ -32,6 +32,12 @@ Commands:
                         a recording in the EuRoC/ASL layout (ours or a public EuRoC
                         sequence) or a TUM RGB-D sequence (rgb.txt, groundtruth.txt)
                         through the same processing, with a progress bar
+  map info MAP          what a map file (docs/MAP_FILE.md) says of itself: its schema,
+                        source, creation time, nodes, arcs and parameters
+  map export MAP --format graphml|csv|lgf --out PATH [--force]
+                        the map's view graph for other tools: a GraphML or LEMON LGF
+                        file, or (csv) a folder receiving nodes.csv and arcs.csv; an
+                        existing file, or a folder holding files, is kept unless --force
   relay [--listen [HOST:]PORT] [--to HOST:PORT] [--link SPEC] [--back SPEC] [--seconds S]
                         a UDP relay through a lossy link: what comes to --listen
                         (127.0.0.1:5601) goes on to --to (127.0.0.1:5600) lost,
@@ -62,6 +68,10 @@ Commands:
                         vision, seeds 1..N (3): false closures per run as JSON; exit 1
                         on a false closure or a gyro run whose loop never closed;
                         --keep DIR keeps the aliased panoramas there
+  bench map [--nodes N] [--arcs-per-node A] [--repeat R] [--dir DIR]
+                        save and load time of a synthetic map of N nodes (100000) with
+                        about A arcs each (20), median of R runs (3), written in DIR (the
+                        temporary folder), the loaded graph's digest checked; a table
   help [params]         this text; with params, the parameters alone
 
 Options of live:

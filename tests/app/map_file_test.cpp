@@ -117,7 +117,8 @@ TEST(MapFile, AMappedRunsGraphLoadsWithItsDigest) {
       loadScript(std::string(MICROSNAP_TEST_SCRIPTS) + "/pivot-frames.msnap");
   std::string digest;
   int nodes = 0;
-  runExperiment(script, {}, {}, [&](const graph::ViewGraph& g) {
+  runExperiment(script, {}, {}, [&](const Pipeline& p) {
+    const graph::ViewGraph& g = p.stage().graph();
     digest = graphDigest(g);
     nodes = g.nodeCount();
     saveMap(g, dir.file("pivot.map"), {});
