@@ -21,7 +21,7 @@ namespace microsnap::place {
 
 struct PlaceRecognitionParams {
   int candidates = 6;          // keyframes verified, the best by their words (seed 002: k = 4)
-  int bruteForceBelow = 32;    // a memory this small, or without words, is verified whole
+  int bruteForceBelow = 12;    // a memory this small, or without words, is verified whole
   double matchRatio = 0.8;     // the nearest descriptor must beat the second by this
   double matchDistance = 0.4;  // L2 between U-SURF descriptors, at most
   double inlier_deg = 0.3;     // a pair fits the rotation when its rays are this close after it
@@ -29,7 +29,12 @@ struct PlaceRecognitionParams {
   int maxIterations = 200;     // RANSAC
   double agree_deg = 3.0;      // two keyframes' answers this close are one answer
   int fullSupport = 40;        // inliers that make an uncontested answer certain
-  double certaintyThreshold = 0.2;  // below: "unknown" (seed 002's)
+  // Below: "unknown".  Seed 002 used 0.2 on its own certainty; on this one,
+  // kidnaps on a panorama with a 90-degree stretch copied (bench relocalize
+  // on assets/scripts/aliased.msnap) gave 40 confident wrong answers of 200
+  // at 0.2 and 14 at 0.5, while on the unaliased pivot and handheld maps
+  // 0.5 costs 1 to 2 of 100 correct answers (docs/RELOCALIZATION.md).
+  double certaintyThreshold = 0.5;
 };
 
 struct PlaceCandidate {

@@ -97,6 +97,12 @@ add_test(NAME headless.kidnap_to_an_unmapped_view_stays_lost
   COMMAND sh -c "$<TARGET_FILE:microsnap> headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/kidnap-unmapped.msnap --quiet; test $? -eq 1")
 set_tests_properties(headless.kidnap_to_an_unmapped_view_stays_lost PROPERTIES
   PASS_REGULAR_EXPRESSION "\"frames_not_mapped\": 3[0-9], \"relocalization_answers\": [0-9]+, \"relocalizations\": 0.*\"kind\": \"relocalized\", \"passed\": false, \"detail\": \"lost at t=5.4")
+# Kidnaps on the mapped pivot: 30 random headings, every one relocalized
+# within 5 degrees, none confidently wrong (exit 1 if one is).
+add_test(NAME bench.relocalize_kidnaps_on_the_pivot
+  COMMAND microsnap bench relocalize --trials 30)
+set_tests_properties(bench.relocalize_kidnaps_on_the_pivot PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"trials\": 30, .*\"correct\": 30, \"confidently_wrong\": 0, \"unknown\": 0,")
 # The guard alone on a scene it was never tuned on, aliased (a quarter copied
 # 120 degrees away), with the gyro and with vision: exit 1 on any false closure
 # (before closures beyond the drift needed joint support, one per run).
@@ -186,7 +192,7 @@ set_tests_properties(live.bad_key_file_is_named PROPERTIES
 add_test(NAME headless.save_writes_a_map
   COMMAND sh -c "rm -f ${CMAKE_CURRENT_BINARY_DIR}/pivot-frames.map && $<TARGET_FILE:microsnap> headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/pivot-frames.msnap --quiet --save ${CMAKE_CURRENT_BINARY_DIR}/pivot-frames.map >/dev/null && test -s ${CMAKE_CURRENT_BINARY_DIR}/pivot-frames.map")
 set_tests_properties(headless.save_writes_a_map PROPERTIES
-  PASS_REGULAR_EXPRESSION "saved the map \\([0-9]+ nodes, [0-9]+ arcs\\) to .*pivot-frames.map")
+  PASS_REGULAR_EXPRESSION "saved the map \\([0-9]+ nodes, [0-9]+ arcs, [0-9]+ keyframes\\) to .*pivot-frames.map")
 add_test(NAME headless.save_to_a_folder_that_is_none_is_named
   COMMAND sh -c "$<TARGET_FILE:microsnap> headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/pivot-frames.msnap --quiet --save /proc/no/such.map >/dev/null; test $? -eq 2")
 set_tests_properties(headless.save_to_a_folder_that_is_none_is_named PROPERTIES
@@ -200,7 +206,7 @@ set_tests_properties(map.a_map_to_read PROPERTIES FIXTURES_SETUP map_cli)
 add_test(NAME map.info_tells_the_meta
   COMMAND microsnap map info ${map_cli}/pivot.map)
 set_tests_properties(map.info_tells_the_meta PROPERTIES FIXTURES_REQUIRED map_cli
-  PASS_REGULAR_EXPRESSION "schema:    2\nsource:    microsnap headless [^\n]*pivot-frames.msnap\ncreated:   20[0-9-]+T[0-9:]+Z\nnodes:     [1-9][0-9]+\narcs:      [1-9][0-9]+\n")
+  PASS_REGULAR_EXPRESSION "schema:    2\nsource:    microsnap headless [^\n]*pivot-frames.msnap\ncreated:   20[0-9-]+T[0-9:]+Z\nnodes:     [1-9][0-9]+\narcs:      [1-9][0-9]+\nkeyframes: [0-9]+\nwords:     [0-9]+ ")
 find_program(XMLLINT xmllint)  # Debian: libxml2-utils; without it the GraphML is checked by the unit test alone
 set(xml_check "true")
 if(XMLLINT)

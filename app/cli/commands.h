@@ -66,6 +66,8 @@ int runUiBench(const std::vector<std::string>& args);
 // microsnap bench route: route time on synthetic graphs, LEMON Dijkstra and A*.
 int runRouteBench(const std::vector<std::string>& args);
 
+// microsnap bench relocalize: kidnap trials against a mapped panorama's keyframes.
+int runRelocalizeBench(const std::vector<std::string>& args);
 // microsnap bench map: save and load time of a large synthetic map.
 int runMapBench(const std::vector<std::string>& args);
 

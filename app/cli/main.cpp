@@ -80,9 +80,10 @@ int main(int argc, char** argv) {
       if (what == "ui") return runUiBench(rest);
       if (what == "aliasing") return runAliasingBench(rest);
       if (what == "map") return runMapBench(rest);
+      if (what == "relocalize") return runRelocalizeBench(rest);
       throw UsageError(
           "microsnap bench: expected 'bench features', 'bench pipeline', 'bench route', "
-          "'bench net', 'bench ui', 'bench aliasing' or 'bench map'");
+          "'bench net', 'bench ui', 'bench aliasing', 'bench map' or 'bench relocalize'");
     }
     throw UsageError("microsnap: unknown command '" + args[0] + "'");
   } catch (const UsageError& e) {
