@@ -73,9 +73,9 @@ int runHeadless(const std::vector<std::string>& args) {
           MapInfo info;
           info.source = "microsnap headless " + script.path;
           info.params = pipelineParamsOf(script).stage.toString();
-          saveMap(g, savePath, info);
-          std::cerr << "saved the map (" << g.nodeCount() << " nodes, " << g.arcCount()
-                    << " arcs) to " << savePath << "\n";
+          saveMap(g, &p.keyframes(), savePath, info);
+          std::cerr << "saved the map (" << g.nodeCount() << " nodes, " << g.arcCount() << " arcs, "
+                    << p.keyframes().size() << " keyframes) to " << savePath << "\n";
         });
   } catch (const ScriptError& e) {
     std::cerr << e.what() << "\n";

@@ -46,6 +46,8 @@ int runMapInfo(const std::vector<std::string>& args) {
             << "created:   " << info.created << "\n"
             << "nodes:     " << count(info.nodes) << "\n"
             << "arcs:      " << count(info.arcs) << "\n"
+            << "keyframes: " << count(info.keyframes) << "\n"
+            << "words:     " << count(info.words) << " (the keyframes' vocabulary)\n"
             << "params:    " << info.params << "\n";
   return 0;
 }

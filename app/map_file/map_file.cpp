@@ -1,25 +1,26 @@
 #include "app/map_file/map_file.h"
 
 #include <fcntl.h>
-#include <sqlite3.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <map>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <vector>
+
+#include "app/map_file/map_keyframes.h"
+#include "app/map_file/map_sqlite.h"
 
 namespace microsnap::app {
 
 namespace {
 
-// The blobs are the machine's bytes, which the format says are little-endian.
-static_assert(std::endian::native == std::endian::little, "map files are little-endian");
+using namespace map_sqlite;
 
 constexpr const char* kFormat = "microsnap map";
 constexpr int kMaxMergeChain = 64;  // a merged node's keeper is never merged deeper than this
@@ -27,47 +28,6 @@ constexpr int kMaxMergeChain = 64;  // a merged node's keeper is never merged de
 // One out-arc in a node row's `arcs` blob: target id int32, dyaw double,
 // dpitch double, count int32, packed without padding.
 constexpr std::size_t kArcRecordBytes = 4 + 8 + 8 + 4;
-
-struct CloseDb {
-  void operator()(sqlite3* db) const { sqlite3_close(db); }
-};
-using Db = std::unique_ptr<sqlite3, CloseDb>;
-struct Finalize {
-  void operator()(sqlite3_stmt* s) const { sqlite3_finalize(s); }
-};
-using Statement = std::unique_ptr<sqlite3_stmt, Finalize>;
-
-[[noreturn]] void fail(const std::string& path, const std::string& what) {
-  throw MapError("map '" + path + "': " + what);
-}
-
-std::string sqliteError(sqlite3* db) {
-  return db ? sqlite3_errmsg(db) : "out of memory";
-}
-
-void exec(sqlite3* db, const std::string& path, const char* sql) {
-  char* error = nullptr;
-  if (sqlite3_exec(db, sql, nullptr, nullptr, &error) != SQLITE_OK) {
-    const std::string why = error ? error : sqliteError(db);
-    sqlite3_free(error);
-    fail(path, why);
-  }
-}
-
-Statement prepare(sqlite3* db, const std::string& path, const char* sql) {
-  sqlite3_stmt* s = nullptr;
-  if (sqlite3_prepare_v2(db, sql, -1, &s, nullptr) != SQLITE_OK) {
-    const std::string why = sqliteError(db);
-    fail(path, why + (why.find("no such") != std::string::npos ? " (not a microsnap map?)" : ""));
-  }
-  return Statement(s);
-}
-
-void stepDone(sqlite3* db, sqlite3_stmt* s, const std::string& path) {
-  if (sqlite3_step(s) != SQLITE_DONE) fail(path, sqliteError(db));
-  sqlite3_reset(s);
-  sqlite3_clear_bindings(s);
-}
 
 void fsyncPath(const std::string& path, int flags) {
   const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
@@ -116,7 +76,7 @@ void createTables(sqlite3* db, const std::string& path) {
 }
 
 void writeMeta(sqlite3* db, const std::string& path, const graph::ViewGraph& g,
-               const MapInfo& info) {
+               const place::KeyframeMemory* memory, const MapInfo& info) {
   const Statement meta = prepare(db, path, "INSERT INTO meta VALUES (?, ?)");
   const std::pair<std::string, std::string> metas[] = {
       {"format", kFormat},
@@ -126,7 +86,9 @@ void writeMeta(sqlite3* db, const std::string& path, const graph::ViewGraph& g,
       {"params", info.params},
       {"created", info.created.empty() ? utcNow() : info.created},
       {"nodes", std::to_string(g.nodeCount())},
-      {"arcs", std::to_string(g.arcCount())}};
+      {"arcs", std::to_string(g.arcCount())},
+      {"keyframes", std::to_string(memory ? memory->size() : 0)},
+      {"words", std::to_string(memory ? memory->vocabulary().size() : 0)}};
   for (const auto& [key, value] : metas) {
     sqlite3_bind_text(meta.get(), 1, key.c_str(), -1, SQLITE_TRANSIENT);
     sqlite3_bind_text(meta.get(), 2, value.c_str(), -1, SQLITE_TRANSIENT);
@@ -136,7 +98,7 @@ void writeMeta(sqlite3* db, const std::string& path, const graph::ViewGraph& g,
 
 // One row per node, its out-arcs packed in OutArcIt's order.
 void writeNodes(sqlite3* db, const std::string& path, const graph::ViewGraph& g,
-                const std::function<void(std::int64_t)>& progress) {
+                const std::function<void()>& row) {
   const Statement node =
       prepare(db, path, "INSERT INTO nodes VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   const graph::Digraph& d = g.digraph();
@@ -164,13 +126,14 @@ void writeNodes(sqlite3* db, const std::string& path, const graph::ViewGraph& g,
     sqlite3_bind_blob(q, 14, arcs.empty() ? "" : static_cast<const void*>(arcs.data()),
                       static_cast<int>(arcs.size()), SQLITE_STATIC);
     stepDone(db, q, path);
-    if ((id + 1) % 1000 == 0 && progress) progress(id + 1);
+    row();
   }
 }
 
 }  // namespace
 
-void saveMap(const graph::ViewGraph& g, const std::string& path, const MapInfo& info,
+void saveMap(const graph::ViewGraph& g, const place::KeyframeMemory* memory,
+             const std::string& path, const MapInfo& info,
              const std::function<void(std::int64_t rows)>& progress) {
   namespace fs = std::filesystem;
   const std::string partial = path + ".partial";
@@ -188,8 +151,14 @@ void saveMap(const graph::ViewGraph& g, const std::string& path, const MapInfo& 
          "PRAGMA page_size=65536; PRAGMA journal_mode=OFF; PRAGMA synchronous=OFF;"
          " PRAGMA locking_mode=EXCLUSIVE; BEGIN;");
     createTables(db.get(), path);
-    writeMeta(db.get(), path, g, info);
-    writeNodes(db.get(), path, g, progress);
+    map_keyframes::createTables(db.get(), path);
+    writeMeta(db.get(), path, g, memory, info);
+    std::int64_t rows = 0;
+    const auto row = [&] {
+      if (++rows % 1000 == 0 && progress) progress(rows);
+    };
+    writeNodes(db.get(), path, g, row);
+    if (memory) map_keyframes::write(db.get(), path, *memory, row);
     exec(db.get(), path, "COMMIT;");
   } catch (...) {
     db.reset();
@@ -205,6 +174,11 @@ void saveMap(const graph::ViewGraph& g, const std::string& path, const MapInfo& 
   }
   const fs::path dir = fs::path(path).parent_path();
   fsyncPath(dir.empty() ? "." : dir.string(), O_RDONLY | O_DIRECTORY);
+}
+
+void saveMap(const graph::ViewGraph& g, const std::string& path, const MapInfo& info,
+             const std::function<void(std::int64_t rows)>& progress) {
+  saveMap(g, nullptr, path, info, progress);
 }
 
 namespace {
@@ -269,6 +243,8 @@ MapInfo infoOf(std::map<std::string, std::string>& meta) {
   info.created = meta["created"];
   info.nodes = metaCount(meta, "nodes");
   info.arcs = metaCount(meta, "arcs");
+  info.keyframes = metaCount(meta, "keyframes");
+  info.words = metaCount(meta, "words");
   const std::int64_t version = metaCount(meta, "schema_version");
   info.schemaVersion = version < 0 || version > 1000000 ? -1 : static_cast<int>(version);
   return info;
@@ -480,8 +456,11 @@ void checkArcPairs(const std::string& path, const ArcLists& arcs) {
 
 }  // namespace
 
-MapInfo loadMap(const std::string& path, graph::ViewGraph& into) {
+MapInfo loadMap(const std::string& path, graph::ViewGraph& into, place::KeyframeMemory* memory) {
   if (into.nodeCount() != 0) throw std::logic_error("loadMap: the graph is not empty");
+  if (memory && (memory->size() != 0 || !memory->vocabulary().empty())) {
+    throw std::logic_error("loadMap: the keyframe memory is not empty");
+  }
   OpenMap map = openMap(path);
   checkVersion(path, map.meta);
   MapInfo info = infoOf(map.meta);
@@ -489,7 +468,8 @@ MapInfo loadMap(const std::string& path, graph::ViewGraph& into) {
   const double scale = std::strtod(map.meta["heuristic_scale"].c_str(), &end);
   if (!end || *end != '\0' || !(scale > 0 && scale <= 1))
     fail(path, "meta heuristic_scale is not in (0, 1]");
-  if (info.nodes < 0 || info.arcs < 0) fail(path, "meta nodes or arcs is not a whole number");
+  if (info.nodes < 0 || info.arcs < 0 || info.keyframes < 0 || info.words < 0)
+    fail(path, "meta nodes, arcs, keyframes or words is not a whole number");
 
   // Ids run 0, 1, 2, ...: the highest (found without reading the rows) tells
   // how many nodes the rows hold, before any is read.
@@ -519,6 +499,17 @@ MapInfo loadMap(const std::string& path, graph::ViewGraph& into) {
                    " and " + std::to_string(arcs.size()));
   }
 
+  std::optional<place::KeyframeMemory> keyframes;
+  if (memory) {
+    keyframes = map_keyframes::read(map.db.get(), path, memory->params());
+    if (info.keyframes != keyframes->size() || info.words != keyframes->vocabulary().size()) {
+      fail(path, "meta says " + std::to_string(info.keyframes) + " keyframes and " +
+                     std::to_string(info.words) + " words; the rows hold " +
+                     std::to_string(keyframes->size()) + " and " +
+                     std::to_string(keyframes->vocabulary().size()));
+    }
+  }
+
   // Every row passed: the graph.  Each node's arcs are added in the reverse
   // of its row's order, since ListDigraph puts a new arc first among its
   // source's out-arcs: each node's out-arcs come in the saved order, and so
@@ -532,7 +523,12 @@ MapInfo loadMap(const std::string& path, graph::ViewGraph& into) {
     }
   }
   into.restoreHeuristicScale(scale);
+  if (memory) *memory = std::move(*keyframes);
   return info;
+}
+
+MapInfo loadMap(const std::string& path, graph::ViewGraph& into) {
+  return loadMap(path, into, nullptr);
 }
 
 MapInfo readMapInfo(const std::string& path) {

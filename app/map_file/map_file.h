@@ -16,6 +16,10 @@
 
 #include "graph/view_graph.h"
 
+namespace microsnap::place {
+class KeyframeMemory;
+}
+
 namespace microsnap::app {
 
 // Version 2 keeps each node's arcs in its row (docs/MAP_FILE.md); maps of
@@ -36,17 +40,29 @@ struct MapInfo {
   std::string params;   // the stage's parameters when it was saved
   std::string created;  // UTC, ISO 8601
   std::int64_t nodes = 0, arcs = 0;
+  std::int64_t keyframes = 0, words = 0;  // the keyframe memory's, and its vocabulary's
   int schemaVersion = kMapSchemaVersion;
 };
 
-// Writes `g` to `path` atomically (above).  `progress` (tests) is called with
-// the rows written so far, every 1000 rows (a row is a node with its arcs).  Throws MapError naming the file
-// when it cannot be written; the old map, if any, is then untouched.
+// Writes `g`, and `memory`'s keyframes and vocabulary unless it is nullptr,
+// to `path` atomically (above).  `progress` (tests) is called with the rows
+// written so far, every 1000 rows (a row is a node with its arcs, or a
+// keyframe).  Throws MapError naming the file when it cannot be written; the
+// old map, if any, is then untouched.
+void saveMap(const graph::ViewGraph& g, const place::KeyframeMemory* memory,
+             const std::string& path, const MapInfo& info,
+             const std::function<void(std::int64_t rows)>& progress = {});
+// The same without keyframes.
 void saveMap(const graph::ViewGraph& g, const std::string& path, const MapInfo& info,
              const std::function<void(std::int64_t rows)>& progress = {});
 
-// Reads the map at `path` into `into`, which must be empty.  Throws MapError
-// (above); `into` is then left empty.
+// Reads the map at `path` into `into`, which must be empty, and its keyframes
+// and vocabulary into `memory` unless it is nullptr (then they are not read);
+// `memory` must be empty and keeps its parameters.  Throws MapError (above);
+// `into` and `memory` are then left empty: nothing is added before every row
+// has passed.
+MapInfo loadMap(const std::string& path, graph::ViewGraph& into, place::KeyframeMemory* memory);
+// The same without keyframes.
 MapInfo loadMap(const std::string& path, graph::ViewGraph& into);
 
 // What the map at `path` says of itself (its meta table), without reading

@@ -16,11 +16,13 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <random>
 
 #include "app/bench/synthetic_map.h"
 #include "app/pipeline/pipeline.h"
 #include "app/simulation/experiment.h"
 #include "app/simulation/script.h"
+#include "place/keyframe_memory.h"
 #include "test_files.h"
 
 namespace microsnap::app {
@@ -243,26 +245,31 @@ TEST(MapFile, ALargeSyntheticMapLoadsAsItWasSaved) {
 // and the offsets of its fields within.
 constexpr std::size_t kRecord = 24, kTarget = 0, kDyaw = 4, kCount = 20;
 
-// Rewrites node `id`'s arcs blob through `edit`, as a hostile file would.
-void editArcs(const std::string& path, int id, const std::function<void(std::string&)>& edit) {
+// Rewrites a row's blob through `edit`, as a hostile file would.
+void editBlob(const std::string& path, const std::string& table, const std::string& column, int id,
+              const std::function<void(std::string&)>& edit) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
   sqlite3_stmt* q = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT arcs FROM nodes WHERE id = ?", -1, &q, nullptr),
-            SQLITE_OK);
+  const std::string select = "SELECT " + column + " FROM " + table + " WHERE id = ?";
+  ASSERT_EQ(sqlite3_prepare_v2(db, select.c_str(), -1, &q, nullptr), SQLITE_OK);
   sqlite3_bind_int(q, 1, id);
   ASSERT_EQ(sqlite3_step(q), SQLITE_ROW);
   std::string bytes(static_cast<const char*>(sqlite3_column_blob(q, 0)),
                     static_cast<std::size_t>(sqlite3_column_bytes(q, 0)));
   sqlite3_finalize(q);
   edit(bytes);
-  ASSERT_EQ(sqlite3_prepare_v2(db, "UPDATE nodes SET arcs = ? WHERE id = ?", -1, &q, nullptr),
-            SQLITE_OK);
+  const std::string update = "UPDATE " + table + " SET " + column + " = ? WHERE id = ?";
+  ASSERT_EQ(sqlite3_prepare_v2(db, update.c_str(), -1, &q, nullptr), SQLITE_OK);
   sqlite3_bind_blob(q, 1, bytes.data(), static_cast<int>(bytes.size()), SQLITE_TRANSIENT);
   sqlite3_bind_int(q, 2, id);
   ASSERT_EQ(sqlite3_step(q), SQLITE_DONE);
   sqlite3_finalize(q);
   sqlite3_close(db);
+}
+
+void editArcs(const std::string& path, int id, const std::function<void(std::string&)>& edit) {
+  editBlob(path, "nodes", "arcs", id, edit);
 }
 
 template <typename T>
@@ -343,6 +350,185 @@ TEST(MapFile, EachFieldOutOfItsBoundsIsNamed) {
     editArcs(path, d.node, d.edit);
     EXPECT_NE(mapRefusal(path).find(d.expected), std::string::npos)
         << d.expected << " but got " << mapRefusal(path);
+  }
+}
+
+// Keyframes of `features` random unit rays, Laplacian signs and descriptors,
+// each turned a little further about the vertical.
+place::Keyframe keyframeOf(int seed, int features) {
+  std::mt19937 rng(static_cast<unsigned>(seed));
+  std::normal_distribution<float> normal;
+  std::uniform_real_distribution<float> value(-0.3f, 0.3f);
+  place::Keyframe k;
+  k.frame = 10 * seed;
+  k.t_ns = 1'000'000LL * seed;
+  k.cameraToWorld = Eigen::Quaterniond(Eigen::AngleAxisd(0.1 * seed, Eigen::Vector3d::UnitY()));
+  k.descriptors.create(features, 64, CV_32F);
+  for (int i = 0; i < features; ++i) {
+    k.rays.push_back(Eigen::Vector3f(normal(rng), normal(rng), normal(rng) + 3.0f).normalized());
+    k.laplacians.push_back(i % 3 ? 1 : -1);
+    for (int c = 0; c < 64; ++c) k.descriptors.at<float>(i, c) = value(rng);
+  }
+  return k;
+}
+
+place::KeyframeMemoryParams noTraining() {
+  place::KeyframeMemoryParams p;
+  p.vocabularyAfter = 0;  // the tests give the vocabulary
+  return p;
+}
+
+void fillMemory(place::KeyframeMemory& m, int keyframes, bool vocabulary) {
+  for (int i = 0; i < keyframes; ++i) m.restore(keyframeOf(i + 1, 30 + 7 * i));
+  if (!vocabulary) return;
+  std::vector<cv::Mat> documents;
+  for (const place::Keyframe& k : m.keyframes()) documents.push_back(k.descriptors);
+  m.setVocabulary(place::Vocabulary::train(documents, 16, 1));
+}
+
+bool sameBytes(const cv::Mat& a, const cv::Mat& b) {
+  return a.rows == b.rows && a.cols == b.cols && a.type() == b.type() &&
+         (a.empty() || std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0);
+}
+
+TEST(MapFile, KeyframesAndTheirVocabularyComeBackAsSaved) {
+  MapDir dir;
+  graph::ViewGraph g;
+  buildMapGraph(g, 20);
+  place::KeyframeMemory memory(noTraining());
+  fillMemory(memory, 5, true);
+  saveMap(g, &memory, dir.file("room.map"), {});
+  EXPECT_EQ(readMapInfo(dir.file("room.map")).keyframes, 5);
+  EXPECT_EQ(readMapInfo(dir.file("room.map")).words, 16);
+
+  graph::ViewGraph back;
+  place::KeyframeMemory loaded(noTraining());
+  const MapInfo info = loadMap(dir.file("room.map"), back, &loaded);
+  expectSameGraph(g, back);
+  EXPECT_EQ(info.keyframes, 5);
+  ASSERT_EQ(loaded.size(), memory.size());
+  for (int i = 0; i < memory.size(); ++i) {
+    const place::Keyframe &a = memory[i], &b = loaded[i];
+    EXPECT_EQ(a.frame, b.frame);
+    EXPECT_EQ(a.t_ns, b.t_ns);
+    EXPECT_EQ(a.cameraToWorld.coeffs(), b.cameraToWorld.coeffs());
+    EXPECT_EQ(a.rays, b.rays);
+    EXPECT_EQ(a.laplacians, b.laplacians);
+    EXPECT_TRUE(sameBytes(a.descriptors, b.descriptors)) << i;
+    EXPECT_EQ(memory.words(i), loaded.words(i)) << i;  // indexed by the same vocabulary
+  }
+  EXPECT_TRUE(sameBytes(memory.vocabulary().centres(), loaded.vocabulary().centres()));
+  EXPECT_EQ(memory.vocabulary().idf(), loaded.vocabulary().idf());
+}
+
+TEST(MapFile, AMapWithoutKeyframesOrWithoutAMemoryToFill) {
+  MapDir dir;
+  graph::ViewGraph g;
+  buildMapGraph(g, 20);
+  saveMap(g, dir.file("bare.map"), {});  // no memory: empty tables
+  graph::ViewGraph back;
+  place::KeyframeMemory loaded(noTraining());
+  loadMap(dir.file("bare.map"), back, &loaded);
+  EXPECT_EQ(loaded.size(), 0);
+  EXPECT_TRUE(loaded.vocabulary().empty());
+
+  place::KeyframeMemory memory(noTraining());
+  fillMemory(memory, 3, false);  // keyframes, no vocabulary yet
+  saveMap(g, &memory, dir.file("kept.map"), {});
+  graph::ViewGraph graphOnly;
+  loadMap(dir.file("kept.map"), graphOnly);  // the keyframes are not read
+  expectSameGraph(g, graphOnly);
+  graph::ViewGraph withMemory;
+  place::KeyframeMemory three(noTraining());
+  loadMap(dir.file("kept.map"), withMemory, &three);
+  EXPECT_EQ(three.size(), 3);
+  EXPECT_TRUE(three.vocabulary().empty());
+
+  graph::ViewGraph again;
+  EXPECT_THROW(loadMap(dir.file("kept.map"), again, &three), std::logic_error);  // not empty
+}
+
+template <typename T>
+std::function<void(std::string&)> putAt(std::size_t offset, T value) {
+  return [=](std::string& bytes) {
+    ASSERT_LE(offset + sizeof value, bytes.size());
+    std::memcpy(bytes.data() + offset, &value, sizeof value);
+  };
+}
+
+// A refused map with keyframes leaves both the graph and the memory empty.
+std::string keyframeRefusal(const std::string& path) {
+  graph::ViewGraph g;
+  place::KeyframeMemory memory(noTraining());
+  try {
+    loadMap(path, g, &memory);
+  } catch (const MapError& e) {
+    EXPECT_EQ(g.nodeCount(), 0);
+    EXPECT_EQ(memory.size(), 0);
+    EXPECT_TRUE(memory.vocabulary().empty());
+    return e.what();
+  }
+  return "(loaded)";
+}
+
+TEST(MapFile, EachKeyframeAndVocabularyFieldOutOfItsBoundsIsNamed) {
+  MapDir dir;
+  graph::ViewGraph g;
+  buildMapGraph(g, 12);
+  place::KeyframeMemory memory(noTraining());
+  fillMemory(memory, 3, true);
+  const std::string good = dir.file("good.map");
+  saveMap(g, &memory, good, {});
+  const std::string path = dir.file("bad.map");
+  const std::pair<const char*, const char*> damages[] = {
+      {"UPDATE keyframes SET features = 5000 WHERE id = 1;",
+       "keyframes row id 1: features 5000 is not within 0..4096"},
+      {"UPDATE keyframes SET features = features + 1 WHERE id = 1;",
+       "keyframes row id 1: rays is 444 bytes, not 38 features of 12"},
+      {"UPDATE keyframes SET laplacians = x'01' WHERE id = 2;",
+       "keyframes row id 2: laplacians is 1 bytes, not 44 features of 1"},
+      {"UPDATE keyframes SET descriptors = 'text' WHERE id = 0;",
+       "keyframes row id 0: descriptors is not a blob"},
+      {"UPDATE keyframes SET qw = 2 WHERE id = 0;",
+       "keyframes row id 0: orientation is not a unit quaternion"},
+      {"DELETE FROM keyframes WHERE id = 1;", "keyframes row id 2: ids must run 0, 1, 2"},
+      {"UPDATE vocabulary SET words = 0;", "vocabulary: words 0 is not within 1..65536"},
+      {"UPDATE vocabulary SET idf = x'00';", "vocabulary: idf is 1 bytes, not 16 words of 4"},
+      {"UPDATE vocabulary SET centres = x'00';", "vocabulary: centres is 1 bytes"},
+      {"INSERT INTO vocabulary SELECT 1, words, centres, idf FROM vocabulary;",
+       "vocabulary: more than one row"},
+      {"UPDATE meta SET value = '7' WHERE key = 'keyframes';",
+       "meta says 7 keyframes and 16 words; the rows hold 3 and 16"},
+      {"DROP TABLE keyframes;", "no such table: keyframes (not a microsnap map?)"},
+  };
+  for (const auto& [sql, expected] : damages) {
+    fs::copy_file(good, path, fs::copy_options::overwrite_existing);
+    editMap(path, sql);
+    EXPECT_NE(keyframeRefusal(path).find(expected), std::string::npos)
+        << sql << " gave " << keyframeRefusal(path);
+  }
+  const struct {
+    const char* table;
+    const char* column;
+    std::function<void(std::string&)> edit;
+    const char* expected;
+  } blobDamages[] = {
+      {"keyframes", "rays", putAt<float>(4 * 12, 2.0f),
+       "keyframes row id 0: ray 4 is not a unit vector"},
+      {"keyframes", "laplacians", putAt<std::int8_t>(3, 5),
+       "keyframes row id 0: laplacian 3 is not -1, 0 or 1"},
+      {"keyframes", "descriptors", putAt<float>(10 * 4, 1.5f),
+       "keyframes row id 0: a descriptor value is not finite within [-1, 1]"},
+      {"vocabulary", "idf", putAt<float>(2 * 4, 100.0f),
+       "vocabulary: word 2's idf is not within [0, 64]"},
+      {"vocabulary", "centres", putAt<float>(0, std::nanf("")),
+       "vocabulary: a centre value is not finite within [-1, 1]"},
+  };
+  for (const auto& d : blobDamages) {
+    fs::copy_file(good, path, fs::copy_options::overwrite_existing);
+    editBlob(path, d.table, d.column, 0, d.edit);
+    EXPECT_NE(keyframeRefusal(path).find(d.expected), std::string::npos)
+        << d.expected << " but got " << keyframeRefusal(path);
   }
 }
 
