@@ -250,9 +250,9 @@ set_tests_properties(map.export_of_a_file_that_is_no_map_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "error: microsnap map export: map '[^']*CMakeLists.txt': file is not a database")
 # bench map on a small graph: the loaded digest is the saved one (no timing is checked).
 add_test(NAME map.bench_loads_the_digest_it_saved
-  COMMAND microsnap bench map --nodes 3000 --arcs-per-node 16 --repeat 1 --dir ${CMAKE_CURRENT_BINARY_DIR})
+  COMMAND microsnap bench map --nodes 3000 --arcs-per-node 16 --keyframes 20 --features 50 --repeat 1 --dir ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(map.bench_loads_the_digest_it_saved PROPERTIES
-  PASS_REGULAR_EXPRESSION "map bench: 3000 nodes, [0-9]+ arcs .*digest +[0-9a-f]+ \\(every load gave the same\\)")
+  PASS_REGULAR_EXPRESSION "map bench: 3000 nodes, [0-9]+ arcs .*20 keyframes of 50 features, 256 words.*digest +[0-9a-f]+ \\(every load gave the same\\)")
 # The web page's options: each refusal names what is wrong, before anything listens.
 add_test(NAME live.web_options_need_web
   COMMAND sh -c "$<TARGET_FILE:microsnap> live --port 0 --web-token abcdefgh; test $? -eq 2")

@@ -31,9 +31,12 @@ void printRow(const char* what, const std::vector<double>& s) {
 
 int runMapBench(const std::vector<std::string>& args) {
   namespace fs = std::filesystem;
-  const Options o("microsnap bench map", args, {"nodes", "arcs-per-node", "repeat", "seed", "dir"});
+  const Options o("microsnap bench map", args,
+                  {"nodes", "arcs-per-node", "keyframes", "features", "repeat", "seed", "dir"});
   const int nodes = o.integer("nodes", 100000, 10, 10000000);
   const int arcsPerNode = o.integer("arcs-per-node", 20, 2, 1000);
+  const int keyframes = o.integer("keyframes", 0, 0, 100000);
+  const int features = o.integer("features", 300, 1, place::kMaxKeyframeFeatures);
   const int repeat = o.integer("repeat", 3, 1, 100);
   const auto seed = static_cast<std::uint64_t>(o.integer("seed", 1, 0, 1 << 30));
   const fs::path dir = o.text("dir", fs::temp_directory_path().string());
@@ -45,6 +48,10 @@ int runMapBench(const std::vector<std::string>& args) {
   const auto t0 = std::chrono::steady_clock::now();
   graph::ViewGraph g;
   buildSyntheticMap(g, nodes, arcsPerNode, seed);
+  // Keyframes (if any) with a vocabulary of the pipeline's size.
+  place::KeyframeMemory memory;
+  buildSyntheticKeyframes(memory, keyframes, features, keyframes > 0 ? place::kDefaultWords : 0,
+                          seed);
   const double build_s = secondsSince(t0);
   const std::string digest = graphDigest(g);
 
@@ -54,21 +61,26 @@ int runMapBench(const std::vector<std::string>& args) {
   bool same = true;
   for (int r = 0; r < repeat; ++r) {
     const auto ts = std::chrono::steady_clock::now();
-    saveMap(g, path, info);
+    saveMap(g, &memory, path, info);
     save.push_back(secondsSince(ts));
     graph::ViewGraph back;
+    place::KeyframeMemory backMemory;
     const auto tl = std::chrono::steady_clock::now();
-    loadMap(path, back);
+    loadMap(path, back, &backMemory);
     load.push_back(secondsSince(tl));
-    same = same && graphDigest(back) == digest;
+    same = same && graphDigest(back) == digest && backMemory.size() == memory.size() &&
+           backMemory.vocabulary().size() == memory.vocabulary().size();
   }
   const auto bytes = fs::file_size(path);
   std::error_code ec;
   fs::remove(path, ec);
 
-  std::printf("map bench: %d nodes, %d arcs (%.1f per node), seed %llu, %d repeats, in %s\n",
-              g.nodeCount(), g.arcCount(), static_cast<double>(g.arcCount()) / g.nodeCount(),
-              static_cast<unsigned long long>(seed), repeat, dir.c_str());
+  std::printf(
+      "map bench: %d nodes, %d arcs (%.1f per node), %d keyframes of %d features, %d words, "
+      "seed %llu, %d repeats, in %s\n",
+      g.nodeCount(), g.arcCount(), static_cast<double>(g.arcCount()) / g.nodeCount(), keyframes,
+      features, memory.vocabulary().size(), static_cast<unsigned long long>(seed), repeat,
+      dir.c_str());
   std::printf("%-12s %11s %11s %11s\n", "", "median", "min", "max");
   printRow("save", save);
   printRow("load", load);

@@ -44,4 +44,35 @@ void buildSyntheticMap(graph::ViewGraph& g, int nodes, int arcsPerNode, std::uin
   for (int i = 1000; i < nodes; i += 1000) g.merge(g.nodeFromId(i - 1), g.nodeFromId(i));
 }
 
+void buildSyntheticKeyframes(place::KeyframeMemory& memory, int keyframes, int features, int words,
+                             std::uint64_t seed) {
+  if (memory.size() != 0)
+    throw std::logic_error("buildSyntheticKeyframes: the memory is not empty");
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> normal;
+  std::uniform_real_distribution<float> value(-0.25f, 0.25f);
+  auto randomRows = [&](int rows) {
+    cv::Mat m(rows, graph::kDescriptorLength, CV_32F);
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < graph::kDescriptorLength; ++c) m.at<float>(r, c) = value(rng);
+    }
+    return m;
+  };
+  if (words > 0)
+    memory.setVocabulary(place::Vocabulary(
+        randomRows(words), std::vector<float>(static_cast<std::size_t>(words), 1.0f)));
+  for (int i = 0; i < keyframes; ++i) {
+    place::Keyframe k;
+    k.frame = 10LL * i;
+    k.t_ns = 400'000'000LL * i;
+    k.cameraToWorld = Eigen::Quaterniond(Eigen::AngleAxisd(0.09 * i, Eigen::Vector3d::UnitY()));
+    for (int f = 0; f < features; ++f) {
+      k.rays.push_back(Eigen::Vector3f(normal(rng), normal(rng), normal(rng) + 4.0f).normalized());
+      k.laplacians.push_back(f % 2 ? 1 : -1);
+    }
+    k.descriptors = randomRows(features);
+    memory.restore(std::move(k));
+  }
+}
+
 }  // namespace microsnap::app

@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "graph/view_graph.h"
+#include "place/keyframe_memory.h"
 
 namespace microsnap::app {
 
@@ -17,5 +18,11 @@ namespace microsnap::app {
 // is then merged into its predecessor, so that the graph also holds merged
 // ids and the gaps that erased arcs leave.  Everything comes from `seed`.
 void buildSyntheticMap(graph::ViewGraph& g, int nodes, int arcsPerNode, std::uint64_t seed = 1);
+
+// Fills the empty `memory` with `keyframes` keyframes of `features` random
+// unit rays, Laplacian signs and descriptors each, orientations turning about
+// the vertical, and (words > 0) a vocabulary of that many random centres.
+void buildSyntheticKeyframes(place::KeyframeMemory& memory, int keyframes, int features, int words,
+                             std::uint64_t seed = 1);
 
 }  // namespace microsnap::app

@@ -68,10 +68,12 @@ Commands:
                         vision, seeds 1..N (3): false closures per run as JSON; exit 1
                         on a false closure or a gyro run whose loop never closed;
                         --keep DIR keeps the aliased panoramas there
-  bench map [--nodes N] [--arcs-per-node A] [--repeat R] [--dir DIR]
+  bench map [--nodes N] [--arcs-per-node A] [--keyframes K] [--features F] [--repeat R]
+            [--dir DIR]
                         save and load time of a synthetic map of N nodes (100000) with
-                        about A arcs each (20), median of R runs (3), written in DIR (the
-                        temporary folder), the loaded graph's digest checked; a table
+                        about A arcs each (20) and K keyframes (0) of F features (300)
+                        with a 256-word vocabulary, median of R runs (3), written in DIR
+                        (the temporary folder), the loaded graph's digest checked; a table
   help [params]         this text; with params, the parameters alone
 
 Options of live:
