@@ -123,6 +123,10 @@ struct ViewSnapshot {
   Thumbnails thumbnails;    // shared, see Thumbnails
 
   RouteView route;
+  // Where the view stands in the map: "localized", "relocalizing" or "lost",
+  // and the line the Route panel shows for it.
+  std::string localization = "localized";
+  std::string localizationLine;
   std::optional<ViewTruth> truth;
   std::int64_t closuresAccepted = 0, closuresRejected = 0, closuresImplausible = 0;
 

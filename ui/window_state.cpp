@@ -26,7 +26,8 @@ void routeMembers(std::ostream& out, const ViewSnapshot& s, const UiState& ui) {
       << ", \"route_length_deg\": " << r.length_deg << ", \"route_dyaw_deg\": " << r.dyaw_deg
       << ", \"route_dpitch_deg\": " << r.dpitch_deg
       << ", \"route_across_gap\": " << (r.acrossGap ? "true" : "false")
-      << ", \"route_why\": " << quoted(r.why);
+      << ", \"route_why\": " << quoted(r.why) << ", \"localization\": " << quoted(s.localization)
+      << ", \"localization_line\": " << quoted(s.localizationLine);
   const RouteShown& shown = ui.routeShown;
   if (shown.guidance) {
     out << ", \"route_text\": " << quoted(shown.words.text) << ", \"route_turn\": \""

@@ -22,12 +22,14 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // Tracking is lost on a frame with this many features or more, that the map
-// has this many nodes in view of, re-finding none of them; at once when the
-// frame before re-found kLostAfterFound or more (a view cannot change that
-// much in a frame unless the camera was moved unseen).
+// has this many nodes in view of, re-finding at most kLostFoundAtMost of
+// them (a track or two may continue by chance in a new view); at once when
+// the frame before re-found kLostAfterFound or more (a view cannot change
+// that much in a frame unless the camera was moved unseen).
 constexpr int kLostMinFeatures = 40;
 constexpr int kLostMinInView = 10;
-constexpr int kLostAfterFound = 5;
+constexpr int kLostFoundAtMost = 2;
+constexpr int kLostAfterFound = 10;
 
 std::string fmt(double v) {
   char b[32];
@@ -373,6 +375,23 @@ const char* localizationName(Localization l) {
   return "?";
 }
 
+std::string describe(const LocalizationState& l) {
+  char certainty[32] = "";
+  if (l.last) std::snprintf(certainty, sizeof certainty, "certainty %.2f", l.last->certainty);
+  switch (l.state) {
+    case Localization::Tracking:
+      if (l.relocalizations == 0) return "localized";
+      return std::string("localized (") + certainty + ", relocalized " +
+             std::to_string(l.relocalizations) + (l.relocalizations == 1 ? " time)" : " times)");
+    case Localization::Relocalizing:
+      return "relocalizing: " + l.lostBecause;
+    case Localization::Lost:
+      return std::string("lost: the last answer was unknown (") + certainty + "; " +
+             (l.last ? l.last->why : std::string()) + ")";
+  }
+  return {};
+}
+
 void Pipeline::restoreMap(
     const std::function<void(graph::ViewGraph&, place::KeyframeMemory&)>& load) {
   if (lastFrame_ns_ || memory_.size() != 0) {
@@ -457,7 +476,8 @@ void Pipeline::watchTracking(PipelineFrame& f, const graph::FrameInput& in,
   // A view with features, that the map has nodes in, re-finding none: the
   // orientation is not where the map thinks (the camera was moved without
   // the gyro seeing it, or the view is covered by something new).
-  const bool unfound = r.raw >= kLostMinFeatures && r.inView >= kLostMinInView && found == 0;
+  const bool unfound =
+      r.raw >= kLostMinFeatures && r.inView >= kLostMinInView && found <= kLostFoundAtMost;
   unfound_ = unfound ? unfound_ + 1 : 0;
   const int foundBefore = lastFound_;
   const bool suddenly = unfound && foundBefore >= kLostAfterFound;

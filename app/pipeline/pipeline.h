@@ -112,6 +112,11 @@ struct LocalizationState {
   int relocalizations = 0;        // of them, known: the orientation re-anchored
 };
 
+// The state in words, as the window shows it: "localized (certainty 0.97,
+// relocalized 2 times)", "relocalizing: 40 nodes in view, none re-found",
+// "lost: the last answer was unknown (certainty 0.12)".
+std::string describe(const LocalizationState& l);
+
 struct PipelineFrame {
   graph::FrameIndex index = 0;  // from the timestamps: lost frames leave gaps
   std::int64_t t_ns = 0;

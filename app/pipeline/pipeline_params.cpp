@@ -50,8 +50,8 @@ constexpr std::array kPipelineParams = {
                                   "a relocalization's answer is taken this many frames after "
                                   "its frame"}),
     row<P, &P::lostAfterFrames>({"lostAfterFrames", graph::ParamType::Integer, 1, 10000, "frames",
-                                 "tracking is lost after this many frames re-finding none of "
-                                 "the nodes in view"}),
+                                 "tracking is lost after this many frames re-finding at most 2 "
+                                 "of the nodes in view"}),
     row<P, &P::priorNodes>({"priorNodes", graph::ParamType::Integer, 0, 1e7, "nodes",
                             "benchmarks: random nodes added before the first frame"}),
 };

@@ -103,6 +103,8 @@ void routeOf(const PipelineFrame& f, ui::ViewSnapshot& s) {
   s.route.path = f.route.path;
   s.route.acrossGap = f.routeAcrossGap;
   s.route.why = f.routeWhy;
+  s.localization = localizationName(f.localization.state);
+  s.localizationLine = describe(f.localization);
 }
 
 template <typename T>

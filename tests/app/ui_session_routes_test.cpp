@@ -225,5 +225,48 @@ TEST(UiSession, AFeaturelessViewIsSaidInTheRoute) {
   }
 }
 
+// A kidnap as the window tells it: each frame's snapshot says the
+// pipeline's localization in the words describe() gives, the route says why
+// it is not shown while relocalizing, and the certainty shown is the answer's.
+TEST(UiSession, AKidnapIsToldAsRelocalizingThenLocalizedWithItsCertainty) {
+  UiSource source;
+  source.path = std::string(MICROSNAP_TEST_SCRIPTS) + "/kidnap-short.msnap";
+  Session s(source);
+  std::mutex m;
+  int frames = 0, agreed = 0, relocalizing = 0, relocalizedSaid = 0, routeWhy = 0;
+  s.onFrame = [&](const PipelineFrame& f) {
+    const auto snap = s.slot.latest();
+    if (!snap) return;
+    std::lock_guard lock(m);
+    ++frames;
+    const LocalizationState& l = f.localization;
+    if (snap->localization == localizationName(l.state) && snap->localizationLine == describe(l)) {
+      ++agreed;
+    }
+    if (l.state == Localization::Relocalizing) {
+      ++relocalizing;
+      EXPECT_EQ(snap->localizationLine.rfind("relocalizing: ", 0), 0u) << snap->localizationLine;
+      if (!snap->route.reachable &&
+          snap->route.why.find("not known yet (relocalizing)") != std::string::npos) {
+        ++routeWhy;
+      }
+    }
+    if (l.state == Localization::Tracking && l.relocalizations == 1) {
+      ASSERT_TRUE(l.last);
+      char certainty[64];
+      std::snprintf(certainty, sizeof certainty, "localized (certainty %.2f, relocalized 1 time)",
+                    l.last->certainty);
+      if (snap->localizationLine == certainty) ++relocalizedSaid;
+    }
+  };
+  ASSERT_TRUE(s.waitFinished());
+  std::lock_guard lock(m);
+  EXPECT_GT(frames, 100);
+  EXPECT_EQ(agreed, frames);
+  EXPECT_GE(relocalizing, 2);  // the answer comes relocalizeFrames later
+  EXPECT_EQ(routeWhy, relocalizing);
+  EXPECT_GE(relocalizedSaid, 20);
+}
+
 }  // namespace
 }  // namespace microsnap::app
