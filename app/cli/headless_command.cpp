@@ -41,6 +41,7 @@ int runHeadless(const std::vector<std::string>& args) {
   std::set<std::string> values = uiValues;
   values.insert("record");
   values.insert("save");
+  values.insert("map");
   const Options o("microsnap headless", {args.begin() + 1, args.end()}, values,
                   {"quiet", "ui", "no-ui"});
   if (o.has("record") && o.flag("ui") && !o.flag("no-ui")) {
@@ -49,12 +50,18 @@ int runHeadless(const std::vector<std::string>& args) {
   if (o.has("save") && o.flag("ui") && !o.flag("no-ui")) {
     throw UsageError("microsnap headless: --save keeps the map of a run without the window");
   }
+  if (o.has("map") && o.flag("ui") && !o.flag("no-ui")) {
+    throw UsageError(
+        "microsnap headless: --map starts a run on a saved map without the window (the "
+        "window does not open maps yet)");
+  }
   if (o.flag("ui") && !o.flag("no-ui")) return runHeadlessUi(args[0], windowOptionsFrom(o));
   const std::string savePath = o.text("save", "");
   HeadlessScript script;
   ExperimentSummary summary;
   try {
     script = loadScript(args[0]);
+    if (o.has("map")) script.map = o.text("map", "");  // the script's own `map` line, replaced
     if (o.has("record") && script.moves()) {
       std::cerr << script.path
                 << ": the camera moves ('move'): the recording holds no ground truth "

@@ -6,5 +6,5 @@ add_library(microsnap_simulation STATIC
 set_target_properties(microsnap_simulation PROPERTIES UNITY_BUILD ${MICROSNAP_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
 microsnap_expose(microsnap_simulation app/simulation)
 target_link_libraries(microsnap_simulation
-  PUBLIC microsnap_stream microsnap_pipeline opencv_imgproc opencv_imgcodecs
+  PUBLIC microsnap_stream microsnap_pipeline microsnap_map_file opencv_imgproc opencv_imgcodecs
   PRIVATE microsnap_warnings)

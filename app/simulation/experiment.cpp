@@ -7,6 +7,7 @@
 #include <random>
 #include <sstream>
 
+#include "app/map_file/map_file.h"
 #include "app/report/json.h"
 #include "app/report/statistics.h"
 #include "app/simulation/script_items.h"
@@ -63,6 +64,17 @@ class Experiment {
         processor_(pipelineParamsOf(script), targetPlanOf(script), {},
                    [this](const std::string& w) { warnings_.push_back(w); }) {
     processor_.setFrameHook([this](const Pipeline& p, const PipelineFrame& f) { observe(p, f); });
+    if (!script.map.empty()) {
+      processor_.setStartHook([path = script.map](Pipeline& p) {
+        p.restoreMap([&](graph::ViewGraph& g, place::KeyframeMemory& m) {
+          try {
+            loadMap(path, g, &m);
+          } catch (const MapError& e) {
+            throw std::runtime_error(std::string("map: ") + e.what());
+          }
+        });
+      });
+    }
     scorer_.watch(script.expectations);
   }
 

@@ -121,6 +121,7 @@ void StreamProcessor::onHello(const net::HelloItem& item) {
   try {
     auto pipeline = std::make_unique<Pipeline>(cameraOf(h), params_, originOf(h));
     if (h.radtan) pipeline->setLensDistortion(h.distortion, h.k3);
+    if (startHook_) startHook_(*pipeline);
     pipeline_ = std::move(pipeline);
   } catch (const std::invalid_argument& e) {
     ++counts_.badHellos;  // helloProblem let it through; the stage refused it

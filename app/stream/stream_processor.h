@@ -63,6 +63,9 @@ class StreamProcessor {
   // Called after every processed frame (the window's snapshots, a script's scoring).
   using FrameHook = std::function<void(const Pipeline&, const PipelineFrame&)>;
   void setFrameHook(FrameHook hook) { frameHook_ = std::move(hook); }
+  // Called once a pipeline is made, before its first frame (a saved map to start on).
+  using StartHook = std::function<void(Pipeline&)>;
+  void setStartHook(StartHook hook) { startHook_ = std::move(hook); }
   // A target chosen while the stream runs (a click), replacing the plan; -1 clears it.
   void requestTarget(int node);
   // The last processed frame with its route recomputed for the current target
@@ -91,6 +94,7 @@ class StreamProcessor {
   TargetPlan targets_;
   LineSink frameLine_, warning_;
   FrameHook frameHook_;
+  StartHook startHook_;
   std::unique_ptr<Pipeline> pipeline_;
   std::optional<PipelineFrame> last_;  // the last processed frame (moved in), for reroute()
   std::optional<net::Hello> hello_;
