@@ -124,7 +124,8 @@ TEST(ScriptErrors, MissingArgument) {
   EXPECT_EQ(
       errorOfLine("expect"),
       "scripts/test.msnap:3: expect: expected route_rotation, loop_closed, "
-      "no_false_closures, route_error, orientation_error, gyro_bias, gyro_scale or clock_offset");
+      "no_false_closures, route_error, orientation_error, gyro_bias, gyro_scale, clock_offset or "
+      "relocalized");
   EXPECT_EQ(errorOfLine("expect route_error 3"),
             "scripts/test.msnap:3: expect route_error: expected 'route_error below DEG', got "
             "'route_error 3'");
@@ -263,8 +264,8 @@ TEST(ScriptErrors, MalformedTargetOrExpectKind) {
   EXPECT_EQ(
       errorOfLine("expect closure"),
       "scripts/test.msnap:3: expect: expected route_rotation, loop_closed, "
-      "no_false_closures, route_error, orientation_error, gyro_bias, gyro_scale or clock_offset, "
-      "got 'closure'");
+      "no_false_closures, route_error, orientation_error, gyro_bias, gyro_scale, clock_offset or "
+      "relocalized, got 'closure'");
 }
 
 TEST(ScriptErrors, ParamNameMustBeIdentifierLike) {
