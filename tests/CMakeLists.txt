@@ -108,6 +108,16 @@ add_test(NAME headless.map_that_is_not_a_map_is_named
   COMMAND sh -c "$<TARGET_FILE:microsnap> headless ${CMAKE_CURRENT_SOURCE_DIR}/scripts/second-session.msnap --quiet --map ${CMAKE_CURRENT_SOURCE_DIR}/scripts/second-session.msnap; test $? -eq 2")
 set_tests_properties(headless.map_that_is_not_a_map_is_named PROPERTIES
   PASS_REGULAR_EXPRESSION "second-session.msnap: map: map .[^ ]*second-session.msnap.: file is not a database")
+# replay --save, then replay --map: the second run starts on the first's map
+# and is localized in it; --map of a file that is not a map is refused (exit 2).
+add_test(NAME replay.save_then_continue_on_the_map
+  COMMAND sh -c "rm -f ${CMAKE_CURRENT_BINARY_DIR}/euroc.map && $<TARGET_FILE:microsnap> replay ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_2s --fast --quiet --save ${CMAKE_CURRENT_BINARY_DIR}/euroc.map && $<TARGET_FILE:microsnap> replay ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_2s --fast --quiet --map ${CMAKE_CURRENT_BINARY_DIR}/euroc.map")
+set_tests_properties(replay.save_then_continue_on_the_map PROPERTIES
+  PASS_REGULAR_EXPRESSION "saved the map \\([0-9]+ nodes, [0-9]+ arcs, [1-9][0-9]* keyframes\\).*\"localization\": \"localized\", \"relocalization_answers\": 1, \"relocalizations\": 1,")
+add_test(NAME replay.map_that_is_not_a_map_is_refused
+  COMMAND sh -c "$<TARGET_FILE:microsnap> replay ${PROJECT_SOURCE_DIR}/assets/euroc_v1_01_2s --fast --quiet --map ${PROJECT_SOURCE_DIR}/README.md; test $? -eq 2")
+set_tests_properties(replay.map_that_is_not_a_map_is_refused PROPERTIES
+  PASS_REGULAR_EXPRESSION "error: --map: map '.*README.md': file is not a database")
 # Kidnaps on the mapped pivot: 30 random headings, every one relocalized
 # within 5 degrees, none confidently wrong (exit 1 if one is).
 add_test(NAME bench.relocalize_kidnaps_on_the_pivot

@@ -10,7 +10,7 @@ target_link_libraries(microsnap_options
   PRIVATE CLI11::CLI11 microsnap_warnings)
 
 add_library(microsnap_commands STATIC
-  headless_command.cpp live_command.cpp map_command.cpp page_line.cpp relay_command.cpp
+  headless_command.cpp live_command.cpp map_command.cpp map_options.cpp page_line.cpp relay_command.cpp
   replay_command.cpp
   send_command.cpp
   usage.cpp)

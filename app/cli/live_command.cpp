@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "app/cli/commands.h"
+#include "app/cli/map_options.h"
 #include "app/cli/page_line.h"
 #include "app/cli/stream_options.h"
 #include "app/report/json.h"
@@ -236,8 +237,8 @@ void announceWeb(const net::WebServer& web) {
 int runLive(const std::vector<std::string>& givenArgs) {
   const std::vector<std::string> args = withWebPort(givenArgs);
   std::set<std::string> valueOptions = {
-      "bind",     "port", "accept-from", "key-file",     "record",   "idle",     "queue",
-      "deadline", "web",  "web-bind",    "web-cert-dir", "web-root", "web-token"};
+      "bind", "port",     "accept-from",  "key-file", "record",    "idle", "queue", "deadline",
+      "web",  "web-bind", "web-cert-dir", "web-root", "web-token", "map",  "save"};
   valueOptions.insert(kStreamOptions.begin(), kStreamOptions.end());
   valueOptions.insert(kUiOptionNames.begin(), kUiOptionNames.end());
   const Options o("microsnap live", args, valueOptions,
@@ -304,6 +305,7 @@ int runLive(const std::vector<std::string>& givenArgs) {
                         if (auto page = pageLine(line)) receiver.toPages(std::move(*page));
                       },
       [](const std::string& w) { std::cerr << "warning: " << w << "\n"; });
+  startOnMapFrom(o, processor);
   if (withUi) {
     const std::string name = "live " + receiver.boundEndpoint() +
                              (web ? " and the web page at " + receiver.web()->url() : "");
@@ -350,7 +352,7 @@ int runLive(const std::vector<std::string>& givenArgs) {
     std::cerr << "error: no frame was mapped: " << whyNoFrame(stats, processor.counts()) << "\n";
     return 1;
   }
-  return 0;
+  return saveMapFrom(o, processor, "microsnap live " + receiver.boundEndpoint()) ? 0 : 1;
 }
 
 }  // namespace microsnap::app

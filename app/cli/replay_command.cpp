@@ -11,6 +11,7 @@
 #include <iostream>
 
 #include "app/cli/commands.h"
+#include "app/cli/map_options.h"
 #include "app/cli/stream_options.h"
 #include "app/report/json.h"
 #include "app/simulation/experiment.h"
@@ -48,7 +49,8 @@ int runReplay(const std::vector<std::string>& args) {
     throw UsageError(
         "microsnap replay: expected a recording folder, e.g. assets/euroc_v1_01_excerpt");
   }
-  std::set<std::string> valueOptions = {"speed", "start", "expect", "same-place", "camera"};
+  std::set<std::string> valueOptions = {"speed",  "start", "expect", "same-place",
+                                        "camera", "map",   "save"};
   valueOptions.insert(kStreamOptions.begin(), kStreamOptions.end());
   valueOptions.insert(kUiOptionNames.begin(), kUiOptionNames.end());
   const Options o("microsnap replay", {args.begin() + 1, args.end()}, valueOptions,
@@ -83,6 +85,11 @@ int runReplay(const std::vector<std::string>& args) {
     }
   }
 
+  if (o.flag("ui") && !o.flag("no-ui") && (o.has("map") || o.has("save"))) {
+    throw UsageError(
+        "microsnap replay: --map and --save run without the window (the window does not open "
+        "or save maps yet)");
+  }
   if (o.flag("ui") && !o.flag("no-ui")) {
     if (expected) throw UsageError("microsnap replay: --expect scores a replay without the window");
     UiSource source;
@@ -145,6 +152,7 @@ int runReplay(const std::vector<std::string>& args) {
         if (progress) std::cerr << "\n";
         std::cerr << "warning: " << w << "\n";
       });
+  startOnMapFrom(o, processor);
   // A recording with ground truth: every frame scored as headless scores a script.
   RecordingScore truth(items.recording(), samePlace_deg,
                        expected ? expected->expectations : std::vector<Expectation>{});
@@ -194,7 +202,8 @@ int runReplay(const std::vector<std::string>& args) {
             << ", \"fps\": " << (wall_s > 0 ? processor.counts().frames / wall_s : 0.0) << "}"
             << std::endl;
   const auto& c = processor.counts();
-  return passed && problems == 0 && c.undecodable == 0 && c.rejected == 0 ? 0 : 1;
+  const bool saved = saveMapFrom(o, processor, "microsnap replay " + items.recording().root());
+  return passed && saved && problems == 0 && c.undecodable == 0 && c.rejected == 0 ? 0 : 1;
 }
 
 }  // namespace microsnap::app

@@ -1,6 +1,7 @@
 #include "app/cli/usage.h"
 
 #include "app/cli/commands.h"
+#include "app/cli/map_options.h"
 #include "app/cli/stream_options.h"
 #include "app/pipeline/pipeline.h"
 
@@ -18,12 +19,14 @@ Commands:
                         the route to a target as the camera turns, the loop closing
   demo features         U-SURF on views of the bundled panorama:
                         features and time per view, annotated PNG
-  headless SCRIPT [--quiet] [--record DIR] [--save MAP]
+  headless SCRIPT [--quiet] [--record DIR] [--save MAP] [--map MAP]
                         a scripted experiment (docs/HEADLESS.md): JSON per frame and a
                         summary; exit 0 expectations hold, 1 one failed, 2 bad script;
                         --record writes the stream to DIR as a recording with the virtual
                         camera's truth as its ground truth (replay it with --expect);
-                        --save keeps the map in the SQLite file MAP (docs/MAP_FILE.md)
+                        --save keeps the map in the SQLite file MAP (docs/MAP_FILE.md);
+                        --map starts on a saved map, relocalized first
+                        (docs/RELOCALIZATION.md)
   live [--port P] [--web [PORT]] [--record DIR] [--target AZ,EL] ...
                         receive a microsnap-send stream over UDP (and with --web a
                         phone's browser over HTTPS) and map it live: JSON per frame
@@ -74,6 +77,13 @@ Commands:
                         about A arcs each (20) and K keyframes (0) of F features (300)
                         with a 256-word vocabulary, median of R runs (3), written in DIR
                         (the temporary folder), the loaded graph's digest checked; a table
+  bench relocalize [--script S] [--trials N] [--keyframes K] [--pitch DEG] [--seed N]
+                        kidnap trials: the script (the pivot) maps its panorama, then
+                        the camera is put down at N random headings (100) and pitches
+                        within DEG (10) of the script's, and each view is localized
+                        against the keyframes (padded to K with another panorama's
+                        views): correct within 5 deg, confidently wrong, unknown, and
+                        the query's time, as JSON; exit 1 on a confidently wrong answer
   help [params]         this text; with params, the parameters alone
 
 Options of live:
@@ -121,7 +131,7 @@ Options of replay:
   --progress, --no-progress   the progress bar (default: when stderr is a terminal)
   --quiet               the summary only
 Options of live and replay:
-%STREAM%Options of headless, live and replay: the window
+%STREAM%%MAP%Options of headless, live and replay: the window
   --ui                  open the window (camera, graph, route, stats, source, settings);
                         in it, click a node to route to it, R records, F1 helps
   --no-ui               no window (the default)
@@ -155,6 +165,8 @@ std::string usage(bool parameters) {
   std::string u = kCommands;
   const std::string mark = "%STREAM%";
   u.replace(u.find(mark), mark.size(), kStreamOptionsHelp);
+  const std::string maps = "%MAP%";
+  u.replace(u.find(maps), maps.size(), kMapOptionsHelp);
   const std::string usurf = "%USURF%";
   u.replace(u.find(usurf), usurf.size(), usurfOptionsHelp());
   if (parameters) u += kParameters + parametersHelp();

@@ -240,9 +240,12 @@ std::string StreamProcessor::summaryMembers() const {
     if (pipeline_->clockOffset()) {
       clockOffsetMember(o, *pipeline_->clockOffset(), pipeline_->clockShift_ms());
     }
+    const LocalizationState& l = pipeline_->localization();
     o << ", \"nodes\": " << g.liveNodeCount() << ", \"arcs\": " << g.arcCount()
-      << ", \"target\": " << pipeline_->target() << ", \"graph_digest\": \"" << graphDigest(g)
-      << "\"";
+      << ", \"keyframes\": " << pipeline_->keyframes().size() << ", \"localization\": \""
+      << localizationName(l.state) << "\", \"relocalization_answers\": " << l.queries
+      << ", \"relocalizations\": " << l.relocalizations << ", \"target\": " << pipeline_->target()
+      << ", \"graph_digest\": \"" << graphDigest(g) << "\"";
   } else {
     o << ", \"camera\": null, \"nodes\": 0, \"arcs\": 0";
   }
