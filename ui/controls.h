@@ -25,6 +25,7 @@ struct Controls {
   // Seek to frame index round(seekTo * frames) of the source; -1 none.
   std::atomic<double> seekTo{-1};
   std::atomic<bool> record{false};    // the user wants the stream recorded
+  std::atomic<bool> saveMap{false};   // the user wants the map saved (taken by processing)
 
   // Another source (a recording folder or a script file) to open.
   void postOpen(std::string path) {

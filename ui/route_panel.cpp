@@ -59,11 +59,11 @@ void routePanel(const ViewSnapshot& s, UiState& ui) {
   ImGui::Begin("Route");
   const RouteView& r = s.route;
   ui.routeShown = {};
-  if (s.localization == "localized") {
-    ImGui::TextColored(ImVec4(0.45f, 0.9f, 0.45f, 1), "%s", s.localizationLine.c_str());
-  } else {
-    ImGui::TextColored(ImVec4(1, 0.78f, 0.16f, 1), "%s", s.localizationLine.c_str());
-  }
+  // Where the view stands in the map, wrapped: the reason a camera is lost is long.
+  ImGui::PushStyleColor(ImGuiCol_Text, s.localization == "localized" ? ImVec4(0.45f, 0.9f, 0.45f, 1)
+                                                                     : ImVec4(1, 0.78f, 0.16f, 1));
+  ImGui::TextWrapped("%s", s.localizationLine.c_str());
+  ImGui::PopStyleColor();
   if (!r.targetSet) {
     ImGui::TextWrapped("No target: click a node in the Graph panel.");
   } else if (!r.reachable) {

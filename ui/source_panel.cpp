@@ -81,6 +81,8 @@ void openControls(Controls& c, UiState& ui) {
 void recordControls(Controls& c, const Controls::Status& st) {
   ImGui::BeginDisabled(!st.canRecord && !st.recording);
   if (ImGui::Button(st.recording ? "Stop recording (R)" : "Record (R)")) c.record = !st.recording;
+  ImGui::SameLine();
+  if (ImGui::Button("Save map (M)")) c.saveMap = true;
   ImGui::EndDisabled();
   if (st.recording) {
     ImGui::SameLine();

@@ -37,7 +37,8 @@ void helpOverlay(UiState& ui) {
   ImGui::Separator();
   ImGui::BulletText("Graph: drag to pan, mouse wheel to zoom, click a node to route to it");
   ImGui::BulletText(
-      "Space: play / pause    .: one frame    R: record    F1: this help    F12: screenshot    "
+      "Space: play / pause    .: one frame    R: record    M: save the map    F1: this help    "
+      "F12: screenshot    "
       "Esc: quit");
   ImGui::BulletText("Source: drag the frame slider to seek; open a recording or a script");
   ImGui::BulletText(
@@ -72,6 +73,9 @@ void handleKeys(Controls& controls, UiState& ui, bool& done) {
   if (ImGui::IsKeyPressed(GLFW_KEY_R) && !typing) {
     const Controls::Status st = controls.status();
     if (st.canRecord || st.recording) controls.record = !st.recording;
+  }
+  if (ImGui::IsKeyPressed(GLFW_KEY_M) && !typing && controls.status().canRecord) {
+    controls.saveMap = true;
   }
   if (ImGui::IsKeyPressed(GLFW_KEY_PERIOD) && !typing) {
     controls.paused = true;

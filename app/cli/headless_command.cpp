@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "app/cli/commands.h"
+#include "app/cli/map_options.h"
 #include "app/cli/stream_options.h"
 #include "app/map_file/map_file.h"
 #include "app/simulation/experiment.h"
@@ -14,7 +15,8 @@ namespace microsnap::app {
 
 namespace {
 
-int runHeadlessUi(const std::string& path, const ui::WindowOptions& window) {
+int runHeadlessUi(const std::string& path, const ui::WindowOptions& window,
+                  const std::string& map = {}) {
   try {
     pipelineParamsOf(loadScript(path));  // a bad script exits 2 before the window opens
   } catch (const ScriptError& e) {
@@ -23,6 +25,7 @@ int runHeadlessUi(const std::string& path, const ui::WindowOptions& window) {
   }
   UiSource source;
   source.path = path;  // the script brings its parameters and first target
+  source.map = map;    // --map, else the script's own `map` line
   return runWithUi(source, window);
 }
 
@@ -48,14 +51,13 @@ int runHeadless(const std::vector<std::string>& args) {
     throw UsageError("microsnap headless: --record writes a run without the window");
   }
   if (o.has("save") && o.flag("ui") && !o.flag("no-ui")) {
-    throw UsageError("microsnap headless: --save keeps the map of a run without the window");
-  }
-  if (o.has("map") && o.flag("ui") && !o.flag("no-ui")) {
     throw UsageError(
-        "microsnap headless: --map starts a run on a saved map without the window (the "
-        "window does not open maps yet)");
+        "microsnap headless: --save keeps the map of a run without the window (in the window: "
+        "Save map, M)");
   }
-  if (o.flag("ui") && !o.flag("no-ui")) return runHeadlessUi(args[0], windowOptionsFrom(o));
+  if (o.flag("ui") && !o.flag("no-ui")) {
+    return runHeadlessUi(args[0], windowOptionsFrom(o), checkedMapFrom(o));
+  }
   const std::string savePath = o.text("save", "");
   HeadlessScript script;
   ExperimentSummary summary;

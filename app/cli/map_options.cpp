@@ -6,8 +6,8 @@
 
 namespace microsnap::app {
 
-void startOnMapFrom(const Options& o, StreamProcessor& p) {
-  if (!o.has("map")) return;
+std::string checkedMapFrom(const Options& o) {
+  if (!o.has("map")) return {};
   const std::string path = o.text("map", "");
   // The meta is read now, so that a file that is not a map (or of another
   // version) is refused before the stream starts; its rows are read, and
@@ -22,6 +22,12 @@ void startOnMapFrom(const Options& o, StreamProcessor& p) {
   } catch (const MapError& e) {
     throw UsageError(std::string("--map: ") + e.what());
   }
+  return path;
+}
+
+void startOnMapFrom(const Options& o, StreamProcessor& p) {
+  const std::string path = checkedMapFrom(o);
+  if (path.empty()) return;
   p.setStartHook([path](Pipeline& pipeline) {
     pipeline.restoreMap([&](graph::ViewGraph& g, place::KeyframeMemory& m) {
       try {

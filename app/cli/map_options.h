@@ -16,8 +16,10 @@ inline const char* const kMapOptionsHelp =
   --save MAP            keep the map (graph and keyframes) in MAP when the stream ends
 )";
 
-// Checks --map's file is a map of this version (a UsageError naming it
-// otherwise) and makes `p` start on it.  No --map: nothing.
+// --map's file, checked to be a map of this version (a UsageError naming it
+// otherwise); empty without --map.
+std::string checkedMapFrom(const Options& o);
+// Checks --map's file (above) and makes `p` start on it.  No --map: nothing.
 void startOnMapFrom(const Options& o, StreamProcessor& p);
 // With --save, writes the map `p` leaves (made by `source`); prints what was
 // saved, or why it could not be, on stderr.  False when it could not be.

@@ -85,10 +85,10 @@ int runReplay(const std::vector<std::string>& args) {
     }
   }
 
-  if (o.flag("ui") && !o.flag("no-ui") && (o.has("map") || o.has("save"))) {
+  if (o.flag("ui") && !o.flag("no-ui") && o.has("save")) {
     throw UsageError(
-        "microsnap replay: --map and --save run without the window (the window does not open "
-        "or save maps yet)");
+        "microsnap replay: --save keeps the map of a replay without the window (in the window: "
+        "Save map, M)");
   }
   if (o.flag("ui") && !o.flag("no-ui")) {
     if (expected) throw UsageError("microsnap replay: --expect scores a replay without the window");
@@ -96,6 +96,7 @@ int runReplay(const std::vector<std::string>& args) {
     source.cameraFile = o.text("camera", "");
     source.withoutGyro = noGyro;
     source.path = args[0];
+    source.map = checkedMapFrom(o);
     source.params = params;
     source.targets = target;
     source.speed = speed;

@@ -38,6 +38,7 @@ class ScriptItems : public ItemSource {
   [[nodiscard]] std::vector<std::string> status() const override;
   [[nodiscard]] std::optional<PipelineParams> params() const override;
   [[nodiscard]] std::optional<TargetPlan> targets() const override;
+  [[nodiscard]] std::string map() const override { return script().map; }
   [[nodiscard]] std::optional<FrameTruth> truthAt(std::int64_t capture_ns) const override;
 
   [[nodiscard]] const HeadlessScript& script() const { return world_.script(); }

@@ -59,6 +59,8 @@ class ItemSource {
   // script's); nullopt: the command line's.
   [[nodiscard]] virtual std::optional<PipelineParams> params() const { return std::nullopt; }
   [[nodiscard]] virtual std::optional<TargetPlan> targets() const { return std::nullopt; }
+  // The saved map the source starts on (a script's `map` line); empty: none.
+  [[nodiscard]] virtual std::string map() const { return {}; }
   // The truth at the frame captured at `capture_ns`: a script's; nullopt for
   // a recording (its true motion is not known).
   [[nodiscard]] virtual std::optional<FrameTruth> truthAt(std::int64_t capture_ns) const {

@@ -10,6 +10,7 @@
 #include <stop_token>
 #include <thread>
 
+#include "app/map_file/map_file.h"
 #include "app/simulation/experiment.h"
 #include "app/stream/pacer.h"
 #include "app/stream/queue_items.h"
@@ -72,6 +73,7 @@ class Session {
     bool ended = false;
     while (!c_.quit && !(stop_ && *stop_)) {
       recording_.poll(*processor_);
+      if (c_.saveMap.exchange(false)) saveMapNow();
       if (std::string path; c_.takeOpen(path)) {
         try {
           if (!items_->canRewind()) {
@@ -106,7 +108,7 @@ class Session {
         if (catchingUp) pacer_->resync();
         if (!catchingUp && !pacer_->waitFor(items_->secondsOf(f->capture_ns), [&] {
               return c_.quit || c_.sourceRequest() || recording_.changeWanted() ||
-                     c_.targetRequested() || (stop_ && *stop_);
+                     c_.targetRequested() || c_.saveMap || (stop_ && *stop_);
             })) {
           continue;  // quit, or a request to take first; the frame waits
         }
@@ -123,6 +125,35 @@ class Session {
   }
 
  private:
+  // The Save map button: the map so far (graph and keyframes) into a new
+  // microsnap-map-YYYYMMDD-HHMMSS.map in the working folder, said in the
+  // Source panel.
+  void saveMapNow() {
+    const Pipeline* p = processor_->pipeline();
+    if (!p) {
+      recording_.say("no map to save yet: no frame has been mapped", true);
+      return;
+    }
+    const std::time_t now = std::time(nullptr);
+    std::tm tm{};
+    localtime_r(&now, &tm);
+    char name[64];
+    std::strftime(name, sizeof name, "microsnap-map-%Y%m%d-%H%M%S.map", &tm);
+    const graph::ViewGraph& g = p->stage().graph();
+    MapInfo info;
+    info.source = "the microsnap window";
+    info.params = p->stage().params().toString();
+    try {
+      app::saveMap(g, &p->keyframes(), name, info);
+      recording_.say("saved the map (" + std::to_string(g.liveNodeCount()) + " nodes, " +
+                         std::to_string(p->keyframes().size()) + " keyframes) to " + name +
+                         "; continue on it with --map " + name,
+                     false);
+    } catch (const MapError& e) {
+      recording_.say(e.what(), true);
+    }
+  }
+
   void open(const std::string& path, bool first) {
     // Throws before anything changes: a bad path leaves the current source playing.
     // The command line's camera file and --no-gyro are for the source it named.
@@ -181,6 +212,12 @@ class Session {
         params_, targets_, StreamProcessor::LineSink{},
         [this](const std::string& w) { recording_.say(w, true); });
     processor_ = ownedProcessor_.get();
+    const std::string map = !initial_.map.empty() ? initial_.map : items_->map();
+    if (!map.empty()) {
+      processor_->setStartHook([map](Pipeline& p) {
+        p.restoreMap([&](graph::ViewGraph& g, place::KeyframeMemory& m) { loadMap(map, g, &m); });
+      });
+    }
     restart();
   }
 

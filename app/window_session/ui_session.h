@@ -27,6 +27,9 @@ struct UiSource {
   std::string cameraFile;  // a recording's camera from this file (replay --camera), not its own
   bool withoutGyro = false;  // a recording without its gyro (replay --no-gyro)
   std::string recordFolder;  // where the Record button's recordings go; empty: the working folder
+  // A saved map the source starts on (--map; else a script's own `map` line),
+  // again after every seek back (the map is rebuilt from the source's start).
+  std::string map;
 };
 
 // The one way a window's processing runs: `session` on a std::jthread, the

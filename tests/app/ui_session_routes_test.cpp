@@ -11,12 +11,14 @@
 #include <thread>
 #include <vector>
 
+#include "app/map_file/map_file.h"
 #include "app/simulation/experiment.h"
 #include "app/simulation/script_items.h"
 #include "app/simulation/scripted_camera.h"
 #include "app/stream/stream_processor.h"
 #include "app/window_session/ui_session.h"
 #include "net/handoff_queue.h"
+#include "test_files.h"
 #include "ui_session_test_support.h"
 
 namespace microsnap::app {
@@ -266,6 +268,40 @@ TEST(UiSession, AKidnapIsToldAsRelocalizingThenLocalizedWithItsCertainty) {
   EXPECT_GE(relocalizing, 2);  // the answer comes relocalizeFrames later
   EXPECT_EQ(routeWhy, relocalizing);
   EXPECT_GE(relocalizedSaid, 20);
+}
+
+// The window's Save map (M): the map so far, graph and keyframes, into a new
+// microsnap-map-*.map in the working folder, said in the Source panel's
+// status; read back, it is the graph the session had.
+TEST(UiSession, SaveMapKeepsTheMapAndSaysWhere) {
+  test::TempDir dir;
+  const fs::path before = fs::current_path();
+  fs::current_path(dir.path());
+  UiSource source;
+  source.path = kScript;
+  Session s(source, /*paused=*/true);
+  s.controls.steps = 20;
+  ASSERT_TRUE(s.waitUntil([&] { return s.frames().size() >= 20; }));
+  s.controls.saveMap = true;
+  ASSERT_TRUE(s.waitUntil([&] {
+    return s.controls.status().message.rfind("saved the map", 0) == 0;
+  })) << s.controls.status().message;
+  const std::string said = s.controls.status().message;
+  const std::string digest = s.frames().back().digest;
+  s.controls.quit = true;
+  ASSERT_TRUE(s.waitFinished());
+  std::vector<fs::path> maps;
+  for (const auto& e : fs::directory_iterator(dir.path())) maps.push_back(e.path());
+  fs::current_path(before);
+  ASSERT_EQ(maps.size(), 1u);
+  EXPECT_EQ(maps[0].filename().string().rfind("microsnap-map-", 0), 0u);
+  EXPECT_NE(said.find(" to " + maps[0].filename().string()), std::string::npos) << said;
+  EXPECT_NE(said.find("continue on it with --map"), std::string::npos) << said;
+  graph::ViewGraph g;
+  place::KeyframeMemory m;
+  loadMap(maps[0].string(), g, &m);
+  EXPECT_EQ(graphDigest(g), digest);
+  EXPECT_NE(said.find(std::to_string(m.size()) + " keyframes"), std::string::npos) << said;
 }
 
 }  // namespace
