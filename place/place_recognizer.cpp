@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <numeric>
 #include <opencv2/features2d.hpp>
 
@@ -95,6 +96,14 @@ PlaceCandidate verify(const KeyframeMemory& memory, int index, double similarity
   if (!fit.ok) return c;
   c.inliers = fit.inliers;
   c.cameraToWorld = (kf.cameraToWorld * fit.previousFromCurrent).normalized();
+  const double tolerance = p.inlier_deg / kDegPerRad;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const Eigen::Vector3d moved = fit.previousFromCurrent * queryRays[i];
+    if (std::atan2(kfRays[i].cross(moved).norm(), kfRays[i].dot(moved)) <= tolerance) {
+      c.inlierFeatures.push_back(pairs[i].first);
+    }
+  }
+  std::sort(c.inlierFeatures.begin(), c.inlierFeatures.end());
   // Seed 000's offset along the image's y axis, on the rays (y / z at fx).
   double offset = 0;
   for (std::size_t i = 0; i < kfRays.size(); ++i) {
@@ -131,30 +140,49 @@ PlaceEstimate recognize(const KeyframeMemory& memory, const Keyframe& query, dou
   for (const auto& [i, s] : shortlist(memory, query, p)) {
     out.candidates.push_back(verify(memory, i, s, query, fx, p));
   }
-  // The answer the most inliers support; ties to the smaller y offset (seed 000).
-  const PlaceCandidate* best = nullptr;
+  // Answers: the verified keyframes grouped by the orientation they give,
+  // each group led by its keyframe with the most inliers (ties to the smaller
+  // y offset: seed 000), its support the query features that fit in any.
+  std::vector<const PlaceCandidate*> verified;
   for (const PlaceCandidate& c : out.candidates) {
-    if (c.inliers == 0) continue;
-    if (!best || c.inliers > best->inliers ||
-        (c.inliers == best->inliers && c.meanOffsetY_px < best->meanOffsetY_px)) {
-      best = &c;
-    }
+    if (c.inliers > 0) verified.push_back(&c);
   }
-  if (!best) {
+  std::sort(verified.begin(), verified.end(), [](const PlaceCandidate* a, const PlaceCandidate* b) {
+    if (a->inliers != b->inliers) return a->inliers > b->inliers;
+    return a->meanOffsetY_px < b->meanOffsetY_px;
+  });
+  if (verified.empty()) {
     out.why = "no keyframe of " + std::to_string(out.candidates.size()) + " verified had " +
               std::to_string(p.minInliers) + " inliers";
     return out;
   }
-  out.cameraToWorld = best->cameraToWorld;
-  out.keyframe = best->keyframe;
-  out.inliers = best->inliers;
-  for (const PlaceCandidate& c : out.candidates) {
-    if (c.inliers == 0) continue;
-    if (angleBetween_deg(c.cameraToWorld, best->cameraToWorld) <= p.agree_deg) {
-      ++out.supporting;
-    } else {
-      out.rivalInliers = std::max(out.rivalInliers, c.inliers);
-    }
+  struct Answer {
+    const PlaceCandidate* lead;
+    std::vector<int> features;
+    int keyframes = 0;
+  };
+  std::vector<Answer> answers;
+  for (const PlaceCandidate* c : verified) {
+    auto it = std::find_if(answers.begin(), answers.end(), [&](const Answer& a) {
+      return angleBetween_deg(c->cameraToWorld, a.lead->cameraToWorld) <= p.agree_deg;
+    });
+    if (it == answers.end()) it = answers.insert(answers.end(), Answer{c, {}, 0});
+    std::vector<int> merged;
+    std::set_union(it->features.begin(), it->features.end(), c->inlierFeatures.begin(),
+                   c->inlierFeatures.end(), std::back_inserter(merged));
+    it->features = std::move(merged);
+    ++it->keyframes;
+  }
+  const auto best = std::max_element(
+      answers.begin(), answers.end(),
+      [](const Answer& a, const Answer& b) { return a.features.size() < b.features.size(); });
+  out.cameraToWorld = best->lead->cameraToWorld;
+  out.keyframe = best->lead->keyframe;
+  out.inliers = static_cast<int>(best->features.size());
+  out.supporting = best->keyframes;
+  for (auto a = answers.begin(); a != answers.end(); ++a) {
+    if (a != best)
+      out.rivalInliers = std::max(out.rivalInliers, static_cast<int>(a->features.size()));
   }
   const double uncontested = 1.0 - static_cast<double>(out.rivalInliers) / out.inliers;
   const double support =

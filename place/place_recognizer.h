@@ -4,8 +4,10 @@
 // (each the other's nearest, clearly nearer than the second: spatially
 // consistent pairs), then the rotation that aligns the matched rays fitted by
 // RANSAC.  A verified keyframe gives the frame's orientation in the map's
-// frame: its own orientation times that rotation.  The answer is the one the
-// most inliers support; its certainty falls as a rival answer (another
+// frame: its own orientation times that rotation.  Keyframes whose answers
+// agree support one answer with the query features that fit in any of them
+// (a view split across two keyframes counts whole); the answer is the one
+// the most features support.  Its certainty falls as a rival answer (another
 // orientation, an aliased place) comes near its support, and as its support
 // is small, and below a threshold the answer is "unknown".
 // Deterministic; no threads (relocalizer.h runs it on one).
@@ -32,7 +34,7 @@ struct PlaceRecognitionParams {
   // Below: "unknown".  Seed 002 used 0.2 on its own certainty; on this one,
   // kidnaps on a panorama with a 90-degree stretch copied (bench relocalize
   // on assets/scripts/aliased.msnap) gave 40 confident wrong answers of 200
-  // at 0.2 and 14 at 0.5, while on the unaliased pivot and handheld maps
+  // at 0.2 and 15 at 0.5, while on the unaliased pivot and handheld maps
   // 0.5 costs 1 to 2 of 100 correct answers (docs/RELOCALIZATION.md).
   double certaintyThreshold = 0.5;
 };
@@ -44,6 +46,7 @@ struct PlaceCandidate {
   double meanOffsetY_px = 0;  // seed 000's second criterion: the matched features' mean
                               // |y| offset, at the camera's focal length
   Eigen::Quaterniond cameraToWorld = Eigen::Quaterniond::Identity();
+  std::vector<int> inlierFeatures;  // the query's features that fit, ascending
 };
 
 struct PlaceEstimate {
@@ -51,8 +54,10 @@ struct PlaceEstimate {
   Eigen::Quaterniond cameraToWorld = Eigen::Quaterniond::Identity();
   double certainty = 0;  // [0, 1]
   int keyframe = -1;     // the answer's keyframe with the most inliers
+  // The query's features that fit the answer in any keyframe that supports
+  // it, and the most that fit one rival answer in its keyframes.
   int inliers = 0;
-  int rivalInliers = 0;                    // the best of the answers that disagree with it
+  int rivalInliers = 0;
   int supporting = 0;                      // the keyframes that agree with it
   std::vector<PlaceCandidate> candidates;  // in the order verified
   std::string why;                         // when not known
