@@ -73,7 +73,7 @@ Vocabulary Vocabulary::train(const std::vector<cv::Mat>& documents, int words, s
   const cv::RNG saved = rng;
   rng.state = seed ? seed : 1;
   cv::kmeans(sample, words, labels,
-             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 1e-4), 1,
+             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kTrainingIterations, 1e-4), 1,
              cv::KMEANS_PP_CENTERS, centres);
   rng = saved;
   // idf from the documents: log(N / documents holding the word), 0 for a

@@ -16,8 +16,13 @@ namespace microsnap::place {
 using BowVector = std::vector<std::pair<int, float>>;
 
 inline constexpr int kMaxWords = 65536;
-// k-means is trained on at most this many descriptors (a spread sample).
-inline constexpr int kMaxTrainingDescriptors = 20000;
+// k-means is trained on at most this many descriptors (a spread sample),
+// for at most kTrainingIterations rounds: training runs on the processing
+// thread when the memory first has enough keyframes, and 24 keyframes' 7200
+// descriptors for 20 rounds held it 1 to 2 s; this many, for this few, a
+// fifth of that.
+inline constexpr int kMaxTrainingDescriptors = 4000;
+inline constexpr int kTrainingIterations = 10;
 
 class Vocabulary {
  public:
