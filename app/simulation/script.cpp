@@ -275,21 +275,22 @@ class Parser {
                           (knownInLowercase ? " (keywords are lowercase)" : ""));
   }
 
+  // A file a line names: relative to the script, not to wherever the runner
+  // was started from.
+  [[nodiscard]] std::string besideScript(const std::string& path) const {
+    const std::filesystem::path p(path);
+    return p.is_absolute() ? p.string()
+                           : (std::filesystem::path(script_.path).parent_path() / p).string();
+  }
+
   void panorama(Line& line) {
     line.expectArgs(1, "1 argument (the panorama's path)");
-    const std::filesystem::path p(line.arg(0));
-    // Relative to the script, not to wherever the runner was started from.
-    script_.panorama = p.is_absolute()
-                           ? p.string()
-                           : (std::filesystem::path(script_.path).parent_path() / p).string();
+    script_.panorama = besideScript(line.arg(0));
   }
 
   void map(Line& line) {
     line.expectArgs(1, "1 argument (the saved map's path)");
-    const std::filesystem::path p(line.arg(0));
-    script_.map = p.is_absolute()
-                      ? p.string()
-                      : (std::filesystem::path(script_.path).parent_path() / p).string();
+    script_.map = besideScript(line.arg(0));
   }
 
   // kidnap T, or kidnap T to YAW PITCH [ROLL]; in time order.
