@@ -7,6 +7,7 @@ add_library(microsnap_graph STATIC
   orientation_tracker.cpp
   param_table.cpp
   route.cpp
+  route_tree.cpp
   view_graph.cpp
   vision_rotation.cpp rotation_fusion.cpp clock_offset.cpp)
 microsnap_expose(microsnap_graph graph)

@@ -120,6 +120,10 @@ class MicrosnapshotStage {
   FrameReport process(const FrameInput& frame);
 
   [[nodiscard]] const ViewGraph& graph() const { return graph_; }
+  // The graph's arc log (ViewGraph::takeArcChanges), for a route kept up to
+  // date rather than searched each frame (graph/route_tree.h).
+  void logArcChanges(bool on) { graph_.logArcChanges(on); }
+  ViewGraph::ArcChanges takeArcChanges() { return graph_.takeArcChanges(); }
   [[nodiscard]] const MicrosnapshotParams& params() const { return params_; }
   // New parameters from the next frame on (the window's Settings).  The seed
   // stays: the random choices already made keep their sequence.

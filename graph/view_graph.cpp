@@ -60,7 +60,26 @@ std::optional<Arc> ViewGraph::findArc(Node from, Node to) const {
   return std::nullopt;
 }
 
+void ViewGraph::logArcChanges(bool on) {
+  logging_ = on;
+  if (!on) log_ = {};
+}
+
+ViewGraph::ArcChanges ViewGraph::takeArcChanges() {
+  return std::exchange(log_, {});
+}
+
+void ViewGraph::logArc(Arc a) {
+  if (!logging_ || log_.everything) return;
+  if (log_.arcs.size() > 2 * static_cast<std::size_t>(arcs_) + 1024) {
+    log_ = {{}, true};
+    return;
+  }
+  log_.arcs.emplace_back(id(g_.source(a)), id(g_.target(a)));
+}
+
 void ViewGraph::setArc(Arc a, const Rotation2& value) {
+  logArc(a);
   arcMaps_->rotation[a] = value;
   arcMaps_->length[a] = value.length_deg();
   tightenHeuristicScale(a);
@@ -115,7 +134,10 @@ bool ViewGraph::merge(Node keep, Node gone) {
     erased.push_back(a);
     erased.push_back(*findArc(k, gone));
   }
-  for (const Arc a : erased) g_.erase(a);
+  for (const Arc a : erased) {
+    logArc(a);
+    g_.erase(a);
+  }
   arcs_ -= static_cast<int>(erased.size());
   for (const Moved& m : moved) connect(keep, m.to, m.value, m.count);
   nodeMaps_->directionSum[keep] += nodeMaps_->directionSum[gone];
@@ -195,6 +217,7 @@ void ViewGraph::restore(const std::vector<NodeState>& nodes, const ArcStates& ar
     }
   }
   arcs_ = a;
+  if (logging_) log_ = {{}, true};
 }
 
 int ViewGraph::representative(int id) const {

@@ -11,6 +11,7 @@
 #include <memory>
 #include <opencv2/core/matx.hpp>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "features/camera_model.h"
@@ -99,6 +100,19 @@ class ViewGraph {
   // nodes; the states' bounds, each arc's reverse and no second arc between
   // two nodes are the caller's to check (app/map_file/ checks every row).
   void restore(const std::vector<NodeState>& nodes, const ArcStates& arcs);
+  // Arcs whose value changed, that appeared or that went since the last
+  // take, for a reader that keeps something computed from the arc lengths up
+  // to date (graph/route_tree.h).  Each is (source id, target id): ids of
+  // nodes are never reused, where LEMON reuses an erased arc's.  Nothing is
+  // logged until logArcChanges(true).  `everything` says the log cannot tell
+  // (restore(), or a log that grew past every arc twice without a take).
+  struct ArcChanges {
+    std::vector<std::pair<int, int>> arcs;
+    bool everything = false;
+  };
+  void logArcChanges(bool on);
+  ArcChanges takeArcChanges();
+
   // The A* bound's scale as it was saved (restoring arcs only tightens it).
   void restoreHeuristicScale(double scale) { heuristicScale_ = scale; }
 
@@ -137,6 +151,7 @@ class ViewGraph {
 
  private:
   void setArc(Arc a, const Rotation2& value);
+  void logArc(Arc a);
   void tightenHeuristicScale(Arc a);
 
   Digraph g_;
@@ -175,6 +190,8 @@ class ViewGraph {
   int arcs_ = 0;
   int mergedNodes_ = 0;
   double heuristicScale_ = 1.0;
+  bool logging_ = false;
+  ArcChanges log_;
 };
 
 }  // namespace microsnap::graph
