@@ -56,6 +56,14 @@ void SearchState::begin(std::size_t nodes) {
   }
 }
 
+void BiSearchState::begin(std::size_t nodes) {
+  if (labels_.size() < nodes) labels_.resize(nodes, Label{{0.0, 0.0}, {-1, -1}, 0, {false, false}});
+  if (++query_ == 0) {
+    for (Label& l : labels_) l.stamp = 0;
+    query_ = 1;
+  }
+}
+
 Route RoutePlanner::find(const ViewGraph& graph, const std::vector<RouteSource>& sources,
                          Node target, RouteAlgorithm algorithm) {
   if (target == lemon::INVALID) return noTarget();
@@ -64,8 +72,18 @@ Route RoutePlanner::find(const ViewGraph& graph, const std::vector<RouteSource>&
   const BearingDegMap bearing(graph.bearingMap());
   const RouteMaps maps(graph.digraph(), graph.lengthMap(), graph.rotationMap(), bearing,
                        graph.heuristicScale());
-  Route r = algorithm == RouteAlgorithm::Dijkstra ? dijkstra(graph, offsets, target)
-                                                  : aStar(maps, offsets, target, state_);
+  Route r;
+  switch (algorithm) {
+    case RouteAlgorithm::Dijkstra:
+      r = dijkstra(graph, offsets, target);
+      break;
+    case RouteAlgorithm::AStar:
+      r = aStar(maps, offsets, target, state_);
+      break;
+    case RouteAlgorithm::Bidirectional:
+      r = bidirectionalAStar(maps, offsets, target, biState_);
+      break;
+  }
   if (!r.reachable) r.why = Route::Unreachable::NotJoined;
   return r;
 }
@@ -99,14 +117,18 @@ RouteSnapshot::RouteSnapshot(const ViewGraph& graph)
 }
 
 Route RoutePlanner::find(const RouteSnapshot& snapshot, const std::vector<RouteSource>& sources,
-                         int targetId) {
+                         int targetId, RouteAlgorithm algorithm) {
   if (targetId < 0 || targetId >= snapshot.nodeCount()) return noTarget();
   SourceOffsets offsets = offsetsById(sources);
   std::erase_if(offsets, [&](const auto& s) { return s.first >= snapshot.nodeCount(); });
   if (offsets.empty()) return Route{};  // nothing in view that the snapshot holds
   const RouteMaps maps(snapshot.digraph(), snapshot.lengthMap(), snapshot.rotationMap(),
-                       snapshot.bearingMap(), snapshot.heuristicScale());
-  Route r = aStar(maps, offsets, RouteSnapshot::Digraph::node(targetId), state_);
+                       snapshot.bearingMap(),
+                       algorithm == RouteAlgorithm::Dijkstra ? 0.0 : snapshot.heuristicScale());
+  const RouteSnapshot::Digraph::Node target = RouteSnapshot::Digraph::node(targetId);
+  Route r = algorithm == RouteAlgorithm::Bidirectional
+                ? bidirectionalAStar(maps, offsets, target, biState_)
+                : aStar(maps, offsets, target, state_);
   if (!r.reachable) r.why = Route::Unreachable::NotJoined;
   return r;
 }

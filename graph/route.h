@@ -10,7 +10,10 @@
 //    by the triangle inequality it never overestimates).  Where arc values and
 //    bearing estimates disagree, c shrinks and A* falls back towards Dijkstra;
 //    it stays exact either way.  Written once, over any LEMON digraph and its
-//    maps (graph/astar.h), and run on the ViewGraph and on a RouteSnapshot.
+//    maps (graph/astar.h), and run on the ViewGraph and on a RouteSnapshot;
+//  - Bidirectional: A* forward from the view and backward from the target over
+//    in-arcs at once, with the average of the two bearing potentials (its
+//    argument and stopping rule are in graph/astar.h).  Exact as well.
 #pragma once
 
 #include <lemon/static_graph.h>
@@ -41,7 +44,7 @@ struct Route {
   int settled = 0;  // nodes the search settled (its work)
 };
 
-enum class RouteAlgorithm { Dijkstra, AStar };
+enum class RouteAlgorithm { Dijkstra, AStar, Bidirectional };
 
 // Per-node state of a search, one record per node so that a relaxation
 // touches one cache line.  Records are stamped with the query that wrote them
@@ -68,6 +71,34 @@ class SearchState {
   }
 
  private:
+  std::vector<Label> labels_;
+  std::uint32_t query_ = 0;
+};
+
+// The same for a bidirectional search: both directions' labels of a node in
+// one record (32 bytes), index 0 forward (from the view), 1 backward (from the
+// target).  link[0] is the arc into the node, link[1] the arc out of it towards
+// the target, -1 at the ends.
+class BiSearchState {
+ public:
+  struct Label {
+    double dist[2];
+    int link[2];
+    std::uint32_t stamp;
+    bool closed[2];
+  };
+
+  void begin(std::size_t nodes);
+  Label& at(int id) {
+    Label& l = labels_[id];
+    if (l.stamp != query_) {
+      l = Label{{kInf, kInf}, {-1, -1}, query_, {false, false}};
+    }
+    return l;
+  }
+
+ private:
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
   std::vector<Label> labels_;
   std::uint32_t query_ = 0;
 };
@@ -105,13 +136,16 @@ class RoutePlanner {
  public:
   Route find(const ViewGraph& graph, const std::vector<RouteSource>& sources, Node target,
              RouteAlgorithm algorithm);
-  // A* on a snapshot; the target by node id, sources the graph's nodes (those
-  // added after the snapshot are not in it and are left out).  The same routes
-  // as A* on the graph.
-  Route find(const RouteSnapshot& snapshot, const std::vector<RouteSource>& sources, int targetId);
+  // A* (or bidirectional A*) on a snapshot; the target by node id, sources the
+  // graph's nodes (those added after the snapshot are not in it and are left
+  // out).  The same routes as that algorithm on the graph; Dijkstra is A* with
+  // the heuristic scaled to 0 here.
+  Route find(const RouteSnapshot& snapshot, const std::vector<RouteSource>& sources, int targetId,
+             RouteAlgorithm algorithm = RouteAlgorithm::AStar);
 
  private:
   SearchState state_;
+  BiSearchState biState_;
 };
 
 // Net rotation and length of a path given by its arcs' rotations (for checks).
