@@ -6,9 +6,9 @@
 #include <sstream>
 
 #include "app/cli/commands.h"
-#include "app/simulation/experiment.h"
 #include "app/report/json.h"
 #include "app/report/statistics.h"
+#include "app/simulation/experiment.h"
 #include "graph/bearing_index.h"
 #include "graph/route.h"
 
@@ -16,21 +16,23 @@ namespace microsnap::app {
 
 int runPipelineBench(const std::vector<std::string>& args) {
   const Options o("microsnap bench pipeline", args,
-                  {"panorama", "seconds", "prior-nodes", "route"});
+                  {"panorama", "seconds", "prior-nodes", "route", "pitch-rate"});
   HeadlessScript script;
   script.path = "(bench pipeline)";
   script.panorama = o.text("panorama", bundledPanoramaPath());
   const double seconds = o.real("seconds", 60.0, 1.0, 3600.0);
   script.gyro.noise_deg_s = 0.05;
   script.startPitch_deg = -5.0;
-  // The pivot, with the pitch sweeping between -35 and +25 degrees (a new band
-  // of the panorama on every turn) so the graph keeps growing.
+  // The pivot, with the pitch sweeping (a new band of the panorama on every
+  // turn) so the graph keeps growing: at 5 deg/s between -35 and +25
+  // degrees, at 10 deg/s between -65 and +55, most of the sphere.
+  const double pitchRate = o.real("pitch-rate", 5.0, 0.0, 20.0);
   for (double t = 0; t < seconds; t += 3.0) {
     MotionSegment m;
     m.kind = MotionSegment::Kind::Rotate;
     m.yawRate_deg_s = 30.0;
     const int leg = static_cast<int>(t / 3.0) % 4;
-    m.pitchRate_deg_s = leg < 2 ? 5.0 : -5.0;
+    m.pitchRate_deg_s = leg < 2 ? pitchRate : -pitchRate;
     if (static_cast<int>(t / 12.0) % 2 == 1) m.pitchRate_deg_s = -m.pitchRate_deg_s;
     m.duration_s = std::min(3.0, seconds - t);
     script.motion.push_back(m);
@@ -38,7 +40,11 @@ int runPipelineBench(const std::vector<std::string>& args) {
   script.targets.push_back({TargetSelection::Kind::Bearing, 5.0, -5.0, -1, 0.5, 0});
   const int prior = o.integer("prior-nodes", 0, 0, 10000000);
   script.params.push_back({"priorNodes", std::to_string(prior), 0});
-  script.params.push_back({"routeAlgorithm", o.text("route", "dijkstra"), 0});
+  // "tree" keeps the route in a shortest-path tree (the pipeline's default);
+  // an algorithm's name searches anew each frame with it.
+  const std::string route = o.text("route", "tree");
+  script.params.push_back({"routeTree", route == "tree" ? "1" : "0", 0});
+  if (route != "tree") script.params.push_back({"routeAlgorithm", route, 0});
 
   std::vector<double> pipeline, pipelineAtScale;
   std::vector<StageTimes> all;
@@ -60,7 +66,8 @@ int runPipelineBench(const std::vector<std::string>& args) {
   out.precision(4);
   const double ms = median(pipeline);
   out << "{\"panorama\": " << jsonString(script.panorama) << ", \"seconds\": " << seconds
-      << ", \"frames\": " << s.frames << ", \"threads\": 1, \"prior_nodes\": " << prior
+      << ", \"pitch_rate_deg_s\": " << pitchRate << ", \"frames\": " << s.frames
+      << ", \"threads\": 1, \"route\": " << jsonString(route) << ", \"prior_nodes\": " << prior
       << ", \"nodes\": " << s.nodes << ", \"arcs\": " << s.arcs
       << ", \"fps\": " << (ms > 0 ? 1000.0 / ms : 0.0) << ", \"pipeline_ms_median\": " << ms
       << ", \"pipeline_ms_p90\": " << percentile(pipeline, 0.9)

@@ -67,7 +67,8 @@ Commands:
                         answers back through --back (default: SPEC, seeded apart);
                         counts as JSON at Ctrl-C or after S seconds
   bench features        speed and quality of U-SURF beside OpenCV's ORB, as JSON
-  bench pipeline [--panorama FILE] [--seconds S] [--prior-nodes N] [--route dijkstra|astar]
+  bench pipeline [--panorama FILE] [--seconds S] [--prior-nodes N] [--pitch-rate DEG_S]
+                 [--route tree|dijkstra|astar]
                         frames per second of the whole stage on a pivot, as JSON
   bench route [--nodes N] [--queries Q] [--neighbours K (12: ~14 arcs per node)]
                         route time on synthetic view graphs, Dijkstra and A*, as JSON

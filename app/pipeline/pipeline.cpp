@@ -53,6 +53,7 @@ Pipeline::Pipeline(const features::PinholeCamera& camera, const PipelineParams& 
     throw std::invalid_argument(why);
   }
   stage_.addPriorNodes(params_.priorNodes, params_.stage.seed + 7);
+  stage_.logArcChanges(params_.routeTree != 0);
   // Vision measures every frame's turn: without a gyroscope it gives the
   // orientation; with one, the gyro's bias and scale are estimated from it.
   vision_.emplace(camera_);
@@ -530,6 +531,13 @@ void Pipeline::route(PipelineFrame& f) {
   f.routeWhy.clear();
   f.routeAcrossGap = false;
   f.ms.route_ms = 0;
+  const auto t0 = Clock::now();
+  // Taken every frame, so that the log holds one frame's changes; a frame
+  // that routes nothing leaves the tree behind them, to be built anew.
+  const graph::ViewGraph::ArcChanges changes = stage_.takeArcChanges();
+  const bool routed = target_ >= 0 && stage_.graph().valid(target_) &&
+                      localization_.state == Localization::Tracking;
+  if (!routed && (changes.everything || !changes.arcs.empty())) routeTree_.clear();
   if (target_ < 0 || !stage_.graph().valid(target_)) return;
   if (localization_.state != Localization::Tracking) {
     f.target = target_;
@@ -539,10 +547,16 @@ void Pipeline::route(PipelineFrame& f) {
   }
   // A target merged into another node (one point seen twice) is that node.
   target_ = stage_.graph().representative(target_);
-  const auto t0 = Clock::now();
   f.target = target_;
-  f.route = planner_.find(stage_.graph(), stage_.routeSources(), stage_.graph().nodeFromId(target_),
-                          params_.routeAlgorithm);
+  const graph::Node target = stage_.graph().nodeFromId(target_);
+  if (params_.routeTree) {
+    f.route = routeTree_.find(stage_.graph(), stage_.routeSources(), target, changes);
+  }
+  // Searched: without the tree, and where the view is not joined to the
+  // target, to say how large the view's part of the graph is.
+  if (!params_.routeTree || f.route.why == graph::Route::Unreachable::NotJoined) {
+    f.route = planner_.find(stage_.graph(), stage_.routeSources(), target, params_.routeAlgorithm);
+  }
   f.routeAcrossGap = stage_.sourcesAcrossGap();
   f.routeWhy = whyUnreachable(f.route);
   f.ms.route_ms = msSince(t0);

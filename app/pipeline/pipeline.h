@@ -24,6 +24,7 @@
 #include "graph/param_table.h"
 #include "graph/rotation_fusion.h"
 #include "graph/route.h"
+#include "graph/route_tree.h"
 #include "graph/vision_rotation.h"
 #include "place/keyframe_memory.h"
 #include "place/place_recognizer.h"
@@ -37,6 +38,10 @@ struct PipelineParams {
   // 300 per frame (thesis: 200-300 raw).
   features::UsurfParams usurf{.hessianThreshold = 1000.0, .nOctaveLayers = 2, .maxKeypoints = 300};
   graph::RouteAlgorithm routeAlgorithm = graph::RouteAlgorithm::Dijkstra;
+  // 1: the route is read off a shortest-path tree to the target, updated each
+  // frame by the arcs that changed (graph/route_tree.h); 0: searched anew each
+  // frame with routeAlgorithm.  The same lengths either way.
+  int routeTree = 1;
   graph::MicrosnapshotParams stage;
   int priorNodes = 0;  // benchmarks: random nodes added before the first frame
   // With a gyroscope: its turn per frame fused with vision's (graph/rotation_fusion.h);
@@ -332,6 +337,7 @@ class Pipeline {
   int unfound_ = 0;    // mapped frames in a row that re-found nothing in view
   int lastFound_ = 0;  // nodes the last mapped frame continued or re-found
   graph::RoutePlanner planner_;
+  graph::RouteTree routeTree_;
   int target_ = -1;
   TargetPlan plan_;
   std::size_t nextRequest_ = 0;           // plan_'s first request not yet due

@@ -28,6 +28,10 @@ constexpr std::array kPipelineParams = {
     row<P, &P::routeAlgorithm>({"routeAlgorithm", graph::ParamType::Choice, 0, 1, "",
                                 "LEMON's Dijkstra or an exact A* (routes of the same length)",
                                 kRouteAlgorithms}),
+    row<P, &P::routeTree>(
+        {"routeTree", graph::ParamType::Integer, 0, 1, "",
+         "1: the route read off a shortest-path tree to the target, updated by "
+         "the arcs that changed; 0: searched anew each frame (the same lengths)"}),
     row<P, &P::fuseVision>(
         {"fuseVision", graph::ParamType::Integer, 0, 1, "",
          "with a gyro: 1 fuses its turn with vision's on SO(3), 0 the gyro's alone"}),
