@@ -1,4 +1,5 @@
-// microsnap bench route: the route search on a large graph, measured, as JSON.
+// microsnap bench route: the route search on a large graph, synthetic or a
+// saved map's, measured, as JSON.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -7,27 +8,22 @@
 #include <sstream>
 
 #include "app/cli/commands.h"
+#include "app/map_file/map_file.h"
+#include "app/report/json.h"
 #include "app/report/statistics.h"
 #include "graph/bearing_index.h"
 #include "graph/route.h"
 
 namespace microsnap::app {
 
-int runRouteBench(const std::vector<std::string>& args) {
-  const Options o("microsnap bench route", args, {"nodes", "queries", "neighbours", "seed"});
-  const int nodes = o.integer("nodes", 4000, 10, 20000000);
-  const int queries = o.integer("queries", 200, 1, 1000000);
-  const int k = o.integer("neighbours", 12, 1, 100);
-  const auto seed = static_cast<std::uint64_t>(o.integer("seed", 1, 0, 1 << 30));
+namespace {
 
-  // Nodes spread evenly over the band of elevations +-40 degrees, each joined
-  // (both ways) to its k nearest: about 2k arcs per node, as insertion makes.
-  const auto t0 = std::chrono::steady_clock::now();
-  std::mt19937_64 rng(seed);
+// Nodes spread evenly over the band of elevations +-40 degrees, each joined
+// (both ways) to its k nearest: about 2k arcs per node, as insertion makes.
+void buildSyntheticGraph(graph::ViewGraph& g, int nodes, int k, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> az(-features::kPi, features::kPi);
   const double band = std::sin(features::degToRad(40.0));
   std::uniform_real_distribution<double> sinEl(-band, band);
-  graph::ViewGraph g;
   const double area_deg2 = 360.0 * 80.0;
   const double spacing_deg = std::sqrt(area_deg2 / nodes);
   graph::BearingIndex index(std::max(0.05, spacing_deg));
@@ -68,55 +64,114 @@ int runRouteBench(const std::vector<std::string>& args) {
                 graph::rotationBetween(b[i], b[ranked[n].second]));
     }
   }
-  const double build_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// One search's times and work over the queries.
+struct RouteTiming {
+  const char* name;
+  std::vector<double> ms, settled;
+};
+
+}  // namespace
+
+int runRouteBench(const std::vector<std::string>& args) {
+  const Options o("microsnap bench route", args, {"nodes", "queries", "neighbours", "seed", "map"});
+  const int queries = o.integer("queries", 200, 1, 1000000);
+  const auto seed = static_cast<std::uint64_t>(o.integer("seed", 1, 0, 1 << 30));
+  std::mt19937_64 rng(seed);
+  graph::ViewGraph g;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string mapPath = o.text("map", "");
+  if (o.has("map")) {
+    if (o.has("nodes") || o.has("neighbours")) {
+      throw UsageError(
+          "microsnap bench route: --map takes the map's graph; --nodes and "
+          "--neighbours are for synthetic graphs");
+    }
+    try {
+      loadMap(mapPath, g);
+    } catch (const MapError& e) {
+      std::cerr << "error: microsnap bench route: --map: " << e.what() << "\n";
+      return 2;
+    }
+  } else {
+    buildSyntheticGraph(g, o.integer("nodes", 4000, 10, 20000000),
+                        o.integer("neighbours", 12, 1, 100), rng);
+  }
+  const double build_s = msSince(t0) / 1000.0;
+  // Queries between live nodes: a merged node has no arcs and stands for another.
+  std::vector<int> live;
+  for (int id = 0; id < g.nodeCount(); ++id) {
+    if (!g.merged(g.nodeFromId(id))) live.push_back(id);
+  }
+  if (live.empty()) {
+    std::cerr << "error: microsnap bench route: the graph has no nodes\n";
+    return 2;
+  }
 
   const auto t1 = std::chrono::steady_clock::now();
   const graph::RouteSnapshot snapshot(g);
-  const double snapshot_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
+  const double snapshot_ms = msSince(t1);
   graph::RoutePlanner planner;
-  std::uniform_int_distribution<int> pick(0, nodes - 1);
-  std::vector<double> dijkstraMs, aStarMs, snapshotMs, dijkstraSettled, aStarSettled;
+  std::uniform_int_distribution<std::size_t> pick(0, live.size() - 1);
+  using A = graph::RouteAlgorithm;
+  RouteTiming dijkstra{"dijkstra", {}, {}}, aStar{"astar", {}, {}},
+      bidirectional{"bidirectional", {}, {}}, aStarSnapshot{"astar_on_snapshot", {}, {}},
+      bidirectionalSnapshot{"bidirectional_on_snapshot", {}, {}};
   int mismatches = 0, unreachable = 0;
   for (int q = 0; q < queries; ++q) {
-    const std::vector<graph::RouteSource> from = {{g.nodeFromId(pick(rng)), {0.5, 0.2}}};
-    const graph::Node to = g.nodeFromId(pick(rng));
-    auto timed = [&](graph::RouteAlgorithm a, std::vector<double>& ms) {
-      const auto t = std::chrono::steady_clock::now();
-      graph::Route r = planner.find(g, from, to, a);
-      ms.push_back(
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count());
+    const std::vector<graph::RouteSource> from = {{g.nodeFromId(live[pick(rng)]), {0.5, 0.2}}};
+    const int to = live[pick(rng)];
+    auto timed = [&](A a, bool onSnapshot, RouteTiming& t) {
+      const auto start = std::chrono::steady_clock::now();
+      const graph::Route r = onSnapshot ? planner.find(snapshot, from, to, a)
+                                        : planner.find(g, from, g.nodeFromId(to), a);
+      t.ms.push_back(msSince(start));
+      t.settled.push_back(r.settled);
       return r;
     };
-    const graph::Route d = timed(graph::RouteAlgorithm::Dijkstra, dijkstraMs);
-    const graph::Route a = timed(graph::RouteAlgorithm::AStar, aStarMs);
-    const auto ts = std::chrono::steady_clock::now();
-    const graph::Route s = planner.find(snapshot, from, g.id(to));
-    snapshotMs.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - ts).count());
-    if (s.reachable != d.reachable || std::abs(s.length_deg - d.length_deg) > 1e-6) ++mismatches;
-    dijkstraSettled.push_back(d.settled);
-    aStarSettled.push_back(a.settled);
+    const graph::Route d = timed(A::Dijkstra, false, dijkstra);
+    // Each search warms the caches for the next on the same graph, so the two
+    // on each graph take turns going first.
+    std::vector<graph::Route> others;
+    if (q % 2 == 0) {
+      others.push_back(timed(A::AStar, false, aStar));
+      others.push_back(timed(A::Bidirectional, false, bidirectional));
+      others.push_back(timed(A::AStar, true, aStarSnapshot));
+      others.push_back(timed(A::Bidirectional, true, bidirectionalSnapshot));
+    } else {
+      others.push_back(timed(A::Bidirectional, false, bidirectional));
+      others.push_back(timed(A::AStar, false, aStar));
+      others.push_back(timed(A::Bidirectional, true, bidirectionalSnapshot));
+      others.push_back(timed(A::AStar, true, aStarSnapshot));
+    }
     if (!d.reachable) ++unreachable;
-    if (d.reachable != a.reachable || std::abs(d.length_deg - a.length_deg) > 1e-6) ++mismatches;
+    // Exact: the same length as Dijkstra's (ties may take another path).
+    for (const graph::Route& r : others) {
+      if (r.reachable != d.reachable ||
+          std::abs(r.length_deg - d.length_deg) > 1e-9 * std::max(1.0, d.length_deg)) {
+        ++mismatches;
+      }
+    }
   }
   std::ostringstream out;
   out.precision(4);
-  out << "{\"nodes\": " << nodes << ", \"arcs\": " << g.arcCount()
-      << ", \"arcs_per_node\": " << static_cast<double>(g.arcCount()) / nodes
+  out << "{";
+  if (o.has("map")) out << "\"map\": " << jsonString(mapPath) << ", ";
+  out << "\"nodes\": " << g.nodeCount() << ", \"live_nodes\": " << live.size()
+      << ", \"arcs\": " << g.arcCount() << ", \"arcs_per_node\": "
+      << static_cast<double>(g.arcCount()) / static_cast<double>(live.size())
       << ", \"queries\": " << queries << ", \"build_s\": " << build_s
       << ", \"heuristic_scale\": " << g.heuristicScale() << ", \"unreachable\": " << unreachable
-      << ", \"astar_disagrees_with_dijkstra\": " << mismatches
-      << ", \"dijkstra\": {\"ms_median\": " << median(dijkstraMs)
-      << ", \"ms_p90\": " << percentile(dijkstraMs, 0.9)
-      << ", \"settled_median\": " << median(dijkstraSettled) << "}"
-      << ", \"astar\": {\"ms_median\": " << median(aStarMs)
-      << ", \"ms_p90\": " << percentile(aStarMs, 0.9)
-      << ", \"settled_median\": " << median(aStarSettled) << "}"
-      << ", \"astar_on_snapshot\": {\"snapshot_build_ms\": " << snapshot_ms
-      << ", \"ms_median\": " << median(snapshotMs)
-      << ", \"ms_p90\": " << percentile(snapshotMs, 0.9) << "}}";
+      << ", \"disagree_with_dijkstra\": " << mismatches
+      << ", \"snapshot_build_ms\": " << snapshot_ms;
+  for (const RouteTiming* t :
+       {&dijkstra, &aStar, &bidirectional, &aStarSnapshot, &bidirectionalSnapshot}) {
+    out << ", \"" << t->name << "\": {\"ms_median\": " << median(t->ms)
+        << ", \"ms_p90\": " << percentile(t->ms, 0.9)
+        << ", \"settled_median\": " << median(t->settled) << "}";
+  }
+  out << "}";
   std::cout << out.str() << std::endl;
   return mismatches == 0 ? 0 : 1;
 }
