@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
-#include "app/simulation/experiment.h"
 #include "app/report/statistics.h"
+#include "app/simulation/experiment.h"
 
 namespace microsnap::app {
 
@@ -33,7 +33,7 @@ std::optional<net::StreamItem> ScriptItems::next() {
     return f;
   }
   net::GyroItem batch;
-  while (auto step = world_.next()) {
+  while (auto step = takeStep()) {
     ++position_;
     for (const graph::GyroSample& g : step->gyro) {
       batch.readings.push_back(
@@ -44,18 +44,12 @@ std::optional<net::StreamItem> ScriptItems::next() {
       continue;
     }
     last_s_ = step->t_s;
-    const auto t0 = std::chrono::steady_clock::now();
-    const cv::Mat view = world_.render(step->t_s);
-    render_ms_ = msSince(t0);
     net::FrameItem f;
     f.frameId = static_cast<std::uint32_t>(step->k);
     f.capture_ns = kScriptEpoch_ns + std::llround(step->t_s * 1e9);
-    // A script without a JPEG round trip is handed on losslessly.
-    if (script().jpegQuality > 0) {
-      cv::imencode(".jpg", view, f.bytes, {cv::IMWRITE_JPEG_QUALITY, script().jpegQuality});
-    } else {
-      cv::imencode(".png", view, f.bytes);
-    }
+    f.bytes = std::move(coded_->bytes);
+    render_ms_ = coded_->render_ms;
+    renderAhead();
     if (batch.readings.empty()) return f;
     pending_ = std::move(f);
     gyroReadings_ += static_cast<std::int64_t>(batch.readings.size());
@@ -68,7 +62,46 @@ std::optional<net::StreamItem> ScriptItems::next() {
   return net::EndItem{"end of script"};
 }
 
+ScriptItems::Coded ScriptItems::code(double t_s) const {
+  Coded c;
+  const auto t0 = std::chrono::steady_clock::now();
+  const cv::Mat view = world_.render(t_s);
+  c.render_ms = msSince(t0);
+  // A script without a JPEG round trip is handed on losslessly.
+  if (script().jpegQuality > 0) {
+    cv::imencode(".jpg", view, c.bytes, {cv::IMWRITE_JPEG_QUALITY, script().jpegQuality});
+  } else {
+    cv::imencode(".png", view, c.bytes);
+  }
+  return c;
+}
+
+std::optional<ScriptedCamera::Step> ScriptItems::takeStep() {
+  std::optional<ScriptedCamera::Step> step;
+  coded_.reset();
+  if (ahead_) {
+    step = std::move(ahead_);
+    ahead_.reset();
+    if (aheadCoded_.valid()) coded_ = aheadCoded_.get();
+  } else {
+    step = world_.next();
+  }
+  if (step && !step->dropped && !coded_) coded_ = code(step->t_s);
+  return step;
+}
+
+void ScriptItems::renderAhead() {
+  ahead_ = world_.next();
+  if (ahead_ && !ahead_->dropped) {
+    aheadCoded_ = std::async(std::launch::async, [this, t_s = ahead_->t_s] { return code(t_s); });
+  }
+}
+
 void ScriptItems::rewind() {
+  if (aheadCoded_.valid()) aheadCoded_.wait();  // it reads world_, which restarts
+  aheadCoded_ = {};
+  ahead_.reset();
+  coded_.reset();
   world_.restart();
   helloDone_ = endDone_ = false;
   position_ = 0;
@@ -122,7 +155,8 @@ std::unique_ptr<ItemSource> openItems(const std::string& path, double start_s,
     throw std::runtime_error("'" + path + "': no such file or folder");
   }
   if (!cameraFile.empty() || withoutGyro) {
-    throw std::runtime_error("'" + path + "' is a script, which brings its own camera and gyro: "
+    throw std::runtime_error("'" + path +
+                             "' is a script, which brings its own camera and gyro: "
                              "--camera and --no-gyro are for recordings");
   }
   return std::make_unique<ScriptItems>(path);

@@ -3,14 +3,15 @@
 #pragma once
 
 #include <cstdint>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "app/stream/item_source.h"
 #include "app/simulation/script.h"
 #include "app/simulation/scripted_camera.h"
+#include "app/stream/item_source.h"
 
 namespace microsnap::app {
 
@@ -51,7 +52,23 @@ class ScriptItems : public ItemSource {
   [[nodiscard]] double render_ms() const { return render_ms_; }
 
  private:
+  // A frame's JPEG (or PNG) bytes and its render time.
+  struct Coded {
+    std::vector<unsigned char> bytes;
+    double render_ms = 0;
+  };
+  [[nodiscard]] Coded code(double t_s) const;
+  // The next step of the script, with its frame coded: the one rendered
+  // ahead if there is one, else coded now.  While the caller works on a
+  // frame, the next is rendered and coded on another thread: a render is a
+  // function of its time alone, so the frames are the same bytes.
+  std::optional<ScriptedCamera::Step> takeStep();
+  void renderAhead();
+
   ScriptedCamera world_;
+  std::optional<ScriptedCamera::Step> ahead_;  // taken from world_, not yet from us
+  std::future<Coded> aheadCoded_;              // ahead_'s frame, unless dropped
+  std::optional<Coded> coded_;                 // the step takeStep() gave last
   bool helloDone_ = false, endDone_ = false;
   std::size_t position_ = 0;
   int dropped_ = 0;
