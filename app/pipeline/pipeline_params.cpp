@@ -14,9 +14,11 @@ using P = PipelineParams;
 using features::UsurfParams;
 using graph::row;
 
-constexpr std::string_view kRouteAlgorithms[] = {"dijkstra", "astar"};  // by RouteAlgorithm
+constexpr std::string_view kRouteAlgorithms[] = {"dijkstra", "astar",
+                                                  "bidirectional"};  // by RouteAlgorithm
 static_assert(static_cast<int>(graph::RouteAlgorithm::Dijkstra) == 0 &&
-              static_cast<int>(graph::RouteAlgorithm::AStar) == 1);
+              static_cast<int>(graph::RouteAlgorithm::AStar) == 1 &&
+              static_cast<int>(graph::RouteAlgorithm::Bidirectional) == 2);
 
 constexpr std::array kPipelineParams = {
     row<P, &P::usurf, &UsurfParams::hessianThreshold>(
@@ -25,8 +27,9 @@ constexpr std::array kPipelineParams = {
     row<P, &P::usurf, &UsurfParams::maxKeypoints>(
         {"rawFeatures", graph::ParamType::Integer, 1, 100000, "features",
          "U-SURF keeps the strongest N per frame (thesis: 200-300 raw)"}),
-    row<P, &P::routeAlgorithm>({"routeAlgorithm", graph::ParamType::Choice, 0, 1, "",
-                                "LEMON's Dijkstra or an exact A* (routes of the same length)",
+    row<P, &P::routeAlgorithm>({"routeAlgorithm", graph::ParamType::Choice, 0, 2, "",
+                                "LEMON's Dijkstra, an exact A* or bidirectional A* (routes of "
+                                "the same length)",
                                 kRouteAlgorithms}),
     row<P, &P::routeTree>(
         {"routeTree", graph::ParamType::Integer, 0, 1, "",

@@ -156,7 +156,7 @@ TEST(ParamTable, OneErrorTextNamesTheParameterItsValuesAndUnit) {
   EXPECT_EQ(refusalOf(p, "rawFeatures", "300.5"),
             "parameter rawFeatures: '300.5' is not a whole number in [1, 100000] features");
   EXPECT_EQ(refusalOf(p, "routeAlgorithm", "bfs"),
-            "parameter routeAlgorithm: 'bfs' is not one of dijkstra, astar");
+            "parameter routeAlgorithm: 'bfs' is not one of dijkstra, astar, bidirectional");
   EXPECT_EQ(refusalOf(p, "matchRatio", std::string(10000, '1')),
             "parameter matchRatio: '" + std::string(32, '1') +
                 "...' (10000 characters) is not a number in [0, 1]");
