@@ -45,14 +45,99 @@ class BearingDegMap {
 template <typename GR, typename LEN, typename ROT, typename BEARING>
 struct RouteMaps {
   using Digraph = GR;
-  RouteMaps(const GR& g, const LEN& len, const ROT& rot, const BEARING& bear, double scale)
-      : digraph(g), length(len), rotation(rot), bearing(bear), heuristicScale(scale) {}
+  RouteMaps(const GR& g, const LEN& len, const ROT& rot, const BEARING& bear, double scale,
+            const Landmarks* marks = nullptr)
+      : digraph(g),
+        length(len),
+        rotation(rot),
+        bearing(bear),
+        heuristicScale(scale),
+        landmarks(marks) {}
   const GR& digraph;
   const LEN& length;
   const ROT& rotation;
   const BEARING& bearing;
   double heuristicScale;
+  const Landmarks* landmarks;  // by GR's node ids; A* (not the bidirectional) reads them
 };
+
+// The landmarks' bound on the distance to one target (route.h).  Of its terms
+// that can bound (finite at the target), the query keeps the kTerms largest
+// at one source, the best for this query (Goldberg and Harrelson's active
+// landmarks); a max over fewer terms is a smaller bound but consistent still.
+class LandmarkBound {
+ public:
+  static constexpr int kTerms = 6;
+
+  LandmarkBound(const Landmarks* marks, int target, int source) : marks_(marks) {
+    if (marks_ == nullptr) return;
+    const double* t = marks_->row(target);
+    const double* s = marks_->row(source);
+    std::vector<std::pair<double, Term>> ranked;
+    for (int l = 0; l < marks_->count(); ++l) {
+      // d(L, t) - d(L, v) and d(v, L) - d(t, L).
+      if (t[2 * l] < kInf) ranked.push_back({t[2 * l] - s[2 * l], {2 * l, -1.0, t[2 * l]}});
+      if (t[2 * l + 1] < kInf) {
+        ranked.push_back({s[2 * l + 1] - t[2 * l + 1], {2 * l + 1, 1.0, -t[2 * l + 1]}});
+      }
+    }
+    const std::size_t keep = std::min<std::size_t>(kTerms, ranked.size());
+    std::partial_sort(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(keep),
+                      ranked.end(), [](const auto& a, const auto& b) {
+                        return a.first > b.first ||
+                               (a.first == b.first && a.second.index < b.second.index);
+                      });
+    for (std::size_t k = 0; k < keep; ++k) terms_.push_back(ranked[k].second);
+  }
+  // d(v, t) >= this.
+  [[nodiscard]] double operator()(int v) const {
+    const double* r = marks_->row(v);
+    double h = 0.0;
+    for (const Term& t : terms_) h = std::max(h, t.sign * r[t.index] + t.offset);
+    return h;
+  }
+
+ private:
+  struct Term {
+    int index;      // in a node's row
+    double sign;    // -1: d(L, t) - d(L, v); +1: d(v, L) - d(t, L)
+    double offset;  // d(L, t), or -d(t, L)
+  };
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  const Landmarks* marks_;
+  std::vector<Term> terms_;
+};
+
+// Exact distances from `from` to every node (backward: from every node to
+// `from`, over in-arcs), for the landmarks; infinity where not reached.
+template <typename GR, typename LEN>
+void distancesOf(const GR& g, const LEN& length, int from, bool backward, std::vector<double>& d) {
+  d.assign(static_cast<std::size_t>(g.maxNodeId() + 1), std::numeric_limits<double>::infinity());
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  d[from] = 0.0;
+  open.emplace(0.0, from);
+  while (!open.empty()) {
+    const auto [du, u] = open.top();
+    open.pop();
+    if (du > d[u]) continue;
+    auto relax = [&](int v, double len) {
+      if (du + len < d[v]) {
+        d[v] = du + len;
+        open.emplace(d[v], v);
+      }
+    };
+    if (backward) {
+      for (typename GR::InArcIt a(g, g.nodeFromId(u)); a != lemon::INVALID; ++a) {
+        relax(g.id(g.source(a)), length[a]);
+      }
+    } else {
+      for (typename GR::OutArcIt a(g, g.nodeFromId(u)); a != lemon::INVALID; ++a) {
+        relax(g.id(g.target(a)), length[a]);
+      }
+    }
+  }
+}
 
 // Walks predecessor arcs back from the target and fills the route's path (GR's
 // node ids), net rotation and reachability.
@@ -93,10 +178,20 @@ Route aStar(const RouteMaps<GR, LEN, ROT, BEARING>& m, const SourceOffsets& sour
   using Arc = typename GR::Arc;
   const GR& g = m.digraph;
   state.begin(static_cast<std::size_t>(g.maxNodeId() + 1));
-  // h(v) = c * bearing distance to the goal, in degrees.
+  // h(v) = c * bearing distance to the goal, in degrees, or with landmarks
+  // the larger of that and theirs.
   const double c = m.heuristicScale;
   const BearingDeg goal = m.bearing[target];
-  auto h = [&](Node v) { return c * bearingDistance_deg(m.bearing[v], goal); };
+  int near = sources.begin()->first;  // the source of smallest offset picks the landmarks
+  for (const auto& [id, offset] : sources) {
+    const double o = offset.length_deg(), best = sources.at(near).length_deg();
+    if (o < best || (o == best && id < near)) near = id;
+  }
+  const LandmarkBound alt(m.landmarks, g.id(target), near);
+  auto h = [&](Node v) {
+    const double bearing = c * bearingDistance_deg(m.bearing[v], goal);
+    return m.landmarks == nullptr ? bearing : std::max(bearing, alt(g.id(v)));
+  };
 
   using Entry = std::pair<double, int>;  // (distance + heuristic, node id)
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;

@@ -2,6 +2,8 @@
 
 #include <lemon/dijkstra.h>
 
+#include <algorithm>
+#include <limits>
 #include <utility>
 
 #include "graph/astar.h"
@@ -88,7 +90,7 @@ Route RoutePlanner::find(const ViewGraph& graph, const std::vector<RouteSource>&
   return r;
 }
 
-RouteSnapshot::RouteSnapshot(const ViewGraph& graph)
+RouteSnapshot::RouteSnapshot(const ViewGraph& graph, int landmarks)
     : length_(g_), rotation_(g_), bearing_(g_), heuristicScale_(graph.heuristicScale()) {
   // Built from the arc list in id order rather than copied with
   // StaticDigraph::build(digraph, nodeRef, arcRef): that copy numbers the nodes
@@ -114,6 +116,51 @@ RouteSnapshot::RouteSnapshot(const ViewGraph& graph)
       rotation_[Digraph::arc(index)] = graph.rotation(a);
     }
   }
+  if (landmarks > 0) chooseLandmarks(landmarks);
+}
+
+void RouteSnapshot::chooseLandmarks(int count) {
+  // Farthest-first: the first landmark is the node farthest from the first
+  // node with arcs, each next the node farthest (by the smaller of the two
+  // directions) from every landmark before it; nodes without arcs (merged
+  // ones) are never chosen.  Nodes another landmark does not reach count as
+  // farthest, so a part of the graph apart from the rest gets its own.
+  const int n = g_.nodeNum();
+  std::vector<int> chosen;
+  std::vector<double> nearest(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
+  std::vector<double> from, to, fromTo;
+  auto hasArcs = [&](int id) { return Digraph::OutArcIt(g_, Digraph::node(id)) != lemon::INVALID; };
+  int start = 0;
+  while (start < n && !hasArcs(start)) ++start;
+  if (start == n) return;
+  distancesOf(g_, length_, start, false, from);
+  std::vector<std::vector<double>> rows;
+  for (int l = 0; l < count; ++l) {
+    int next = -1;
+    double farthest = -1.0;
+    for (int id = 0; id < n; ++id) {
+      const double d = l == 0 ? from[id] : nearest[id];
+      if (!hasArcs(id) || std::find(chosen.begin(), chosen.end(), id) != chosen.end()) continue;
+      if (d > farthest) {
+        farthest = d;
+        next = id;
+      }
+    }
+    if (next < 0 || farthest <= 0.0) break;
+    chosen.push_back(next);
+    distancesOf(g_, length_, next, false, from);
+    distancesOf(g_, length_, next, true, to);
+    for (int id = 0; id < n; ++id) nearest[id] = std::min({nearest[id], from[id], to[id]});
+    rows.push_back(from);
+    rows.push_back(to);
+  }
+  const int k = static_cast<int>(chosen.size());
+  fromTo.resize(static_cast<std::size_t>(n) * 2 * static_cast<std::size_t>(k));
+  for (int id = 0; id < n; ++id) {
+    for (int r = 0; r < 2 * k; ++r) fromTo[static_cast<std::size_t>(id) * 2 * k + r] = rows[r][id];
+  }
+  landmarks_ = Landmarks(k, std::move(fromTo));
+  landmarks_.setNodes(std::move(chosen));
 }
 
 Route RoutePlanner::find(const RouteSnapshot& snapshot, const std::vector<RouteSource>& sources,
@@ -122,9 +169,10 @@ Route RoutePlanner::find(const RouteSnapshot& snapshot, const std::vector<RouteS
   SourceOffsets offsets = offsetsById(sources);
   std::erase_if(offsets, [&](const auto& s) { return s.first >= snapshot.nodeCount(); });
   if (offsets.empty()) return Route{};  // nothing in view that the snapshot holds
+  const bool dijkstra = algorithm == RouteAlgorithm::Dijkstra;
   const RouteMaps maps(snapshot.digraph(), snapshot.lengthMap(), snapshot.rotationMap(),
-                       snapshot.bearingMap(),
-                       algorithm == RouteAlgorithm::Dijkstra ? 0.0 : snapshot.heuristicScale());
+                       snapshot.bearingMap(), dijkstra ? 0.0 : snapshot.heuristicScale(),
+                       dijkstra ? nullptr : snapshot.landmarks());
   const RouteSnapshot::Digraph::Node target = RouteSnapshot::Digraph::node(targetId);
   Route r = algorithm == RouteAlgorithm::Bidirectional
                 ? bidirectionalAStar(maps, offsets, target, biState_)

@@ -14,12 +14,16 @@
 //  - Bidirectional: A* forward from the view and backward from the target over
 //    in-arcs at once, with the average of the two bearing potentials (its
 //    argument and stopping rule are in graph/astar.h).  Exact as well.
+// A RouteSnapshot may also keep landmarks (class Landmarks): A* on it then
+// takes the larger of the bearing bound and theirs, which holds on graphs
+// where arc values and bearings disagree (the pipeline's: scale 0.006-0.07).
 #pragma once
 
 #include <lemon/static_graph.h>
 
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "graph/lemon_cxx20.h"
@@ -103,6 +107,32 @@ class BiSearchState {
   std::uint32_t query_ = 0;
 };
 
+// Landmarks (ALT: A*, landmarks, triangle inequality): the exact distances
+// from and to a few nodes L, by which every node's distance to a target t is
+// bounded from below whatever the bearings say: d(v, t) >= d(L, t) - d(L, v)
+// and d(v, t) >= d(v, L) - d(t, L).  Each bound is consistent (the triangle
+// inequality on one arc), so their max is, and so is its max with the bearing
+// bound; A* on a snapshot with landmarks stays exact.  An infinite d(v, L)
+// where d(t, L) is finite says v cannot reach t (bound infinite); a landmark
+// that does not reach t, or that t does not reach, is left out of that query.
+class Landmarks {
+ public:
+  Landmarks() = default;
+  // Distances in rows of 2 * count() per node: from landmark 0, to it, from 1, ...
+  Landmarks(int count, std::vector<double> fromTo) : count_(count), fromTo_(std::move(fromTo)) {}
+  [[nodiscard]] int count() const { return count_; }
+  [[nodiscard]] const double* row(int node) const {
+    return fromTo_.data() + static_cast<std::size_t>(node) * 2 * static_cast<std::size_t>(count_);
+  }
+  [[nodiscard]] const std::vector<int>& nodes() const { return nodes_; }
+  void setNodes(std::vector<int> nodes) { nodes_ = std::move(nodes); }
+
+ private:
+  int count_ = 0;
+  std::vector<double> fromTo_;
+  std::vector<int> nodes_;  // the landmarks' node ids
+};
+
 // A read-only copy of the graph laid out for searching: a lemon::StaticDigraph
 // (each node's arcs side by side, compressed sparse rows) with the arc lengths,
 // arc rotations and node bearings in maps beside it, all vectors by id.  Node
@@ -113,7 +143,10 @@ class RouteSnapshot {
  public:
   using Digraph = lemon::StaticDigraph;
 
-  explicit RouteSnapshot(const ViewGraph& graph);
+  // With `landmarks` > 0, that many landmarks are chosen (each the node
+  // farthest from those before) and their distances kept for A*; each costs
+  // two searches of the whole graph here and 16 bytes per node.
+  explicit RouteSnapshot(const ViewGraph& graph, int landmarks = 0);
 
   [[nodiscard]] const Digraph& digraph() const { return g_; }
   [[nodiscard]] int nodeCount() const { return g_.nodeNum(); }
@@ -122,6 +155,10 @@ class RouteSnapshot {
   // Bearings in degrees, converted once here rather than on each read.
   [[nodiscard]] const Digraph::NodeMap<BearingDeg>& bearingMap() const { return bearing_; }
   [[nodiscard]] double heuristicScale() const { return heuristicScale_; }
+  // nullptr without landmarks.
+  [[nodiscard]] const Landmarks* landmarks() const {
+    return landmarks_.count() > 0 ? &landmarks_ : nullptr;
+  }
 
  private:
   Digraph g_;  // before the maps, which it notifies when built
@@ -129,6 +166,9 @@ class RouteSnapshot {
   Digraph::ArcMap<Rotation2> rotation_;
   Digraph::NodeMap<BearingDeg> bearing_;
   double heuristicScale_ = 1.0;
+  Landmarks landmarks_;
+
+  void chooseLandmarks(int count);
 };
 
 // Reusable search state; one per thread.

@@ -75,7 +75,8 @@ struct RouteTiming {
 }  // namespace
 
 int runRouteBench(const std::vector<std::string>& args) {
-  const Options o("microsnap bench route", args, {"nodes", "queries", "neighbours", "seed", "map"});
+  const Options o("microsnap bench route", args,
+                  {"nodes", "queries", "neighbours", "seed", "map", "landmarks"});
   const int queries = o.integer("queries", 200, 1, 1000000);
   const auto seed = static_cast<std::uint64_t>(o.integer("seed", 1, 0, 1 << 30));
   std::mt19937_64 rng(seed);
@@ -112,39 +113,48 @@ int runRouteBench(const std::vector<std::string>& args) {
   const auto t1 = std::chrono::steady_clock::now();
   const graph::RouteSnapshot snapshot(g);
   const double snapshot_ms = msSince(t1);
+  // Landmarks: 16 by default on a map, none on a synthetic graph (where the
+  // bearings bound well already, and 1M nodes would take 32 searches of all).
+  const int landmarks = o.integer("landmarks", o.has("map") ? 16 : 0, 0, 64);
+  const auto t2 = std::chrono::steady_clock::now();
+  const graph::ViewGraph none;
+  const graph::RouteSnapshot withLandmarks(landmarks > 0 ? g : none, landmarks);
+  const double landmarks_ms = msSince(t2);
   graph::RoutePlanner planner;
   std::uniform_int_distribution<std::size_t> pick(0, live.size() - 1);
   using A = graph::RouteAlgorithm;
   RouteTiming dijkstra{"dijkstra", {}, {}}, aStar{"astar", {}, {}},
       bidirectional{"bidirectional", {}, {}}, aStarSnapshot{"astar_on_snapshot", {}, {}},
-      bidirectionalSnapshot{"bidirectional_on_snapshot", {}, {}};
+      bidirectionalSnapshot{"bidirectional_on_snapshot", {}, {}},
+      aStarLandmarks{"astar_landmarks_on_snapshot", {}, {}};
   int mismatches = 0, unreachable = 0;
   for (int q = 0; q < queries; ++q) {
     const std::vector<graph::RouteSource> from = {{g.nodeFromId(live[pick(rng)]), {0.5, 0.2}}};
     const int to = live[pick(rng)];
-    auto timed = [&](A a, bool onSnapshot, RouteTiming& t) {
+    auto timed = [&](A a, const graph::RouteSnapshot* on, RouteTiming& t) {
       const auto start = std::chrono::steady_clock::now();
-      const graph::Route r = onSnapshot ? planner.find(snapshot, from, to, a)
-                                        : planner.find(g, from, g.nodeFromId(to), a);
+      const graph::Route r = on != nullptr ? planner.find(*on, from, to, a)
+                                           : planner.find(g, from, g.nodeFromId(to), a);
       t.ms.push_back(msSince(start));
       t.settled.push_back(r.settled);
       return r;
     };
-    const graph::Route d = timed(A::Dijkstra, false, dijkstra);
+    const graph::Route d = timed(A::Dijkstra, nullptr, dijkstra);
     // Each search warms the caches for the next on the same graph, so the two
     // on each graph take turns going first.
     std::vector<graph::Route> others;
     if (q % 2 == 0) {
-      others.push_back(timed(A::AStar, false, aStar));
-      others.push_back(timed(A::Bidirectional, false, bidirectional));
-      others.push_back(timed(A::AStar, true, aStarSnapshot));
-      others.push_back(timed(A::Bidirectional, true, bidirectionalSnapshot));
+      others.push_back(timed(A::AStar, nullptr, aStar));
+      others.push_back(timed(A::Bidirectional, nullptr, bidirectional));
+      others.push_back(timed(A::AStar, &snapshot, aStarSnapshot));
+      others.push_back(timed(A::Bidirectional, &snapshot, bidirectionalSnapshot));
     } else {
-      others.push_back(timed(A::Bidirectional, false, bidirectional));
-      others.push_back(timed(A::AStar, false, aStar));
-      others.push_back(timed(A::Bidirectional, true, bidirectionalSnapshot));
-      others.push_back(timed(A::AStar, true, aStarSnapshot));
+      others.push_back(timed(A::Bidirectional, nullptr, bidirectional));
+      others.push_back(timed(A::AStar, nullptr, aStar));
+      others.push_back(timed(A::Bidirectional, &snapshot, bidirectionalSnapshot));
+      others.push_back(timed(A::AStar, &snapshot, aStarSnapshot));
     }
+    if (landmarks > 0) others.push_back(timed(A::AStar, &withLandmarks, aStarLandmarks));
     if (!d.reachable) ++unreachable;
     // Exact: the same length as Dijkstra's (ties may take another path).
     for (const graph::Route& r : others) {
@@ -164,9 +174,11 @@ int runRouteBench(const std::vector<std::string>& args) {
       << ", \"queries\": " << queries << ", \"build_s\": " << build_s
       << ", \"heuristic_scale\": " << g.heuristicScale() << ", \"unreachable\": " << unreachable
       << ", \"disagree_with_dijkstra\": " << mismatches
-      << ", \"snapshot_build_ms\": " << snapshot_ms;
-  for (const RouteTiming* t :
-       {&dijkstra, &aStar, &bidirectional, &aStarSnapshot, &bidirectionalSnapshot}) {
+      << ", \"snapshot_build_ms\": " << snapshot_ms << ", \"landmarks\": " << landmarks;
+  if (landmarks > 0) out << ", \"snapshot_with_landmarks_build_ms\": " << landmarks_ms;
+  for (const RouteTiming* t : {&dijkstra, &aStar, &bidirectional, &aStarSnapshot,
+                               &bidirectionalSnapshot, &aStarLandmarks}) {
+    if (t->ms.empty()) continue;
     out << ", \"" << t->name << "\": {\"ms_median\": " << median(t->ms)
         << ", \"ms_p90\": " << percentile(t->ms, 0.9)
         << ", \"settled_median\": " << median(t->settled) << "}";

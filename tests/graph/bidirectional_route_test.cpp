@@ -3,6 +3,7 @@
 // (its arcs exist, its length is its offset plus its arcs).  Directed graphs
 // with lengths that differ both ways exercise the backward search's in-arcs;
 // view graphs exercise RoutePlanner on the live graph and on a snapshot.
+// A* with landmarks (ALT) is checked the same way.
 #include <gtest/gtest.h>
 #include <lemon/dijkstra.h>
 #include <lemon/list_graph.h>
@@ -303,6 +304,25 @@ void randomViewGraph(ViewGraph& g, int nodes, int k, double noise_deg, std::mt19
   }
 }
 
+// The offset RoutePlanner starts a route at a node with: the smallest listed.
+Rotation2 offsetRotation(const std::vector<RouteSource>& from, int id) {
+  Rotation2 best{1e300, 0};
+  for (const RouteSource& f : from) {
+    if (Digraph::id(f.node) == id && f.offset.length_deg() < best.length_deg()) best = f.offset;
+  }
+  return best;
+}
+double offsetOf(const std::vector<RouteSource>& from, int id) {
+  return offsetRotation(from, id).length_deg();
+}
+double sumLengths(const ViewGraph& g, const std::vector<int>& path) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    sum += g.lengthMap()[*g.findArc(g.nodeFromId(path[i]), g.nodeFromId(path[i + 1]))];
+  }
+  return sum;
+}
+
 TEST(BidirectionalRoute, AgreesWithDijkstraOnViewGraphs) {
   std::mt19937_64 rng(17);
   RoutePlanner planner;
@@ -351,6 +371,95 @@ TEST(BidirectionalRoute, AgreesWithDijkstraOnViewGraphs) {
   std::printf("[ figure   ] view graphs: bidirectional settles %.0f%% of Dijkstra's nodes\n",
               100.0 * static_cast<double>(bidirectionalWork) / static_cast<double>(dijkstraWork));
   EXPECT_LT(bidirectionalWork, dijkstraWork);
+}
+
+// A* on a snapshot with landmarks against Dijkstra: exact where the bearings
+// bound nothing (noisy arcs, scale near 0) and on graphs in several parts.
+TEST(LandmarkRoute, AgreesWithDijkstraAndSettlesLess) {
+  std::mt19937_64 rng(23);
+  RoutePlanner planner;
+  long dijkstraWork = 0, landmarkWork = 0;
+  for (const double noise : {0.0, 5.0}) {
+    for (const int k : {2, 6}) {
+      ViewGraph g;
+      randomViewGraph(g, 400, k, noise, rng);
+      // A few merged nodes: no arcs, never chosen as landmarks.
+      for (int id = 0; id + 1 < 12; id += 4) g.merge(g.nodeFromId(id), g.nodeFromId(id + 1));
+      for (const int marks : {1, 4, 16}) {
+        const RouteSnapshot snapshot(g, marks);
+        ASSERT_NE(snapshot.landmarks(), nullptr);
+        EXPECT_LE(snapshot.landmarks()->count(), marks);
+        for (const int l : snapshot.landmarks()->nodes()) EXPECT_FALSE(g.merged(g.nodeFromId(l)));
+        std::uniform_int_distribution<int> pick(0, g.nodeCount() - 1), count(1, 6);
+        std::uniform_real_distribution<double> offset(-20, 20);
+        for (int q = 0; q < 60; ++q) {
+          std::vector<RouteSource> from;
+          for (int n = count(rng); n > 0; --n) {
+            from.push_back({g.nodeFromId(pick(rng)), {offset(rng), offset(rng)}});
+          }
+          const int target = q % 7 == 0 ? g.id(from.back().node) : pick(rng);
+          const Route d = planner.find(g, from, g.nodeFromId(target), RouteAlgorithm::Dijkstra);
+          const Route a = planner.find(snapshot, from, target, RouteAlgorithm::AStar);
+          ASSERT_EQ(a.reachable, d.reachable)
+              << "noise " << noise << " k " << k << " landmarks " << marks << " query " << q;
+          if (!d.reachable) continue;
+          ASSERT_TRUE(sameLength(a.length_deg, d.length_deg))
+              << "noise " << noise << " k " << k << " landmarks " << marks << " query " << q << ": "
+              << a.length_deg << " against " << d.length_deg;
+          const Rotation2 arcs = sumRotations(g, a.path);
+          EXPECT_NEAR(a.length_deg, sumLengths(g, a.path) + offsetOf(from, a.path.front()), 1e-9);
+          EXPECT_NEAR(a.net.dyaw_deg, arcs.dyaw_deg + offsetRotation(from, a.path.front()).dyaw_deg,
+                      1e-9);
+          if (marks == 16) {
+            dijkstraWork += d.settled;
+            landmarkWork += a.settled;
+          }
+        }
+      }
+    }
+  }
+  std::printf("[ figure   ] view graphs: A* with 16 landmarks settles %.0f%% of Dijkstra's nodes\n",
+              100.0 * static_cast<double>(landmarkWork) / static_cast<double>(dijkstraWork));
+  EXPECT_LT(landmarkWork, dijkstraWork / 2);
+}
+
+TEST(LandmarkRoute, OnADirectedGraphAndWithoutArcs) {
+  // One-way arcs with lengths that differ both ways: both landmark terms.
+  std::mt19937_64 rng(29);
+  for (int gi = 0; gi < 60; ++gi) {
+    DirectedGraph d;
+    randomDirectedGraph(d, {30, 70, 0.2, 60.0, false}, rng);
+    std::vector<double> from, to;
+    // Landmark rows by hand: every node a landmark, so the bound is exact.
+    const int n = 30;
+    std::vector<double> rows(static_cast<std::size_t>(n) * 2 * n);
+    for (int l = 0; l < n; ++l) {
+      distancesOf(d.g, d.length, l, false, from);
+      distancesOf(d.g, d.length, l, true, to);
+      for (int v = 0; v < n; ++v) {
+        rows[static_cast<std::size_t>(v) * 2 * n + 2 * l] = from[v];
+        rows[static_cast<std::size_t>(v) * 2 * n + 2 * l + 1] = to[v];
+      }
+    }
+    const Landmarks marks(n, rows);
+    const RouteMaps maps(d.g, d.length, d.rotation, d.bearing, d.scale, &marks);
+    SearchState state;
+    for (int q = 0; q < 20; ++q) {
+      const SourceOffsets sources = randomSources(n, rng);
+      const int target = std::uniform_int_distribution<int>(0, n - 1)(rng);
+      const double expected = dijkstraLength(d, sources, target);
+      const Route r = aStar(maps, sources, d.g.nodeFromId(target), state);
+      ASSERT_EQ(r.reachable, expected >= 0) << "graph " << gi << " query " << q;
+      if (expected >= 0) {
+        ASSERT_TRUE(sameLength(r.length_deg, expected)) << "graph " << gi << " query " << q;
+        expectARealRoute(d.g, d.length, sources, target, r);
+      }
+    }
+  }
+  // A graph without arcs has no landmarks.
+  ViewGraph g;
+  g.addNode(Descriptor{}, 1, {0, 0}, 0, 0);
+  EXPECT_EQ(RouteSnapshot(g, 4).landmarks(), nullptr);
 }
 
 TEST(BidirectionalRoute, NothingInViewAndNoTarget) {
