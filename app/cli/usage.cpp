@@ -71,7 +71,11 @@ Commands:
                  [--route tree|dijkstra|astar]
                         frames per second of the whole stage on a pivot, as JSON
   bench route [--nodes N] [--queries Q] [--neighbours K (12: ~14 arcs per node)]
-                        route time on synthetic view graphs, Dijkstra and A*, as JSON
+              [--map MAP] [--landmarks L] [--seed S]
+                        route time on a synthetic view graph, or with --map on a saved
+                        map's: Dijkstra, A* and bidirectional A* on the graph and on a
+                        snapshot, and A* with L landmarks (16 with --map, else 0), as
+                        JSON; exits 1 if any route's length differs from Dijkstra's
   bench net [--seconds S] [--flood-rate N] [--quality Q] [--link SPEC] [--sweep]
             [--one-way] [--fec auto|off|N%] [--no-adapt]
                         the stream on loopback: 30 fps of ~110 kB JPEG + 200 Hz gyro,
