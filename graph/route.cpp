@@ -12,6 +12,8 @@ namespace microsnap::graph {
 
 namespace {
 
+constexpr double kUnreached = std::numeric_limits<double>::infinity();
+
 // A node listed twice keeps its smaller offset.
 SourceOffsets offsetsById(const std::vector<RouteSource>& sources) {
   SourceOffsets offsets;
@@ -29,7 +31,8 @@ Route dijkstra(const ViewGraph& graph, const SourceOffsets& offsets, Node target
     search.addSource(graph.nodeFromId(id), offset.length_deg());
   }
   Route r;
-  while (!search.emptyQueue()) {
+  // An arc of infinite length (inactive: ViewGraph's weighting) joins nothing.
+  while (!search.emptyQueue() && search.currentDist(search.nextNode()) < kUnreached) {
     const Node n = search.processNextNode();
     ++r.settled;
     if (n == target) break;
@@ -90,31 +93,64 @@ Route RoutePlanner::find(const ViewGraph& graph, const std::vector<RouteSource>&
   return r;
 }
 
-RouteSnapshot::RouteSnapshot(const ViewGraph& graph, int landmarks)
+RouteSnapshot::RouteSnapshot(const ViewGraph& graph, int landmarks, bool pruneDominated)
     : length_(g_), rotation_(g_), bearing_(g_), heuristicScale_(graph.heuristicScale()) {
   // Built from the arc list in id order rather than copied with
   // StaticDigraph::build(digraph, nodeRef, arcRef): that copy numbers the nodes
   // as ListDigraph lists them, newest first, and A* settles equal priorities in
   // id order, so ties would go the other way.  Keeping the ids keeps the routes.
   const lemon::ListDigraph& from = graph.digraph();
+  const lemon::ListDigraph::ArcMap<double>& length = graph.lengthMap();
   const int n = graph.nodeCount();
   std::vector<std::pair<int, int>> arcs;  // (source, target), grouped by source
+  std::vector<lemon::ListDigraph::Arc> kept;
   arcs.reserve(static_cast<std::size_t>(graph.arcCount()));
+  kept.reserve(static_cast<std::size_t>(graph.arcCount()));
+  // An arc longer than a path of two arcs between its ends is on no shortest
+  // route (every arc of a shortest route is a shortest route itself), so
+  // leaving all such arcs out keeps every distance.  "Longer" with a margin of
+  // 1e-12 relative, above the sum's rounding.  (A search from each node to
+  // its longest arc's length finds all arcs longer than their ends' distance:
+  // on a 4449-node map 217,028 arcs kept instead of 264,230, in 5 s instead
+  // of 0.3 s, for routes 4% faster.)
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::vector<double> direct, twoArcs;
+  if (pruneDominated) {
+    direct.assign(static_cast<std::size_t>(n), kInf);
+    twoArcs.assign(static_cast<std::size_t>(n), kInf);
+  }
   for (int id = 0; id < n; ++id) {
-    for (lemon::ListDigraph::OutArcIt a(from, graph.nodeFromId(id)); a != lemon::INVALID; ++a) {
-      arcs.emplace_back(id, graph.id(from.target(a)));
+    const Node u = graph.nodeFromId(id);
+    if (pruneDominated) {
+      for (lemon::ListDigraph::OutArcIt a(from, u); a != lemon::INVALID; ++a) {
+        direct[graph.id(from.target(a))] = length[a];
+      }
+      for (lemon::ListDigraph::OutArcIt a(from, u); a != lemon::INVALID; ++a) {
+        for (lemon::ListDigraph::OutArcIt b(from, from.target(a)); b != lemon::INVALID; ++b) {
+          const int v = graph.id(from.target(b));
+          if (direct[v] < kInf) twoArcs[v] = std::min(twoArcs[v], length[a] + length[b]);
+        }
+      }
+    }
+    for (lemon::ListDigraph::OutArcIt a(from, u); a != lemon::INVALID; ++a) {
+      const int v = graph.id(from.target(a));
+      if (pruneDominated && length[a] > twoArcs[v] * (1.0 + 1e-12)) continue;
+      arcs.emplace_back(id, v);
+      kept.push_back(a);
+    }
+    if (pruneDominated) {
+      for (lemon::ListDigraph::OutArcIt a(from, u); a != lemon::INVALID; ++a) {
+        direct[graph.id(from.target(a))] = twoArcs[graph.id(from.target(a))] = kInf;
+      }
     }
   }
   g_.build(n, arcs.begin(), arcs.end());
   // The copy's arcs are numbered in the list's order.
-  int index = 0;
-  for (int id = 0; id < n; ++id) {
-    const Node u = graph.nodeFromId(id);
-    bearing_[Digraph::node(id)] = degreesOf(graph.bearing(u));
-    for (lemon::ListDigraph::OutArcIt a(from, u); a != lemon::INVALID; ++a, ++index) {
-      length_[Digraph::arc(index)] = graph.lengthMap()[a];
-      rotation_[Digraph::arc(index)] = graph.rotation(a);
-    }
+  for (int id = 0; id < n; ++id)
+    bearing_[Digraph::node(id)] = degreesOf(graph.bearing(graph.nodeFromId(id)));
+  for (std::size_t index = 0; index < kept.size(); ++index) {
+    length_[Digraph::arc(static_cast<int>(index))] = length[kept[index]];
+    rotation_[Digraph::arc(static_cast<int>(index))] = graph.rotation(kept[index]);
   }
   if (landmarks > 0) chooseLandmarks(landmarks);
 }

@@ -146,10 +146,14 @@ class RouteSnapshot {
   // With `landmarks` > 0, that many landmarks are chosen (each the node
   // farthest from those before) and their distances kept for A*; each costs
   // two searches of the whole graph here and 16 bytes per node.
-  explicit RouteSnapshot(const ViewGraph& graph, int landmarks = 0);
+  // With `pruneDominated`, an arc longer than the distance between its ends
+  // is left out: every distance stays, searches scan fewer arcs, but routes
+  // may then differ from the graph's where several are shortest.
+  explicit RouteSnapshot(const ViewGraph& graph, int landmarks = 0, bool pruneDominated = false);
 
   [[nodiscard]] const Digraph& digraph() const { return g_; }
   [[nodiscard]] int nodeCount() const { return g_.nodeNum(); }
+  [[nodiscard]] int arcCount() const { return g_.arcNum(); }
   [[nodiscard]] const Digraph::ArcMap<double>& lengthMap() const { return length_; }
   [[nodiscard]] const Digraph::ArcMap<Rotation2>& rotationMap() const { return rotation_; }
   // Bearings in degrees, converted once here rather than on each read.

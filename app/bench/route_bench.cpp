@@ -76,7 +76,7 @@ struct RouteTiming {
 
 int runRouteBench(const std::vector<std::string>& args) {
   const Options o("microsnap bench route", args,
-                  {"nodes", "queries", "neighbours", "seed", "map", "landmarks"});
+                  {"nodes", "queries", "neighbours", "seed", "map", "landmarks", "prune"});
   const int queries = o.integer("queries", 200, 1, 1000000);
   const auto seed = static_cast<std::uint64_t>(o.integer("seed", 1, 0, 1 << 30));
   std::mt19937_64 rng(seed);
@@ -118,7 +118,10 @@ int runRouteBench(const std::vector<std::string>& args) {
   const int landmarks = o.integer("landmarks", o.has("map") ? 16 : 0, 0, 64);
   const auto t2 = std::chrono::steady_clock::now();
   const graph::ViewGraph none;
-  const graph::RouteSnapshot withLandmarks(landmarks > 0 ? g : none, landmarks);
+  // ... on a copy without the arcs that are on no shortest route (--prune 1,
+  // the default with --map).
+  const bool prune = o.integer("prune", o.has("map") ? 1 : 0, 0, 1) == 1;
+  const graph::RouteSnapshot withLandmarks(landmarks > 0 ? g : none, landmarks, prune);
   const double landmarks_ms = msSince(t2);
   graph::RoutePlanner planner;
   std::uniform_int_distribution<std::size_t> pick(0, live.size() - 1);
@@ -175,7 +178,11 @@ int runRouteBench(const std::vector<std::string>& args) {
       << ", \"heuristic_scale\": " << g.heuristicScale() << ", \"unreachable\": " << unreachable
       << ", \"disagree_with_dijkstra\": " << mismatches
       << ", \"snapshot_build_ms\": " << snapshot_ms << ", \"landmarks\": " << landmarks;
-  if (landmarks > 0) out << ", \"snapshot_with_landmarks_build_ms\": " << landmarks_ms;
+  if (landmarks > 0) {
+    out << ", \"snapshot_with_landmarks_build_ms\": " << landmarks_ms
+        << ", \"snapshot_with_landmarks_pruned\": " << (prune ? "true" : "false")
+        << ", \"snapshot_with_landmarks_arcs\": " << withLandmarks.arcCount();
+  }
   for (const RouteTiming* t : {&dijkstra, &aStar, &bidirectional, &aStarSnapshot,
                                &bidirectionalSnapshot, &aStarLandmarks}) {
     if (t->ms.empty()) continue;

@@ -374,7 +374,9 @@ TEST(BidirectionalRoute, AgreesWithDijkstraOnViewGraphs) {
 }
 
 // A* on a snapshot with landmarks against Dijkstra: exact where the bearings
-// bound nothing (noisy arcs, scale near 0) and on graphs in several parts.
+// bound nothing (noisy arcs, scale near 0) and on graphs in several parts;
+// and on snapshots pruned of arcs that are on no shortest route (bidirectional
+// too), where the lengths stay.
 TEST(LandmarkRoute, AgreesWithDijkstraAndSettlesLess) {
   std::mt19937_64 rng(23);
   RoutePlanner planner;
@@ -386,7 +388,14 @@ TEST(LandmarkRoute, AgreesWithDijkstraAndSettlesLess) {
       // A few merged nodes: no arcs, never chosen as landmarks.
       for (int id = 0; id + 1 < 12; id += 4) g.merge(g.nodeFromId(id), g.nodeFromId(id + 1));
       for (const int marks : {1, 4, 16}) {
-        const RouteSnapshot snapshot(g, marks);
+        // Pruned: without the arcs longer than two others between their ends.
+        const bool prune = marks != 4;
+        const RouteSnapshot snapshot(g, marks, prune);
+        if (prune) {
+          EXPECT_LE(snapshot.arcCount(), g.arcCount());
+        } else {
+          EXPECT_EQ(snapshot.arcCount(), g.arcCount());
+        }
         ASSERT_NE(snapshot.landmarks(), nullptr);
         EXPECT_LE(snapshot.landmarks()->count(), marks);
         for (const int l : snapshot.landmarks()->nodes()) EXPECT_FALSE(g.merged(g.nodeFromId(l)));
@@ -400,6 +409,11 @@ TEST(LandmarkRoute, AgreesWithDijkstraAndSettlesLess) {
           const int target = q % 7 == 0 ? g.id(from.back().node) : pick(rng);
           const Route d = planner.find(g, from, g.nodeFromId(target), RouteAlgorithm::Dijkstra);
           const Route a = planner.find(snapshot, from, target, RouteAlgorithm::AStar);
+          const Route b = planner.find(snapshot, from, target, RouteAlgorithm::Bidirectional);
+          ASSERT_EQ(b.reachable, d.reachable);
+          if (d.reachable) {
+            ASSERT_TRUE(sameLength(b.length_deg, d.length_deg));
+          }
           ASSERT_EQ(a.reachable, d.reachable)
               << "noise " << noise << " k " << k << " landmarks " << marks << " query " << q;
           if (!d.reachable) continue;
