@@ -15,7 +15,7 @@ using features::UsurfParams;
 using graph::row;
 
 constexpr std::string_view kRouteAlgorithms[] = {"dijkstra", "astar",
-                                                  "bidirectional"};  // by RouteAlgorithm
+                                                 "bidirectional"};  // by RouteAlgorithm
 static_assert(static_cast<int>(graph::RouteAlgorithm::Dijkstra) == 0 &&
               static_cast<int>(graph::RouteAlgorithm::AStar) == 1 &&
               static_cast<int>(graph::RouteAlgorithm::Bidirectional) == 2);
