@@ -288,6 +288,12 @@ add_test(NAME bench.relocalize_kidnaps_on_the_pivot
   COMMAND microsnap bench relocalize --trials 30)
 set_tests_properties(bench.relocalize_kidnaps_on_the_pivot PROPERTIES
   PASS_REGULAR_EXPRESSION "\"trials\": 30, .*\"correct\": 30, \"confidently_wrong\": 0, \"unknown\": 0,")
+# Every route search of bench route against Dijkstra on a synthetic graph,
+# landmarks and the pruned snapshot included: no route of another length.
+add_test(NAME bench.route_searches_agree_with_dijkstra
+  COMMAND microsnap bench route --nodes 3000 --queries 40 --landmarks 8 --prune 1)
+set_tests_properties(bench.route_searches_agree_with_dijkstra PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"disagree_with_dijkstra\": 0, .*\"astar_landmarks_on_snapshot\": {")
 # The guard alone on a scene it was never tuned on, aliased (a quarter copied
 # 120 degrees away), with the gyro and with vision: exit 1 on any false closure
 # (before closures beyond the drift needed joint support, one per run).
