@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <stdexcept>
 
@@ -63,7 +64,9 @@ MicrosnapshotStage::MicrosnapshotStage(const features::PinholeCamera& camera,
                            0.5 * std::hypot(camera.width / camera.fx, camera.height / camera.fy))) +
                        params.localMargin_deg),
       index_(5.0),
-      rng_(params.seed) {}
+      rng_(params.seed) {
+  graph_.setWeightCap(static_cast<float>(params.weightCap));
+}
 
 features::Bearing MicrosnapshotStage::bearingOf(const Frame& f, const cv::Point2f& p) const {
   return features::bearingOf(f.cameraToWorld * camera_.ray(cv::Point2d(p.x, p.y)));
@@ -96,6 +99,7 @@ void MicrosnapshotStage::setParams(const MicrosnapshotParams& params) {
   const std::uint64_t seed = params_.seed;
   params_ = params;
   params_.seed = seed;
+  graph_.setWeightCap(static_cast<float>(params.weightCap));
 }
 
 void MicrosnapshotStage::loadDetections(const FrameInput& in, Frame& f) const {
@@ -249,7 +253,7 @@ MicrosnapshotStage::GraphMatch MicrosnapshotStage::matchGraph(const Frame& f, co
   auto consider = [&](int id) {
     if (claimed[id]) return;
     const Node n = graph_.nodeFromId(id);
-    if (graph_.merged(n) || graph_.laplacian(n) != d.laplacian) return;
+    if (graph_.merged(n) || !graph_.active(n) || graph_.laplacian(n) != d.laplacian) return;
     const float d2 = distanceSquared(d.descriptor, graph_.descriptor(n));
     if (kept == kKept && !(d2 < top[kKept - 1].d2)) return;
     std::size_t k = std::min(kept, kKept - 1);
@@ -393,6 +397,64 @@ std::vector<MicrosnapshotStage::Verdict> MicrosnapshotStage::confirmFarClosures(
 
 bool MicrosnapshotStage::bridgeable(std::int64_t t_ns) const {
   return lastSeen_.index >= 0 && secondsBetween(lastSeen_.t_ns, t_ns) <= params_.gapBridge_s;
+}
+
+void MicrosnapshotStage::weigh(const Frame& f, const std::vector<int>& local,
+                               const std::vector<char>& claimed, FrameReport& report) {
+  // The place is being seen: enough of its nodes were continued or re-found.
+  // Their detections also say how far the estimate's projection is off.
+  int tracked = 0;
+  cv::Point2d shift(0, 0);
+  const cv::Matx33d toImage = f.cameraToWorld.t();
+  for (const Observation& o : f.observations) {
+    if (o.kind == Association::New) continue;
+    const auto px =
+        camera_.project(toImage * features::directionOf(graph_.bearing(graph_.nodeFromId(o.node))));
+    if (!px) continue;
+    const cv::Point2f& at = f.detections[static_cast<std::size_t>(o.keypoint)].pt;
+    shift += cv::Point2d(at.x - px->x, at.y - px->y);
+    ++tracked;
+  }
+  if (tracked < params_.weighMinTracked) return;
+  shift *= 1.0 / tracked;
+  if (lastMiss_ns_.size() < static_cast<std::size_t>(graph_.nodeCount())) {
+    lastMiss_ns_.resize(static_cast<std::size_t>(graph_.nodeCount()),
+                        std::numeric_limits<std::int64_t>::min());
+  }
+  const float maxD2 = static_cast<float>(params_.matchDistance * params_.matchDistance);
+  const double margin = 2.0 * params_.persistenceGate_px;
+  const auto interval_ns = static_cast<std::int64_t>(params_.missInterval_s * 1e9);
+  for (const int id : local) {
+    const Node n = graph_.nodeFromId(id);
+    if (claimed[static_cast<std::size_t>(id)] || graph_.merged(n)) continue;
+    const auto px = camera_.project(toImage * features::directionOf(graph_.bearing(n)));
+    if (!px) continue;
+    const cv::Point2d p = *px + shift;
+    if (p.x < margin || p.y < margin || p.x > camera_.width - 1 - margin ||
+        p.y > camera_.height - 1 - margin) {
+      continue;
+    }
+    bool seen = false;
+    forDetectionsNear(f, cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y)),
+                      params_.missRadius_px, [&](int i) {
+                        const Detection& d = f.detections[static_cast<std::size_t>(i)];
+                        seen =
+                            seen || (d.laplacian == graph_.laplacian(n) &&
+                                     distanceSquared(d.descriptor, graph_.descriptor(n)) < maxD2);
+                      });
+    if (seen) {
+      if (graph_.reactivate(n)) ++report.reactivated;
+      continue;
+    }
+    std::int64_t& last = lastMiss_ns_[static_cast<std::size_t>(id)];
+    if (!graph_.active(n) ||
+        (last != std::numeric_limits<std::int64_t>::min() && f.t_ns - last < interval_ns)) {
+      continue;
+    }
+    last = f.t_ns;
+    ++report.missed;
+    report.deactivated += graph_.weaken(n, 1.0f);
+  }
 }
 
 void MicrosnapshotStage::connectToPrevious(const Frame& f, FrameReport& report) {
@@ -549,6 +611,8 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
     const Observation& o = current_.observations[k];
     if (o.kind == Association::New) continue;
     const Node n = graph_.nodeFromId(o.node);
+    // A node tracked on while its neighbours' misses left it inactive is alive.
+    if (graph_.reactivate(n)) ++report.reactivated;
     if (std::binary_search(reanchored.begin(), reanchored.end(), k)) {
       graph_.reanchor(n, o.bearing, in.frame, in.t_ns);
     } else {
@@ -565,6 +629,8 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
     wideCursor_ = (wideCursor_ + params_.wideSlice) % graph_.nodeCount();
   }
   report.matching_ms = elapsed_ms(t1);
+
+  if (params_.weighting) weigh(current_, local, claimed, report);
 
   const auto t2 = std::chrono::steady_clock::now();
   connectToPrevious(current_, report);
@@ -644,7 +710,7 @@ Node MicrosnapshotStage::nearestNode(const features::Bearing& b) const {
   double bestD = std::numeric_limits<double>::infinity();
   for (int id = 0; id < graph_.nodeCount(); ++id) {
     const Node n = graph_.nodeFromId(id);
-    if (graph_.merged(n)) continue;
+    if (graph_.merged(n) || !graph_.active(n)) continue;
     const double d = bearingDistance_deg(graph_.bearing(n), b);
     if (d < bestD) {
       bestD = d;

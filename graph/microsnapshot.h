@@ -51,6 +51,19 @@ struct MicrosnapshotParams {
   double gapBridge_s = 5.0;  // featureless views up to this long are crossed by the
                              // gyro: the last nodes seen stand for the view
   std::uint64_t seed = 1;    // for the random choice of connections
+  // Weighting and deactivation (thesis 6.4, ViewGraph::weaken): 1 turns it
+  // on.  A node the view shows well inside the image, in a frame that
+  // re-finds at least weighMinTracked nodes (the place is being seen), is
+  // missed when no detection within missRadius_px of where it should be
+  // looks like it; a miss takes 1 from the weight of each of its arcs (made
+  // at 1, each observation adds 1, up to weightCap), at most once in
+  // missInterval_s.  An inactive node that such a check finds again is
+  // reactivated.
+  int weighting = 0;
+  double weightCap = 3.0;
+  double missRadius_px = 4.0;
+  double missInterval_s = 4.0;
+  int weighMinTracked = 10;
 
   // Sets a parameter by name from text (stageParamTable()'s rules); throws
   // std::invalid_argument naming it.
@@ -88,6 +101,8 @@ struct FrameReport {
   int persistent = 0;  // seen in persistenceFrames frames in a row
   int considered = 0;  // after the cap
   int continued = 0, refound = 0, added = 0;
+  // Weighting: nodes missed by this frame, left inactive, and found again.
+  int missed = 0, deactivated = 0, reactivated = 0;
   int closuresAccepted = 0;     // re-found nodes not visible in the preceding frame
   int closuresRejected = 0;     // matches the context guard refused
   int closuresUnconfirmed = 0;  // of those, beyond the drift with too little joint support
@@ -157,7 +172,8 @@ class MicrosnapshotStage {
     load(graph_);
     reindex();
   }
-  // The node, not merged, whose bearing estimate is nearest `b` (INVALID for an empty graph).
+  // The node, neither merged nor inactive, whose bearing estimate is nearest
+  // `b` (INVALID when there is none).
   [[nodiscard]] Node nearestNode(const features::Bearing& b) const;
 
  private:
@@ -180,6 +196,8 @@ class MicrosnapshotStage {
   };
 
   void reindex();
+  void weigh(const Frame& f, const std::vector<int>& local, const std::vector<char>& claimed,
+             FrameReport& report);
   void loadDetections(const FrameInput& in, Frame& f) const;
   void trackFromPrevious(Frame& f) const;
   std::vector<int> selectPersistent(const Frame& f, FrameReport& report) const;
@@ -225,6 +243,7 @@ class MicrosnapshotStage {
     std::int64_t t_ns = 0;
     std::vector<Observation> observations;
   } lastSeen_;
+  std::vector<std::int64_t> lastMiss_ns_;  // weighting: by node id
   int framesWithoutNodes_ = 0;
   int wideCursor_ = 0;
   // The correction the last frame's far closures agreed on, and in how many

@@ -81,6 +81,17 @@ constexpr std::array kStageParams = {
     row<P, &P::gapBridge_s>({"gapBridge_s", kReal, 0, 60, "s",
                              "featureless views up to this long are crossed by the gyro"})
         .slider(0, 60),
+    row<P, &P::weighting>({"weighting", kInt, 0, 1, "",
+                           "1: arcs weighted, nodes the view keeps missing made inactive"}),
+    row<P, &P::weightCap>({"weightCap", kReal, 1, 1000, "",
+                           "an arc's weight grows by each observation up to this; a miss takes 1"}),
+    row<P, &P::missRadius_px>({"missRadius_px", kReal, 0.5, 100, "px",
+                               "weighting: a node is missed when no detection this close looks "
+                               "like it"}),
+    row<P, &P::missInterval_s>({"missInterval_s", kReal, 0, 3600, "s",
+                                "weighting: a node is missed at most once in this long"}),
+    row<P, &P::weighMinTracked>({"weighMinTracked", kInt, 1, 10000, "nodes",
+                                 "weighting: misses count in frames re-finding this many nodes"}),
     // Below 2^53: every seed accepted is the seed used (the parser reads a double).
     row<P, &P::seed>({"seed", kInt, 0, 9007199254740991.0, "",
                       "the random choice of connections (a script's `seed` line sets it too)"}),

@@ -32,6 +32,7 @@ Node ViewGraph::addNode(const Descriptor& descriptor, int laplacian,
   nodeMaps_->lastSeen_ns[n] = t_ns;
   nodeMaps_->observations[n] = 1;
   nodeMaps_->mergedInto[n] = -1;
+  nodeMaps_->active[n] = 1;
   return n;
 }
 
@@ -81,8 +82,54 @@ void ViewGraph::logArc(Arc a) {
 void ViewGraph::setArc(Arc a, const Rotation2& value) {
   logArc(a);
   arcMaps_->rotation[a] = value;
-  arcMaps_->length[a] = value.length_deg();
+  arcMaps_->length[a] =
+      arcMaps_->weight[a] > 0.0f ? value.length_deg() : std::numeric_limits<double>::infinity();
   tightenHeuristicScale(a);
+}
+
+void ViewGraph::setWeight(Arc a, float w) {
+  const bool was = arcMaps_->weight[a] > 0.0f;
+  arcMaps_->weight[a] = w;
+  if ((w > 0.0f) != was) setArc(a, arcMaps_->rotation[a]);  // its length and the log
+}
+
+void ViewGraph::deactivateIfIsolated(Node n, int& deactivated) {
+  if (!active(n) || merged(n)) return;
+  for (Digraph::OutArcIt a(g_, n); a != lemon::INVALID; ++a) {
+    if (arcMaps_->weight[a] > 0.0f) return;
+  }
+  nodeMaps_->active[n] = 0;
+  ++inactiveNodes_;
+  ++deactivated;
+}
+
+int ViewGraph::weaken(Node n, float by) {
+  int deactivated = 0;
+  std::vector<Node> touched;
+  for (Digraph::OutArcIt a(g_, n); a != lemon::INVALID; ++a) {
+    if (!(arcMaps_->weight[a] > 0.0f)) continue;
+    const Node v = g_.target(a);
+    const float w = std::max(0.0f, arcMaps_->weight[a] - by);
+    setWeight(a, w);
+    setWeight(*findArc(v, n), w);
+    if (w == 0.0f) touched.push_back(v);
+  }
+  for (const Node v : touched) deactivateIfIsolated(v, deactivated);
+  if (!touched.empty()) deactivateIfIsolated(n, deactivated);
+  return deactivated;
+}
+
+bool ViewGraph::reactivate(Node n) {
+  if (active(n) || merged(n)) return false;
+  nodeMaps_->active[n] = 1;
+  --inactiveNodes_;
+  for (Digraph::OutArcIt a(g_, n); a != lemon::INVALID; ++a) {
+    if (!active(g_.target(a))) continue;
+    const float w = std::max(1.0f, arcMaps_->weight[a]);
+    setWeight(a, w);
+    setWeight(*findArc(g_.target(a), n), w);
+  }
+  return true;
 }
 
 void ViewGraph::tightenHeuristicScale(Arc a) {
@@ -102,6 +149,15 @@ bool ViewGraph::connect(Node from, Node to, const Rotation2& value, int count) {
     const Arc backward = *findArc(to, from);
     const int n = arcMaps_->count[forward];
     const int total = n + count;
+    // Observed again: both nodes are alive, and the pair gains weight.
+    for (const Node x : {from, to}) {
+      if (!active(x)) {
+        nodeMaps_->active[x] = 1;
+        --inactiveNodes_;
+      }
+    }
+    const float w = std::min(weightCap_, arcMaps_->weight[forward] + static_cast<float>(count));
+    arcMaps_->weight[forward] = arcMaps_->weight[backward] = w;
     const Rotation2 mean{
         (arcMaps_->rotation[forward].dyaw_deg * n + value.dyaw_deg * count) / total,
         (arcMaps_->rotation[forward].dpitch_deg * n + value.dpitch_deg * count) / total};
@@ -113,6 +169,14 @@ bool ViewGraph::connect(Node from, Node to, const Rotation2& value, int count) {
   const Arc forward = g_.addArc(from, to);
   const Arc backward = g_.addArc(to, from);
   arcs_ += 2;
+  for (const Node x : {from, to}) {
+    if (!active(x)) {
+      nodeMaps_->active[x] = 1;
+      --inactiveNodes_;
+    }
+  }
+  arcMaps_->weight[forward] = arcMaps_->weight[backward] =
+      std::min(weightCap_, static_cast<float>(count));
   setArc(forward, value);
   setArc(backward, value.inverse());
   arcMaps_->count[forward] = arcMaps_->count[backward] = count;
@@ -149,6 +213,10 @@ bool ViewGraph::merge(Node keep, Node gone) {
   nodeMaps_->observations[keep] += nodeMaps_->observations[gone];
   nodeMaps_->mergedInto[gone] = id(keep);
   ++mergedNodes_;
+  if (!active(gone)) {
+    nodeMaps_->active[gone] = 1;  // counted as merged now, not as inactive
+    --inactiveNodes_;
+  }
   for (Digraph::OutArcIt a(g_, keep); a != lemon::INVALID; ++a) tightenHeuristicScale(a);
   return true;
 }
@@ -205,6 +273,7 @@ void ViewGraph::restore(const std::vector<NodeState>& nodes, const ArcStates& ar
     nodeMaps_->lastSeen_ns[x] = s.lastSeen_ns;
     nodeMaps_->observations[x] = s.observations;
     nodeMaps_->mergedInto[x] = s.mergedInto;
+    nodeMaps_->active[x] = 1;
     if (s.mergedInto >= 0) ++mergedNodes_;
   }
   int a = 0;
@@ -214,6 +283,7 @@ void ViewGraph::restore(const std::vector<NodeState>& nodes, const ArcStates& ar
       arcMaps_->rotation[arc] = arcs.value[e];
       arcMaps_->length[arc] = arcs.value[e].length_deg();
       arcMaps_->count[arc] = arcs.count[e];
+      arcMaps_->weight[arc] = std::min(weightCap_, static_cast<float>(arcs.count[e]));
     }
   }
   arcs_ = a;

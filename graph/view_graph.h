@@ -100,6 +100,26 @@ class ViewGraph {
   // nodes; the states' bounds, each arc's reverse and no second arc between
   // two nodes are the caller's to check (app/map_file/ checks every row).
   void restore(const std::vector<NodeState>& nodes, const ArcStates& arcs);
+  // Weighting (thesis 6.4): each arc pair has a weight, min(cap, count) when
+  // made, and grows by each further observation up to the cap.  weaken()
+  // takes weight from every arc of a node that the view should have shown and
+  // did not.  An arc at weight 0 is inactive: its length reads infinite, so
+  // no route takes it (and it is logged as changed).  A node left with no
+  // active arc is inactive: kept, not deleted, with its arcs' values, and
+  // skipped by matching until reactivate() (the view showed it again) or a
+  // new observation of one of its arcs.  An active arc joins two active nodes.
+  void setWeightCap(float cap) { weightCap_ = cap; }
+  [[nodiscard]] float weight(Arc a) const { return arcMaps_->weight[a]; }
+  [[nodiscard]] bool active(Node n) const { return nodeMaps_->active[n] != 0; }
+  // Nodes neither merged nor inactive.
+  [[nodiscard]] int activeNodeCount() const { return nodes_ - mergedNodes_ - inactiveNodes_; }
+  // Takes `by` from the weight of each of n's arc pairs; returns how many
+  // nodes (n, its neighbours) this left inactive.
+  int weaken(Node n, float by);
+  // Makes n active, and its arcs to active nodes with weight at least 1.
+  // Returns false when it was active.
+  bool reactivate(Node n);
+
   // Arcs whose value changed, that appeared or that went since the last
   // take, for a reader that keeps something computed from the arc lengths up
   // to date (graph/route_tree.h).  Each is (source id, target id): ids of
@@ -151,6 +171,8 @@ class ViewGraph {
 
  private:
   void setArc(Arc a, const Rotation2& value);
+  void setWeight(Arc a, float w);
+  void deactivateIfIsolated(Node n, int& deactivated);
   void logArc(Arc a);
   void tightenHeuristicScale(Arc a);
 
@@ -167,7 +189,8 @@ class ViewGraph {
           lastFrame(g),
           lastSeen_ns(g),
           observations(g),
-          mergedInto(g) {}
+          mergedInto(g),
+          active(g) {}
     Digraph::NodeMap<Descriptor> descriptor;
     Digraph::NodeMap<std::int8_t> laplacian;
     Digraph::NodeMap<cv::Vec3d> directionSum;  // sum of unit observation directions
@@ -177,18 +200,22 @@ class ViewGraph {
     Digraph::NodeMap<std::int64_t> lastSeen_ns;
     Digraph::NodeMap<int> observations;
     Digraph::NodeMap<int> mergedInto;  // -1: live
+    Digraph::NodeMap<std::int8_t> active;
   };
   struct ArcMaps {
-    explicit ArcMaps(const Digraph& g) : rotation(g), count(g), length(g) {}
+    explicit ArcMaps(const Digraph& g) : rotation(g), count(g), length(g), weight(g) {}
     Digraph::ArcMap<Rotation2> rotation;
     Digraph::ArcMap<int> count;
-    Digraph::ArcMap<double> length;
+    Digraph::ArcMap<double> length;  // infinite while inactive
+    Digraph::ArcMap<float> weight;
   };
   std::unique_ptr<NodeMaps> nodeMaps_;
   std::unique_ptr<ArcMaps> arcMaps_;
   int nodes_ = 0;
   int arcs_ = 0;
   int mergedNodes_ = 0;
+  int inactiveNodes_ = 0;  // not merged
+  float weightCap_ = 3.0f;
   double heuristicScale_ = 1.0;
   bool logging_ = false;
   ArcChanges log_;

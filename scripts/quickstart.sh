@@ -101,12 +101,13 @@ CXX=clang++ build "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMICROSN
   -DMICROSNAP_SANITIZE=ON -DMICROSNAP_BUILD_BENCHMARKS=OFF -DMICROSNAP_BUILD_FUZZERS=ON
 echo "== the tests under the sanitizers ($(elapsed))"
 # The long headless experiments (and the benches that run them, the kidnaps
-# among them) and the multi-process live round trip run the same code as the
+# among them, and the pipelines compared with routeTree and weighting on and
+# off) and the multi-process live round trip run the same code as the
 # in-process live, stream, session and place tests (which do run here); under
 # the sanitizers they would cost minutes and find nothing new.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-asan" --output-on-failure -j "$jobs" \
-  -E '^(headless\.(pivot|handheld|aliased|aliased-guard-only|featureless_gap|pivot-vision|handheld-vision|gyro-calibration|gyro-calibration-roll|pivot-roll|translation|clock_offset|kidnap|kidnap_to_an_unmapped_view_stays_lost|second_session_on_a_saved_map)|bench\.(aliasing_unseen_panorama|relocalize_kidnaps_on_the_pivot)|ClockOffsetPipeline|replay\.recorded_script_scored_like_headless|live\.send_live_record_replay_match_headless)$'
+  -E '^(headless\.(pivot|handheld|aliased|aliased-guard-only|featureless_gap|pivot-vision|handheld-vision|gyro-calibration|gyro-calibration-roll|pivot-roll|translation|clock_offset|kidnap|kidnap_to_an_unmapped_view_stays_lost|second_session_on_a_saved_map)|bench\.(aliasing_unseen_panorama|relocalize_kidnaps_on_the_pivot)|ClockOffsetPipeline|RouteTreePipeline|WeightingPipeline|replay\.recorded_script_scored_like_headless|live\.send_live_record_replay_match_headless)$'
 
 
 echo "== libFuzzer: 5 s per target from the seed corpus (tests/fuzz/), $jobs at a time ($(elapsed))"

@@ -547,8 +547,17 @@ void Pipeline::route(PipelineFrame& f) {
   }
   // A target merged into another node (one point seen twice) is that node.
   target_ = stage_.graph().representative(target_);
-  f.target = target_;
-  const graph::Node target = stage_.graph().nodeFromId(target_);
+  // An inactive target (weighting: the view kept missing it) is stood in for
+  // by the active node nearest its bearing, until it is found again.
+  graph::Node target = stage_.graph().nodeFromId(target_);
+  if (!stage_.graph().active(target)) {
+    if (standIn_ < 0 || !stage_.graph().active(stage_.graph().nodeFromId(standIn_))) {
+      const graph::Node n = stage_.nearestNode(stage_.graph().bearing(target));
+      standIn_ = n == lemon::INVALID ? -1 : stage_.graph().id(n);
+    }
+    if (standIn_ >= 0) target = stage_.graph().nodeFromId(standIn_);
+  }
+  f.target = stage_.graph().id(target);
   if (params_.routeTree) {
     f.route = routeTree_.find(stage_.graph(), stage_.routeSources(), target, changes);
   }

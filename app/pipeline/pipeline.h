@@ -339,6 +339,7 @@ class Pipeline {
   graph::RoutePlanner planner_;
   graph::RouteTree routeTree_;
   int target_ = -1;
+  int standIn_ = -1;  // for an inactive target: the active node nearest it
   TargetPlan plan_;
   std::size_t nextRequest_ = 0;           // plan_'s first request not yet due
   std::optional<TargetRequest> pending_;  // due, waiting for a node to choose

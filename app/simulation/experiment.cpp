@@ -137,6 +137,12 @@ class Experiment {
     f.ms.render_ms = items_.render_ms();
     scorer_.add(pipeline.camera(), features::cameraToWorld(truthNow), f,
                 {truth.position_m, truth.roomRadius_m});
+    for (const graph::Observation& o : frame.report.observations) {
+      if (o.kind != graph::Association::New) continue;
+      for (const HeadlessScript::Person& p : script_.persons) {
+        if (p.covers(o.bearing, f.t_s, 1.0)) personNodes_.push_back(o.node);
+      }
+    }
     f.nodes = frame.nodes;
     f.arcs = frame.arcs;
     times_.push_back(f.ms);
@@ -145,6 +151,14 @@ class Experiment {
 
   void finish() {
     s_.nodes = graph().liveNodeCount();
+    s_.activeNodes = graph().activeNodeCount();
+    std::sort(personNodes_.begin(), personNodes_.end());
+    personNodes_.erase(std::unique(personNodes_.begin(), personNodes_.end()), personNodes_.end());
+    s_.personNodes = static_cast<int>(personNodes_.size());
+    for (const int id : personNodes_) {
+      // A person's node merged into another stands for that one.
+      if (graph().active(graph().nodeFromId(graph().representative(id)))) ++s_.personNodesActive;
+    }
     s_.arcs = graph().arcCount();
     s_.heuristicScale = graph().heuristicScale();
     s_.graphDigest = graphDigest(graph());
@@ -191,6 +205,7 @@ class Experiment {
 
   ExperimentSummary s_;
   std::vector<StageTimes> times_;
+  std::vector<int> personNodes_;  // ids of new nodes made on a `person`
 };
 
 }  // namespace
@@ -229,7 +244,9 @@ std::string summaryJson(const HeadlessScript& script, const ExperimentSummary& s
   o << "{\"summary\": true, \"script\": " << jsonString(script.path)
     << ", \"passed\": " << (s.passed() ? "true" : "false") << ", \"frames\": " << s.frames
     << ", \"dropped_frames\": " << s.droppedFrames << ", \"gyro_samples\": " << s.gyroSamples
-    << ", \"nodes\": " << s.nodes << ", \"arcs\": " << s.arcs
+    << ", \"nodes\": " << s.nodes << ", \"active_nodes\": " << s.activeNodes
+    << ", \"person_nodes\": " << s.personNodes
+    << ", \"person_nodes_active\": " << s.personNodesActive << ", \"arcs\": " << s.arcs
     << ", \"closures_accepted\": " << s.closuresAccepted
     << ", \"closures_rejected\": " << s.closuresRejected
     << ", \"closures_implausible\": " << s.closuresImplausible

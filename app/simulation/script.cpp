@@ -29,6 +29,17 @@ bool HeadlessScript::isFeatureless(double t_s) const {
                      [&](const Featureless& f) { return t_s >= f.from_s && t_s < f.to_s; });
 }
 
+bool HeadlessScript::Person::covers(const features::Bearing& b, double t_s,
+                                    double margin_deg) const {
+  if (!(t_s >= from_s && t_s < to_s)) return false;
+  const double centre = azimuth_deg + speed_deg_s * (t_s - from_s);
+  double dy = features::radToDeg(b.azimuth_rad) - centre;
+  dy -= 360.0 * std::floor((dy + 180.0) / 360.0);  // [-180, 180)
+  return std::abs(dy) <= 0.5 * width_deg + margin_deg &&
+         std::abs(features::radToDeg(b.elevation_rad) - elevation_deg) <=
+             0.5 * height_deg + margin_deg;
+}
+
 bool HeadlessScript::moves() const {
   return std::any_of(motion.begin(), motion.end(),
                      [](const MotionSegment& m) { return m.kind == MotionSegment::Kind::Move; });
@@ -240,6 +251,7 @@ class Parser {
         {"expect", {&Parser::expect, false}},
         {"param", {&Parser::param, false}},
         {"featureless", {&Parser::featureless, false}},
+        {"person", {&Parser::person, false}},
         {"kidnap", {&Parser::kidnap, false}},
         {"map", {&Parser::map, true}},
     };
@@ -458,6 +470,25 @@ class Parser {
     script_.featureless.push_back(f);
   }
 
+  void person(Line& line) {
+    line.expectArgs(7,
+                    "7 numbers (azimuth, elevation, width, height: degrees; speed: deg/s; from, "
+                    "to: seconds)");
+    HeadlessScript::Person p{.azimuth_deg = line.real(0, "azimuth", {-360.0, 360.0}),
+                             .elevation_deg = line.real(1, "elevation", {-80.0, 80.0}),
+                             .width_deg = line.real(2, "width", {0.5, 90.0}),
+                             .height_deg = line.real(3, "height", {0.5, 90.0}),
+                             .speed_deg_s = line.real(4, "speed", {-360.0, 360.0}),
+                             .from_s = line.real(5, "from", kTime),
+                             .to_s = line.real(6, "to", kTime),
+                             .line = line.number()};
+    if (!(p.to_s > p.from_s)) line.fail("'to' must be after 'from'");
+    if (std::abs(p.elevation_deg) + 0.5 * p.height_deg > 85.0) {
+      line.fail("the patch reaches within 5 degrees of a pole (|elevation| + height/2 > 85)");
+    }
+    script_.persons.push_back(p);
+  }
+
   void target(Line& line) {
     if (line.args() == 0) line.fail("expected 'bearing AZ EL' or 'node ID'");
     TargetSelection t{.line = line.number()};
@@ -616,6 +647,9 @@ class Parser {
     }
     for (const HeadlessScript::Featureless& f : script_.featureless) {
       if (f.from_s > duration + slack) late.emplace(f.line, std::pair{"featureless", f.from_s});
+    }
+    for (const HeadlessScript::Person& p : script_.persons) {
+      if (p.from_s > duration + slack) late.emplace(p.line, std::pair{"person", p.from_s});
     }
     for (const Kidnap& k : script_.kidnaps) {
       if (k.at_s > duration + slack) late.emplace(k.line, std::pair{"kidnap", k.at_s});

@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "features/camera_model.h"
+
 namespace microsnap::app {
 
 // A mistake in a script: the message starts with "FILE:LINE: ".
@@ -120,6 +122,19 @@ struct HeadlessScript {
   };
   std::vector<Featureless> featureless;
   [[nodiscard]] bool isFeatureless(double t_s) const;
+  // `person AZ EL WIDTH HEIGHT SPEED FROM TO`: something that walks through
+  // the scene (thesis 6.4's person), a textured patch WIDTH x HEIGHT degrees
+  // whose centre is at (AZ, EL) at FROM seconds and moves SPEED deg/s in
+  // azimuth, painted over the view from FROM to TO.  Its features are real
+  // to the pipeline and never seen again once it has gone.
+  struct Person {
+    double azimuth_deg = 0, elevation_deg = 0, width_deg = 0, height_deg = 0, speed_deg_s = 0;
+    double from_s = 0, to_s = 0;
+    int line = 0;
+    // Whether it covers bearing b at t_s (grown by margin_deg on each side).
+    [[nodiscard]] bool covers(const features::Bearing& b, double t_s, double margin_deg = 0) const;
+  };
+  std::vector<Person> persons;
   std::vector<TargetSelection> targets;
   std::vector<Expectation> expectations;
   std::vector<ScriptParam> params;

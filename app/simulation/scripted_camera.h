@@ -35,8 +35,10 @@ class ScriptedCamera {
   // view is featureless.
   [[nodiscard]] cv::Mat render(double t_s) const {
     if (script_.isFeatureless(t_s)) return cv::Mat(camera_.height, camera_.width, CV_8UC1, 128);
-    return pano_.render(motion_.orientationAt(t_s), motion_.positionAt_m(t_s),
-                        script_.roomRadius_m);
+    cv::Mat view =
+        pano_.render(motion_.orientationAt(t_s), motion_.positionAt_m(t_s), script_.roomRadius_m);
+    paintPersons(view, t_s);
+    return view;
   }
   [[nodiscard]] const features::PinholeCamera& camera() const { return camera_; }
   [[nodiscard]] const MotionProfile& motion() const { return motion_; }
@@ -45,7 +47,11 @@ class ScriptedCamera {
   [[nodiscard]] const HeadlessScript& script() const { return script_; }
 
  private:
+  // The script's persons in view at t_s, each its own texture (seeded by its line).
+  void paintPersons(cv::Mat& view, double t_s) const;
+
   HeadlessScript script_;
+  std::vector<cv::Mat> personTextures_;
   features::PinholeCamera camera_;
   PanoramaCamera pano_;
   features::Orientation start_;

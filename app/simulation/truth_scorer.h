@@ -57,6 +57,10 @@ struct ExpectationResult {
 struct ExperimentSummary {
   int frames = 0, droppedFrames = 0, gyroSamples = 0;
   int nodes = 0, arcs = 0;
+  // Weighting (thesis 6.4): nodes neither merged nor inactive at the end;
+  // nodes made from a script's `person` (a new node's bearing on the patch,
+  // within 1 degree) and how many of them are still active.
+  int activeNodes = 0, personNodes = 0, personNodesActive = 0;
   int closuresAccepted = 0, closuresRejected = 0, closuresImplausible = 0;
   int falseClosures = 0, loopClosures = 0, wrongTracks = 0, wrongRefinds = 0;
   int nodesMerged = 0, falseMerges = 0;  // duplicates merged; of them, of two places

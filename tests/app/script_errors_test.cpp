@@ -48,6 +48,32 @@ TEST(ScriptError, CarriesTheFileAndLineOfTheMistake) {
   }
 }
 
+TEST(ScriptErrors, PersonsAreBoundedPatchesInTime) {
+  EXPECT_NE(errorOfLine("person 10 0 5 20 2 0").find("7 numbers"), std::string::npos);
+  EXPECT_NE(errorOfLine("person nan 0 5 20 2 0 3").find("azimuth"), std::string::npos);
+  EXPECT_NE(errorOfLine("person 10 81 5 20 2 0 3").find("elevation"), std::string::npos);
+  EXPECT_NE(errorOfLine("person 10 0 0 20 2 0 3").find("width"), std::string::npos);
+  EXPECT_NE(errorOfLine("person 10 0 5 1e400 2 0 3").find("height"), std::string::npos);
+  EXPECT_NE(errorOfLine("person 10 0 5 20 inf 0 3").find("speed"), std::string::npos);
+  EXPECT_EQ(errorOfLine("person 10 0 5 20 2 3 3"), at3("person: 'to' must be after 'from'"));
+  EXPECT_NE(errorOfLine("person 10 70 5 40 2 0 3").find("pole"), std::string::npos);
+  EXPECT_EQ(errorOfLine("person 10 0 5 20 2 11 12"),
+            at3("person: time 11 s is beyond the end of the motion (10 s)"));
+  const HeadlessScript s =
+      parseScript(std::string(kMinimal) + "person 350 -5 10 30 4 1 3\n", kPath);
+  ASSERT_EQ(s.persons.size(), 1u);
+  const HeadlessScript::Person& p = s.persons[0];
+  auto at = [](double az, double el) {
+    return features::Bearing{features::degToRad(az), features::degToRad(el)};
+  };
+  EXPECT_TRUE(p.covers(at(352, -5), 1.0));         // the centre at 350 at t = 1
+  EXPECT_TRUE(p.covers(at(-2, 9), 2.0));           // at 354 at t = 2: across the seam
+  EXPECT_FALSE(p.covers(at(350, -5), 3.0));        // gone at `to`
+  EXPECT_FALSE(p.covers(at(350, -5), 0.5));        // not yet
+  EXPECT_FALSE(p.covers(at(350, 11), 1.0));        // above its head
+  EXPECT_TRUE(p.covers(at(350, 10.5), 1.0, 1.0));  // within a margin
+}
+
 TEST(ScriptErrors, KidnapsMapsAndRelocalizedExpectations) {
   EXPECT_EQ(errorOfLine("kidnap"),
             at3("kidnap: expected 'kidnap T' or 'kidnap T to YAW PITCH [ROLL]', got ''"));
@@ -55,7 +81,8 @@ TEST(ScriptErrors, KidnapsMapsAndRelocalizedExpectations) {
   EXPECT_NE(errorOfLine("kidnap nan").find("time"), std::string::npos);
   EXPECT_NE(errorOfLine("kidnap 2 to 10 61").find("pitch"), std::string::npos);
   EXPECT_NE(errorOfLine("kidnap 2 to 1e400 0").find("yaw"), std::string::npos);
-  EXPECT_EQ(errorOfLine("kidnap 11"), at3("kidnap: time 11 s is beyond the end of the motion (10 s)"));
+  EXPECT_EQ(errorOfLine("kidnap 11"),
+            at3("kidnap: time 11 s is beyond the end of the motion (10 s)"));
   EXPECT_EQ(scriptErrorOf(std::string(kMinimal) + "kidnap 5\nkidnap 4\n"),
             at3("kidnap: kidnaps come in time order: this one is not after the one at line 3")
                 .replace(std::string(kPath).size() + 1, 1, "4"));
