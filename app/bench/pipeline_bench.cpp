@@ -16,7 +16,7 @@ namespace microsnap::app {
 
 int runPipelineBench(const std::vector<std::string>& args) {
   const Options o("microsnap bench pipeline", args,
-                  {"panorama", "seconds", "prior-nodes", "route", "pitch-rate"});
+                  {"panorama", "seconds", "prior-nodes", "route", "pitch-rate", "weighting"});
   HeadlessScript script;
   script.path = "(bench pipeline)";
   script.panorama = o.text("panorama", bundledPanoramaPath());
@@ -39,6 +39,8 @@ int runPipelineBench(const std::vector<std::string>& args) {
   }
   script.targets.push_back({TargetSelection::Kind::Bearing, 5.0, -5.0, -1, 0.5, 0});
   const int prior = o.integer("prior-nodes", 0, 0, 10000000);
+  const int weighting = o.integer("weighting", 0, 0, 1);
+  script.params.push_back({"weighting", std::to_string(weighting), 0});
   script.params.push_back({"priorNodes", std::to_string(prior), 0});
   // "tree" keeps the route in a shortest-path tree (the pipeline's default);
   // an algorithm's name searches anew each frame with it.
@@ -68,7 +70,8 @@ int runPipelineBench(const std::vector<std::string>& args) {
   out << "{\"panorama\": " << jsonString(script.panorama) << ", \"seconds\": " << seconds
       << ", \"pitch_rate_deg_s\": " << pitchRate << ", \"frames\": " << s.frames
       << ", \"threads\": 1, \"route\": " << jsonString(route) << ", \"prior_nodes\": " << prior
-      << ", \"nodes\": " << s.nodes << ", \"arcs\": " << s.arcs
+      << ", \"weighting\": " << weighting << ", \"nodes\": " << s.nodes
+      << ", \"active_nodes\": " << s.activeNodes << ", \"arcs\": " << s.arcs
       << ", \"fps\": " << (ms > 0 ? 1000.0 / ms : 0.0) << ", \"pipeline_ms_median\": " << ms
       << ", \"pipeline_ms_p90\": " << percentile(pipeline, 0.9)
       << ", \"frames_at_4000_nodes\": " << framesAtScale << ", \"fps_at_4000_nodes\": "

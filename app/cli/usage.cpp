@@ -68,7 +68,7 @@ Commands:
                         counts as JSON at Ctrl-C or after S seconds
   bench features        speed and quality of U-SURF beside OpenCV's ORB, as JSON
   bench pipeline [--panorama FILE] [--seconds S] [--prior-nodes N] [--pitch-rate DEG_S]
-                 [--route tree|dijkstra|astar]
+                 [--route tree|dijkstra|astar|bidirectional] [--weighting 0|1]
                         frames per second of the whole stage on a pivot, as JSON
   bench route [--nodes N] [--queries Q] [--neighbours K (12: ~14 arcs per node)]
               [--map MAP] [--landmarks L] [--seed S]
