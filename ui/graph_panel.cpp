@@ -14,6 +14,7 @@ namespace microsnap::ui {
 namespace {
 
 constexpr ImU32 kNodeColour = IM_COL32(200, 200, 210, 220);
+constexpr ImU32 kInactiveColour = IM_COL32(110, 110, 120, 140);
 constexpr ImU32 kInViewColour = IM_COL32(120, 255, 230, 255);
 constexpr ImU32 kRouteColour = IM_COL32(255, 120, 40, 255);
 constexpr ImU32 kTargetColour = IM_COL32(255, 60, 60, 255);
@@ -158,8 +159,9 @@ int drawNodes(const Canvas& c, const ViewSnapshot& s) {
   if (s.nodes.size() <= kDirectNodes) {
     for (const NodeView& n : s.nodes) {
       if (n.merged) continue;
+      const ImU32 colour = n.inactive ? kInactiveColour : kNodeColour;
       forEachPointCopy(c, bearingOf(n),
-                       [&](const ImVec2& p) { square(c.dl, p, r * 0.7f, kNodeColour); });
+                       [&](const ImVec2& p) { square(c.dl, p, r * 0.7f, colour); });
     }
   } else {
     drawNodeCells(c, s);
@@ -239,6 +241,7 @@ void nodeTooltip(const ViewSnapshot& s, UiState& ui) {
   ImGui::Text("azimuth %.1f, elevation %.1f deg", n.azimuth_deg, n.elevation_deg);
   ImGui::Text("%d observation%s, %d arc%s", n.observations, n.observations == 1 ? "" : "s",
               n.degree, n.degree == 1 ? "" : "s");
+  if (n.inactive) ImGui::TextDisabled("inactive: the view kept missing it (weighting)");
   if (const std::uint8_t* patch = s.thumbnails.patch(n.id)) {
     if (ui.thumbnailPatch != patch) {  // patches never change: one upload per node hovered
       const cv::Mat m(Thumbnails::kSize, Thumbnails::kSize, CV_8UC1,
@@ -255,8 +258,14 @@ void nodeTooltip(const ViewSnapshot& s, UiState& ui) {
 // The line above the canvas: counts, Fit, Follow.
 void header(const ViewSnapshot& s, UiState& ui) {
   GraphView& g = ui.graph;
-  ImGui::Text("%zu nodes, %zu arcs (%zu drawn), %zu in view.", s.liveNodes, s.arcCount,
-              ui.graphDrawn.arcs, s.inView.size());
+  const std::size_t inactive = inactiveNodes(s.nodes);
+  if (inactive > 0) {
+    ImGui::Text("%zu nodes (%zu inactive), %zu arcs (%zu drawn), %zu in view.", s.liveNodes,
+                inactive, s.arcCount, ui.graphDrawn.arcs, s.inView.size());
+  } else {
+    ImGui::Text("%zu nodes, %zu arcs (%zu drawn), %zu in view.", s.liveNodes, s.arcCount,
+                ui.graphDrawn.arcs, s.inView.size());
+  }
   ImGui::SameLine();
   if (ImGui::Button("Fit")) {
     g.fitted = false;

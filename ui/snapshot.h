@@ -30,9 +30,17 @@ struct NodeView {
   int id = 0;
   float azimuth_deg = 0, elevation_deg = 0;  // bearing estimate; azimuth in (-180, 180]
   int observations = 0;
-  int degree = 0;       // outgoing arcs
-  bool merged = false;  // found to be another node's point: not drawn, its id stands for that one
+  int degree = 0;         // outgoing arcs
+  bool merged = false;    // found to be another node's point: not drawn, its id stands for that one
+  bool inactive = false;  // weighting: the view kept missing it; drawn dim, not matched or routed
 };
+
+// Nodes neither merged nor active (weighting), as the Graph panel's header says.
+inline std::size_t inactiveNodes(const std::vector<NodeView>& nodes) {
+  std::size_t n = 0;
+  for (const NodeView& v : nodes) n += v.inactive ? 1 : 0;
+  return n;
+}
 
 struct RouteView {
   bool targetSet = false;

@@ -86,6 +86,7 @@ void writeState(const std::string& path, const ViewSnapshot& s, const UiState& u
   out.precision(7);
   out << "{\"frame\": " << s.frame << ", \"processed\": " << s.processed
       << ", \"sequence\": " << s.sequence << ", \"nodes\": " << s.liveNodes
+      << ", \"inactive_nodes\": " << inactiveNodes(s.nodes)
       << ", \"clicked_node\": " << ui.clickedNode;
   routeMembers(out, s, ui);
   graphMembers(out, s, ui);

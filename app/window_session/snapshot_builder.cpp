@@ -58,6 +58,7 @@ void graphOf(const Pipeline& p, ui::ViewSnapshot& s) {
     v.elevation_deg = static_cast<float>(features::radToDeg(g.bearing(n).elevation_rad));
     v.observations = g.observations(n);
     v.merged = g.merged(n);
+    v.inactive = !v.merged && !g.active(n);
   }
   s.liveNodes = static_cast<std::size_t>(g.liveNodeCount());
   s.arcCount = static_cast<std::size_t>(g.arcCount());
