@@ -118,7 +118,10 @@ void distancesOf(const GR& g, const LEN& length, int from, bool backward, std::v
   d[from] = 0.0;
   open.emplace(0.0, from);
   while (!open.empty()) {
-    const auto [du, u] = open.top();
+    // Plain copies, not a structured binding: the lambda below captures
+    // them, which C++20 allows only since Clang 16.
+    const double du = open.top().first;
+    const int u = open.top().second;
     open.pop();
     if (du > d[u]) continue;
     auto relax = [&](int v, double len) {
