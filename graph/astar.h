@@ -355,29 +355,25 @@ Route bidirectionalAStar(const RouteMaps<GR, LEN, ROT, BEARING>& m, const Source
     u.closed[side] = true;
     ++r.settled;
     const double du = u.dist[side];
+    // v reached from u over a (forward: u -> v; backward: v -> u), keyed by
+    // its side's potential (+p forward, -p backward).
+    auto relax = [&](const Node v, const Arc a) {
+      const int vid = g.id(v);
+      Label& lv = state.at(vid);
+      const double d = du + m.length[a];
+      if (lv.closed[side] || !(d < lv.dist[side])) return;
+      lv.dist[side] = d;
+      lv.link[side] = g.id(a);
+      open[side].emplace(side == 0 ? d + p(v) : d - p(v), vid);
+      offer(vid, lv);
+    };
     if (side == 0) {
       for (typename GR::OutArcIt a(g, g.nodeFromId(id)); a != lemon::INVALID; ++a) {
-        const Node v = g.target(a);
-        const int vid = g.id(v);
-        Label& lv = state.at(vid);
-        const double d = du + m.length[a];
-        if (lv.closed[0] || !(d < lv.dist[0])) continue;
-        lv.dist[0] = d;
-        lv.link[0] = g.id(a);
-        open[0].emplace(d + p(v), vid);
-        offer(vid, lv);
+        relax(g.target(a), a);
       }
     } else {
       for (typename GR::InArcIt a(g, g.nodeFromId(id)); a != lemon::INVALID; ++a) {
-        const Node v = g.source(a);
-        const int vid = g.id(v);
-        Label& lv = state.at(vid);
-        const double d = du + m.length[a];
-        if (lv.closed[1] || !(d < lv.dist[1])) continue;
-        lv.dist[1] = d;
-        lv.link[1] = g.id(a);
-        open[1].emplace(d - p(v), vid);
-        offer(vid, lv);
+        relax(g.source(a), a);
       }
     }
   }

@@ -119,10 +119,15 @@ int ViewGraph::weaken(Node n, float by) {
   return deactivated;
 }
 
-bool ViewGraph::reactivate(Node n) {
-  if (active(n) || merged(n)) return false;
+bool ViewGraph::markActive(Node n) {
+  if (active(n)) return false;
   nodeMaps_->active[n] = 1;
   --inactiveNodes_;
+  return true;
+}
+
+bool ViewGraph::reactivate(Node n) {
+  if (merged(n) || !markActive(n)) return false;
   for (Digraph::OutArcIt a(g_, n); a != lemon::INVALID; ++a) {
     if (!active(g_.target(a))) continue;
     const float w = std::max(1.0f, arcMaps_->weight[a]);
@@ -150,12 +155,8 @@ bool ViewGraph::connect(Node from, Node to, const Rotation2& value, int count) {
     const int n = arcMaps_->count[forward];
     const int total = n + count;
     // Observed again: both nodes are alive, and the pair gains weight.
-    for (const Node x : {from, to}) {
-      if (!active(x)) {
-        nodeMaps_->active[x] = 1;
-        --inactiveNodes_;
-      }
-    }
+    markActive(from);
+    markActive(to);
     const float w = std::min(weightCap_, arcMaps_->weight[forward] + static_cast<float>(count));
     arcMaps_->weight[forward] = arcMaps_->weight[backward] = w;
     const Rotation2 mean{
@@ -169,12 +170,8 @@ bool ViewGraph::connect(Node from, Node to, const Rotation2& value, int count) {
   const Arc forward = g_.addArc(from, to);
   const Arc backward = g_.addArc(to, from);
   arcs_ += 2;
-  for (const Node x : {from, to}) {
-    if (!active(x)) {
-      nodeMaps_->active[x] = 1;
-      --inactiveNodes_;
-    }
-  }
+  markActive(from);
+  markActive(to);
   arcMaps_->weight[forward] = arcMaps_->weight[backward] =
       std::min(weightCap_, static_cast<float>(count));
   setArc(forward, value);
@@ -213,10 +210,7 @@ bool ViewGraph::merge(Node keep, Node gone) {
   nodeMaps_->observations[keep] += nodeMaps_->observations[gone];
   nodeMaps_->mergedInto[gone] = id(keep);
   ++mergedNodes_;
-  if (!active(gone)) {
-    nodeMaps_->active[gone] = 1;  // counted as merged now, not as inactive
-    --inactiveNodes_;
-  }
+  markActive(gone);  // counted as merged now, not as inactive
   for (Digraph::OutArcIt a(g_, keep); a != lemon::INVALID; ++a) tightenHeuristicScale(a);
   return true;
 }

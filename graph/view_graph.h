@@ -173,6 +173,8 @@ class ViewGraph {
   void setArc(Arc a, const Rotation2& value);
   void setWeight(Arc a, float w);
   void deactivateIfIsolated(Node n, int& deactivated);
+  // Sets n active and takes it off the inactive count; false when it was active.
+  bool markActive(Node n);
   void logArc(Arc a);
   void tightenHeuristicScale(Arc a);
 
