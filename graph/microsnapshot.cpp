@@ -237,11 +237,9 @@ bool MicrosnapshotStage::staysWithItsNode(const features::Bearing& b, int node,
          params_.refindRadius_deg + params_.gyroDrift_deg_s * std::max(0.0, since_s);
 }
 
-MicrosnapshotStage::GraphMatch MicrosnapshotStage::matchGraph(const Frame& f, const Detection& d,
-                                                              const features::Bearing& b,
-                                                              const std::vector<int>& local,
-                                                              const std::vector<char>& claimed,
-                                                              FrameReport& report) const {
+MicrosnapshotStage::GraphMatch MicrosnapshotStage::matchGraph(
+    const Frame& f, const Detection& d, const features::Bearing& b, const std::vector<int>& local,
+    const std::vector<char>& claimed, FrameReport& report, bool wide) const {
   // The closest few candidates by descriptor, closest first.
   constexpr std::size_t kKept = 8;
   struct Candidate {
@@ -266,7 +264,7 @@ MicrosnapshotStage::GraphMatch MicrosnapshotStage::matchGraph(const Frame& f, co
   };
   for (const int id : local) consider(id);
   // The wide pass: a slice of the whole graph, for closures far from the estimate.
-  if (framesProcessed_ % params_.wideEvery == 0 && graph_.nodeCount() > 0 &&
+  if (wide && framesProcessed_ % params_.wideEvery == 0 && graph_.nodeCount() > 0 &&
       params_.wideSlice > 0) {
     const int n = graph_.nodeCount();
     const int slice = std::min(params_.wideSlice, n);
@@ -276,6 +274,7 @@ MicrosnapshotStage::GraphMatch MicrosnapshotStage::matchGraph(const Frame& f, co
       if (bearingDistance_deg(graph_.bearing(graph_.nodeFromId(id)), axis) <= localRadius_deg_) {
         continue;  // already among the local candidates
       }
+      if (params_.places && placeOf(id) != currentPlace_) continue;
       consider(id);
     }
   }
@@ -509,6 +508,14 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
   std::erase_if(local, [&](int id) {
     return bearingDistance_deg(graph_.bearing(graph_.nodeFromId(id)), axis) > localRadius_deg_;
   });
+  if (params_.places) {
+    // The other places' nodes near the view are looked at only in the
+    // whole-graph check; the frame is matched within its place.
+    if (livePlaces_ > 1 && framesProcessed_ % params_.placeCheckEvery == 0) {
+      checkOtherPlaces(current_, persistent, local);
+    }
+    std::erase_if(local, [&](int id) { return placeOf(id) != currentPlace_; });
+  }
   {
     const double inscribed_deg = features::radToDeg(std::atan(0.5 * camera_.height / camera_.fy));
     for (const int id : local) {
@@ -569,6 +576,8 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
       return;
     }
     const Node n = graph_.addNode(d.descriptor, d.laplacian, b, in.frame, in.t_ns);
+    placeOf_.resize(static_cast<std::size_t>(graph_.id(n)), 0);
+    placeOf_.push_back(currentPlace_);
     claimed.push_back(0);
     index_.place(graph_.id(n), b);
     associate(i, graph_.id(n), Association::New, b);
@@ -629,6 +638,11 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
     wideCursor_ = (wideCursor_ + params_.wideSlice) % graph_.nodeCount();
   }
   report.matching_ms = elapsed_ms(t1);
+  // A view that kept none of the map (every observation new): where the
+  // camera may have left the place it was in (see checkOtherPlaces).
+  if (!current_.observations.empty() && report.continued + report.refound == 0) {
+    viewBroke_ = in.frame;
+  }
 
   if (params_.weighting) weigh(current_, local, claimed, report);
 
@@ -702,6 +716,96 @@ void MicrosnapshotStage::addPriorNodes(int count, std::uint64_t seed) {
     const features::Bearing b{azimuth(rng), std::asin(sinElevation(rng))};
     const Node n = graph_.addNode(d, i % 2 == 0 ? 1 : -1, b, -1, -1'000'000'000'000);
     index_.place(graph_.id(n), b);
+  }
+}
+
+int MicrosnapshotStage::placeRepresentative(int place) const {
+  if (place < 0 || static_cast<std::size_t>(place) >= placeParent_.size()) {
+    throw std::invalid_argument("MicrosnapshotStage: no place " + std::to_string(place));
+  }
+  while (placeParent_[static_cast<std::size_t>(place)] != place) {
+    place = placeParent_[static_cast<std::size_t>(place)];
+  }
+  return place;
+}
+
+void MicrosnapshotStage::relabelSince(FrameIndex since, int place) {
+  placeOf_.resize(static_cast<std::size_t>(graph_.nodeCount()), 0);
+  for (int id = 0; id < graph_.nodeCount(); ++id) {
+    int& p = placeOf_[static_cast<std::size_t>(id)];
+    if (p == currentPlace_ && graph_.firstFrame(graph_.nodeFromId(id)) >= since) p = place;
+  }
+}
+
+int MicrosnapshotStage::beginPlace(FrameIndex since) {
+  const int p = static_cast<int>(placeParent_.size());
+  placeParent_.push_back(p);
+  ++livePlaces_;
+  relabelSince(since, p);
+  currentPlace_ = p;
+  placeConfirmed_ = since;
+  ++placeChanges_;
+  return p;
+}
+
+void MicrosnapshotStage::enterPlace(int place, FrameIndex since) {
+  place = placeRepresentative(place);
+  if (place == currentPlace_) return;
+  relabelSince(since, place);
+  currentPlace_ = place;
+  placeConfirmed_ = since;
+  ++placeChanges_;
+}
+
+// Thesis 6.4: a camera back in a room it knows, without the change being
+// noticed, matches only the new room's sub-graph, so the loop would never
+// close; the sub-graphs are compared at intervals instead.  The frame's
+// persistent features are matched against the other places' nodes near the
+// view, as any closure is (within the drift, the context guard agreeing).
+// When placeMergeMin of them re-find one place, and more than the previous
+// frame re-found of the current place's nodes from before its last
+// confirmation (the last check at which the view re-found the current
+// place), the camera is in that place: the nodes the current place made
+// since that confirmation, or since the view last broke (a frame that kept
+// none of the map) if that is later, are its, and a place left without
+// nodes (begun as new when it was not) is merged into it.
+void MicrosnapshotStage::checkOtherPlaces(const Frame& f, const std::vector<int>& persistent,
+                                          const std::vector<int>& near) {
+  int own = 0, ownBefore = 0;
+  for (const Observation& o : previous_.observations) {
+    if (placeOf(o.node) != currentPlace_) continue;
+    ++own;
+    if (graph_.firstFrame(graph_.nodeFromId(o.node)) < placeConfirmed_) ++ownBefore;
+  }
+  std::vector<int> others;
+  for (const int id : near) {
+    if (placeOf(id) != currentPlace_) others.push_back(id);
+  }
+  std::vector<int> found(placeParent_.size(), 0);
+  std::vector<char> claimed(static_cast<std::size_t>(graph_.nodeCount()), 0);
+  FrameReport scratch;
+  for (const int i : persistent) {
+    if (others.empty()) break;
+    const Detection& d = f.detections[static_cast<std::size_t>(i)];
+    const GraphMatch m = matchGraph(f, d, bearingOf(f, d.pt), others, claimed, scratch, false);
+    if (m.node < 0 || m.beyondDrift) continue;
+    claimed[static_cast<std::size_t>(m.node)] = 1;
+    ++found[static_cast<std::size_t>(placeOf(m.node))];
+  }
+  const auto best = std::max_element(found.begin(), found.end());
+  if (*best < params_.placeMergeMin || *best <= ownBefore) {
+    if (own >= params_.placeMergeMin) placeConfirmed_ = f.index;
+    return;
+  }
+  const int to = static_cast<int>(best - found.begin());
+  const int from = currentPlace_;
+  relabelSince(std::max(placeConfirmed_, viewBroke_), to);
+  currentPlace_ = to;
+  placeConfirmed_ = f.index;
+  ++placeChanges_;
+  if (std::find(placeOf_.begin(), placeOf_.end(), from) == placeOf_.end() && from != 0) {
+    placeParent_[static_cast<std::size_t>(from)] = to;
+    --livePlaces_;
   }
 }
 

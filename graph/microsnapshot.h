@@ -64,6 +64,16 @@ struct MicrosnapshotParams {
   double missRadius_px = 4.0;
   double missInterval_s = 4.0;
   int weighMinTracked = 10;
+  // Places as sub-graphs (thesis 6.4's rooms): 1 turns them on.  Each node
+  // belongs to the place it was made in; matching (the view's nodes and the
+  // wide pass) and the misses of weighting see only the current place's.
+  // Every placeCheckEvery frames the view's features are also matched
+  // against the other places' nodes near the view: when placeMergeMin of
+  // them re-find one other place (within the drift, its context agreeing),
+  // the current place is that one (see MicrosnapshotStage::beginPlace).
+  int places = 0;
+  int placeCheckEvery = 60;
+  int placeMergeMin = 8;
 
   // Sets a parameter by name from text (stageParamTable()'s rules); throws
   // std::invalid_argument naming it.
@@ -176,6 +186,28 @@ class MicrosnapshotStage {
   // `b` (INVALID when there is none).
   [[nodiscard]] Node nearestNode(const features::Bearing& b) const;
 
+  // Places (params().places): the place the stage maps into, the place node
+  // `id` belongs to (0 for nodes from before places, a map's or a
+  // benchmark's), and how many places there are (merged ones not counted).
+  [[nodiscard]] int currentPlace() const { return currentPlace_; }
+  [[nodiscard]] int placeOf(int id) const {
+    return static_cast<std::size_t>(id) < placeOf_.size() ? placeOf_[static_cast<std::size_t>(id)]
+                                                          : 0;
+  }
+  [[nodiscard]] int placeCount() const { return livePlaces_; }
+  // The place a place stands for now: itself, or the one it was found to be.
+  [[nodiscard]] int placeRepresentative(int place) const;
+  // A new place begins (the view left every known one: a door was walked
+  // through): the nodes the current place made since frame `since` (the
+  // first frame of the new place's view, mapped before the change was
+  // noticed) move into it, and the stage maps into it.  Returns its number.
+  int beginPlace(FrameIndex since);
+  // The camera is in `place` again (a relocalization found it there); the
+  // nodes made since frame `since` move into it as above.
+  void enterPlace(int place, FrameIndex since);
+  // Place changes: begun, entered and found by the whole-graph check.
+  [[nodiscard]] int placeChanges() const { return placeChanges_; }
+
  private:
   struct Detection {  // one raw feature of a frame
     cv::Point2f pt;
@@ -196,6 +228,13 @@ class MicrosnapshotStage {
   };
 
   void reindex();
+  // Moves the current place's nodes made since `since` into `place`.
+  void relabelSince(FrameIndex since, int place);
+  // The whole-graph loop check of places: the frame's persistent features
+  // against the other places' nodes in `near` (the view's, every place's);
+  // may change the current place.
+  void checkOtherPlaces(const Frame& f, const std::vector<int>& persistent,
+                        const std::vector<int>& near);
   void weigh(const Frame& f, const std::vector<int>& local, const std::vector<char>& claimed,
              FrameReport& report);
   void loadDetections(const FrameInput& in, Frame& f) const;
@@ -209,7 +248,7 @@ class MicrosnapshotStage {
   };
   GraphMatch matchGraph(const Frame& f, const Detection& d, const features::Bearing& b,
                         const std::vector<int>& local, const std::vector<char>& claimed,
-                        FrameReport& report) const;
+                        FrameReport& report, bool wide = true) const;
   struct FarClosure {  // a closure beyond the drift, waiting for the joint test
     int detection;
     int node;
@@ -254,6 +293,14 @@ class MicrosnapshotStage {
     int frames = 0;
   } farHypothesis_;
   std::int64_t framesProcessed_ = 0;
+  // Places: by node id (ids past the end are place 0), each place's
+  // representative, and the frame the current place was last confirmed at
+  // (entered, or re-found by the whole-graph check).
+  std::vector<int> placeOf_;
+  std::vector<int> placeParent_{0};
+  int currentPlace_ = 0, livePlaces_ = 1, placeChanges_ = 0;
+  FrameIndex placeConfirmed_ = 0;
+  FrameIndex viewBroke_ = 0;  // the last frame whose observations were all new
 };
 
 }  // namespace microsnap::graph

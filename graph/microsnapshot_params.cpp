@@ -92,6 +92,12 @@ constexpr std::array kStageParams = {
                                 "weighting: a node is missed at most once in this long"}),
     row<P, &P::weighMinTracked>({"weighMinTracked", kInt, 1, 10000, "nodes",
                                  "weighting: misses count in frames re-finding this many nodes"}),
+    row<P, &P::places>({"places", kInt, 0, 1, "",
+                        "1: a sub-graph per place (room); matching within the current one"}),
+    row<P, &P::placeCheckEvery>({"placeCheckEvery", kInt, 1, 1000000, "frames",
+                                 "places: the other places are checked for the view this often"}),
+    row<P, &P::placeMergeMin>({"placeMergeMin", kInt, 1, 10000, "features",
+                               "places: re-found features that make another place the current"}),
     // Below 2^53: every seed accepted is the seed used (the parser reads a double).
     row<P, &P::seed>({"seed", kInt, 0, 9007199254740991.0, "",
                       "the random choice of connections (a script's `seed` line sets it too)"}),

@@ -51,8 +51,9 @@ bool KeyframeMemory::offer(Keyframe k) {
   if (size() >= kMaxKeyframes) return false;
   const Eigen::Vector3d axis = opticalAxis(k.cameraToWorld);
   const double cosSpacing = std::cos(params_.spacing_deg * M_PI / 180.0);
-  for (const Eigen::Vector3d& a : axes_) {
-    if (a.dot(axis) > cosSpacing) return false;
+  // Spacing counts within a place: another room seen the same way is new view.
+  for (std::size_t i = 0; i < axes_.size(); ++i) {
+    if (keyframes_[i].place == k.place && axes_[i].dot(axis) > cosSpacing) return false;
   }
   if (const std::string why = problemWith(k); !why.empty()) {
     throw std::invalid_argument("keyframe of frame " + std::to_string(k.frame) + ": " + why);

@@ -23,6 +23,10 @@ struct Keyframe {
   std::vector<Eigen::Vector3f> rays;    // unit, camera frame (x right, y down, z forward)
   std::vector<std::int8_t> laplacians;  // +1 / -1, one per ray
   cv::Mat descriptors;                  // CV_32F, rays.size() rows of 64
+  // The place (room) it was seen in, as the stage numbers them
+  // (graph::MicrosnapshotStage::currentPlace); 0 without places.  Map files
+  // do not keep it: a loaded keyframe is of place 0.
+  std::int32_t place = 0;
 };
 
 // Bounds a keyframe is held to, from a stream or a file.
@@ -48,7 +52,7 @@ class KeyframeMemory {
 
   // Keeps the frame when it shows enough features and looks at least
   // spacing_deg (the angle between optical axes) away from every kept
-  // keyframe.  Returns whether it was kept.
+  // keyframe of its place.  Returns whether it was kept.
   bool offer(Keyframe k);
   // Adds a keyframe as it is (a map being loaded): throws std::invalid_argument
   // naming the field when it breaks a bound above (sizes, unit rays, finite values).
