@@ -107,7 +107,7 @@ echo "== the tests under the sanitizers ($(elapsed))"
 # the sanitizers they would cost minutes and find nothing new.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir "$root/build-asan" --output-on-failure -j "$jobs" \
-  -E '^(headless\.(pivot|handheld|aliased|aliased-guard-only|featureless_gap|pivot-vision|handheld-vision|gyro-calibration|gyro-calibration-roll|pivot-roll|translation|clock_offset|kidnap|kidnap_to_an_unmapped_view_stays_lost|second_session_on_a_saved_map)|bench\.(aliasing_unseen_panorama|relocalize_kidnaps_on_the_pivot)|ClockOffsetPipeline|RouteTreePipeline|WeightingPipeline|replay\.recorded_script_scored_like_headless|live\.send_live_record_replay_match_headless)$'
+  -E '^(headless\.(pivot|handheld|aliased|aliased-guard-only|featureless_gap|pivot-vision|handheld-vision|gyro-calibration|gyro-calibration-roll|pivot-roll|translation|clock_offset|kidnap|two-rooms|two-rooms-unnoticed|kidnap_to_an_unmapped_view_stays_lost|second_session_on_a_saved_map)|bench\.(aliasing_unseen_panorama|relocalize_kidnaps_on_the_pivot)|ClockOffsetPipeline|RouteTreePipeline|WeightingPipeline|PlacesPipeline|replay\.recorded_script_scored_like_headless|live\.send_live_record_replay_match_headless)$'
 
 
 echo "== libFuzzer: 5 s per target from the seed corpus (tests/fuzz/), $jobs at a time ($(elapsed))"

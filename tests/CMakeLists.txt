@@ -249,9 +249,12 @@ add_test(NAME docs.say_what_the_data_holds
 # The -vision scripts are the same without a gyroscope: vision gives the orientation;
 # gyro-calibration a mis-scaled, biased gyro calibrated from vision; pivot-roll
 # the pivot rolling 30 degrees by the time the loop comes round; translation the
-# camera moving 1.5 m inside a 5 m room (parallax) between two circles.
+# camera moving 1.5 m inside a 5 m room (parallax) between two circles;
+# two-rooms the thesis's two rooms joined by a door (places as sub-graphs),
+# walked back out of unnoticed in two-rooms-unnoticed.
 foreach(script pivot handheld aliased aliased-guard-only pivot-vision handheld-vision
-               gyro-calibration gyro-calibration-roll pivot-roll translation kidnap)
+               gyro-calibration gyro-calibration-roll pivot-roll translation kidnap
+               two-rooms two-rooms-unnoticed)
   add_test(NAME headless.${script}
     COMMAND microsnap headless ${PROJECT_SOURCE_DIR}/assets/scripts/${script}.msnap --quiet)
 endforeach()

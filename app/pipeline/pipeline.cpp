@@ -355,6 +355,8 @@ PipelineResult Pipeline::process(const cv::Mat& gray, std::int64_t t_ns,
   }
   f.localization = localization_;
   f.keyframes = memory_.size();
+  f.place = stage_.currentPlace();
+  f.places = stage_.placeCount();
   f.nodes = stage_.graph().liveNodeCount();
   f.arcs = stage_.graph().arcCount();
 
@@ -410,6 +412,7 @@ place::Keyframe Pipeline::keyframeOf(const graph::FrameInput& in) const {
   k.frame = in.frame;
   k.t_ns = in.t_ns;
   k.cameraToWorld = graph::toQuaternion(in.cameraToWorld);
+  k.place = stage_.currentPlace();
   const auto n = std::min<std::size_t>(in.keypoints.size(), place::kMaxKeyframeFeatures);
   k.rays.reserve(n);
   k.laplacians.reserve(n);
@@ -462,6 +465,21 @@ void Pipeline::takeAnswer(const PipelineFrame& f) {
     ++localization_.relocalizations;
     localization_.state = Localization::Tracking;
     stage_.resetTracks();
+    // The keyframe's place is where the camera is (a door walked back through).
+    if (stage_.params().places && estimate.keyframe >= 0 && estimate.keyframe < memory_.size()) {
+      stage_.enterPlace(memory_[estimate.keyframe].place, q.frame);
+    }
+    unfound_ = 0;
+    lastFound_ = 0;
+  } else if (stage_.params().places) {
+    // No place known looks like this view, and the orientation went on
+    // (the gyro saw the camera turn, not jump): a new place, a door walked
+    // through.  It is mapped in a sub-graph of its own from the frame the
+    // view was lost at, whose nodes were made in the old place's; the arcs
+    // that frame made to the one before are the door's, which routes cross.
+    stage_.beginPlace(q.frame);
+    localization_.state = Localization::Tracking;
+    localization_.lostBecause.clear();
     unfound_ = 0;
     lastFound_ = 0;
   } else {
@@ -528,6 +546,7 @@ void Pipeline::applyPlan(double t_s) {
 void Pipeline::route(PipelineFrame& f) {
   f.target = -1;
   f.route = {};
+  f.routeDoors = 0;
   f.routeWhy.clear();
   f.routeAcrossGap = false;
   f.ms.route_ms = 0;
@@ -567,6 +586,9 @@ void Pipeline::route(PipelineFrame& f) {
     f.route = planner_.find(stage_.graph(), stage_.routeSources(), target, params_.routeAlgorithm);
   }
   f.routeAcrossGap = stage_.sourcesAcrossGap();
+  for (std::size_t k = 1; k < f.route.path.size(); ++k) {
+    if (stage_.placeOf(f.route.path[k - 1]) != stage_.placeOf(f.route.path[k])) ++f.routeDoors;
+  }
   f.routeWhy = whyUnreachable(f.route);
   f.ms.route_ms = msSince(t0);
 }

@@ -146,6 +146,10 @@ struct PipelineFrame {
   graph::Route route;
   std::string routeWhy;         // when a target is set and unreachable: why, in words
   bool routeAcrossGap = false;  // the route starts from the last nodes seen (featureless view)
+  // Places (stage parameter `places`): the one mapped into after this frame,
+  // how many there are, and how many doors the route goes through (arcs
+  // between nodes of two places).
+  int place = 0, places = 1, routeDoors = 0;
   // Whether the stage mapped this frame (not while lost), and where the
   // localization stands after it; whether it became a keyframe.
   bool mapped = true;

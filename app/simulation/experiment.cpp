@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include "app/map_file/map_file.h"
@@ -137,8 +139,17 @@ class Experiment {
     f.ms.render_ms = items_.render_ms();
     scorer_.add(pipeline.camera(), features::cameraToWorld(truthNow), f,
                 {truth.position_m, truth.roomRadius_m});
+    visited_.insert(truth.place);
     for (const graph::Observation& o : frame.report.observations) {
-      if (o.kind != graph::Association::New) continue;
+      const auto id = static_cast<std::size_t>(o.node);
+      if (o.kind != graph::Association::New) {
+        if (id < truePlace_.size() && truePlace_[id] >= 0 && truePlace_[id] != truth.place) {
+          ++s_.crossPlaceMatches;
+        }
+        continue;
+      }
+      if (truePlace_.size() <= id) truePlace_.resize(id + 1, -1);
+      truePlace_[id] = truth.place;
       for (const HeadlessScript::Person& p : script_.persons) {
         if (p.covers(o.bearing, f.t_s, 1.0)) personNodes_.push_back(o.node);
       }
@@ -160,6 +171,7 @@ class Experiment {
       if (graph().active(graph().nodeFromId(graph().representative(id)))) ++s_.personNodesActive;
     }
     s_.arcs = graph().arcCount();
+    scorePlaces();
     s_.heuristicScale = graph().heuristicScale();
     s_.graphDigest = graphDigest(graph());
     scorer_.summarize(s_);
@@ -196,6 +208,45 @@ class Experiment {
     }
   }
 
+  // The stage's sub-graphs against the script's places, at the end.
+  void scorePlaces() {
+    const graph::MicrosnapshotStage& stage = processor_.pipeline()->stage();
+    s_.placesVisited = static_cast<int>(visited_.size());
+    s_.doorPassages = static_cast<int>(std::count_if(
+        script_.passages.begin(), script_.passages.end(),
+        [&](const HeadlessScript::Passage& p) { return p.at_s <= script_.duration_s(); }));
+    s_.places = stage.placeCount();
+    s_.placeChanges = stage.placeChanges();
+    // Each true place's sub-graph: the one most of its live nodes are in.
+    std::map<std::pair<int, int>, int> count;  // (true place, sub-graph): nodes
+    auto live = [&](std::size_t id) {
+      return truePlace_[id] >= 0 && !graph().merged(graph().nodeFromId(static_cast<int>(id)));
+    };
+    for (std::size_t id = 0; id < truePlace_.size(); ++id) {
+      if (live(id)) ++count[{truePlace_[id], stage.placeOf(static_cast<int>(id))}];
+    }
+    std::map<int, std::pair<int, int>> home;  // true place: (nodes, sub-graph)
+    for (const auto& [key, n] : count) {
+      auto& h = home[key.first];
+      if (n > h.first) h = {n, key.second};
+    }
+    s_.nodesInWrongPlace = 0;
+    for (std::size_t id = 0; id < truePlace_.size(); ++id) {
+      if (live(id) && stage.placeOf(static_cast<int>(id)) != home[truePlace_[id]].second) {
+        ++s_.nodesInWrongPlace;
+      }
+    }
+    s_.doorArcs = 0;
+    for (graph::Digraph::ArcIt a(graph().digraph()); a != lemon::INVALID; ++a) {
+      const auto u = static_cast<std::size_t>(graph().id(graph().digraph().source(a)));
+      const auto v = static_cast<std::size_t>(graph().id(graph().digraph().target(a)));
+      if (u < truePlace_.size() && v < truePlace_.size() && truePlace_[u] >= 0 &&
+          truePlace_[v] >= 0 && truePlace_[u] != truePlace_[v]) {
+        ++s_.doorArcs;
+      }
+    }
+  }
+
   const HeadlessScript& script_;
   ScriptItems items_;
   StreamProcessor processor_;
@@ -206,6 +257,8 @@ class Experiment {
   ExperimentSummary s_;
   std::vector<StageTimes> times_;
   std::vector<int> personNodes_;  // ids of new nodes made on a `person`
+  std::vector<int> truePlace_;    // by node id: the script's place it was made in (-1 unknown)
+  std::set<int> visited_;         // the script's places the frames were in
 };
 
 }  // namespace
@@ -247,6 +300,10 @@ std::string summaryJson(const HeadlessScript& script, const ExperimentSummary& s
     << ", \"nodes\": " << s.nodes << ", \"active_nodes\": " << s.activeNodes
     << ", \"person_nodes\": " << s.personNodes
     << ", \"person_nodes_active\": " << s.personNodesActive << ", \"arcs\": " << s.arcs
+    << ", \"places_visited\": " << s.placesVisited << ", \"door_passages\": " << s.doorPassages
+    << ", \"places\": " << s.places << ", \"place_changes\": " << s.placeChanges
+    << ", \"cross_place_matches\": " << s.crossPlaceMatches
+    << ", \"nodes_in_wrong_place\": " << s.nodesInWrongPlace << ", \"door_arcs\": " << s.doorArcs
     << ", \"closures_accepted\": " << s.closuresAccepted
     << ", \"closures_rejected\": " << s.closuresRejected
     << ", \"closures_implausible\": " << s.closuresImplausible

@@ -15,6 +15,7 @@
 #include <set>
 #include <sstream>
 #include <string_view>
+#include <tuple>
 
 #include "net/file_read.h"
 #include "net/limits.h"
@@ -38,6 +39,21 @@ bool HeadlessScript::Person::covers(const features::Bearing& b, double t_s,
   return std::abs(dy) <= 0.5 * width_deg + margin_deg &&
          std::abs(features::radToDeg(b.elevation_rad) - elevation_deg) <=
              0.5 * height_deg + margin_deg;
+}
+
+int HeadlessScript::placeAt(double t_s) const {
+  int place = 0;
+  for (const Passage& p : passages) {
+    if (p.at_s <= t_s) place = p.to;
+  }
+  return place;
+}
+
+double HeadlessScript::doorAzimuth_deg(const Passage& p) const {
+  const Door& d = doors.at(static_cast<std::size_t>(p.door));
+  const bool fromA = d.a == p.from;
+  return (fromA ? d.azimuthA_deg : d.azimuthB_deg) +
+         places.at(static_cast<std::size_t>(p.from)).yawOffset_deg;
 }
 
 bool HeadlessScript::moves() const {
@@ -96,6 +112,7 @@ const Range kAngle{-3600.0, 3600.0};          // ten turns either way
 const Range kGyroError_deg_s{-100.0, 100.0};  // far past any MEMS bias
 
 const Range kProbability{0.0, 1.0, false, true};
+constexpr std::size_t kMaxPlaces = 16;  // each holds a decoded panorama
 
 // One script line split into tokens, and everything needed to blame it.
 class Line {
@@ -234,7 +251,9 @@ class Parser {
   // keyword: handler, and whether it may appear only once.
   static const std::map<std::string, std::pair<Handler, bool>>& keywords() {
     static const std::map<std::string, std::pair<Handler, bool>> kKeywords = {
-        {"panorama", {&Parser::panorama, true}},
+        {"panorama", {&Parser::panorama, false}},
+        {"door", {&Parser::door, false}},
+        {"enter", {&Parser::enter, false}},
         {"camera", {&Parser::camera, true}},
         {"fps", {&Parser::fps, true}},
         {"jpeg", {&Parser::jpeg, true}},
@@ -295,9 +314,104 @@ class Parser {
                            : (std::filesystem::path(script_.path).parent_path() / p).string();
   }
 
+  // `panorama FILE` (one place), or `panorama NAME FILE` for each of several.
   void panorama(Line& line) {
-    line.expectArgs(1, "1 argument (the panorama's path)");
-    script_.panorama = besideScript(line.arg(0));
+    if (line.args() != 1 && line.args() != 2) {
+      line.fail("expected 'panorama FILE', or 'panorama NAME FILE' for each place, got '" +
+                line.rest() + "'");
+    }
+    const bool named = line.args() == 2;
+    if (const auto first = firstLine_.find("panorama"); first != firstLine_.end()) {
+      if (!named || script_.places.empty()) {
+        line.fail("given twice (first at line " + std::to_string(first->second) +
+                  "); several places each need a name: 'panorama NAME FILE'");
+      }
+    } else {
+      firstLine_.emplace("panorama", line.number());
+    }
+    if (!named) {
+      script_.panorama = besideScript(line.arg(0));
+      return;
+    }
+    const std::string& name = line.arg(0);
+    if (!isIdentifier(name)) {
+      line.fail("'" + name + "' is not a place name (a letter, then letters, digits or _)");
+    }
+    if (script_.places.size() >= kMaxPlaces) {
+      line.fail("more than " + std::to_string(kMaxPlaces) + " places");
+    }
+    if (const int known = placeIndex(name); known >= 0) {
+      line.fail("place '" + name + "' is named twice (first at line " +
+                std::to_string(script_.places[static_cast<std::size_t>(known)].line) + ")");
+    }
+    script_.places.push_back({name, besideScript(line.arg(1)), 0.0, line.number()});
+    if (script_.places.size() == 1) script_.panorama = script_.places.front().panorama;
+  }
+
+  [[nodiscard]] int placeIndex(const std::string& name) const {
+    for (std::size_t i = 0; i < script_.places.size(); ++i) {
+      if (script_.places[i].name == name) return static_cast<int>(i);
+    }
+    return -1;
+  }
+
+  // A place named on a door or enter line must have its panorama line first.
+  int knownPlace(const Line& line, std::size_t i) const {
+    const int p = placeIndex(line.arg(i));
+    if (p < 0) {
+      line.fail("no place '" + line.arg(i) + "' (name it first: 'panorama " + line.arg(i) +
+                " FILE')");
+    }
+    return p;
+  }
+
+  // door A AZ B AZ: a way between two places, at these azimuths of their panoramas.
+  void door(Line& line) {
+    line.expectArgs(4, "4 arguments (place, azimuth, place, azimuth)");
+    HeadlessScript::Door d{.a = knownPlace(line, 0),
+                           .b = knownPlace(line, 2),
+                           .azimuthA_deg = line.real(1, "azimuth", {-360.0, 360.0}),
+                           .azimuthB_deg = line.real(3, "azimuth", {-360.0, 360.0}),
+                           .line = line.number()};
+    if (d.a == d.b) line.fail("a door joins two places, not '" + line.arg(0) + "' to itself");
+    // Each place's yaw offset follows from the doors walked through to it:
+    // two ways between the same places could disagree about it.
+    if (sameTree(d.a, d.b)) {
+      line.fail("'" + line.arg(0) + "' and '" + line.arg(2) +
+                "' are already joined (through the doors before this line); the doors must "
+                "form no loop");
+    }
+    script_.doors.push_back(d);
+  }
+
+  // Whether a and b are joined through the doors so far.
+  [[nodiscard]] bool sameTree(int a, int b) const {
+    std::vector<int> reached{a};
+    std::vector<char> seen(script_.places.size(), 0);
+    seen[static_cast<std::size_t>(a)] = 1;
+    for (std::size_t k = 0; k < reached.size(); ++k) {
+      for (const HeadlessScript::Door& d : script_.doors) {
+        for (const auto& [from, to] : {std::pair{d.a, d.b}, std::pair{d.b, d.a}}) {
+          if (from == reached[k] && !seen[static_cast<std::size_t>(to)]) {
+            seen[static_cast<std::size_t>(to)] = 1;
+            reached.push_back(to);
+          }
+        }
+      }
+    }
+    return seen[static_cast<std::size_t>(b)] != 0;
+  }
+
+  // enter T NAME: through the door of the camera's place into NAME (checked in finish()).
+  void enter(Line& line) {
+    line.expectArgs(2, "2 arguments (time, place)");
+    HeadlessScript::Passage p{
+        .at_s = line.real(0, "time", kTime), .to = knownPlace(line, 1), .line = line.number()};
+    if (!script_.passages.empty() && p.at_s <= script_.passages.back().at_s) {
+      line.fail("passages come in time order: this one is not after the one at line " +
+                std::to_string(script_.passages.back().line));
+    }
+    script_.passages.push_back(p);
   }
 
   void map(Line& line) {
@@ -584,7 +698,7 @@ class Parser {
   }
 
   // Checks that need the whole script; `lastLine` is where to blame what is missing.
-  void finish(int lastLine) const {
+  void finish(int lastLine) {
     // An expectation file's times are checked against the recording it scores.
     if (expectationsOnly_) return;
     if (!firstLine_.contains("panorama")) {
@@ -595,6 +709,7 @@ class Parser {
                         "the script has no motion (rotate, hold, sway or move)");
     }
     checkMoves();
+    checkPlaces();
     double total = 0;
     for (const MotionSegment& m : script_.motion) {
       total += m.duration_s;
@@ -633,6 +748,61 @@ class Parser {
     }
   }
 
+  // Each passage needs a door from where the camera is; each place its yaw
+  // offset, from the start place through the doors.
+  void checkPlaces() {
+    if (script_.places.empty()) return;
+    if (script_.places.size() == 1) {
+      const HeadlessScript::Place& p = script_.places.front();
+      throw ScriptError(script_.path, p.line,
+                        "panorama: '" + p.name +
+                            "' is the only place named: names are for several places joined by "
+                            "doors; one panorama is 'panorama FILE' (a path without spaces)");
+    }
+    if (script_.roomRadius_m > 0) {
+      throw ScriptError(script_.path, firstLine_.at("room"),
+                        "room: a camera that moves is for one place; places are at infinity");
+    }
+    std::vector<char> placed(script_.places.size(), 0);
+    placed[0] = 1;
+    for (bool grew = true; grew;) {
+      grew = false;
+      for (const HeadlessScript::Door& d : script_.doors) {
+        for (const auto& [from, to, azFrom, azTo] :
+             {std::tuple{d.a, d.b, d.azimuthA_deg, d.azimuthB_deg},
+              std::tuple{d.b, d.a, d.azimuthB_deg, d.azimuthA_deg}}) {
+          const auto f = static_cast<std::size_t>(from), t = static_cast<std::size_t>(to);
+          if (!placed[f] || placed[t]) continue;
+          // The door seen from `from` lies at azFrom + offset; walked
+          // through, the camera looks away from the door at azTo + 180 of
+          // the other panorama, with the same heading.
+          script_.places[t].yawOffset_deg = script_.places[f].yawOffset_deg + azFrom - azTo - 180.0;
+          placed[t] = 1;
+          grew = true;
+        }
+      }
+    }
+    int at = 0;
+    for (HeadlessScript::Passage& p : script_.passages) {
+      p.from = at;
+      p.door = -1;
+      for (std::size_t k = 0; k < script_.doors.size(); ++k) {
+        const HeadlessScript::Door& d = script_.doors[k];
+        if ((d.a == p.from && d.b == p.to) || (d.b == p.from && d.a == p.to)) {
+          p.door = static_cast<int>(k);
+        }
+      }
+      if (p.door < 0) {
+        throw ScriptError(script_.path, p.line,
+                          "enter: no door from '" +
+                              script_.places[static_cast<std::size_t>(at)].name +
+                              "' (where the camera is then) to '" +
+                              script_.places[static_cast<std::size_t>(p.to)].name + "'");
+      }
+      at = p.to;
+    }
+  }
+
   // Report the earliest line whose time lies beyond the motion.
   void checkTimes() const {
     const double duration = script_.duration_s();
@@ -653,6 +823,9 @@ class Parser {
     }
     for (const Kidnap& k : script_.kidnaps) {
       if (k.at_s > duration + slack) late.emplace(k.line, std::pair{"kidnap", k.at_s});
+    }
+    for (const HeadlessScript::Passage& p : script_.passages) {
+      if (p.at_s > duration + slack) late.emplace(p.line, std::pair{"enter", p.at_s});
     }
     if (late.empty()) return;
     const auto& [line, what] = *late.begin();

@@ -97,6 +97,39 @@ struct ScriptParam {
 struct HeadlessScript {
   std::string path;      // the script file, for messages
   std::string panorama;  // resolved: relative paths are taken from the script's folder
+  // Places (thesis 6.4's rooms joined by a door).  `panorama NAME FILE` names
+  // a place's panorama (the first named is where the camera starts; then
+  // `panorama` above is its file), `door A AZ B AZ` joins places A and B at
+  // those azimuths of their panoramas, and `enter T NAME` walks the camera
+  // through the door of its place into NAME at T seconds.  The camera keeps
+  // its heading through the door: it arrives at NAME's door looking into the
+  // room, so each place's panorama is turned by its own yaw offset (world
+  // azimuth = panorama azimuth + offset; the start place's is 0).  Empty
+  // without names: one place, the one panorama.
+  struct Place {
+    std::string name, panorama;
+    double yawOffset_deg = 0;
+    int line = 0;
+  };
+  std::vector<Place> places;
+  struct Door {
+    int a = 0, b = 0;                           // indices into places
+    double azimuthA_deg = 0, azimuthB_deg = 0;  // where it is in each panorama
+    int line = 0;
+  };
+  std::vector<Door> doors;
+  struct Passage {
+    double at_s = 0;
+    int from = 0, to = 0;  // places
+    int door = 0;          // index into doors
+    int line = 0;
+  };
+  std::vector<Passage> passages;  // in time order
+  // The place the camera is in at t_s (an index into places; 0 without).
+  [[nodiscard]] int placeAt(double t_s) const;
+  // Where a passage's door lies in the world (degrees of azimuth), on the
+  // side the camera leaves from.
+  [[nodiscard]] double doorAzimuth_deg(const Passage& p) const;
   int width = 640;
   int height = 480;
   double hfov_deg = 60.0;

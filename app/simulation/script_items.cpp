@@ -141,7 +141,8 @@ std::optional<TargetPlan> ScriptItems::targets() const {
 std::optional<FrameTruth> ScriptItems::truthAt(std::int64_t capture_ns) const {
   const double t_s = secondsOf(capture_ns);
   return FrameTruth{world_.motion().orientationAt(t_s), world_.motion().yawTurned_deg(t_s),
-                    world_.motion().positionAt_m(t_s), script().roomRadius_m};
+                    world_.motion().positionAt_m(t_s), script().roomRadius_m,
+                    script().placeAt(t_s)};
 }
 
 std::unique_ptr<ItemSource> openItems(const std::string& path, double start_s,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 namespace microsnap::app {
 
@@ -10,11 +11,35 @@ ScriptedCamera::ScriptedCamera(const HeadlessScript& script)
     : script_(script),
       camera_(
           features::PinholeCamera::fromHorizontalFov(script.width, script.height, script.hfov_deg)),
-      pano_(PanoramaCamera::load(script.panorama, camera_)),
       start_(features::Orientation::fromDegrees(script.startYaw_deg, script.startPitch_deg,
                                                 script.startRoll_deg)),
       motion_(start_, script.motion, script.kidnaps),
       frames_(static_cast<int>(std::floor(motion_.duration_s() * script.fps + 1e-9)) + 1) {
+  if (script.places.empty()) {
+    panos_.push_back(PanoramaCamera::load(script.panorama, camera_));
+  } else {
+    for (const HeadlessScript::Place& p : script.places) {
+      panos_.push_back(PanoramaCamera::load(p.panorama, camera_));
+    }
+  }
+  // One walks through a door facing it: the camera's heading at a passage
+  // must be within kDoorWidth_deg of the door's azimuth.
+  constexpr double kDoorWidth_deg = 45.0;
+  for (const HeadlessScript::Passage& p : script.passages) {
+    double off =
+        features::radToDeg(motion_.orientationAt(p.at_s).yaw_rad) - script.doorAzimuth_deg(p);
+    off -= 360.0 * std::floor((off + 180.0) / 360.0);
+    if (std::abs(off) > kDoorWidth_deg) {
+      const HeadlessScript::Place& from = script.places[static_cast<std::size_t>(p.from)];
+      std::ostringstream what;
+      what << "enter: at " << p.at_s << " s the camera looks " << std::abs(off)
+           << " degrees away from the door of '" << from.name << "' (its heading is "
+           << features::radToDeg(motion_.orientationAt(p.at_s).yaw_rad) << ", the door's "
+           << script.doorAzimuth_deg(p) << " in the world); it must face the door (within "
+           << kDoorWidth_deg << " degrees)";
+      throw ScriptError(script.path, p.line, what.str());
+    }
+  }
   // Blobs of every size, as clothing and a face give: noise blurred at two
   // scales, stretched to the full range.
   for (const HeadlessScript::Person& p : script.persons) {

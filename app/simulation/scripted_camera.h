@@ -35,8 +35,10 @@ class ScriptedCamera {
   // view is featureless.
   [[nodiscard]] cv::Mat render(double t_s) const {
     if (script_.isFeatureless(t_s)) return cv::Mat(camera_.height, camera_.width, CV_8UC1, 128);
-    cv::Mat view =
-        pano_.render(motion_.orientationAt(t_s), motion_.positionAt_m(t_s), script_.roomRadius_m);
+    const int place = script_.placeAt(t_s);
+    cv::Mat view = panos_[static_cast<std::size_t>(place)].render(
+        inPanorama(motion_.orientationAt(t_s), place), motion_.positionAt_m(t_s),
+        script_.roomRadius_m);
     paintPersons(view, t_s);
     return view;
   }
@@ -49,11 +51,19 @@ class ScriptedCamera {
  private:
   // The script's persons in view at t_s, each its own texture (seeded by its line).
   void paintPersons(cv::Mat& view, double t_s) const;
+  // A world orientation as the place's panorama sees it (turned by its yaw offset).
+  [[nodiscard]] features::Orientation inPanorama(features::Orientation o, int place) const {
+    if (!script_.places.empty()) {
+      o.yaw_rad -=
+          features::degToRad(script_.places[static_cast<std::size_t>(place)].yawOffset_deg);
+    }
+    return o;
+  }
 
   HeadlessScript script_;
   std::vector<cv::Mat> personTextures_;
   features::PinholeCamera camera_;
-  PanoramaCamera pano_;
+  std::vector<PanoramaCamera> panos_;  // by place (one without places)
   features::Orientation start_;
   MotionProfile motion_;
   std::mt19937_64 gyroRng_, dropRng_;

@@ -272,12 +272,16 @@ ExpectationResult TruthScorer::evaluate(const Expectation& e, const ExperimentSu
       break;
     case Expectation::Kind::NoFalseClosures:
       // A false merge joins two places as a false closure does.
-      r.passed = s.falseClosures == 0 && s.falseMerges == 0;
+      r.passed = s.falseClosures == 0 && s.falseMerges == 0 && s.crossPlaceMatches == 0;
       r.detail = std::to_string(s.falseClosures) + " false closures of " +
                  std::to_string(s.closuresAccepted) + " accepted, " +
                  std::to_string(s.falseMerges) + " false merges of " +
                  std::to_string(s.nodesMerged) + " (places more than " + fmt(sameBearing_deg_) +
                  " deg apart)";
+      if (s.doorPassages > 0 || s.crossPlaceMatches > 0) {
+        r.detail += ", " + std::to_string(s.crossPlaceMatches) +
+                    " observations of nodes made in another room";
+      }
       break;
     case Expectation::Kind::RouteErrorBelow:
       r.passed = s.routeFrames > 0 && s.routeErrorMean_deg <= e.value_deg;

@@ -61,6 +61,15 @@ struct ExperimentSummary {
   // nodes made from a script's `person` (a new node's bearing on the patch,
   // within 1 degree) and how many of them are still active.
   int activeNodes = 0, personNodes = 0, personNodesActive = 0;
+  // Places (a script's `panorama NAME`, `door`, `enter`): the places the
+  // camera truly was in and the doors it walked through; the sub-graphs the
+  // stage made (`places` parameter) and its place changes; observations of a
+  // node made in another true place (a false closure across places: counted
+  // by no_false_closures); nodes whose sub-graph is not the one most of their
+  // true place's nodes are in; and arcs joining nodes of two true places (the
+  // doors' arcs, which routes cross).
+  int placesVisited = 1, doorPassages = 0, places = 1, placeChanges = 0;
+  int crossPlaceMatches = 0, nodesInWrongPlace = 0, doorArcs = 0;
   int closuresAccepted = 0, closuresRejected = 0, closuresImplausible = 0;
   int falseClosures = 0, loopClosures = 0, wrongTracks = 0, wrongRefinds = 0;
   int nodesMerged = 0, falseMerges = 0;  // duplicates merged; of them, of two places

@@ -16,6 +16,8 @@ void reportMembers(std::ostream& o, const PipelineFrame& f) {
     << ", \"closures_implausible\": " << r.closuresImplausible
     << ", \"merged\": " << r.merges.size() << ", \"duplicates_skipped\": " << r.duplicatesSkipped;
   if (f.derolled_deg != 0) o << ", \"derolled_deg\": " << f.derolled_deg;
+  // Places (stage parameter `places`), once there is more than one.
+  if (f.places > 1) o << ", \"place\": " << f.place << ", \"places\": " << f.places;
   // A stream without a gyroscope: what vision measured of the turn since the
   // previous frame (held: it could not, and why).
   if (f.vision) {
@@ -76,6 +78,7 @@ void routeMember(std::ostream& o, const PipelineFrame& f, bool across,
     return;
   }
   o << ", \"reachable\": true";
+  if (f.routeDoors > 0) o << ", \"doors\": " << f.routeDoors;  // places it goes through into
   if (across) o << ", \"across_gap\": " << (f.routeAcrossGap ? "true" : "false");
   o << ", \"length_deg\": " << f.route.length_deg << ", \"net_yaw_deg\": " << f.route.net.dyaw_deg
     << ", \"net_pitch_deg\": " << f.route.net.dpitch_deg;

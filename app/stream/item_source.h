@@ -28,6 +28,7 @@ struct FrameTruth {
   // panorama's centre) and the room's radius (0: it only turns).
   cv::Vec3d position_m{0, 0, 0};
   double roomRadius_m = 0;
+  int place = 0;  // the script's place (index into its places) the camera is in
 };
 
 class ItemSource {

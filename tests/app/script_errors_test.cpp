@@ -160,7 +160,8 @@ TEST(ScriptErrors, MissingArgument) {
   EXPECT_EQ(errorOfLine("param guardThreshold"),
             "scripts/test.msnap:3: param: expected 2 arguments (name, value), got 1");
   EXPECT_EQ(scriptErrorOf("panorama\nhold 1\n"),
-            "scripts/test.msnap:1: panorama: expected 1 argument (the panorama's path), got 0");
+            "scripts/test.msnap:1: panorama: expected 'panorama FILE', or 'panorama NAME FILE' for "
+            "each place, got ''");
 }
 
 TEST(ScriptErrors, ExtraArgument) {
@@ -178,8 +179,14 @@ TEST(ScriptErrors, ExtraArgument) {
             "period, duration), then nothing or 'roll' and a roll amplitude, got 'pitch'");
   EXPECT_EQ(errorOfLine("start 1 2 3 4"),
             "scripts/test.msnap:3: start: expected 2 or 3 numbers (yaw, pitch[, roll]), got 4");
+  // Two words are a named place, which alone (no second place, no door) is
+  // a path with a space more likely than a world of places.
   EXPECT_EQ(scriptErrorOf("panorama my pano.jpg\nhold 1\n"),
-            "scripts/test.msnap:1: panorama: expected 1 argument (the panorama's path), got 2");
+            "scripts/test.msnap:1: panorama: 'my' is the only place named: names are for several "
+            "places joined by doors; one panorama is 'panorama FILE' (a path without spaces)");
+  EXPECT_EQ(scriptErrorOf("panorama my own pano.jpg\nhold 1\n"),
+            "scripts/test.msnap:1: panorama: expected 'panorama FILE', or 'panorama NAME FILE' for "
+            "each place, got 'my own pano.jpg'");
   EXPECT_EQ(errorOfLine("target bearing 10 0 5"),
             "scripts/test.msnap:3: target bearing: expected 'at T' or the end of the line, got "
             "'5'");
@@ -314,7 +321,8 @@ TEST(ScriptErrors, SingleValuedKeywordGivenTwice) {
               "scripts/test.msnap:4: " + keyword + ": given twice (first at line 3)");
   }
   EXPECT_EQ(errorOfLine("panorama other.jpg"),
-            "scripts/test.msnap:3: panorama: given twice (first at line 1)");
+            "scripts/test.msnap:3: panorama: given twice (first at line 1); several places each "
+            "need a name: 'panorama NAME FILE'");
 }
 
 TEST(ScriptErrors, RepeatableKeywordsMayRepeat) {

@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -351,9 +352,11 @@ TEST(UiSession, OpeningAMapPlaysTheSourceAgainOnItAndAFileThatIsNotAMapIsRefused
   ASSERT_TRUE(s.waitUntil([&] {
     return s.controls.status().message.rfind("opened the map " + map, 0) == 0;
   })) << s.controls.status().message;
-  EXPECT_NE(s.controls.status().message.find("(" + std::to_string(info.nodes) + " nodes, " +
-                                             std::to_string(info.keyframes) + " keyframes)"),
-            std::string::npos)
+  // Written out, not "(" + std::to_string(...): GCC 12 warns (-Wrestrict,
+  // falsely) on that once inlined, and the warning is an error here.
+  std::ostringstream counts;
+  counts << "(" << info.nodes << " nodes, " << info.keyframes << " keyframes)";
+  EXPECT_NE(s.controls.status().message.find(counts.str()), std::string::npos)
       << s.controls.status().message;
   s.clearFrames();
   s.controls.steps = 12;
