@@ -159,7 +159,9 @@ int drawNodes(const Canvas& c, const ViewSnapshot& s) {
   if (s.nodes.size() <= kDirectNodes) {
     for (const NodeView& n : s.nodes) {
       if (n.merged) continue;
-      const ImU32 colour = n.inactive ? kInactiveColour : kNodeColour;
+      // Another place's nodes share the bearings of this one's: drawn dim.
+      const bool elsewhere = s.places > 1 && n.place != s.place;
+      const ImU32 colour = n.inactive || elsewhere ? kInactiveColour : kNodeColour;
       forEachPointCopy(c, bearingOf(n),
                        [&](const ImVec2& p) { square(c.dl, p, r * 0.7f, colour); });
     }
@@ -265,6 +267,14 @@ void header(const ViewSnapshot& s, UiState& ui) {
   } else {
     ImGui::Text("%zu nodes, %zu arcs (%zu drawn), %zu in view.", s.liveNodes, s.arcCount,
                 ui.graphDrawn.arcs, s.inView.size());
+  }
+  ui.graphDrawn.placeText = placeLine(s.place, s.places);
+  if (!ui.graphDrawn.placeText.empty()) {
+    ImGui::SameLine();
+    ImGui::TextUnformatted(ui.graphDrawn.placeText.c_str());
+    if (ImGui::IsItemHovered()) {
+      ImGui::SetTooltip("a sub-graph per place (param places 1); the other places' nodes dim");
+    }
   }
   ImGui::SameLine();
   if (ImGui::Button("Fit")) {

@@ -79,6 +79,7 @@ struct GraphDrawn {
   int inViewHighlighted = 0;               // in-view node copies drawn in their own colour
   AzSpan span;                             // the canvas azimuths shown
   std::vector<std::string> azimuthLabels;  // left to right
+  std::string placeText;                   // the header's placeLine(), "" with one place
 };
 
 // What the Route panel showed in its last frame.
@@ -86,6 +87,7 @@ struct RouteShown {
   bool guidance = false;  // a reachable route: the words and arrow below
   RouteGuidance words;
   float plotTop_deg = 0;  // the route-length plot's y range is [0, this]
+  std::string doors;      // doorsLine() as shown, "" without a door
 };
 
 // The Source panel's browser: one folder's sub-folders (recordings marked),

@@ -78,6 +78,8 @@ void routePanel(const ViewSnapshot& s, UiState& ui) {
       ImGui::SameLine();
       ImGui::TextColored(ImVec4(1, 0.78f, 0.16f, 1), "(no node in view: from the last seen, by the gyro)");
     }
+    ui.routeShown.doors = doorsLine(r.doors);
+    if (!ui.routeShown.doors.empty()) ImGui::TextUnformatted(ui.routeShown.doors.c_str());
     turnArrow(g);
     ui.routeShown.guidance = true;
     ui.routeShown.words = g;

@@ -33,6 +33,7 @@ struct NodeView {
   int degree = 0;         // outgoing arcs
   bool merged = false;    // found to be another node's point: not drawn, its id stands for that one
   bool inactive = false;  // weighting: the view kept missing it; drawn dim, not matched or routed
+  int place = 0;          // places: the sub-graph it belongs to (others than the current drawn dim)
 };
 
 // Nodes neither merged nor active (weighting), as the Graph panel's header says.
@@ -40,6 +41,20 @@ inline std::size_t inactiveNodes(const std::vector<NodeView>& nodes) {
   std::size_t n = 0;
   for (const NodeView& v : nodes) n += v.inactive ? 1 : 0;
   return n;
+}
+
+// Places (the stage's `places`): the Graph panel's line, "in place 1, one of
+// 2 places" (numbered as the frame lines number them, from 0), and the Route
+// panel's, "through 1 door, into another place"; empty when there is one
+// place or no door.
+inline std::string placeLine(int place, int places) {
+  if (places <= 1) return {};
+  return "in place " + std::to_string(place) + ", one of " + std::to_string(places) + " places";
+}
+inline std::string doorsLine(int doors) {
+  if (doors <= 0) return {};
+  return "through " + std::to_string(doors) + (doors == 1 ? " door" : " doors") +
+         ", into another place";
 }
 
 struct RouteView {
@@ -50,6 +65,7 @@ struct RouteView {
   std::vector<int> path;   // node ids from a visible node to the target
   bool acrossGap = false;  // starts from the last nodes seen, turned by the gyro (no node in view)
   std::string why;         // when unreachable: why, in words
+  int doors = 0;           // places: arcs of the path between two places
 };
 
 // A headless script's ground truth at the snapshot's frame (recordings and
@@ -125,6 +141,7 @@ struct ViewSnapshot {
   std::size_t liveNodes = 0;              // of them, not merged: the graph's node count
   std::vector<std::pair<int, int>> arcs;  // node ids; one entry per arc pair (a < b)
   std::size_t arcCount = 0;               // directed arcs in the graph
+  int place = 0, places = 1;              // places: the current one, and how many
   float viewAzimuth_deg = 0, viewElevation_deg = 0;
   std::vector<std::pair<float, float>> footprint;  // the view's outline (az, el), degrees
   std::vector<int> inView;  // node ids observed in this frame: the route starts from them

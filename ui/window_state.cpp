@@ -26,13 +26,15 @@ void routeMembers(std::ostream& out, const ViewSnapshot& s, const UiState& ui) {
       << ", \"route_length_deg\": " << r.length_deg << ", \"route_dyaw_deg\": " << r.dyaw_deg
       << ", \"route_dpitch_deg\": " << r.dpitch_deg
       << ", \"route_across_gap\": " << (r.acrossGap ? "true" : "false")
-      << ", \"route_why\": " << quoted(r.why) << ", \"localization\": " << quoted(s.localization)
+      << ", \"route_doors\": " << r.doors << ", \"route_why\": " << quoted(r.why)
+      << ", \"localization\": " << quoted(s.localization)
       << ", \"localization_line\": " << quoted(s.localizationLine);
   const RouteShown& shown = ui.routeShown;
   if (shown.guidance) {
     out << ", \"route_text\": " << quoted(shown.words.text) << ", \"route_turn\": \""
         << shown.words.turn << "\", \"route_tilt\": \"" << shown.words.tilt
-        << "\", \"route_arrow\": [" << shown.words.arrowX << ", " << shown.words.arrowY << "]";
+        << "\", \"route_arrow\": [" << shown.words.arrowX << ", " << shown.words.arrowY << "]"
+        << ", \"route_doors_text\": " << quoted(shown.doors);
   } else {
     out << ", \"route_text\": null";
   }
@@ -86,7 +88,8 @@ void writeState(const std::string& path, const ViewSnapshot& s, const UiState& u
   out.precision(7);
   out << "{\"frame\": " << s.frame << ", \"processed\": " << s.processed
       << ", \"sequence\": " << s.sequence << ", \"nodes\": " << s.liveNodes
-      << ", \"inactive_nodes\": " << inactiveNodes(s.nodes)
+      << ", \"inactive_nodes\": " << inactiveNodes(s.nodes) << ", \"place\": " << s.place
+      << ", \"places\": " << s.places << ", \"place_text\": " << quoted(ui.graphDrawn.placeText)
       << ", \"clicked_node\": " << ui.clickedNode;
   routeMembers(out, s, ui);
   graphMembers(out, s, ui);

@@ -59,7 +59,10 @@ void graphOf(const Pipeline& p, ui::ViewSnapshot& s) {
     v.observations = g.observations(n);
     v.merged = g.merged(n);
     v.inactive = !v.merged && !g.active(n);
+    v.place = p.stage().placeOf(id);
   }
+  s.place = p.stage().currentPlace();
+  s.places = p.stage().placeCount();
   s.liveNodes = static_cast<std::size_t>(g.liveNodeCount());
   s.arcCount = static_cast<std::size_t>(g.arcCount());
   s.arcs.reserve(s.arcCount / 2);
@@ -104,6 +107,7 @@ void routeOf(const PipelineFrame& f, ui::ViewSnapshot& s) {
   s.route.path = f.route.path;
   s.route.acrossGap = f.routeAcrossGap;
   s.route.why = f.routeWhy;
+  s.route.doors = f.routeDoors;
   s.localization = localizationName(f.localization.state);
   s.localizationLine = describe(f.localization);
 }

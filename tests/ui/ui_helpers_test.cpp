@@ -11,6 +11,7 @@
 #include "ui/graph_geometry.h"
 #include "ui/plot_scale.h"
 #include "ui/route_guidance.h"
+#include "ui/snapshot.h"
 
 namespace microsnap::ui {
 namespace {
@@ -153,6 +154,16 @@ TEST(GraphGeometry, TheSeamsLabelsReadMinus180OnTheLeftAnd180OnTheRight) {
   for (int az = -720; az <= 720; az += 30) {
     EXPECT_EQ(azimuthLabel(az).find("\xe2"), std::string::npos) << "ASCII only: " << az;
   }
+}
+
+// The window's words for places carry the numbers the frame lines carry.
+TEST(PlaceWords, OnePlaceAndNoDoorSayNothing) {
+  EXPECT_EQ(placeLine(0, 1), "");
+  EXPECT_EQ(placeLine(0, 2), "in place 0, one of 2 places");
+  EXPECT_EQ(placeLine(3, 4), "in place 3, one of 4 places");
+  EXPECT_EQ(doorsLine(0), "");
+  EXPECT_EQ(doorsLine(1), "through 1 door, into another place");
+  EXPECT_EQ(doorsLine(2), "through 2 doors, into another place");
 }
 
 TEST(PlotScale, TheTopIsAboveEveryValueShownAndIgnoresNoRoute) {
