@@ -814,7 +814,8 @@ Node MicrosnapshotStage::nearestNode(const features::Bearing& b) const {
   double bestD = std::numeric_limits<double>::infinity();
   for (int id = 0; id < graph_.nodeCount(); ++id) {
     const Node n = graph_.nodeFromId(id);
-    if (graph_.merged(n) || !graph_.active(n)) continue;
+    // A benchmark's prior nodes (never seen in a frame, no arcs) are no target.
+    if (graph_.merged(n) || !graph_.active(n) || graph_.firstFrame(n) < 0) continue;
     const double d = bearingDistance_deg(graph_.bearing(n), b);
     if (d < bestD) {
       bestD = d;

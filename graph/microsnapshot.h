@@ -182,8 +182,8 @@ class MicrosnapshotStage {
     load(graph_);
     reindex();
   }
-  // The node, neither merged nor inactive, whose bearing estimate is nearest
-  // `b` (INVALID when there is none).
+  // The node, neither merged nor inactive nor a prior node (addPriorNodes),
+  // whose bearing estimate is nearest `b` (INVALID when there is none).
   [[nodiscard]] Node nearestNode(const features::Bearing& b) const;
 
   // Places (params().places): the place the stage maps into, the place node
