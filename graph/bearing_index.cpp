@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "graph/rotation.h"
+
 namespace microsnap::graph {
 
 BearingIndex::BearingIndex(double cell_deg)
@@ -46,6 +48,13 @@ void BearingIndex::remove(int id) {
 
 void BearingIndex::query(const features::Bearing& centre, double radius_deg,
                          std::vector<int>& out) const {
+  std::vector<int> cells;
+  cellsNear(centre, radius_deg, cells);
+  for (const int c : cells) out.insert(out.end(), cells_[c].begin(), cells_[c].end());
+}
+
+void BearingIndex::cellsNear(const features::Bearing& centre, double radius_deg,
+                             std::vector<int>& out) const {
   const double el = features::radToDeg(centre.elevation_rad);
   const double elLo = std::max(-90.0, el - radius_deg), elHi = std::min(90.0, el + radius_deg);
   const int r0 = std::clamp(static_cast<int>((elLo + 90.0) / cell_deg_), 0, rows_ - 1);
@@ -56,11 +65,25 @@ void BearingIndex::query(const features::Bearing& centre, double radius_deg,
   az -= 360.0 * std::floor(az / 360.0);
   const int c = static_cast<int>(az / cell_deg_);
   const int cLo = c - span, cHi = std::min(c + span, cLo + cols_ - 1);
+  // A cell whose nearest point lies beyond the radius holds no node within it:
+  // left out.  The nearest point of its rectangle (widened by far more than
+  // the degrees of a bearing round) in pitch and in wrapped yaw.
+  constexpr double kWiden_deg = 1e-3;
+  const double azCentre = az - 180.0;
   for (int r = r0; r <= r1; ++r) {
+    const double e0 = r * cell_deg_ - 90.0 - kWiden_deg;
+    const double e1 = (r == rows_ - 1 ? 90.0 : (r + 1) * cell_deg_ - 90.0) + kWiden_deg;
+    const double dpitch = el < e0 ? e0 - el : (el > e1 ? el - e1 : 0.0);
     for (int cc = cLo; cc <= cHi; ++cc) {
       const int col = ((cc % cols_) + cols_) % cols_;
-      const auto& v = cells_[static_cast<std::size_t>(r) * cols_ + col];
-      out.insert(out.end(), v.begin(), v.end());
+      const double a0 = col * cell_deg_ - 180.0 - kWiden_deg;
+      const double a1 = (col == cols_ - 1 ? 180.0 : (col + 1) * cell_deg_ - 180.0) + kWiden_deg;
+      // Yaw from the centre to the arc [a0, a1], around the shorter way.
+      const double mid = 0.5 * (a0 + a1), half = 0.5 * (a1 - a0);
+      const double toMid = std::abs(wrap180(azCentre - mid));
+      const double dyaw = std::max(0.0, toMid - half);
+      if (std::hypot(dyaw, dpitch) > radius_deg + kWiden_deg) continue;
+      out.push_back(r * cols_ + col);
     }
   }
 }

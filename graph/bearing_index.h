@@ -21,6 +21,19 @@ class BearingIndex {
   // `radius_deg` (yaw wrapped, pitch, the metric of rotation.h) of `centre`;
   // the caller filters by exact distance.  Each id appears once.
   void query(const features::Bearing& centre, double radius_deg, std::vector<int>& out) const;
+  // The cells query() reads, in the order it reads them (each once): those
+  // that may hold a node within radius_deg of `centre`.
+  void cellsNear(const features::Bearing& centre, double radius_deg, std::vector<int>& out) const;
+  // The ids placed in cell `c`, in the order query() lists them.
+  [[nodiscard]] const std::vector<int>& cell(int c) const { return cells_[c]; }
+  // Node `id`'s cell and its position there (-1 when it is not placed).
+  [[nodiscard]] int cellOf(int id) const {
+    return id >= 0 && id < static_cast<int>(cellOf_.size()) ? cellOf_[id] : -1;
+  }
+  [[nodiscard]] int slotOf(int id) const {
+    return id >= 0 && id < static_cast<int>(slotInCell_.size()) ? slotInCell_[id] : -1;
+  }
+  [[nodiscard]] int cellCount() const { return static_cast<int>(cells_.size()); }
   [[nodiscard]] int size() const { return static_cast<int>(cellOf_.size()); }
 
  private:

@@ -53,4 +53,23 @@ inline double bearingDistance_deg(const features::Bearing& a, const features::Be
   return rotationBetween(a, b).length_deg();
 }
 
+// Whether bearingDistance_deg(a, b) <= radius_deg, decided as that decides
+// it, but without its wrap (fmod) and hypot where a plain sum of squares is
+// clear of the radius by far more than either rounds (1e-6 degrees: their
+// rounding is below 1e-10).  For loops over many nodes.
+inline bool bearingWithin_deg(const features::Bearing& a, const features::Bearing& b,
+                              double radius_deg) {
+  constexpr double kClear_deg = 1e-6;
+  if (radius_deg > 1e-3) {
+    double dyaw = features::radToDeg(b.azimuth_rad - a.azimuth_rad);
+    dyaw -= 360.0 * std::nearbyint(dyaw / 360.0);
+    const double dpitch = features::radToDeg(b.elevation_rad - a.elevation_rad);
+    const double d2 = dyaw * dyaw + dpitch * dpitch;
+    const double inner = radius_deg - kClear_deg, outer = radius_deg + kClear_deg;
+    if (d2 < inner * inner) return true;
+    if (d2 > outer * outer) return false;
+  }
+  return bearingDistance_deg(a, b) <= radius_deg;
+}
+
 }  // namespace microsnap::graph
