@@ -1,7 +1,9 @@
 # graph/: the view graph, the microsnapshot stage and routing.  features/ types only.
 add_library(microsnap_graph STATIC
   bearing_index.cpp
+  descriptor_match.cpp
   gyro_calibration.cpp
+  match_index.cpp
   microsnapshot.cpp
   microsnapshot_params.cpp
   orientation_tracker.cpp

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <stdexcept>
 
+#include "graph/descriptor_match.h"
 #include "graph/orientation_tracker.h"
 
 namespace microsnap::graph {
@@ -63,7 +64,7 @@ MicrosnapshotStage::MicrosnapshotStage(const features::PinholeCamera& camera,
       localRadius_deg_(features::radToDeg(std::atan(
                            0.5 * std::hypot(camera.width / camera.fx, camera.height / camera.fy))) +
                        params.localMargin_deg),
-      index_(5.0),
+      index_(graph_, 5.0),
       rng_(params.seed) {
   graph_.setWeightCap(static_cast<float>(params.weightCap));
 }
@@ -237,67 +238,58 @@ bool MicrosnapshotStage::staysWithItsNode(const features::Bearing& b, int node,
          params_.refindRadius_deg + params_.gyroDrift_deg_s * std::max(0.0, since_s);
 }
 
-MicrosnapshotStage::GraphMatch MicrosnapshotStage::matchGraph(const Frame& f, const Detection& d,
-                                                              const features::Bearing& b,
-                                                              const std::vector<int>& local,
-                                                              const std::vector<char>& claimed,
-                                                              FrameReport& report) const {
-  // The closest few candidates by descriptor, closest first.
-  constexpr std::size_t kKept = 8;
-  struct Candidate {
-    float d2;
-    int id;
-  };
-  std::array<Candidate, kKept> top{};
-  std::size_t kept = 0;
-  auto consider = [&](int id) {
-    if (claimed[id]) return;
-    const Node n = graph_.nodeFromId(id);
-    if (graph_.merged(n) || !graph_.active(n) || graph_.laplacian(n) != d.laplacian) return;
-    const float d2 = distanceSquared(d.descriptor, graph_.descriptor(n));
-    if (kept == kKept && !(d2 < top[kKept - 1].d2)) return;
-    std::size_t k = std::min(kept, kKept - 1);
-    while (k > 0 && d2 < top[k - 1].d2) {
-      top[k] = top[k - 1];
-      --k;
-    }
-    top[k] = {d2, id};
-    kept = std::min(kept + 1, kKept);
-  };
-  for (const int id : local) consider(id);
+MatchRule MicrosnapshotStage::matchRule() const {
+  return {static_cast<float>(params_.matchDistance * params_.matchDistance),
+          params_.matchRatio * params_.matchRatio, params_.samePlace_deg};
+}
+
+MicrosnapshotStage::GraphMatch MicrosnapshotStage::matchGraph(
+    const Frame& f, const Detection& d, const features::Bearing& b, const LocalCandidates& local,
+    std::span<const MatchIndex::Open> open, const std::vector<char>& claimed,
+    FrameReport& report) const {
+  // The closest few candidates by descriptor, closest first: the local ones,
+  // through their lower bounds where the rule allows one (descriptor_match.h).
+  const MatchRule rule = matchRule();
+  const float bound = rule.irrelevantFrom();
+  const bool bounded = std::isfinite(bound);
+  ClosestCandidates top;
+  if (bounded) {
+    considerOpen(graph_, d.descriptor, open, claimed, bound, top);
+  } else {
+    for (const int id : local.ids)
+      considerPlain(graph_, d.descriptor, d.laplacian, id, claimed, top);
+  }
   // The wide pass: a slice of the whole graph, for closures far from the estimate.
   if (framesProcessed_ % params_.wideEvery == 0 && graph_.nodeCount() > 0 &&
       params_.wideSlice > 0) {
     const int n = graph_.nodeCount();
     const int slice = std::min(params_.wideSlice, n);
     const features::Bearing axis = features::bearingOf(f.cameraToWorld * cv::Vec3d(0, 0, 1));
+    if (local.nearAxis.size() < static_cast<std::size_t>(n)) {
+      local.nearAxis.resize(static_cast<std::size_t>(n), -1);
+    }
     for (int k = 0; k < slice; ++k) {
       const int id = (wideCursor_ + k) % n;
-      if (bearingDistance_deg(graph_.bearing(graph_.nodeFromId(id)), axis) <= localRadius_deg_) {
-        continue;  // already among the local candidates
+      // Bearings stay as they are while a frame is matched: each is measured once.
+      signed char& near = local.nearAxis[static_cast<std::size_t>(id)];
+      if (near < 0) {
+        near = bearingWithin_deg(graph_.bearing(graph_.nodeFromId(id)), axis, localRadius_deg_) ? 1
+                                                                                                : 0;
       }
-      consider(id);
+      if (near != 0) continue;  // already among the local candidates
+      if (bounded) {
+        // After every local candidate in the plain scan's order.
+        const std::int64_t key = (std::int64_t{1} << 62) + k;
+        considerBounded(graph_, d.descriptor, d.laplacian, id, key, claimed, bound, top);
+      } else {
+        considerPlain(graph_, d.descriptor, d.laplacian, id, claimed, top);
+      }
     }
   }
-  const float maxD2 = static_cast<float>(params_.matchDistance * params_.matchDistance);
-  if (kept == 0 || !(top[0].d2 < maxD2)) return {};
-  const int bestId = top[0].id;
-  // The ratio test asks whether another place looks as alike; a candidate at
-  // the best one's own place (within samePlace_deg) is the same point seen
-  // again as a new node before (a duplicate), not a rival.
-  const features::Bearing& bestAt = graph_.bearing(graph_.nodeFromId(bestId));
-  float second = std::numeric_limits<float>::infinity();
-  std::vector<int> samePlace;
-  for (std::size_t k = 1; k < kept; ++k) {
-    if (bearingDistance_deg(graph_.bearing(graph_.nodeFromId(top[k].id)), bestAt) >
-        params_.samePlace_deg) {
-      second = top[k].d2;
-      break;
-    }
-    if (top[k].d2 < maxD2) samePlace.push_back(top[k].id);
-  }
-  const double ratio2 = params_.matchRatio * params_.matchRatio;
-  if (std::isfinite(second) && top[0].d2 > ratio2 * second) return {};  // ambiguous
+  const MatchVerdict verdict = decide(graph_, top, rule);
+  if (verdict.node < 0) return {};
+  const int bestId = verdict.node;
+  const std::vector<int>& samePlace = verdict.samePlace;
 
   const Node n = graph_.nodeFromId(bestId);
   // Seen a moment ago and only its track broke: it must be where it was (up to
@@ -507,18 +499,21 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
   std::vector<int> local;
   index_.query(axis, localRadius_deg_, local);
   std::erase_if(local, [&](int id) {
-    return bearingDistance_deg(graph_.bearing(graph_.nodeFromId(id)), axis) > localRadius_deg_;
+    return !bearingWithin_deg(graph_.bearing(graph_.nodeFromId(id)), axis, localRadius_deg_);
   });
   {
     const double inscribed_deg = features::radToDeg(std::atan(0.5 * camera_.height / camera_.fy));
     for (const int id : local) {
       const Node n = graph_.nodeFromId(id);
       if (!graph_.merged(n) && graph_.lastFrame(n) < in.frame &&
-          bearingDistance_deg(graph_.bearing(n), axis) <= inscribed_deg) {
+          bearingWithin_deg(graph_.bearing(n), axis, inscribed_deg)) {
         ++report.inView;
       }
     }
   }
+  std::vector<int> cells;
+  index_.cellsNear(axis, localRadius_deg_, cells);
+  const LocalCandidates candidates{local, {cells, axis, localRadius_deg_, graph_.nodeCount()}, {}};
   std::vector<char> claimed(static_cast<std::size_t>(graph_.nodeCount()), 0);
   auto associate = [&](int i, int node, Association kind, const features::Bearing& b) {
     Detection& d = current_.detections[i];
@@ -574,10 +569,22 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
     associate(i, graph_.id(n), Association::New, b);
     ++report.added;
   };
+  // The local candidates each unmatched feature's lower bounds leave open,
+  // read from the index once for all of them (graph/match_index.h).
+  std::vector<std::vector<MatchIndex::Open>> open(unmatched.size());
+  if (const float bound = matchRule().irrelevantFrom(); std::isfinite(bound)) {
+    std::vector<MatchIndex::Query> queries;
+    for (const int i : unmatched) {
+      queries.push_back({&current_.detections[i].descriptor, current_.detections[i].laplacian});
+    }
+    index_.openCandidates(candidates.near, queries, bound, open);
+  }
   std::vector<FarClosure> far;
-  for (const int i : unmatched) {
+  for (std::size_t k = 0; k < unmatched.size(); ++k) {
+    const int i = unmatched[k];
     const features::Bearing b = bearingOf(current_, current_.detections[i].pt);
-    const GraphMatch m = matchGraph(current_, current_.detections[i], b, local, claimed, report);
+    const GraphMatch m =
+        matchGraph(current_, current_.detections[i], b, candidates, open[k], claimed, report);
     if (m.beyondDrift) {
       far.push_back({i, m.node, b});
     } else if (m.node >= 0) {

@@ -15,6 +15,7 @@
 
 #include "features/camera_model.h"
 #include "graph/bearing_index.h"
+#include "graph/match_index.h"
 #include "graph/param_table.h"
 #include "graph/route.h"
 #include "graph/view_graph.h"
@@ -207,9 +208,21 @@ class MicrosnapshotStage {
     bool beyondDrift = false;    // a closure the joint test must confirm first
     std::vector<int> samePlace;  // other nodes of the same point (duplicates), to merge
   };
+  // What one frame matches against: the nodes near its view, as listed and
+  // as the match index reads them, and, for the wide pass, whether a node is
+  // near the view (by id; -1: not yet measured).
+  struct LocalCandidates {
+    const std::vector<int>& ids;
+    MatchIndex::Local near;
+    mutable std::vector<signed char> nearAxis;
+  };
+  // The rule of matchDistance, matchRatio and samePlace_deg.
+  [[nodiscard]] MatchRule matchRule() const;
+  // `open`: d's open local candidates (MatchIndex::openCandidates()), when
+  // the rule allows a bound.
   GraphMatch matchGraph(const Frame& f, const Detection& d, const features::Bearing& b,
-                        const std::vector<int>& local, const std::vector<char>& claimed,
-                        FrameReport& report) const;
+                        const LocalCandidates& local, std::span<const MatchIndex::Open> open,
+                        const std::vector<char>& claimed, FrameReport& report) const;
   struct FarClosure {  // a closure beyond the drift, waiting for the joint test
     int detection;
     int node;
@@ -232,7 +245,7 @@ class MicrosnapshotStage {
   MicrosnapshotParams params_;
   double localRadius_deg_;  // nodes this close to the optical axis are matched every frame
   ViewGraph graph_;
-  BearingIndex index_;
+  MatchIndex index_;  // the nodes by bearing, with their descriptors' heads
   std::mt19937_64 rng_;
   Frame previous_;
   Frame current_;
