@@ -13,7 +13,9 @@
 #include <random>
 #include <vector>
 
+#include "graph/bearing_index.h"
 #include "graph/match_index.h"
+#include "graph/rotation.h"
 
 namespace microsnap::graph {
 namespace {
@@ -82,6 +84,15 @@ void buildMatchWorld(MatchWorld& w, int nodes, std::mt19937_64& rng) {
     const int laplacian = u(rng) < 0.02 ? 0 : (u(rng) < 0.5 ? 1 : -1);
     w.graph.addNode(d, laplacian, b, i, i);
   }
+  // A point seen as many nodes of one sign: more copies at distance 0 than
+  // the closest few hold.
+  for (int i = 0; i < 20; ++i) {
+    const features::Bearing& at = w.places[0];
+    w.graph.addNode(w.prototypes[0], 1,
+                    {at.azimuth_rad + features::degToRad(jitter(rng)),
+                     at.elevation_rad + features::degToRad(jitter(rng))},
+                    nodes + i, nodes + i);
+  }
   const int n = w.graph.nodeCount();
   for (int k = 0; k < n; ++k) {
     w.graph.connect(w.graph.nodeFromId(static_cast<int>(rng() % n)),
@@ -136,7 +147,7 @@ void compareOneFrame(MatchWorld& w, MatchIndex& index, const MatchRule& rule, st
                      MatchTally& tally) {
   ViewGraph& g = w.graph;
   const int n = g.nodeCount();
-  const features::Bearing& place = w.places[rng() % w.places.size()];
+  const features::Bearing& place = w.places[rng() % 2 == 0 ? 0 : rng() % w.places.size()];
   const features::Bearing axis{place.azimuth_rad + 0.3, place.elevation_rad - 0.1};
   const double radius_deg = 45.0;
   std::vector<int> local;
@@ -172,7 +183,9 @@ void compareOneFrame(MatchWorld& w, MatchIndex& index, const MatchRule& rule, st
                                      : nearDescriptor(w.prototypes[rng() % w.prototypes.size()],
                                                       sigma(rng), rng));
   }
+  queries[0] = w.prototypes[0];  // the copies' own descriptor
   for (const Descriptor& d : queries) asked.push_back({&d, rng() % 2 == 0 ? 1 : -1});
+  asked[0].laplacian = 1;
   std::vector<std::vector<MatchIndex::Open>> open;
   index.openCandidates(near, asked, bound, open);
   for (std::size_t q = 0; q < queries.size(); ++q) {
@@ -247,6 +260,49 @@ TEST(DescriptorMatch, IrrelevantFromHoldsInTheRatioTestsArithmetic) {
     }
   }
   EXPECT_TRUE(std::isinf(MatchRule{0.09f, 0.0, 0.3}.irrelevantFrom()));
+}
+
+// The cells left out near a view hold no node within its radius: every node
+// placed within it is listed, whatever the view and radius.
+TEST(BearingIndex, QueryListsEveryNodeWithinTheRadius) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> az(-180.0, 180.0), el(-90.0, 90.0), r(0.5, 120.0);
+  std::vector<features::Bearing> at;
+  BearingIndex index(5.0);
+  for (int id = 0; id < 20000; ++id) {
+    // Some on the cells' edges, some at the poles and the seam.
+    const double a = rng() % 4 == 0 ? 5.0 * std::round(az(rng) / 5.0) : az(rng);
+    const double e = rng() % 8 == 0 ? (rng() % 2 == 0 ? 90.0 : -90.0) : el(rng);
+    at.push_back(matchBearingDeg(a, e));
+    index.place(id, at.back());
+  }
+  for (int q = 0; q < 300; ++q) {
+    const features::Bearing centre =
+        rng() % 4 == 0 ? at[rng() % at.size()] : matchBearingDeg(az(rng), el(rng));
+    const double radius = r(rng);
+    std::vector<int> listed;
+    index.query(centre, radius, listed);
+    std::vector<char> isListed(at.size(), 0);
+    for (const int id : listed) isListed[static_cast<std::size_t>(id)] = 1;
+    for (std::size_t id = 0; id < at.size(); ++id) {
+      if (bearingDistance_deg(at[id], centre) <= radius) {
+        ASSERT_TRUE(isListed[id]) << "node " << id << " at radius " << radius;
+      }
+    }
+  }
+}
+
+TEST(BearingIndex, BearingWithinDecidesAsTheDistanceDoes) {
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> az(-540.0, 540.0), el(-90.0, 90.0), r(0.0, 200.0);
+  for (int k = 0; k < 200000; ++k) {
+    const features::Bearing a = matchBearingDeg(az(rng), el(rng));
+    features::Bearing b = matchBearingDeg(az(rng), el(rng));
+    double radius = r(rng);
+    if (k % 3 == 0) radius = bearingDistance_deg(a, b);  // on the edge
+    if (k % 5 == 0) radius = std::nextafter(bearingDistance_deg(a, b), 0.0);
+    ASSERT_EQ(bearingWithin_deg(a, b, radius), bearingDistance_deg(a, b) <= radius);
+  }
 }
 
 }  // namespace
