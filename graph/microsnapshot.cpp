@@ -496,8 +496,14 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
 
   const auto t1 = std::chrono::steady_clock::now();
   const features::Bearing axis = features::bearingOf(current_.cameraToWorld * cv::Vec3d(0, 0, 1));
+  // The cells near the view, and their nodes in query()'s order.
+  std::vector<int> cells;
+  index_.cellsNear(axis, localRadius_deg_, cells);
   std::vector<int> local;
-  index_.query(axis, localRadius_deg_, local);
+  for (const int c : cells) {
+    const std::vector<int>& ids = index_.bearings().cell(c);
+    local.insert(local.end(), ids.begin(), ids.end());
+  }
   std::erase_if(local, [&](int id) {
     return !bearingWithin_deg(graph_.bearing(graph_.nodeFromId(id)), axis, localRadius_deg_);
   });
@@ -511,8 +517,6 @@ FrameReport MicrosnapshotStage::process(const FrameInput& in) {
       }
     }
   }
-  std::vector<int> cells;
-  index_.cellsNear(axis, localRadius_deg_, cells);
   const LocalCandidates candidates{local, {cells, axis, localRadius_deg_, graph_.nodeCount()}, {}};
   std::vector<char> claimed(static_cast<std::size_t>(graph_.nodeCount()), 0);
   auto associate = [&](int i, int node, Association kind, const features::Bearing& b) {
