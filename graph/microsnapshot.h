@@ -15,6 +15,7 @@
 
 #include "features/camera_model.h"
 #include "graph/bearing_index.h"
+#include "graph/match_index.h"
 #include "graph/param_table.h"
 #include "graph/route.h"
 #include "graph/view_graph.h"
@@ -234,7 +235,8 @@ class MicrosnapshotStage {
   // against the other places' nodes in `near` (the view's, every place's);
   // may change the current place.
   void checkOtherPlaces(const Frame& f, const std::vector<int>& persistent,
-                        const std::vector<int>& near);
+                        const std::vector<int>& near, const std::vector<int>& cells,
+                        const features::Bearing& axis);
   void weigh(const Frame& f, const std::vector<int>& local, const std::vector<char>& claimed,
              FrameReport& report);
   void loadDetections(const FrameInput& in, Frame& f) const;
@@ -246,9 +248,22 @@ class MicrosnapshotStage {
     bool beyondDrift = false;    // a closure the joint test must confirm first
     std::vector<int> samePlace;  // other nodes of the same point (duplicates), to merge
   };
+  // What one frame matches against: the nodes near its view, as listed and
+  // as the match index reads them, and, for the wide pass, whether a node is
+  // near the view (by id; -1: not yet measured).
+  struct LocalCandidates {
+    const std::vector<int>& ids;
+    MatchIndex::Local near;
+    mutable std::vector<signed char> nearAxis;
+  };
+  // The rule of matchDistance, matchRatio and samePlace_deg.
+  [[nodiscard]] MatchRule matchRule() const;
+  // `open`: d's open local candidates (MatchIndex::openCandidates()), when
+  // the rule allows a bound.
   GraphMatch matchGraph(const Frame& f, const Detection& d, const features::Bearing& b,
-                        const std::vector<int>& local, const std::vector<char>& claimed,
-                        FrameReport& report, bool wide = true) const;
+                        const LocalCandidates& local, std::span<const MatchIndex::Open> open,
+                        const std::vector<char>& claimed, FrameReport& report,
+                        bool wide = true) const;
   struct FarClosure {  // a closure beyond the drift, waiting for the joint test
     int detection;
     int node;
@@ -271,7 +286,7 @@ class MicrosnapshotStage {
   MicrosnapshotParams params_;
   double localRadius_deg_;  // nodes this close to the optical axis are matched every frame
   ViewGraph graph_;
-  BearingIndex index_;
+  MatchIndex index_;  // the nodes by bearing, with their descriptors' heads
   std::mt19937_64 rng_;
   Frame previous_;
   Frame current_;
