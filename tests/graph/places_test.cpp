@@ -6,6 +6,7 @@
 #include <random>
 
 #include "graph/microsnapshot.h"
+#include "synthetic_frames.h"
 
 namespace microsnap::graph {
 namespace {
@@ -13,51 +14,16 @@ namespace {
 const features::PinholeCamera kPlacesCamera =
     features::PinholeCamera::fromHorizontalFov(640, 480, 60);
 
-struct PlaceFeature {
-  cv::Point2f pt;
-  std::vector<float> descriptor;
-};
-
-std::vector<PlaceFeature> placeFeatures(int n, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<float> x(40, 600), y(40, 440);
-  std::normal_distribution<float> g(0, 1);
-  std::vector<PlaceFeature> out;
-  for (int i = 0; i < n; ++i) {
-    PlaceFeature s{{x(rng), y(rng)}, std::vector<float>(64)};
-    float norm = 0;
-    for (float& v : s.descriptor) {
-      v = g(rng);
-      norm += v * v;
-    }
-    for (float& v : s.descriptor) v /= std::sqrt(norm);
-    out.push_back(s);
-  }
-  return out;
-}
-
-FrameInput placeFrame(FrameIndex k, const std::vector<PlaceFeature>& visible) {
-  FrameInput in;
-  in.frame = k;
-  in.t_ns = k * 41'666'667;
-  in.cameraToWorld = features::cameraToWorld({});
-  in.descriptors.create(static_cast<int>(visible.size()), 64, CV_32F);
-  for (std::size_t i = 0; i < visible.size(); ++i) {
-    in.keypoints.emplace_back(visible[i].pt, 20.0f, -1.0f, 5000.0f - static_cast<float>(i), 0, 1);
-    std::copy(visible[i].descriptor.begin(), visible[i].descriptor.end(),
-              in.descriptors.ptr<float>(static_cast<int>(i)));
-  }
-  return in;
-}
+using synthetic::Synthetic;
 
 // A place mapped as the stage maps one: its features seen, half of them
 // hidden for a while (so the others gain arcs to them, the context the
 // closure guard checks), then all again.  Frames [from, from + 12).
-void mapPlace(MicrosnapshotStage& stage, const std::vector<PlaceFeature>& f, FrameIndex from) {
-  const std::vector<PlaceFeature> half(f.begin(), f.begin() + static_cast<long>(f.size() / 2));
-  for (FrameIndex k = from; k < from + 4; ++k) stage.process(placeFrame(k, f));
-  for (FrameIndex k = from + 4; k < from + 8; ++k) stage.process(placeFrame(k, half));
-  for (FrameIndex k = from + 8; k < from + 12; ++k) stage.process(placeFrame(k, f));
+void mapPlace(MicrosnapshotStage& stage, const std::vector<Synthetic>& f, FrameIndex from) {
+  const std::vector<Synthetic> half(f.begin(), f.begin() + static_cast<long>(f.size() / 2));
+  for (FrameIndex k = from; k < from + 4; ++k) stage.process(synthetic::frame(k, f));
+  for (FrameIndex k = from + 4; k < from + 8; ++k) stage.process(synthetic::frame(k, half));
+  for (FrameIndex k = from + 8; k < from + 12; ++k) stage.process(synthetic::frame(k, f));
 }
 
 MicrosnapshotParams placesOn(int checkEvery) {
@@ -76,7 +42,7 @@ int nodesIn(const MicrosnapshotStage& stage, int place) {
 }
 
 TEST(Places, ANewPlaceMatchesOnlyItsOwnNodes) {
-  const auto f = placeFeatures(16, 31);
+  const auto f = synthetic::makeFeatures(16, 31);
   for (const bool places : {true, false}) {
     MicrosnapshotParams p = placesOn(1'000'000);  // no whole-graph check
     p.places = places ? 1 : 0;
@@ -86,10 +52,10 @@ TEST(Places, ANewPlaceMatchesOnlyItsOwnNodes) {
     EXPECT_EQ(stage.beginPlace(12), 1);
     EXPECT_EQ(stage.currentPlace(), 1);
     EXPECT_EQ(stage.placeCount(), 2);
-    stage.process(placeFrame(12, {}));  // the view changed: no track carries over
+    stage.process(synthetic::frame(12, {}));  // the view changed: no track carries over
     int refound = 0, added = 0;
     for (FrameIndex k = 13; k < 18; ++k) {
-      const FrameReport r = stage.process(placeFrame(k, f));
+      const FrameReport r = stage.process(synthetic::frame(k, f));
       refound += r.refound;
       added += r.added;
     }
@@ -109,9 +75,10 @@ TEST(Places, ANewPlaceMatchesOnlyItsOwnNodes) {
 
 TEST(Places, NodesMadeSinceTheChangeMoveIntoTheNewPlace) {
   MicrosnapshotStage stage(kPlacesCamera, placesOn(1'000'000));
-  mapPlace(stage, placeFeatures(10, 32), 0);
-  const auto g = placeFeatures(10, 33);
-  for (FrameIndex k = 12; k < 16; ++k) stage.process(placeFrame(k, g));  // made at 14, in place 0
+  mapPlace(stage, synthetic::makeFeatures(10, 32), 0);
+  const auto g = synthetic::makeFeatures(10, 33);
+  for (FrameIndex k = 12; k < 16; ++k)
+    stage.process(synthetic::frame(k, g));  // made at 14, in place 0
   ASSERT_EQ(nodesIn(stage, 0), 20);
   stage.beginPlace(13);
   EXPECT_EQ(nodesIn(stage, 0), 10);
@@ -127,16 +94,16 @@ TEST(Places, NodesMadeSinceTheChangeMoveIntoTheNewPlace) {
 // the check finds the known place, takes the new one's nodes into it, and
 // the mistaken place is gone.
 TEST(Places, TheWholeGraphCheckFindsAPlaceBegunByMistake) {
-  const auto f = placeFeatures(16, 34);
+  const auto f = synthetic::makeFeatures(16, 34);
   MicrosnapshotStage stage(kPlacesCamera, placesOn(30));
   mapPlace(stage, f, 0);
   stage.beginPlace(12);
-  stage.process(placeFrame(12, {}));
+  stage.process(synthetic::frame(12, {}));
   FrameIndex k = 13;
-  for (; k < 30; ++k) stage.process(placeFrame(k, f));  // 16 new nodes in place 1
+  for (; k < 30; ++k) stage.process(synthetic::frame(k, f));  // 16 new nodes in place 1
   ASSERT_EQ(nodesIn(stage, 1), 16);
   ASSERT_EQ(stage.currentPlace(), 1);
-  stage.process(placeFrame(k++, f));  // the 31st frame processed: the check
+  stage.process(synthetic::frame(k++, f));  // the 31st frame processed: the check
   EXPECT_EQ(stage.currentPlace(), 0);
   EXPECT_EQ(stage.placeCount(), 1);
   EXPECT_EQ(stage.placeRepresentative(1), 0);
@@ -149,41 +116,41 @@ TEST(Places, TheWholeGraphCheckFindsAPlaceBegunByMistake) {
 // the check finds the first place again, takes the nodes made since the view
 // broke into it, and the second place keeps its own.
 TEST(Places, AnUnnoticedReturnLeavesTheOtherPlaceItsNodes) {
-  const auto f = placeFeatures(16, 35), g = placeFeatures(16, 36);
+  const auto f = synthetic::makeFeatures(16, 35), g = synthetic::makeFeatures(16, 36);
   MicrosnapshotStage stage(kPlacesCamera, placesOn(40));
   mapPlace(stage, f, 0);  // 12 frames processed
   stage.beginPlace(12);
-  stage.process(placeFrame(12, {}));
+  stage.process(synthetic::frame(12, {}));
   mapPlace(stage, g, 13);  // frames 13..24
-  for (FrameIndex k = 25; k < 36; ++k) stage.process(placeFrame(k, g));
+  for (FrameIndex k = 25; k < 36; ++k) stage.process(synthetic::frame(k, g));
   const int own = nodesIn(stage, 1);  // g's, and a few duplicates the guard refused
   ASSERT_GE(own, 16);
-  stage.process(placeFrame(36, {}));  // 37 processed
+  stage.process(synthetic::frame(36, {}));  // 37 processed
   // Back in f's place, unnoticed: f's features become place 1's nodes.
   FrameIndex k = 37;
-  for (; k < 40; ++k) stage.process(placeFrame(k, f));
+  for (; k < 40; ++k) stage.process(synthetic::frame(k, f));
   ASSERT_EQ(nodesIn(stage, 1), own + 16);
-  stage.process(placeFrame(k++, f));  // the 41st: the check
+  stage.process(synthetic::frame(k++, f));  // the 41st: the check
   EXPECT_EQ(stage.currentPlace(), 0);
   EXPECT_EQ(stage.placeCount(), 2);
   EXPECT_EQ(nodesIn(stage, 1), own);
   EXPECT_EQ(nodesIn(stage, 0), 32);
   // From now on the view is matched in place 0, where its nodes are.
-  const FrameReport r = stage.process(placeFrame(k, f));
+  const FrameReport r = stage.process(synthetic::frame(k, f));
   EXPECT_EQ(r.added, 0);
 }
 
 // The check needs placeMergeMin of the view's features to re-find the other
 // place: fewer look-alikes leave the current place as it is.
 TEST(Places, AFewLookAlikesDoNotMoveThePlace) {
-  const auto f = placeFeatures(16, 37);
+  const auto f = synthetic::makeFeatures(16, 37);
   MicrosnapshotParams p = placesOn(30);
   p.placeMergeMin = 17;  // more than the view has
   MicrosnapshotStage stage(kPlacesCamera, p);
   mapPlace(stage, f, 0);
   stage.beginPlace(12);
-  stage.process(placeFrame(12, {}));
-  for (FrameIndex k = 13; k < 31; ++k) stage.process(placeFrame(k, f));
+  stage.process(synthetic::frame(12, {}));
+  for (FrameIndex k = 13; k < 31; ++k) stage.process(synthetic::frame(k, f));
   EXPECT_EQ(stage.currentPlace(), 1);
   EXPECT_EQ(stage.placeCount(), 2);
 }
